@@ -1,0 +1,40 @@
+# Anthesis: `make demo` and `make test` install what is missing, configure, build and run.
+BUILD ?= build
+ASAN_BUILD ?= build-asan
+JOBS ?= $(shell nproc)
+ANTHESIS := $(BUILD)/bin/anthesis
+
+.PHONY: all deps build test test-asan demo bench clean
+
+all: build
+
+deps:
+	@scripts/install-deps
+
+$(BUILD)/build.ninja: | deps
+	cmake -S . -B $(BUILD) -G Ninja -DCMAKE_BUILD_TYPE=Release
+
+build: deps $(BUILD)/build.ninja
+	cmake --build $(BUILD) -j $(JOBS)
+
+test: build
+	ctest --test-dir $(BUILD) --output-on-failure -j $(JOBS)
+
+# The tests built with AddressSanitizer and UndefinedBehaviorSanitizer (run by CI too).
+test-asan: deps
+	cmake -S . -B $(ASAN_BUILD) -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DANTHESIS_SANITIZE=ON -DANTHESIS_BUILD_BENCH=OFF
+	cmake --build $(ASAN_BUILD) -j $(JOBS)
+	ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 ctest --test-dir $(ASAN_BUILD) --output-on-failure -j $(JOBS)
+
+demo: build
+	@mkdir -p out
+	$(ANTHESIS) generate -o out/flower.glb -o out/flower.obj -o out/flower.stl
+	$(ANTHESIS) render out/flower.glb -o out/flower.png --elevation 20
+	$(ANTHESIS) render out/flower.glb -o out/flower_head.png --frame-flowers --elevation 35
+	@echo "demo: wrote out/flower.glb out/flower.obj out/flower.stl out/flower.png out/flower_head.png"
+
+bench: build
+	$(BUILD)/bin/anthesis_bench
+
+clean:
+	rm -rf $(BUILD) $(ASAN_BUILD)

@@ -1,0 +1,5 @@
+anthesis_module(core
+  SOURCES mesh.cpp mesh_edges.cpp polyline.cpp bspline.cpp shapes.cpp laplacian.cpp random.cpp
+          transform.cpp image.cpp file_io.cpp base64.cpp
+  PUBLIC Eigen3::Eigen
+  PRIVATE PkgConfig::STB)

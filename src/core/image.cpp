@@ -1,0 +1,80 @@
+#include "core/image.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/error.h"
+#include "core/file_io.h"
+
+#include <stb/stb_image.h>
+#include <stb/stb_image_write.h>
+
+namespace anthesis::core {
+
+Image::Image(int w, int h, const Vec4& fill) : width(w), height(h) {
+  if (w < 0 || h < 0 || static_cast<long long>(w) * h > (1LL << 28))
+    throw InputError("image: size " + std::to_string(w) + " x " + std::to_string(h) + " is invalid or too large");
+  rgba.resize(static_cast<size_t>(w) * h * 4);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) set(x, y, fill);
+}
+
+void Image::set(int x, int y, const Vec4& c) {
+  uint8_t* p = pixel(x, y);
+  for (int k = 0; k < 4; ++k) p[k] = static_cast<uint8_t>(std::lround(std::clamp(c[k], 0.0, 1.0) * 255.0));
+}
+
+Vec4 Image::sample(double u, double v) const {
+  if (empty()) return Vec4::Ones();
+  const double x = u * width - 0.5, y = v * height - 0.5;
+  const double fx = std::floor(x), fy = std::floor(y);
+  const double tx = x - fx, ty = y - fy;
+  auto wrap = [](long long i, int n) { return static_cast<int>(((i % n) + n) % n); };
+  const int x0 = wrap(static_cast<long long>(fx), width), x1 = wrap(static_cast<long long>(fx) + 1, width);
+  const int y0 = wrap(static_cast<long long>(fy), height), y1 = wrap(static_cast<long long>(fy) + 1, height);
+  Vec4 out;
+  for (int k = 0; k < 4; ++k) {
+    const double a = pixel(x0, y0)[k] * (1 - tx) + pixel(x1, y0)[k] * tx;
+    const double b = pixel(x0, y1)[k] * (1 - tx) + pixel(x1, y1)[k] * tx;
+    out[k] = (a * (1 - ty) + b * ty) / 255.0;
+  }
+  return out;
+}
+
+std::vector<uint8_t> encode_png(const Image& image) {
+  if (image.empty()) throw InputError("png: cannot encode an empty image");
+  std::vector<uint8_t> out;
+  auto sink = [](void* ctx, void* data, int size) {
+    auto* v = static_cast<std::vector<uint8_t>*>(ctx);
+    const auto* b = static_cast<const uint8_t*>(data);
+    v->insert(v->end(), b, b + size);
+  };
+  if (!stbi_write_png_to_func(sink, &out, image.width, image.height, 4, image.rgba.data(), image.width * 4))
+    throw IoError("png: encoding failed");
+  return out;
+}
+
+Image decode_image(const std::vector<uint8_t>& bytes, const std::string& what) {
+  if (bytes.empty()) throw FormatError(what + ": empty image data");
+  int w = 0, h = 0, c = 0;
+  unsigned char* data = stbi_load_from_memory(bytes.data(), static_cast<int>(bytes.size()), &w, &h, &c, 4);
+  if (!data) throw FormatError(what + ": cannot decode image (" + stbi_failure_reason() + ")");
+  Image img;
+  img.width = w;
+  img.height = h;
+  img.rgba.assign(data, data + static_cast<size_t>(w) * h * 4);
+  stbi_image_free(data);
+  return img;
+}
+
+void write_png(const Image& image, const std::string& path) { write_file_atomic(path, encode_png(image)); }
+
+Image read_image(const std::string& path) { return decode_image(read_file(path), path); }
+
+double srgb_to_linear(double c) { return c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4); }
+double linear_to_srgb(double c) {
+  c = std::clamp(c, 0.0, 1.0);
+  return c <= 0.0031308 ? 12.92 * c : 1.055 * std::pow(c, 1.0 / 2.4) - 0.055;
+}
+
+}  // namespace anthesis::core

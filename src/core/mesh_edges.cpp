@@ -1,0 +1,76 @@
+#include "core/mesh_edges.h"
+
+#include <algorithm>
+#include <unordered_map>
+
+namespace anthesis::core {
+
+std::vector<Edge> mesh_edges(const TriangleMesh& mesh) {
+  struct Half {
+    int a, b, face;
+  };
+  std::vector<Half> halves;
+  halves.reserve(mesh.triangles.size() * 3);
+  for (int f = 0; f < mesh.triangle_count(); ++f) {
+    const Triangle& t = mesh.triangles[f];
+    for (int k = 0; k < 3; ++k) halves.push_back({t[k], t[(k + 1) % 3], f});
+  }
+  auto key = [](const Half& h) { return std::pair(std::min(h.a, h.b), std::max(h.a, h.b)); };
+  std::sort(halves.begin(), halves.end(), [&](const Half& x, const Half& y) { return key(x) < key(y); });
+  std::vector<Edge> edges;
+  for (size_t i = 0; i < halves.size();) {
+    const auto k = key(halves[i]);
+    Edge e;
+    e.a = k.first;
+    e.b = k.second;
+    size_t j = i;
+    for (; j < halves.size() && key(halves[j]) == k; ++j) {
+      e.faces.push_back(halves[j].face);
+      if (halves[j].a == e.a)
+        ++e.forward_uses;
+      else
+        ++e.backward_uses;
+    }
+    edges.push_back(std::move(e));
+    i = j;
+  }
+  return edges;
+}
+
+std::vector<std::vector<int>> boundary_loops(const TriangleMesh& mesh) {
+  // Directed boundary half-edges in the winding of their one triangle.
+  std::unordered_multimap<int, int> next;
+  for (const Edge& e : mesh_edges(mesh)) {
+    if (!e.is_boundary()) continue;
+    if (e.forward_uses == 1)
+      next.emplace(e.a, e.b);
+    else
+      next.emplace(e.b, e.a);
+  }
+  std::vector<std::vector<int>> loops;
+  while (!next.empty()) {
+    auto it = next.begin();
+    const int start = it->first;
+    std::vector<int> loop{start};
+    int cur = it->second;
+    next.erase(it);
+    while (cur != start) {
+      loop.push_back(cur);
+      auto nx = next.find(cur);
+      if (nx == next.end()) break;  // open chain at a non-manifold vertex
+      cur = nx->second;
+      next.erase(nx);
+    }
+    loops.push_back(std::move(loop));
+  }
+  return loops;
+}
+
+std::vector<std::vector<int>> vertex_faces(const TriangleMesh& mesh) {
+  std::vector<std::vector<int>> vf(mesh.positions.size());
+  for (int f = 0; f < mesh.triangle_count(); ++f)
+    for (int v : mesh.triangles[f]) vf[v].push_back(f);
+  return vf;
+}
+
+}  // namespace anthesis::core

@@ -1,0 +1,31 @@
+#pragma once
+/// Edge and boundary queries on a TriangleMesh (by vertex index, not by position).
+#include <vector>
+
+#include "core/mesh.h"
+
+namespace anthesis::core {
+
+/// One undirected edge (a < b) and the triangles that use it.
+struct Edge {
+  int a = 0;
+  int b = 0;
+  std::vector<int> faces;       ///< triangles using the edge
+  int forward_uses = 0;         ///< times it is traversed a -> b by a triangle
+  int backward_uses = 0;        ///< times it is traversed b -> a
+  bool is_boundary() const { return faces.size() == 1; }
+  bool is_manifold() const { return faces.size() <= 2; }
+};
+
+/// All undirected edges of the mesh, sorted by (a, b).
+std::vector<Edge> mesh_edges(const TriangleMesh& mesh);
+
+/// Boundary loops as vertex cycles (each edge used by exactly one triangle), following the
+/// triangles' winding. Non-manifold boundary vertices may split a loop; every boundary edge
+/// appears in exactly one returned loop.
+std::vector<std::vector<int>> boundary_loops(const TriangleMesh& mesh);
+
+/// For each vertex, the triangles that use it.
+std::vector<std::vector<int>> vertex_faces(const TriangleMesh& mesh);
+
+}  // namespace anthesis::core

@@ -1,0 +1,26 @@
+#pragma once
+/// Basic math types of Anthesis: double precision, metres, right-handed, +Y up.
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+namespace anthesis::core {
+
+using Vec2 = Eigen::Vector2d;
+using Vec3 = Eigen::Vector3d;
+using Vec4 = Eigen::Vector4d;
+using Mat3 = Eigen::Matrix3d;
+using Mat4 = Eigen::Matrix4d;
+using Quat = Eigen::Quaterniond;
+
+constexpr double kPi = 3.14159265358979323846;
+
+inline double deg_to_rad(double deg) { return deg * kPi / 180.0; }
+inline double rad_to_deg(double rad) { return rad * 180.0 / kPi; }
+
+/// True when every component is finite (no NaN, no infinity).
+template <typename Derived>
+bool all_finite(const Eigen::MatrixBase<Derived>& v) {
+  return v.allFinite();
+}
+
+}  // namespace anthesis::core
