@@ -1,0 +1,64 @@
+#pragma once
+/// An organ of a flower: its kind, mesh, skeleton, material, place in the organ tree.
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <variant>
+#include <vector>
+
+#include "core/image.h"
+#include "core/mesh.h"
+#include "core/polyline.h"
+#include "core/transform.h"
+
+namespace anthesis::flower {
+
+using core::Vec3;
+using core::Vec4;
+
+enum class OrganKind { Stem, Receptacle, Pistil, Stamen, Petal, Sepal, Leaf, Bract, Other };
+
+/// Every kind, in declaration order.
+inline constexpr OrganKind kAllOrganKinds[] = {OrganKind::Stem,  OrganKind::Receptacle, OrganKind::Pistil,
+                                               OrganKind::Stamen, OrganKind::Petal,     OrganKind::Sepal,
+                                               OrganKind::Leaf,  OrganKind::Bract,      OrganKind::Other};
+
+/// "stem", "receptacle", ... ("other" is a part of unknown kind read from a foreign file).
+std::string_view organ_kind_name(OrganKind kind);
+/// The kind named `name`; std::nullopt when it is none.
+std::optional<OrganKind> organ_kind_from_name(std::string_view name);
+/// Sheets (petal, sepal, leaf, bract) are open surfaces seen from both sides.
+bool is_sheet(OrganKind kind);
+
+/// PBR metallic-roughness material, as glTF holds it.
+struct Material {
+  Vec4 base_color = Vec4(0.8, 0.8, 0.8, 1.0);  ///< linear RGBA in [0,1]
+  double metallic = 0.0;                        ///< [0,1]
+  double roughness = 0.6;                       ///< [0,1]
+  bool double_sided = false;                    ///< true for sheets
+  /// Base colour texture (sRGB), multiplied by base_color; shared between organs that use it.
+  std::shared_ptr<const core::Image> texture;
+
+  bool operator==(const Material& o) const {
+    return base_color == o.base_color && metallic == o.metallic && roughness == o.roughness &&
+           double_sided == o.double_sided && texture == o.texture;
+  }
+};
+
+/// Free-form organ attributes (the parameters that made it, measurements, provenance).
+using AttributeValue = std::variant<bool, double, std::string, std::vector<double>>;
+using Attributes = std::map<std::string, AttributeValue>;
+
+struct Organ {
+  OrganKind kind = OrganKind::Other;
+  core::TriangleMesh mesh;                 ///< in the organ's own frame
+  std::optional<core::Polyline> skeleton;  ///< shaft axis or central vein, organ frame
+  Material material;
+  int parent = -1;                         ///< index into Plant::organs, -1 for a root
+  core::Transform local;                   ///< organ frame -> parent frame
+  Attributes attributes;
+};
+
+}  // namespace anthesis::flower

@@ -1,0 +1,82 @@
+#include "flower/plant.h"
+
+#include <string>
+
+#include "core/error.h"
+
+namespace anthesis::flower {
+
+int Plant::add(Organ organ) {
+  const int index = static_cast<int>(organs.size());
+  if (organ.parent < -1 || organ.parent >= index)
+    throw InputError("plant: organ " + std::to_string(index) + " has parent " + std::to_string(organ.parent) +
+                     ", which is not an earlier organ");
+  organs.push_back(std::move(organ));
+  return index;
+}
+
+std::vector<int> Plant::kind_indices() const {
+  std::vector<int> rank(organs.size());
+  std::map<OrganKind, int> next;
+  for (size_t i = 0; i < organs.size(); ++i) rank[i] = next[organs[i].kind]++;
+  return rank;
+}
+
+std::string Plant::organ_name(int index) const {
+  int rank = 0;
+  for (int i = 0; i < index; ++i)
+    if (organs[i].kind == organs[index].kind) ++rank;
+  return std::string(organ_kind_name(organs[index].kind)) + "." + std::to_string(rank);
+}
+
+int Plant::count(OrganKind kind) const {
+  int n = 0;
+  for (const Organ& o : organs) n += o.kind == kind;
+  return n;
+}
+
+core::Mat4 Plant::world_matrix(int index) const {
+  core::Mat4 m = core::Mat4::Identity();
+  for (int i = index; i >= 0; i = organs[i].parent) m = organs[i].local.matrix() * m;
+  return m;
+}
+
+core::TriangleMesh Plant::world_mesh(int index) const {
+  core::TriangleMesh m = organs[index].mesh;
+  m.transform(world_matrix(index));
+  return m;
+}
+
+core::TriangleMesh Plant::merged_mesh(bool with_colors) const {
+  core::TriangleMesh all;
+  for (int i = 0; i < static_cast<int>(organs.size()); ++i) {
+    core::TriangleMesh m = world_mesh(i);
+    if (with_colors) m.colors.assign(m.positions.size(), organs[i].material.base_color);
+    all.append(m);
+  }
+  return all;
+}
+
+core::Bounds Plant::bounds() const {
+  core::Bounds b;
+  for (int i = 0; i < static_cast<int>(organs.size()); ++i) b.add(world_mesh(i).bounds());
+  return b;
+}
+
+void Plant::check() const {
+  for (size_t i = 0; i < organs.size(); ++i) {
+    const Organ& o = organs[i];
+    const std::string what = "organ " + std::to_string(i) + " (" + organ_name(static_cast<int>(i)) + ")";
+    if (o.parent < -1 || o.parent >= static_cast<int>(i))
+      throw InputError(what + ": parent " + std::to_string(o.parent) + " is not an earlier organ");
+    if (!o.local.is_finite()) throw InputError(what + ": transform is not finite");
+    if (o.local.scale.cwiseAbs().minCoeff() <= 0.0) throw InputError(what + ": transform has a zero scale");
+    o.mesh.check(what.c_str());
+    if (!o.material.base_color.allFinite()) throw InputError(what + ": base colour is not finite");
+  }
+  for (const FlowerUnit& f : inflorescence.flowers)
+    if (f.root < 0 || f.root >= static_cast<int>(organs.size()))
+      throw InputError("plant: flower '" + f.name + "' has root organ " + std::to_string(f.root) + ", which does not exist");
+}
+
+}  // namespace anthesis::flower

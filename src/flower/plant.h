@@ -1,0 +1,46 @@
+#pragma once
+/// The botanical model every pipeline ends in: a tree of organs, grouped into flowers.
+#include <string>
+#include <vector>
+
+#include "flower/organ.h"
+
+namespace anthesis::flower {
+
+/// One flower of an inflorescence: the organ at its base (usually its receptacle) and name.
+struct FlowerUnit {
+  std::string name;
+  int root = -1;  ///< organ index
+};
+
+/// How the flowers sit on the stems: "solitary", "raceme", "umbel", ... (paper 002).
+struct Inflorescence {
+  std::string type = "solitary";
+  std::vector<FlowerUnit> flowers;
+};
+
+struct Plant {
+  std::string name = "plant";
+  std::vector<Organ> organs;  ///< a parent always comes before its children
+  Inflorescence inflorescence;
+
+  /// Appends an organ and returns its index; throws InputError if its parent is not earlier.
+  int add(Organ organ);
+  /// "petal.3": kind and the organ's rank among organs of its kind.
+  std::string organ_name(int index) const;
+  /// Index of each organ among those of its kind.
+  std::vector<int> kind_indices() const;
+  int count(OrganKind kind) const;
+  /// Organ frame -> plant frame, as a 4x4 matrix.
+  core::Mat4 world_matrix(int index) const;
+  /// The organ's mesh in plant coordinates.
+  core::TriangleMesh world_mesh(int index) const;
+  /// All organs in plant coordinates as one mesh (vertex colours from the base colours when
+  /// `with_colors`).
+  core::TriangleMesh merged_mesh(bool with_colors = false) const;
+  core::Bounds bounds() const;
+  /// Throws InputError naming the first organ with a bad parent, transform or mesh.
+  void check() const;
+};
+
+}  // namespace anthesis::flower
