@@ -1,0 +1,505 @@
+#include "io/gltf.h"
+
+#include <tiny_gltf.h>
+
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <map>
+#include <sstream>
+
+#include "core/error.h"
+#include "core/file_io.h"
+
+namespace anthesis::io {
+
+namespace {
+
+using core::Vec2;
+using core::Vec3;
+using core::Vec4;
+
+constexpr int kArrayBuffer = 34962;
+constexpr int kElementArrayBuffer = 34963;
+
+class Builder {
+ public:
+  explicit Builder(tinygltf::Model& m) : model_(m) { model_.buffers.emplace_back(); }
+
+  int add_view(const void* data, size_t bytes, int target) {
+    auto& buf = model_.buffers[0].data;
+    while (buf.size() % 4) buf.push_back(0);
+    tinygltf::BufferView v;
+    v.buffer = 0;
+    v.byteOffset = buf.size();
+    v.byteLength = bytes;
+    if (target) v.target = target;
+    const auto* b = static_cast<const uint8_t*>(data);
+    buf.insert(buf.end(), b, b + bytes);
+    model_.bufferViews.push_back(v);
+    return static_cast<int>(model_.bufferViews.size()) - 1;
+  }
+
+  template <int N, typename V>
+  int add_float_accessor(const std::vector<V>& values, int type, bool minmax, bool normalize = false) {
+    std::vector<float> f;
+    f.reserve(values.size() * N);
+    std::vector<double> lo(N, INFINITY), hi(N, -INFINITY);
+    for (const V& v : values) {
+      V w = v;
+      if (normalize) {
+        const double len = w.norm();
+        w = len > 0.0 ? V(w / len) : V(V::UnitY());
+      }
+      for (int k = 0; k < N; ++k) {
+        const float x = static_cast<float>(w[k]);
+        f.push_back(x);
+        lo[k] = std::min(lo[k], static_cast<double>(x));
+        hi[k] = std::max(hi[k], static_cast<double>(x));
+      }
+    }
+    tinygltf::Accessor a;
+    a.bufferView = add_view(f.data(), f.size() * sizeof(float), kArrayBuffer);
+    a.componentType = TINYGLTF_COMPONENT_TYPE_FLOAT;
+    a.count = values.size();
+    a.type = type;
+    if (minmax) {
+      a.minValues = lo;
+      a.maxValues = hi;
+    }
+    model_.accessors.push_back(a);
+    return static_cast<int>(model_.accessors.size()) - 1;
+  }
+
+  int add_indices(const std::vector<core::Triangle>& tris, int vertex_count) {
+    tinygltf::Accessor a;
+    a.count = tris.size() * 3;
+    a.type = TINYGLTF_TYPE_SCALAR;
+    if (vertex_count <= 65535) {
+      std::vector<uint16_t> idx;
+      for (const auto& t : tris)
+        for (int v : t) idx.push_back(static_cast<uint16_t>(v));
+      a.componentType = TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT;
+      a.bufferView = add_view(idx.data(), idx.size() * 2, kElementArrayBuffer);
+    } else {
+      std::vector<uint32_t> idx;
+      for (const auto& t : tris)
+        for (int v : t) idx.push_back(static_cast<uint32_t>(v));
+      a.componentType = TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT;
+      a.bufferView = add_view(idx.data(), idx.size() * 4, kElementArrayBuffer);
+    }
+    model_.accessors.push_back(a);
+    return static_cast<int>(model_.accessors.size()) - 1;
+  }
+
+  int material(const flower::Material& m) {
+    for (size_t i = 0; i < materials_.size(); ++i)
+      if (materials_[i] == m) return static_cast<int>(i);
+    tinygltf::Material g;
+    g.name = "material." + std::to_string(materials_.size());
+    g.pbrMetallicRoughness.baseColorFactor = {m.base_color[0], m.base_color[1], m.base_color[2], m.base_color[3]};
+    g.pbrMetallicRoughness.metallicFactor = m.metallic;
+    g.pbrMetallicRoughness.roughnessFactor = m.roughness;
+    g.doubleSided = m.double_sided;
+    if (m.base_color[3] < 1.0) g.alphaMode = "BLEND";
+    if (m.texture) g.pbrMetallicRoughness.baseColorTexture.index = texture(m.texture.get());
+    model_.materials.push_back(g);
+    materials_.push_back(m);
+    return static_cast<int>(materials_.size()) - 1;
+  }
+
+ private:
+  int texture(const core::Image* img) {
+    auto it = textures_.find(img);
+    if (it != textures_.end()) return it->second;
+    if (model_.samplers.empty()) {
+      tinygltf::Sampler s;
+      s.magFilter = TINYGLTF_TEXTURE_FILTER_LINEAR;
+      s.minFilter = TINYGLTF_TEXTURE_FILTER_LINEAR_MIPMAP_LINEAR;
+      s.wrapS = TINYGLTF_TEXTURE_WRAP_CLAMP_TO_EDGE;
+      s.wrapT = TINYGLTF_TEXTURE_WRAP_CLAMP_TO_EDGE;
+      model_.samplers.push_back(s);
+    }
+    const std::vector<uint8_t> png = core::encode_png(*img);
+    tinygltf::Image gi;
+    gi.name = "texture." + std::to_string(model_.images.size());
+    gi.mimeType = "image/png";
+    gi.bufferView = add_view(png.data(), png.size(), 0);
+    model_.images.push_back(gi);
+    tinygltf::Texture t;
+    t.source = static_cast<int>(model_.images.size()) - 1;
+    t.sampler = 0;
+    model_.textures.push_back(t);
+    const int index = static_cast<int>(model_.textures.size()) - 1;
+    textures_[img] = index;
+    return index;
+  }
+
+  tinygltf::Model& model_;
+  std::vector<flower::Material> materials_;
+  std::map<const core::Image*, int> textures_;
+};
+
+tinygltf::Value attribute_value(const flower::AttributeValue& v) {
+  return std::visit(
+      [](const auto& x) -> tinygltf::Value {
+        using T = std::decay_t<decltype(x)>;
+        if constexpr (std::is_same_v<T, std::vector<double>>) {
+          tinygltf::Value::Array a;
+          for (double d : x) a.emplace_back(d);
+          return tinygltf::Value(std::move(a));
+        } else {
+          return tinygltf::Value(x);
+        }
+      },
+      v);
+}
+
+}  // namespace
+
+std::vector<uint8_t> gltf_bytes(const flower::Plant& plant, const GltfWriteOptions& opt) {
+  plant.check();
+  tinygltf::Model model;
+  model.asset.version = "2.0";
+  model.asset.generator = "Anthesis";
+  Builder b(model);
+  tinygltf::Scene scene;
+  scene.name = plant.name;
+  const std::vector<int> rank = plant.kind_indices();
+  for (size_t i = 0; i < plant.organs.size(); ++i) {
+    const flower::Organ& o = plant.organs[i];
+    const std::string name = std::string(flower::organ_kind_name(o.kind)) + "." + std::to_string(rank[i]);
+    tinygltf::Node node;
+    node.name = name;
+    const core::Transform& t = o.local;
+    if (t.translation != Vec3::Zero()) node.translation = {t.translation.x(), t.translation.y(), t.translation.z()};
+    if (!t.rotation.coeffs().isApprox(core::Quat::Identity().coeffs())) {
+      const core::Quat q = t.rotation.normalized();
+      node.rotation = {q.x(), q.y(), q.z(), q.w()};
+    }
+    if (t.scale != Vec3::Ones()) node.scale = {t.scale.x(), t.scale.y(), t.scale.z()};
+    if (!o.mesh.empty()) {
+      tinygltf::Primitive p;
+      p.mode = TINYGLTF_MODE_TRIANGLES;
+      p.attributes["POSITION"] = b.add_float_accessor<3>(o.mesh.positions, TINYGLTF_TYPE_VEC3, true);
+      if (o.mesh.has_normals())
+        p.attributes["NORMAL"] = b.add_float_accessor<3>(o.mesh.normals, TINYGLTF_TYPE_VEC3, false, true);
+      if (o.mesh.has_uvs()) p.attributes["TEXCOORD_0"] = b.add_float_accessor<2>(o.mesh.uvs, TINYGLTF_TYPE_VEC2, false);
+      if (o.mesh.has_colors()) {
+        std::vector<Vec4> c = o.mesh.colors;
+        for (Vec4& x : c) x = x.cwiseMax(0.0).cwiseMin(1.0);
+        p.attributes["COLOR_0"] = b.add_float_accessor<4>(c, TINYGLTF_TYPE_VEC4, false);
+      }
+      p.indices = b.add_indices(o.mesh.triangles, o.mesh.vertex_count());
+      p.material = b.material(o.material);
+      tinygltf::Mesh mesh;
+      mesh.name = name;
+      mesh.primitives.push_back(p);
+      model.meshes.push_back(mesh);
+      node.mesh = static_cast<int>(model.meshes.size()) - 1;
+    }
+    if (opt.write_extras) {
+      tinygltf::Value::Object extras;
+      extras["kind"] = tinygltf::Value(std::string(flower::organ_kind_name(o.kind)));
+      if (!o.attributes.empty()) {
+        tinygltf::Value::Object attrs;
+        for (const auto& [k, v] : o.attributes) attrs[k] = attribute_value(v);
+        extras["attributes"] = tinygltf::Value(std::move(attrs));
+      }
+      tinygltf::Value::Object root;
+      root["anthesis"] = tinygltf::Value(std::move(extras));
+      node.extras = tinygltf::Value(std::move(root));
+    }
+    model.nodes.push_back(node);
+    if (o.parent < 0)
+      scene.nodes.push_back(static_cast<int>(i));
+    else
+      model.nodes[o.parent].children.push_back(static_cast<int>(i));
+  }
+  model.scenes.push_back(scene);
+  model.defaultScene = 0;
+  if (model.buffers[0].data.empty()) model.buffers.clear();
+  tinygltf::TinyGLTF writer;
+  std::ostringstream out;
+  if (!writer.WriteGltfSceneToStream(&model, out, !opt.binary, opt.binary)) throw IoError("glTF: serialisation failed");
+  const std::string s = out.str();
+  return {s.begin(), s.end()};
+}
+
+void write_gltf(const flower::Plant& plant, const std::string& path) {
+  const std::string ext = core::file_extension(path);
+  if (ext != "glb" && ext != "gltf") throw InputError(path + ": a glTF file must end in .glb or .gltf");
+  GltfWriteOptions opt;
+  opt.binary = ext == "glb";
+  core::write_file_atomic(path, gltf_bytes(plant, opt));
+}
+
+namespace {
+
+/// Reads accessor data with full bounds checks, converting to doubles.
+class AccessorReader {
+ public:
+  AccessorReader(const tinygltf::Model& m, std::string what) : m_(m), what_(std::move(what)) {}
+
+  std::vector<double> read(int index, int want_components, const char* role) const {
+    if (index < 0 || index >= static_cast<int>(m_.accessors.size()))
+      fail(std::string(role) + " accessor " + std::to_string(index) + " does not exist");
+    const tinygltf::Accessor& a = m_.accessors[index];
+    const int comps = tinygltf::GetNumComponentsInType(a.type);
+    if (comps != want_components)
+      fail(std::string(role) + " accessor " + std::to_string(index) + " has " + std::to_string(comps) +
+           " components, expected " + std::to_string(want_components));
+    if (a.sparse.isSparse) fail(std::string(role) + " accessor " + std::to_string(index) + " is sparse (not supported)");
+    const int csize = tinygltf::GetComponentSizeInBytes(a.componentType);
+    if (csize <= 0) fail(std::string(role) + " accessor has an unknown component type");
+    std::vector<double> out(a.count * comps, 0.0);
+    if (a.count == 0) return out;
+    if (a.bufferView < 0) return out;  // all zeros, as the spec says
+    if (a.bufferView >= static_cast<int>(m_.bufferViews.size())) fail(std::string(role) + " accessor's bufferView does not exist");
+    const tinygltf::BufferView& v = m_.bufferViews[a.bufferView];
+    if (v.buffer < 0 || v.buffer >= static_cast<int>(m_.buffers.size())) fail("bufferView's buffer does not exist");
+    const auto& buf = m_.buffers[v.buffer].data;
+    const size_t elem = static_cast<size_t>(csize) * comps;
+    const size_t stride = v.byteStride ? v.byteStride : elem;
+    const size_t need = a.byteOffset + stride * (a.count - 1) + elem;
+    if (v.byteOffset + v.byteLength > buf.size() || need > v.byteLength)
+      fail(std::string(role) + " accessor " + std::to_string(index) + " reads past the end of its buffer");
+    const uint8_t* base = buf.data() + v.byteOffset + a.byteOffset;
+    for (size_t i = 0; i < a.count; ++i)
+      for (int k = 0; k < comps; ++k) {
+        const uint8_t* p = base + i * stride + static_cast<size_t>(k) * csize;
+        out[i * comps + k] = component(p, a.componentType, a.normalized);
+      }
+    for (double d : out)
+      if (!std::isfinite(d)) fail(std::string(role) + " accessor " + std::to_string(index) + " holds a non-finite value");
+    return out;
+  }
+
+  [[noreturn]] void fail(const std::string& msg) const { throw FormatError(what_ + ": " + msg); }
+
+ private:
+  static double component(const uint8_t* p, int type, bool normalized) {
+    switch (type) {
+      case TINYGLTF_COMPONENT_TYPE_FLOAT: {
+        float f;
+        std::memcpy(&f, p, 4);
+        return f;
+      }
+      case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return normalized ? p[0] / 255.0 : p[0];
+      case TINYGLTF_COMPONENT_TYPE_BYTE: {
+        const double x = static_cast<int8_t>(p[0]);
+        return normalized ? std::max(x / 127.0, -1.0) : x;
+      }
+      case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: {
+        uint16_t s;
+        std::memcpy(&s, p, 2);
+        return normalized ? s / 65535.0 : s;
+      }
+      case TINYGLTF_COMPONENT_TYPE_SHORT: {
+        int16_t s;
+        std::memcpy(&s, p, 2);
+        return normalized ? std::max(s / 32767.0, -1.0) : s;
+      }
+      case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: {
+        uint32_t u;
+        std::memcpy(&u, p, 4);
+        return u;
+      }
+      default: return 0.0;
+    }
+  }
+  const tinygltf::Model& m_;
+  std::string what_;
+};
+
+core::Mat4 node_matrix(const tinygltf::Node& n) {
+  core::Mat4 m = core::Mat4::Identity();
+  if (n.matrix.size() == 16) {
+    for (int c = 0; c < 4; ++c)
+      for (int r = 0; r < 4; ++r) m(r, c) = n.matrix[c * 4 + r];
+    return m;
+  }
+  core::Transform t;
+  if (n.translation.size() == 3) t.translation = Vec3(n.translation[0], n.translation[1], n.translation[2]);
+  if (n.rotation.size() == 4) t.rotation = core::Quat(n.rotation[3], n.rotation[0], n.rotation[1], n.rotation[2]).normalized();
+  if (n.scale.size() == 3) t.scale = Vec3(n.scale[0], n.scale[1], n.scale[2]);
+  return t.matrix();
+}
+
+struct GltfImporter {
+  const tinygltf::Model& model;
+  AccessorReader reader;
+  flower::Plant plant;
+  std::map<int, std::shared_ptr<const core::Image>> images;
+  int depth_limit = 64;
+
+  core::TriangleMesh mesh(int index, flower::Material& material) {
+    core::TriangleMesh out;
+    const tinygltf::Mesh& gm = model.meshes[index];
+    bool first = true;
+    for (const tinygltf::Primitive& p : gm.primitives) {
+      if (p.mode != TINYGLTF_MODE_TRIANGLES && p.mode != -1) continue;  // points and lines are not surfaces
+      auto pos_it = p.attributes.find("POSITION");
+      if (pos_it == p.attributes.end()) reader.fail("mesh " + std::to_string(index) + " has a primitive without POSITION");
+      core::TriangleMesh m;
+      const auto pos = reader.read(pos_it->second, 3, "POSITION");
+      const size_t n = pos.size() / 3;
+      for (size_t i = 0; i < n; ++i) m.positions.emplace_back(pos[3 * i], pos[3 * i + 1], pos[3 * i + 2]);
+      if (auto it = p.attributes.find("NORMAL"); it != p.attributes.end()) {
+        const auto nr = reader.read(it->second, 3, "NORMAL");
+        if (nr.size() == pos.size())
+          for (size_t i = 0; i < n; ++i) m.normals.emplace_back(nr[3 * i], nr[3 * i + 1], nr[3 * i + 2]);
+      }
+      if (auto it = p.attributes.find("TEXCOORD_0"); it != p.attributes.end()) {
+        const auto uv = reader.read(it->second, 2, "TEXCOORD_0");
+        if (uv.size() == 2 * n)
+          for (size_t i = 0; i < n; ++i) m.uvs.emplace_back(uv[2 * i], uv[2 * i + 1]);
+      }
+      if (auto it = p.attributes.find("COLOR_0"); it != p.attributes.end()) {
+        const int comps = tinygltf::GetNumComponentsInType(model.accessors.at(it->second).type);
+        const auto c = reader.read(it->second, comps == 3 ? 3 : 4, "COLOR_0");
+        if (c.size() == static_cast<size_t>(comps) * n)
+          for (size_t i = 0; i < n; ++i)
+            m.colors.emplace_back(c[comps * i], c[comps * i + 1], c[comps * i + 2], comps == 4 ? c[4 * i + 3] : 1.0);
+      }
+      std::vector<double> idx;
+      if (p.indices >= 0) {
+        idx = reader.read(p.indices, 1, "indices");
+      } else {
+        for (size_t i = 0; i < n; ++i) idx.push_back(static_cast<double>(i));
+      }
+      if (idx.size() % 3) reader.fail("mesh " + std::to_string(index) + " has an index count that is not a multiple of 3");
+      for (size_t i = 0; i < idx.size(); i += 3) {
+        core::Triangle t;
+        for (int k = 0; k < 3; ++k) {
+          if (idx[i + k] < 0 || idx[i + k] >= static_cast<double>(n))
+            reader.fail("mesh " + std::to_string(index) + " has vertex index " + std::to_string(static_cast<long long>(idx[i + k])) +
+                        " outside [0, " + std::to_string(n) + ")");
+          t[k] = static_cast<int>(idx[i + k]);
+        }
+        m.triangles.push_back(t);
+      }
+      if (first && p.material >= 0 && p.material < static_cast<int>(model.materials.size()))
+        material = read_material(model.materials[p.material]);
+      first = false;
+      out.append(m);
+    }
+    return out;
+  }
+
+  flower::Material read_material(const tinygltf::Material& gm) {
+    flower::Material m;
+    const auto& f = gm.pbrMetallicRoughness.baseColorFactor;
+    if (f.size() == 4) m.base_color = Vec4(f[0], f[1], f[2], f[3]);
+    m.metallic = gm.pbrMetallicRoughness.metallicFactor;
+    m.roughness = gm.pbrMetallicRoughness.roughnessFactor;
+    m.double_sided = gm.doubleSided;
+    const int ti = gm.pbrMetallicRoughness.baseColorTexture.index;
+    if (ti >= 0 && ti < static_cast<int>(model.textures.size())) {
+      const int src = model.textures[ti].source;
+      if (src >= 0 && src < static_cast<int>(model.images.size())) m.texture = image(src);
+    }
+    return m;
+  }
+
+  std::shared_ptr<const core::Image> image(int src) {
+    if (auto it = images.find(src); it != images.end()) return it->second;
+    const tinygltf::Image& gi = model.images[src];
+    std::shared_ptr<const core::Image> out;
+    if (gi.width > 0 && gi.height > 0 && gi.bits == 8 && (gi.component == 3 || gi.component == 4) &&
+        gi.image.size() == static_cast<size_t>(gi.width) * gi.height * gi.component) {
+      core::Image img;
+      img.width = gi.width;
+      img.height = gi.height;
+      img.rgba.resize(static_cast<size_t>(gi.width) * gi.height * 4, 255);
+      for (size_t i = 0; i < static_cast<size_t>(gi.width) * gi.height; ++i)
+        for (int k = 0; k < gi.component; ++k) img.rgba[i * 4 + k] = gi.image[i * gi.component + k];
+      out = std::make_shared<const core::Image>(std::move(img));
+    }
+    images[src] = out;
+    return out;
+  }
+
+  void visit(int node_index, int parent_organ, const core::Mat4& pending, int depth) {
+    if (depth > depth_limit) reader.fail("node hierarchy is deeper than " + std::to_string(depth_limit) + " (a cycle?)");
+    if (node_index < 0 || node_index >= static_cast<int>(model.nodes.size()))
+      reader.fail("node " + std::to_string(node_index) + " does not exist");
+    const tinygltf::Node& n = model.nodes[node_index];
+    const core::Mat4 local = pending * node_matrix(n);
+    if (!local.allFinite()) reader.fail("node '" + n.name + "' has a non-finite transform");
+    int organ_index = parent_organ;
+    core::Mat4 child_pending = local;
+    if (n.mesh >= 0) {
+      if (n.mesh >= static_cast<int>(model.meshes.size())) reader.fail("node '" + n.name + "' uses a mesh that does not exist");
+      flower::Organ o;
+      o.mesh = mesh(n.mesh, o.material);
+      const std::string prefix = n.name.substr(0, n.name.find('.'));
+      auto kind = flower::organ_kind_from_name(prefix);
+      if (!kind && n.extras.IsObject() && n.extras.Has("anthesis")) {
+        const auto& ex = n.extras.Get("anthesis");
+        if (ex.Has("kind") && ex.Get("kind").IsString()) kind = flower::organ_kind_from_name(ex.Get("kind").Get<std::string>());
+      }
+      o.kind = kind.value_or(flower::OrganKind::Other);
+      if (!n.name.empty() && !kind) o.attributes["source_name"] = n.name;
+      o.parent = parent_organ;
+      try {
+        o.local = core::Transform::from_matrix(local);
+      } catch (const InputError&) {  // shear or mirror chains: bake into the vertices
+        o.mesh.transform(local);
+        o.local = core::Transform();
+      }
+      if (o.mesh.has_normals())
+        for (Vec3& v : o.mesh.normals) v = v.norm() > 0 ? Vec3(v.normalized()) : Vec3(Vec3::UnitY());
+      organ_index = plant.add(std::move(o));
+      child_pending = core::Mat4::Identity();
+    }
+    for (int c : n.children) visit(c, organ_index, child_pending, depth + 1);
+  }
+};
+
+}  // namespace
+
+flower::Plant gltf_from_bytes(const std::vector<uint8_t>& bytes, const std::string& what, const std::string& base_dir) {
+  if (bytes.size() < 4) throw FormatError(what + ": file is too short to be glTF");
+  tinygltf::TinyGLTF loader;
+  tinygltf::Model model;
+  std::string err, warn;
+  bool ok;
+  if (std::memcmp(bytes.data(), "glTF", 4) == 0) {
+    ok = loader.LoadBinaryFromMemory(&model, &err, &warn, bytes.data(), static_cast<unsigned>(bytes.size()), base_dir);
+  } else {
+    const std::string text(bytes.begin(), bytes.end());
+    ok = loader.LoadASCIIFromString(&model, &err, &warn, text.c_str(), static_cast<unsigned>(text.size()), base_dir);
+  }
+  if (!ok) {
+    while (!err.empty() && (err.back() == '\n' || err.back() == ' ')) err.pop_back();
+    for (char& c : err)
+      if (c == '\n') c = ' ';
+    throw FormatError(what + ": not a valid glTF file (" + (err.empty() ? std::string("unknown error") : err) + ")");
+  }
+  GltfImporter imp{model, AccessorReader(model, what), {}, {}};
+  std::vector<int> roots;
+  const int scene = model.defaultScene >= 0 ? model.defaultScene : 0;
+  if (scene < static_cast<int>(model.scenes.size())) {
+    roots = model.scenes[scene].nodes;
+  } else {  // no scene: every node that is nobody's child
+    std::vector<bool> child(model.nodes.size(), false);
+    for (const auto& n : model.nodes)
+      for (int c : n.children)
+        if (c >= 0 && c < static_cast<int>(child.size())) child[c] = true;
+    for (size_t i = 0; i < child.size(); ++i)
+      if (!child[i]) roots.push_back(static_cast<int>(i));
+  }
+  for (int r : roots) imp.visit(r, -1, core::Mat4::Identity(), 0);
+  if (scene < static_cast<int>(model.scenes.size()) && !model.scenes[scene].name.empty())
+    imp.plant.name = model.scenes[scene].name;
+  imp.plant.check();
+  return std::move(imp.plant);
+}
+
+flower::Plant read_gltf(const std::string& path) {
+  const std::string dir = std::filesystem::path(path).parent_path().string();
+  return gltf_from_bytes(core::read_file(path), path, dir.empty() ? "." : dir);
+}
+
+}  // namespace anthesis::io

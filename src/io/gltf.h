@@ -1,0 +1,29 @@
+#pragma once
+/// glTF 2.0 (.gltf with embedded buffers, .glb) writer and reader for plants.
+/// One node per organ named `kind.index` (`petal.3`), the organ tree as the node tree, PBR
+/// materials (double-sided for sheets), normals, UVs, vertex colours, embedded PNG textures.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "flower/plant.h"
+
+namespace anthesis::io {
+
+struct GltfWriteOptions {
+  bool binary = true;       ///< GLB when true, .gltf JSON with data URIs when false
+  bool write_extras = true; ///< organ kind and attributes in node extras ("anthesis")
+};
+
+/// The file's bytes. Throws InputError when the plant is invalid (Plant::check).
+std::vector<uint8_t> gltf_bytes(const flower::Plant& plant, const GltfWriteOptions& opt = {});
+/// Writes .glb or .gltf (chosen by the extension) atomically.
+void write_gltf(const flower::Plant& plant, const std::string& path);
+
+/// Reads a .glb or .gltf; organs from nodes with meshes, kinds from the node names
+/// (`petal.3`) or extras, else OrganKind::Other. Throws FormatError on a malformed file.
+flower::Plant read_gltf(const std::string& path);
+flower::Plant gltf_from_bytes(const std::vector<uint8_t>& bytes, const std::string& what = "model.glb",
+                              const std::string& base_dir = "");
+
+}  // namespace anthesis::io

@@ -1,0 +1,35 @@
+#pragma once
+/// Meshes and plants in and out by file extension: .glb .gltf .obj .ply .stl .json (plant).
+#include <string>
+
+#include "core/mesh.h"
+#include "flower/plant.h"
+
+namespace anthesis::io {
+
+/// OBJ with an MTL beside it (and PNG textures), one object per organ named `kind.index`.
+void write_obj(const flower::Plant& plant, const std::string& path);
+/// Binary little-endian PLY of the merged plant, with normals, UVs and colours.
+void write_ply(const core::TriangleMesh& mesh, const std::string& path);
+/// Binary STL (float32 facets with normals).
+void write_stl(const core::TriangleMesh& mesh, const std::string& path);
+
+/// OBJ: one organ per object or group (kind from the name when it is `kind.index`).
+flower::Plant read_obj(const std::string& path);
+/// PLY (ascii, binary little or big endian): vertices with optional normals, UVs and colours;
+/// polygon faces are fanned into triangles. A file without faces gives an empty mesh.
+core::TriangleMesh read_ply(const std::string& path);
+core::TriangleMesh ply_from_bytes(const std::vector<uint8_t>& bytes, const std::string& what);
+/// STL (binary or ascii); identical vertex positions are welded.
+core::TriangleMesh read_stl(const std::string& path);
+core::TriangleMesh stl_from_bytes(const std::vector<uint8_t>& bytes, const std::string& what);
+
+/// Any supported file as a plant (PLY and STL give a single organ of kind Other).
+flower::Plant read_plant(const std::string& path);
+/// Any supported file as one mesh in plant coordinates. Throws FormatError on a file without
+/// triangles when `require_triangles`.
+core::TriangleMesh read_mesh(const std::string& path, bool require_triangles = true);
+/// Writes a plant in the format the extension names (.glb .gltf .obj .ply .stl .json).
+void write_plant(const flower::Plant& plant, const std::string& path);
+
+}  // namespace anthesis::io
