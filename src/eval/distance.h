@@ -1,0 +1,82 @@
+#pragma once
+/// Distances between surfaces: Chamfer (mean) and Hausdorff (max), from area-weighted samples
+/// and a kd-tree, refined to exact point-to-triangle distances.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "core/mesh.h"
+#include "core/random.h"
+
+namespace anthesis::eval {
+
+using core::Vec3;
+
+/// Points drawn uniformly by area on a mesh's triangles.
+struct SurfaceSamples {
+  std::vector<Vec3> points;
+  std::vector<int> triangles;  ///< triangle each point lies on
+};
+
+/// `count` points uniform by area (triangle chosen by cumulative area, then uniform
+/// barycentrics). Throws InputError on an empty or zero-area mesh.
+SurfaceSamples sample_surface(const core::TriangleMesh& mesh, int count, core::Random& rng);
+
+/// Exact distance from p to triangle abc (Ericson, Real-Time Collision Detection 5.1.5).
+double point_triangle_distance(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c);
+
+/// Exact nearest-surface distance to one mesh. A kd-tree (nanoflann) holds representative
+/// points of every triangle (its centroid, or the centroids of a regular subdivision for large
+/// triangles) so that each point of a triangle lies within `cover` of one of its
+/// representatives. A query takes the exact distance d0 to the triangles of the nearest few
+/// representatives, then checks every triangle with a representative within d0 + cover: the
+/// true nearest triangle is among them, so the result equals brute force.
+class SurfaceDistance {
+ public:
+  explicit SurfaceDistance(const core::TriangleMesh& mesh);
+  ~SurfaceDistance();
+  SurfaceDistance(const SurfaceDistance&) = delete;
+  SurfaceDistance& operator=(const SurfaceDistance&) = delete;
+  double distance(const Vec3& p) const;
+
+ private:
+  struct Impl;
+  Impl* impl_;
+};
+
+struct DistanceOptions {
+  int samples = 100000;  ///< points drawn on each mesh
+  uint64_t seed = 1;     ///< sampling seed
+};
+
+/// One direction: from samples of `from` to the surface of `to`.
+struct OneSided {
+  double mean = 0.0;
+  double rms = 0.0;
+  double max = 0.0;
+};
+
+struct DistanceReport {
+  OneSided truth_to_other;  ///< completeness: how far the truth is from the other surface
+  OneSided other_to_truth;  ///< accuracy: how far the other surface is from the truth
+  double chamfer = 0.0;     ///< (mean truth->other + mean other->truth) / 2, metres
+  double hausdorff = 0.0;   ///< max of both one-sided maxima, metres
+  double truth_diagonal = 0.0;    ///< bounding-box diagonal of the truth
+  double truth_max_extent = 0.0;  ///< longest bounding-box side of the truth
+  /// Divided by the truth's bounding-box diagonal.
+  double chamfer_by_diagonal() const { return chamfer / truth_diagonal; }
+  double hausdorff_by_diagonal() const { return hausdorff / truth_diagonal; }
+  /// Paper 003's convention: the truth scaled uniformly into a unit cube (longest side 1).
+  double chamfer_unit_cube() const { return chamfer / truth_max_extent; }
+  double hausdorff_unit_cube() const { return hausdorff / truth_max_extent; }
+  int samples = 0;
+};
+
+/// Chamfer and Hausdorff distances between `truth` and `other`.
+DistanceReport compare_meshes(const core::TriangleMesh& truth, const core::TriangleMesh& other,
+                              const DistanceOptions& opt = {});
+
+/// The report as a JSON object (metres and both normalisations).
+std::string distance_report_json(const DistanceReport& r);
+
+}  // namespace anthesis::eval

@@ -1,0 +1,89 @@
+// Self-intersection test of a triangle soup with CGAL's box intersection and exact predicates.
+// CGAL 5.5's PMP::does_self_intersect needs a valid face graph; validate must also judge
+// non-manifold soups, so this follows the same rules on raw triangles.
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/box_intersection_d.h>
+#include <CGAL/intersections.h>
+
+#include <algorithm>
+
+#include "eval/topology.h"
+
+namespace anthesis::eval {
+
+namespace {
+using K = CGAL::Exact_predicates_inexact_constructions_kernel;
+using Point = K::Point_3;
+using Tri = K::Triangle_3;
+using Seg = K::Segment_3;
+using Box = CGAL::Box_intersection_d::Box_with_handle_d<double, 3, const int*, CGAL::Box_intersection_d::ID_FROM_HANDLE>;
+
+struct Finished {};
+}  // namespace
+
+std::vector<std::pair<int, int>> self_intersecting_pairs(const core::TriangleMesh& mesh, size_t limit) {
+  std::vector<Point> pts;
+  pts.reserve(mesh.positions.size());
+  for (const auto& p : mesh.positions) pts.emplace_back(p.x(), p.y(), p.z());
+  std::vector<Box> boxes;
+  std::vector<int> ids;
+  ids.reserve(mesh.triangles.size());
+  for (int t = 0; t < mesh.triangle_count(); ++t) ids.push_back(t);
+  for (int t = 0; t < mesh.triangle_count(); ++t) {
+    const auto& f = mesh.triangles[t];
+    const Tri tri(pts[f[0]], pts[f[1]], pts[f[2]]);
+    if (tri.is_degenerate()) continue;
+    boxes.emplace_back(tri.bbox(), &ids[t]);
+  }
+  std::vector<std::pair<int, int>> out;
+  auto test = [&](const Box& a, const Box& b) {
+    const int ta = *a.handle(), tb = *b.handle();
+    const auto& fa = mesh.triangles[ta];
+    const auto& fb = mesh.triangles[tb];
+    int shared = 0, sa = -1, sb = -1;
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j)
+        if (fa[i] == fb[j]) {
+          ++shared;
+          sa = i;
+          sb = j;
+        }
+    const Tri A(pts[fa[0]], pts[fa[1]], pts[fa[2]]), B(pts[fb[0]], pts[fb[1]], pts[fb[2]]);
+    bool hit = false;
+    if (shared == 0) {
+      hit = CGAL::do_intersect(A, B);
+    } else if (shared == 1) {
+      // Sharing one vertex: they cross iff the edge opposite it in one meets the other.
+      const Seg ea(pts[fa[(sa + 1) % 3]], pts[fa[(sa + 2) % 3]]);
+      const Seg eb(pts[fb[(sb + 1) % 3]], pts[fb[(sb + 2) % 3]]);
+      hit = CGAL::do_intersect(ea, B) || CGAL::do_intersect(eb, A);
+    } else if (shared == 2) {
+      // Sharing an edge: they overlap iff coplanar with the far vertices on the same side.
+      int oa = 0, ob = 0;
+      for (int i = 0; i < 3; ++i) {
+        if (std::find(fb.begin(), fb.end(), fa[i]) == fb.end()) oa = fa[i];
+        if (std::find(fa.begin(), fa.end(), fb[i]) == fa.end()) ob = fb[i];
+      }
+      int e0 = -1, e1 = -1;
+      for (int i = 0; i < 3; ++i)
+        if (fa[i] != oa) (e0 < 0 ? e0 : e1) = fa[i];
+      const Point &p0 = pts[e0], &p1 = pts[e1], &qa = pts[oa], &qb = pts[ob];
+      if (CGAL::orientation(p0, p1, qa, qb) == CGAL::COPLANAR)
+        hit = CGAL::coplanar_orientation(p0, p1, qa, qb) == CGAL::POSITIVE;
+    } else {
+      hit = true;  // the same three vertices twice: a duplicated face
+    }
+    if (hit) {
+      out.emplace_back(std::min(ta, tb), std::max(ta, tb));
+      if (out.size() >= limit) throw Finished{};
+    }
+  };
+  try {
+    CGAL::box_self_intersection_d(boxes.begin(), boxes.end(), test);
+  } catch (const Finished&) {
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+}  // namespace anthesis::eval
