@@ -1,0 +1,4 @@
+anthesis_module(render
+  SOURCES render.cpp
+  PUBLIC anthesis::flower
+  PRIVATE embree TBB::tbb)

@@ -1,0 +1,312 @@
+#include "render/render.h"
+
+#include <embree3/rtcore.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "core/error.h"
+#include "core/polyline.h"
+#include "core/random.h"
+
+namespace anthesis::render {
+
+using core::Vec3;
+using core::Vec4;
+
+namespace {
+
+struct Geometry {
+  core::TriangleMesh mesh;  ///< world coordinates
+  const flower::Organ* organ;
+};
+
+/// Owns the Embree device and scene.
+class Scene {
+ public:
+  explicit Scene(const std::vector<Geometry>& geoms) {
+    device_ = rtcNewDevice("threads=0");
+    if (!device_) throw IoError("render: cannot create an Embree device");
+    scene_ = rtcNewScene(device_);
+    for (size_t i = 0; i < geoms.size(); ++i) {
+      const core::TriangleMesh& m = geoms[i].mesh;
+      RTCGeometry g = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_TRIANGLE);
+      auto* vb = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+                                                             3 * sizeof(float), m.positions.size()));
+      auto* ib = static_cast<unsigned*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                                                                3 * sizeof(unsigned), m.triangles.size()));
+      for (size_t v = 0; v < m.positions.size(); ++v)
+        for (int k = 0; k < 3; ++k) vb[3 * v + k] = static_cast<float>(m.positions[v][k]);
+      for (size_t t = 0; t < m.triangles.size(); ++t)
+        for (int k = 0; k < 3; ++k) ib[3 * t + k] = static_cast<unsigned>(m.triangles[t][k]);
+      rtcCommitGeometry(g);
+      rtcAttachGeometryByID(scene_, g, static_cast<unsigned>(i));
+      rtcReleaseGeometry(g);
+    }
+    rtcCommitScene(scene_);
+  }
+  ~Scene() {
+    rtcReleaseScene(scene_);
+    rtcReleaseDevice(device_);
+  }
+  Scene(const Scene&) = delete;
+  Scene& operator=(const Scene&) = delete;
+
+  bool intersect(const Vec3& o, const Vec3& d, double tfar, RTCRayHit& rh) const {
+    RTCIntersectContext ctx;
+    rtcInitIntersectContext(&ctx);
+    set_ray(rh.ray, o, d, tfar);
+    rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+    rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+    rtcIntersect1(scene_, &ctx, &rh);
+    return rh.hit.geomID != RTC_INVALID_GEOMETRY_ID;
+  }
+  bool occluded(const Vec3& o, const Vec3& d, double tfar, double tnear = 0.0) const {
+    RTCIntersectContext ctx;
+    rtcInitIntersectContext(&ctx);
+    RTCRay r;
+    set_ray(r, o, d, tfar);
+    r.tnear = static_cast<float>(tnear);
+    rtcOccluded1(scene_, &ctx, &r);
+    return r.tfar < 0.0f;
+  }
+
+ private:
+  static void set_ray(RTCRay& r, const Vec3& o, const Vec3& d, double tfar) {
+    r.org_x = static_cast<float>(o.x());
+    r.org_y = static_cast<float>(o.y());
+    r.org_z = static_cast<float>(o.z());
+    r.dir_x = static_cast<float>(d.x());
+    r.dir_y = static_cast<float>(d.y());
+    r.dir_z = static_cast<float>(d.z());
+    r.tnear = 0.0f;
+    r.tfar = static_cast<float>(tfar);
+    r.mask = 0xFFFFFFFFu;
+    r.flags = 0;
+    r.time = 0.0f;
+    r.id = 0;
+  }
+  RTCDevice device_;
+  RTCScene scene_;
+};
+
+/// Cosine-weighted direction about n.
+/// Cosine-weighted direction about n from a point (u1, u2) of the unit square.
+Vec3 cosine_sample(const Vec3& n, double u1, double u2) {
+  const double r = std::sqrt(u1), a = 2.0 * core::kPi * u2;
+  const Vec3 t = core::any_perpendicular(n);
+  const Vec3 b = n.cross(t);
+  return (r * std::cos(a) * t + r * std::sin(a) * b + std::sqrt(std::max(0.0, 1.0 - u1)) * n).normalized();
+}
+
+/// Point i of n of a Fibonacci lattice shifted by (r1, r2) (Cranley-Patterson rotation): a few
+/// rays cover the hemisphere evenly, with a different shift a sample, so the noise is fine.
+void lattice(int i, int n, double r1, double r2, double& u1, double& u2) {
+  const double golden = 0.6180339887498949;
+  u1 = std::fmod((i + 0.5) / n + r1, 1.0);
+  u2 = std::fmod(i * golden + r2, 1.0);
+}
+
+/// ACES filmic curve (Narkowicz 2015 fit).
+double tonemap(double x) {
+  x *= 0.8;
+  return std::clamp((x * (2.51 * x + 0.03)) / (x * (2.43 * x + 0.59) + 0.14), 0.0, 1.0);
+}
+
+void check_options(const RenderOptions& o) {
+  auto range = [](const char* name, double v, double lo, double hi) {
+    if (!(v >= lo && v <= hi))
+      throw InputError(std::string("render: ") + name + " = " + std::to_string(v) + " is outside [" + std::to_string(lo) +
+                       ", " + std::to_string(hi) + "]");
+  };
+  range("width", o.width, 16, 8192);
+  range("height", o.height, 16, 8192);
+  range("elevation", o.elevation, -89, 89);
+  range("azimuth", o.azimuth, -3600, 3600);
+  range("fov", o.fov, 1, 120);
+  range("margin", o.margin, 1, 10);
+  range("antialias", o.antialias, 1, 8);
+  range("ao_samples", o.ao_samples, 0, 256);
+  range("shadow_samples", o.shadow_samples, 1, 64);
+}
+
+}  // namespace
+
+core::Image render_plant(const flower::Plant& plant, const RenderOptions& opt) {
+  check_options(opt);
+  plant.check();
+  std::vector<Geometry> geoms;
+  core::Bounds bounds;
+  for (int i = 0; i < static_cast<int>(plant.organs.size()); ++i) {
+    if (plant.organs[i].mesh.empty()) continue;
+    Geometry g{plant.world_mesh(i), &plant.organs[i]};
+    if (!g.mesh.has_normals()) g.mesh.compute_normals();
+    bounds.add(g.mesh.bounds());
+    geoms.push_back(std::move(g));
+  }
+  if (geoms.empty()) throw InputError("render: the plant has no triangles to draw");
+  const Scene scene(geoms);
+
+  // Camera basis: d points from the plant toward the eye.
+  const double az = core::deg_to_rad(opt.azimuth), el = core::deg_to_rad(opt.elevation);
+  const Vec3 d(std::cos(el) * std::sin(az), std::sin(el), std::cos(el) * std::cos(az));
+  const Vec3 fwd = -d;
+  const Vec3 right = fwd.cross(Vec3::UnitY()).normalized();
+  const Vec3 up = right.cross(fwd);
+  // Tight fit: project every vertex onto the image plane.
+  double x0 = 1e300, x1 = -1e300, y0 = 1e300, y1 = -1e300, z1 = -1e300;
+  auto framed = [&](const Geometry& g) {
+    const auto k = g.organ->kind;
+    return !opt.frame_flowers || (k != flower::OrganKind::Stem && k != flower::OrganKind::Leaf);
+  };
+  core::Bounds frame_bounds;
+  for (const Geometry& g : geoms)
+    if (framed(g)) frame_bounds.add(g.mesh.bounds());
+  if (frame_bounds.empty()) frame_bounds = bounds;
+  for (const Geometry& g : geoms) {
+    if (!framed(g)) continue;
+    for (const Vec3& p : g.mesh.positions) {
+      const Vec3 q = p - frame_bounds.center();
+      x0 = std::min(x0, q.dot(right));
+      x1 = std::max(x1, q.dot(right));
+      y0 = std::min(y0, q.dot(up));
+      y1 = std::max(y1, q.dot(up));
+      z1 = std::max(z1, q.dot(d));
+    }
+  }
+  const double aspect = static_cast<double>(opt.width) / opt.height;
+  const double half_h = std::max({(y1 - y0) / 2.0, (x1 - x0) / 2.0 / aspect, 1e-9}) * opt.margin;
+  const Vec3 look = frame_bounds.center() + right * (x0 + x1) / 2.0 + up * (y0 + y1) / 2.0;
+  const double tan_half = std::tan(core::deg_to_rad(opt.fov) / 2.0);
+  const double scene_radius = std::max(bounds.diagonal() / 2.0, 1e-9);
+  // Perspective: the frame fits at the plane through the nearest point of the plant.
+  const double dist = half_h / tan_half + z1;
+  const Vec3 eye = look + d * (opt.projection == Projection::Perspective ? dist : z1 + scene_radius);
+  const double tfar_primary = 1e30;
+
+  const Vec3 key = (-0.45 * right + 0.85 * up + 0.55 * d).normalized();
+  const Vec3 key_t = core::any_perpendicular(key), key_b = key.cross(key_t);
+  const double ao_dist = 0.3 * scene_radius;
+  const double eps = 1e-5 * scene_radius;
+
+  core::Image img(opt.width, opt.height);
+  const bool transparent = opt.background[3] <= 0.0;
+  Vec3 bg_lin;
+  for (int k = 0; k < 3; ++k) bg_lin[k] = core::srgb_to_linear(opt.background[k]);
+  const int aa = opt.antialias;
+
+  tbb::parallel_for(0, opt.height, [&](int py) {
+    for (int px = 0; px < opt.width; ++px) {
+      core::Random rng(opt.seed, static_cast<uint64_t>(py) * opt.width + px);
+      Vec3 sum = Vec3::Zero();
+      double coverage = 0.0;
+      for (int sy = 0; sy < aa; ++sy)
+        for (int sx = 0; sx < aa; ++sx) {
+          const double fx = (px + (sx + rng.uniform()) / aa) / opt.width * 2.0 - 1.0;
+          const double fy = 1.0 - (py + (sy + rng.uniform()) / aa) / opt.height * 2.0;
+          Vec3 origin, dir;
+          if (opt.projection == Projection::Perspective) {
+            origin = eye;
+            dir = (fwd + right * fx * tan_half * aspect + up * fy * tan_half).normalized();
+          } else {
+            origin = eye + right * fx * half_h * aspect + up * fy * half_h;
+            dir = fwd;
+          }
+          RTCRayHit rh;
+          if (!scene.intersect(origin, dir, tfar_primary, rh)) {
+            if (!transparent) sum += bg_lin;
+            continue;
+          }
+          coverage += 1.0;
+          const Geometry& g = geoms[rh.hit.geomID];
+          const core::Triangle& tri = g.mesh.triangles[rh.hit.primID];
+          const double bu = rh.hit.u, bv = rh.hit.v, bw = 1.0 - bu - bv;
+          Vec3 n = (bw * g.mesh.normals[tri[0]] + bu * g.mesh.normals[tri[1]] + bv * g.mesh.normals[tri[2]]);
+          Vec3 ng(rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z);
+          ng = ng.norm() > 0 ? Vec3(ng.normalized()) : n;
+          if (n.norm() < 1e-12) n = ng;
+          n.normalize();
+          if (ng.dot(dir) > 0) ng = -ng;  // seen from this side
+          if (n.dot(ng) < 0) n = -n;
+          const flower::Material& mat = g.organ->material;
+          Vec3 base = mat.base_color.head<3>();
+          if (g.mesh.has_colors())
+            base = base.cwiseProduct((bw * g.mesh.colors[tri[0]] + bu * g.mesh.colors[tri[1]] + bv * g.mesh.colors[tri[2]]).head<3>());
+          if (mat.texture && g.mesh.has_uvs()) {
+            const core::Vec2 uv = bw * g.mesh.uvs[tri[0]] + bu * g.mesh.uvs[tri[1]] + bv * g.mesh.uvs[tri[2]];
+            const Vec4 t = mat.texture->sample(uv.x(), uv.y());
+            for (int k = 0; k < 3; ++k) base[k] *= core::srgb_to_linear(t[k]);
+          }
+          const Vec3 p = origin + dir * rh.ray.tfar + ng * eps;
+          // Smooth normals on coarse facets light parts that the facets themselves shadow
+          // (the shadow terminator problem): secondary rays skip the first part of a facet's size.
+          const double bias = 0.4 * std::sqrt(g.mesh.triangle_area(static_cast<int>(rh.hit.primID)));
+          // Key light with soft shadows.
+          double vis = 0.0;
+          const double ndl = n.dot(key);
+          for (int s = 0; s < opt.shadow_samples; ++s) {
+            const double r = 0.06 * std::sqrt(rng.uniform()), a = 2.0 * core::kPi * rng.uniform();
+            const Vec3 l = (key + r * std::cos(a) * key_t + r * std::sin(a) * key_b).normalized();
+            const Vec3 po = ng.dot(l) >= 0 ? p : Vec3(p - 2.0 * ng * eps);
+            vis += scene.occluded(po, l, 1e30, bias) ? 0.0 : 1.0;
+          }
+          vis /= opt.shadow_samples;
+          // Sky light with ambient occlusion: brighter from above.
+          double sky = 0.0;
+          if (opt.ao_samples > 0) {
+            const double r1 = rng.uniform(), r2 = rng.uniform();
+            for (int s = 0; s < opt.ao_samples; ++s) {
+              double u1, u2;
+              lattice(s, opt.ao_samples, r1, r2, u1, u2);
+              Vec3 l = cosine_sample(n, u1, u2);
+              // Rays about the shading normal may dip below the true surface: mirror them up.
+              if (l.dot(ng) < 0) l -= 2.0 * l.dot(ng) * ng;
+              if (!scene.occluded(p, l, ao_dist, bias)) sky += 0.55 + 0.45 * l.y();
+            }
+            sky /= opt.ao_samples;
+          } else {
+            sky = 0.55 + 0.45 * n.y();
+          }
+          const bool sheet = mat.double_sided;
+          const double diffuse = std::max(0.0, ndl) * vis;
+          // Thin sheets let some light through from behind (petals glow against the light).
+          const double through = sheet ? 0.35 * std::max(0.0, -ndl) * vis : 0.0;
+          const Vec3 h = (key - dir).normalized();
+          const double shin = 2.0 + 60.0 * (1.0 - mat.roughness) * (1.0 - mat.roughness);
+          const double spec = ndl > 0 ? 0.12 * (1.0 - mat.roughness) * std::pow(std::max(0.0, n.dot(h)), shin) * vis : 0.0;
+          const Vec3 c = base * (2.3 * diffuse + 2.3 * through + 0.95 * sky) + Vec3::Constant(spec);
+          sum += Vec3(tonemap(c.x()), tonemap(c.y()), tonemap(c.z()));
+        }
+      // Tone-mapped per sample, so edges average what is displayed.
+      const double samples = aa * aa;
+      Vec4 out = opt.background;
+      if (transparent) {
+        if (coverage > 0)
+          for (int k = 0; k < 3; ++k) out[k] = core::linear_to_srgb(sum[k] / coverage);
+        out[3] = coverage / samples;
+      } else if (coverage > 0) {
+        for (int k = 0; k < 3; ++k) out[k] = core::linear_to_srgb(sum[k] / samples);
+      }
+      img.set(px, py, out);
+    }
+  });
+  return img;
+}
+
+Vec4 parse_color(const std::string& text) {
+  if (text == "none" || text == "transparent") return Vec4(0, 0, 0, 0);
+  auto hex = [&](size_t i) {
+    const std::string h = text.substr(i, 2);
+    char* end = nullptr;
+    const long v = std::strtol(h.c_str(), &end, 16);
+    if (end != h.c_str() + 2) throw InputError("colour '" + text + "' is not #rrggbb, #rrggbbaa or none");
+    return v / 255.0;
+  };
+  if ((text.size() == 7 || text.size() == 9) && text[0] == '#')
+    return Vec4(hex(1), hex(3), hex(5), text.size() == 9 ? hex(7) : 1.0);
+  throw InputError("colour '" + text + "' is not #rrggbb, #rrggbbaa or none");
+}
+
+}  // namespace anthesis::render
