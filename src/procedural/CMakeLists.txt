@@ -1,0 +1,3 @@
+anthesis_module(procedural
+  SOURCES sheet.cpp shaft.cpp petal_texture.cpp assembly.cpp
+  PUBLIC anthesis::flower)
