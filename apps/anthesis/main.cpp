@@ -1,0 +1,79 @@
+// anthesis: the command-line tool. Parsing lives here (CLI11 is heavy to compile); the work
+// is in commands.cpp and the libraries.
+#include <CLI/CLI.hpp>
+#include <iostream>
+
+#include "commands.h"
+#include "core/error.h"
+
+namespace {
+int fail(const std::string& msg) {
+  std::cerr << "anthesis: error: " << msg << "\n";
+  return 1;
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace anthesis;
+  CLI::App app{"Anthesis: 3D flowers, made, reconstructed, written out.", "anthesis"};
+  app.set_version_flag("--version", std::string("anthesis ") + ANTHESIS_VERSION);
+  app.require_subcommand(1);
+
+  cli::GenerateArgs gen;
+  auto* g = app.add_subcommand("generate", "Make a flower from parameters and write it (.glb .gltf .obj .ply .stl .json)");
+  g->add_option("-o,--output", gen.outputs, "Output file; give several to write several formats")->required();
+  g->add_option("--seed", gen.seed, "Random seed (same seed, same flower)");
+  g->add_option("--petals", gen.petals, "Number of petals")->check(CLI::Range(5, 12));
+
+  cli::RenderArgs ren;
+  auto* r = app.add_subcommand("render", "Ray-trace a PNG preview of a model");
+  r->add_option("input", ren.input, "Model (.glb .gltf .obj .ply .stl .json)")->required();
+  r->add_option("-o,--output", ren.output, "Output PNG")->required();
+  r->add_option("--width", ren.options.width, "Image width in pixels")->check(CLI::Range(16, 8192));
+  r->add_option("--height", ren.options.height, "Image height in pixels")->check(CLI::Range(16, 8192));
+  r->add_option("--azimuth", ren.options.azimuth, "Camera azimuth about +Y, degrees");
+  r->add_option("--elevation", ren.options.elevation, "Camera elevation, degrees")->check(CLI::Range(-89.0, 89.0));
+  r->add_option("--projection", ren.projection, "perspective or orthographic")
+      ->check(CLI::IsMember({"perspective", "orthographic"}));
+  r->add_option("--fov", ren.options.fov, "Vertical field of view, degrees")->check(CLI::Range(1.0, 120.0));
+  r->add_option("--background", ren.background, "#rrggbb, #rrggbbaa, or none for transparent");
+  r->add_option("--antialias", ren.options.antialias, "Rays per pixel along each axis")->check(CLI::Range(1, 8));
+  r->add_option("--ao-samples", ren.options.ao_samples, "Sky-light rays per sample")->check(CLI::Range(0, 256));
+  r->add_option("--seed", ren.options.seed, "Sampling seed");
+  r->add_flag("--frame-flowers", ren.options.frame_flowers, "Fit the view to the flowers, not the stems and leaves");
+
+  cli::EvalArgs ev;
+  auto* e = app.add_subcommand("eval", "Chamfer and Hausdorff distances between two models, as JSON");
+  e->add_option("truth", ev.truth, "Reference model")->required();
+  e->add_option("other", ev.other, "Model to measure")->required();
+  e->add_option("--samples", ev.samples, "Points sampled on each surface")->check(CLI::Range(1, 100000000));
+  e->add_option("--seed", ev.seed, "Sampling seed");
+
+  cli::ValidateArgs val;
+  auto* v = app.add_subcommand("validate", "Topology report: closed, manifold, oriented, self-intersections");
+  v->add_option("input", val.input, "Mesh or model file")->required();
+  v->add_flag("--solid", val.solid, "Exit with status 2 unless the mesh is a printable solid");
+  v->add_flag("--json", val.json, "Print the report as JSON");
+  v->add_flag("--no-weld", val.no_weld, "Do not merge vertices at identical positions first");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& err) {
+    return app.exit(err);
+  }
+  try {
+    if (*g) return cli::run_generate(gen);
+    if (*r) return cli::run_render(ren);
+    if (*e) return cli::run_eval(ev);
+    if (*v) return cli::run_validate(val);
+  } catch (const InputError& err) {
+    return fail(err.what());
+  } catch (const FormatError& err) {
+    return fail(err.what());
+  } catch (const IoError& err) {
+    return fail(err.what());
+  } catch (const std::exception& err) {
+    return fail(std::string("internal: ") + err.what());
+  }
+  return 1;
+}

@@ -1,0 +1,33 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+add_library(anthesis_test_main STATIC test_main.cpp)
+target_link_libraries(anthesis_test_main PUBLIC GTest::gtest anthesis::core)
+target_include_directories(anthesis_test_main PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+
+function(anthesis_test name)
+  add_executable(${name} ${name}.cpp)
+  target_link_libraries(${name} PRIVATE anthesis_warnings anthesis_test_main ${ARGN})
+  target_compile_definitions(${name} PRIVATE ANTHESIS_BIN="$<TARGET_FILE:anthesis>"
+                             ANTHESIS_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+endfunction()
+
+anthesis_test(test_core anthesis::core)
+anthesis_test(test_flower anthesis::flower)
+anthesis_test(test_io anthesis::io)
+anthesis_test(test_eval anthesis::eval anthesis::io)
+anthesis_test(test_render anthesis::render anthesis::io)
+anthesis_test(test_procedural anthesis::procedural anthesis::eval anthesis::io)
+anthesis_test(test_cli anthesis::io anthesis::eval)
+add_dependencies(test_cli anthesis)
+
+# The Khronos glTF validator (npm gltf-validator) on what the CLI writes; skipped when the
+# validator is not installed (scripts/install-deps installs it into tools/node_modules).
+find_program(NODE_EXE node)
+if(NODE_EXE)
+  add_test(NAME gltf_validator_flower
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/gltf_validator_test.sh $<TARGET_FILE:anthesis> ${NODE_EXE}
+                   ${PROJECT_SOURCE_DIR}/tools/gltf-validate.mjs ${CMAKE_CURRENT_BINARY_DIR}/gltf_validator)
+  set_tests_properties(gltf_validator_flower PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120)
+endif()

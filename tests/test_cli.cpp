@@ -1,0 +1,126 @@
+// End-to-end tests of the anthesis tool: run it, check its exit code, output and files.
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+#include "core/file_io.h"
+#include "core/image.h"
+#include "core/shapes.h"
+#include "io/gltf.h"
+#include "io/mesh_io.h"
+#include "test_util.h"
+
+using namespace anthesis;
+
+namespace {
+struct CliRun {
+  int status;
+  std::string out;  ///< stdout and stderr together
+};
+
+CliRun run(const std::string& args) {
+  const std::string cmd = std::string(ANTHESIS_BIN) + " " + args + " 2>&1";
+  CliRun r{0, ""};
+  FILE* p = popen(cmd.c_str(), "r");
+  if (!p) return {-1, "popen failed"};
+  std::array<char, 4096> buf;
+  size_t n;
+  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
+  const int s = pclose(p);
+  r.status = WIFEXITED(s) ? WEXITSTATUS(s) : -1;
+  return r;
+}
+}  // namespace
+
+TEST(Cli, VersionAndHelp) {
+  const CliRun v = run("--version");
+  EXPECT_EQ(v.status, 0);
+  EXPECT_NE(v.out.find("anthesis 0."), std::string::npos) << v.out;
+  for (const char* sub : {"generate", "render", "eval", "validate"}) {
+    const CliRun h = run(std::string(sub) + " --help");
+    EXPECT_EQ(h.status, 0) << sub;
+    EXPECT_NE(h.out.find("--"), std::string::npos) << sub;
+  }
+  EXPECT_NE(run("").status, 0);
+  EXPECT_NE(run("bloom-everything").status, 0);
+}
+
+TEST(Cli, GenerateRenderValidateEval) {
+  test::ScratchDir dir;
+  const std::string glb = dir.file("f.glb"), obj = dir.file("f.obj"), stl = dir.file("f.stl"), png = dir.file("f.png");
+  const CliRun g = run("generate -o " + glb + " -o " + obj + " -o " + stl + " --seed 3");
+  ASSERT_EQ(g.status, 0) << g.out;
+  const flower::Plant p = io::read_gltf(glb);
+  EXPECT_EQ(p.organs.size(), 30u);
+  EXPECT_TRUE(std::filesystem::exists(dir.file("f.mtl")));
+  EXPECT_EQ(io::read_plant(obj).organs.size(), 30u);
+  const CliRun r = run("render " + glb + " -o " + png + " --width 120 --height 90 --azimuth 45 --elevation 30");
+  ASSERT_EQ(r.status, 0) << r.out;
+  const core::Image img = core::read_image(png);
+  EXPECT_EQ(img.width, 120);
+  EXPECT_EQ(img.height, 90);
+  // The flower is drawn: many pixels differ from the background.
+  int drawn = 0;
+  for (int y = 0; y < img.height; ++y)
+    for (int x = 0; x < img.width; ++x) drawn += std::abs(img.pixel(x, y)[0] - img.pixel(0, 0)[0]) > 8;
+  EXPECT_GT(drawn, 300);
+  const CliRun e = run("eval " + glb + " " + obj + " --samples 5000");
+  ASSERT_EQ(e.status, 0) << e.out;
+  // Same shape (float32 GLB against 9-digit OBJ): distances at rounding level.
+  const size_t at = e.out.find("\"hausdorff\": ");
+  ASSERT_NE(at, std::string::npos) << e.out;
+  EXPECT_LT(std::stod(e.out.substr(at + 13)), 1e-6) << e.out;
+  EXPECT_NE(e.out.find("\"hausdorff_unit_cube\""), std::string::npos);
+  const CliRun v = run("validate " + stl);
+  EXPECT_EQ(v.status, 0) << v.out;
+  EXPECT_NE(v.out.find("solid no"), std::string::npos) << v.out;  // organs overlap, petals are open sheets
+  EXPECT_EQ(run("validate --solid " + stl).status, 2);
+}
+
+TEST(Cli, ValidateACubeAndAnOpenCube) {
+  test::ScratchDir dir;
+  core::TriangleMesh cube = core::box(core::Vec3(0, 0, 0), core::Vec3(1, 1, 1));
+  io::write_stl(cube, dir.file("cube.stl"));
+  const CliRun ok = run("validate --solid " + dir.file("cube.stl"));
+  EXPECT_EQ(ok.status, 0) << ok.out;
+  EXPECT_NE(ok.out.find("solid yes"), std::string::npos);
+  cube.triangles.pop_back();
+  cube.triangles.pop_back();
+  io::write_stl(cube, dir.file("open.stl"));
+  const CliRun bad = run("validate --solid " + dir.file("open.stl"));
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_NE(bad.out.find("not closed: 1 boundary loop (4 boundary edges)"), std::string::npos) << bad.out;
+  const CliRun js = run("validate --json " + dir.file("open.stl"));
+  EXPECT_EQ(js.status, 0);
+  EXPECT_NE(js.out.find("\"closed\": false"), std::string::npos) << js.out;
+}
+
+TEST(Cli, BadInputGivesOneLineErrorsAndWritesNothing) {
+  test::ScratchDir dir;
+  core::write_file_atomic(dir.file("junk.glb"), std::string_view("this is not a model"));
+  const CliRun a = run("render " + dir.file("junk.glb") + " -o " + dir.file("x.png"));
+  EXPECT_EQ(a.status, 1);
+  EXPECT_NE(a.out.find("anthesis: error: " + dir.file("junk.glb")), std::string::npos) << a.out;
+  EXPECT_EQ(std::count(a.out.begin(), a.out.end(), '\n'), 1) << a.out;
+  EXPECT_FALSE(std::filesystem::exists(dir.file("x.png")));
+  const CliRun b = run("validate " + dir.file("missing.stl"));
+  EXPECT_EQ(b.status, 1);
+  EXPECT_NE(b.out.find("cannot open"), std::string::npos) << b.out;
+  const CliRun c = run("generate -o " + dir.file("f.xyz"));
+  EXPECT_EQ(c.status, 1);
+  EXPECT_NE(c.out.find("unknown output type"), std::string::npos) << c.out;
+  const CliRun d = run("generate --petals 40 -o " + dir.file("f.glb"));
+  EXPECT_NE(d.status, 0);
+  EXPECT_FALSE(std::filesystem::exists(dir.file("f.glb")));
+  const CliRun e = run("generate -o " + dir.file("nofolder/f.glb"));
+  EXPECT_EQ(e.status, 1);
+  EXPECT_NE(e.out.find("does not exist"), std::string::npos) << e.out;
+  const CliRun f = run("render " + dir.file("junk.glb") + " -o " + dir.file("x.jpg"));
+  EXPECT_EQ(f.status, 1);
+  // Nothing half-written is left behind in the folder.
+  for (const auto& entry : std::filesystem::directory_iterator(dir.path()))
+    EXPECT_EQ(entry.path().filename().string().find(".tmp-"), std::string::npos);
+}

@@ -1,0 +1,207 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "core/error.h"
+#include "core/shapes.h"
+#include "eval/distance.h"
+#include "eval/topology.h"
+
+using namespace anthesis;
+using core::Vec3;
+
+namespace {
+/// Exact point-to-mesh distance by trying every triangle.
+double brute_distance(const Vec3& p, const core::TriangleMesh& m) {
+  double best = INFINITY;
+  for (const auto& t : m.triangles)
+    best = std::min(best, eval::point_triangle_distance(p, m.positions[t[0]], m.positions[t[1]], m.positions[t[2]]));
+  return best;
+}
+}  // namespace
+
+TEST(Distance, PointTriangleRegions) {
+  const Vec3 a(0, 0, 0), b(1, 0, 0), c(0, 1, 0);
+  EXPECT_NEAR(eval::point_triangle_distance(Vec3(0.2, 0.2, 0.5), a, b, c), 0.5, 1e-15);  // face
+  EXPECT_NEAR(eval::point_triangle_distance(Vec3(-1, -1, 0), a, b, c), std::sqrt(2.0), 1e-15);  // vertex
+  EXPECT_NEAR(eval::point_triangle_distance(Vec3(0.5, -2, 0), a, b, c), 2.0, 1e-15);  // edge ab
+  EXPECT_NEAR(eval::point_triangle_distance(Vec3(1, 1, 0), a, b, c), std::sqrt(0.5), 1e-15);  // edge bc
+  EXPECT_NEAR(eval::point_triangle_distance(Vec3(1, 1, 1), a, a, a), std::sqrt(3.0), 1e-15);  // degenerate
+}
+
+TEST(Distance, SurfaceDistanceMatchesBruteForce) {
+  const core::TriangleMesh m = core::ellipsoid(Vec3(1, 0.6, 0.8), Vec3::Zero(), 10, 14);
+  const eval::SurfaceDistance d(m);
+  core::Random rng(11);
+  for (int i = 0; i < 300; ++i) {
+    const Vec3 p = rng.unit_vector() * rng.uniform(0.2, 2.0);
+    EXPECT_NEAR(d.distance(p), brute_distance(p, m), 1e-12) << i;
+  }
+}
+
+TEST(Distance, SurfaceDistanceIsExactOnMixedTriangleSizes) {
+  // A fine sphere beside a box of huge triangles and a sheet: the split of large triangles
+  // and the radius search must still find the nearest one.
+  core::TriangleMesh m = core::icosphere(0.1, 4);
+  m.append(core::box(Vec3(-3, -3, -3), Vec3(3, -2.9, 3)));
+  core::TriangleMesh sheet = core::icosphere(0.05, 1, Vec3(0.12, 0, 0));
+  m.append(sheet);
+  const eval::SurfaceDistance d(m);
+  core::Random rng(12);
+  for (int i = 0; i < 400; ++i) {
+    const Vec3 p = Vec3(rng.uniform(-3, 3), rng.uniform(-3, 1), rng.uniform(-3, 3)) * (i % 2 ? 1.0 : 0.05);
+    EXPECT_NEAR(d.distance(p), brute_distance(p, m), 1e-12) << i;
+  }
+}
+
+TEST(Distance, SamplesAreUniformByArea) {
+  // Two unit squares side by side, one split into 2 triangles and one into 32: half the
+  // samples must land on each.
+  core::TriangleMesh m;
+  for (int i = 0; i <= 1; ++i)
+    for (int j = 0; j <= 1; ++j) m.add_vertex(Vec3(i, j, 0));
+  m.add_triangle(0, 2, 3);
+  m.add_triangle(0, 3, 1);
+  const core::TriangleMesh fine = [] {
+    core::TriangleMesh f;
+    for (int i = 0; i <= 4; ++i)
+      for (int j = 0; j <= 4; ++j) f.add_vertex(Vec3(2 + 0.25 * i, 0.25 * j, 0));
+    for (int i = 0; i < 4; ++i)
+      for (int j = 0; j < 4; ++j) {
+        f.add_triangle(i * 5 + j, (i + 1) * 5 + j, (i + 1) * 5 + j + 1);
+        f.add_triangle(i * 5 + j, (i + 1) * 5 + j + 1, i * 5 + j + 1);
+      }
+    return f;
+  }();
+  m.append(fine);
+  core::Random rng(3);
+  const auto s = eval::sample_surface(m, 40000, rng);
+  int left = 0;
+  for (const Vec3& p : s.points) left += p.x() < 1.5;
+  EXPECT_NEAR(left, 20000, 400);
+}
+
+TEST(Distance, ConcentricSpheresMatchTheAnalyticDistance) {
+  const core::TriangleMesh a = core::icosphere(1.0, 5), b = core::icosphere(1.1, 5);
+  eval::DistanceOptions o;
+  o.samples = 50000;
+  const eval::DistanceReport r = eval::compare_meshes(a, b, o);
+  EXPECT_NEAR(r.chamfer, 0.1, 0.002);
+  EXPECT_NEAR(r.hausdorff, 0.1, 0.002);
+  EXPECT_NEAR(r.truth_diagonal, 2.0 * std::sqrt(3.0), 1e-3);
+  EXPECT_NEAR(r.chamfer_by_diagonal(), 0.1 / (2 * std::sqrt(3.0)), 0.002 / 3.4);
+  EXPECT_NEAR(r.chamfer_unit_cube(), 0.05, 0.001);  // the truth's longest side is 2
+  const eval::DistanceReport z = eval::compare_meshes(a, a, o);
+  EXPECT_LT(z.chamfer, 1e-12);
+  EXPECT_LT(z.hausdorff, 1e-12);
+}
+
+TEST(Distance, OneSidedReportsSeeAMissingPart) {
+  // The other mesh lacks the second sphere: completeness suffers, accuracy does not.
+  core::TriangleMesh truth = core::icosphere(1.0, 3);
+  truth.append(core::icosphere(1.0, 3, Vec3(5, 0, 0)));
+  const core::TriangleMesh other = core::icosphere(1.0, 3);
+  const eval::DistanceReport r = eval::compare_meshes(truth, other, {20000, 2});
+  EXPECT_LT(r.other_to_truth.max, 1e-9);
+  EXPECT_NEAR(r.truth_to_other.max, 5.0, 0.01);  // far side of the second sphere: 6 - 1, as sampled
+  EXPECT_NEAR(r.hausdorff, r.truth_to_other.max, 1e-12);
+  EXPECT_THROW(eval::compare_meshes(core::TriangleMesh{}, other), InputError);
+}
+
+TEST(Topology, CubeIsASolid) {
+  const eval::TopologyReport r = eval::analyze_topology(core::box(Vec3(0, 0, 0), Vec3(1, 1, 1)));
+  EXPECT_TRUE(r.closed());
+  EXPECT_TRUE(r.edge_manifold());
+  EXPECT_TRUE(r.vertex_manifold());
+  EXPECT_TRUE(r.oriented());
+  EXPECT_EQ(r.self_intersections, 0);
+  EXPECT_EQ(r.components, 1);
+  EXPECT_EQ(r.euler_characteristic, 2);
+  EXPECT_NEAR(r.volume, 1.0, 1e-12);
+  EXPECT_TRUE(r.is_solid());
+  EXPECT_TRUE(r.problems(true).empty());
+}
+
+TEST(Topology, CubeWithAFaceRemovedSaysWhy) {
+  core::TriangleMesh m = core::box(Vec3(0, 0, 0), Vec3(1, 1, 1));
+  m.triangles.erase(m.triangles.begin(), m.triangles.begin() + 2);
+  const eval::TopologyReport r = eval::analyze_topology(m);
+  EXPECT_FALSE(r.closed());
+  EXPECT_EQ(r.boundary_loops, 1);
+  EXPECT_EQ(r.boundary_edges, 4);
+  EXPECT_EQ(r.euler_characteristic, 1);
+  EXPECT_FALSE(r.is_solid());
+  const auto p = r.problems(true);
+  ASSERT_FALSE(p.empty());
+  EXPECT_EQ(p[0], "not closed: 1 boundary loop (4 boundary edges)");
+}
+
+TEST(Topology, NonManifoldMisorientedAndSelfIntersecting) {
+  // Three triangles on one edge.
+  core::TriangleMesh fin;
+  fin.positions = {Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0.5, 1, 0), Vec3(0.5, -1, 0), Vec3(0.5, 0, 1)};
+  fin.triangles = {{0, 1, 2}, {1, 0, 3}, {0, 1, 4}};
+  EXPECT_EQ(eval::analyze_topology(fin).non_manifold_edges, 1);
+  // Two cubes touching at one corner vertex: a non-manifold vertex.
+  core::TriangleMesh bow = core::box(Vec3(0, 0, 0), Vec3(1, 1, 1));
+  bow.append(core::box(Vec3(1, 1, 1), Vec3(2, 2, 2)));
+  const auto rb = eval::analyze_topology(bow);
+  EXPECT_EQ(rb.non_manifold_vertices, 1);
+  EXPECT_EQ(rb.components, 1);
+  EXPECT_TRUE(rb.closed());
+  // A flipped triangle.
+  core::TriangleMesh flip = core::box(Vec3(0, 0, 0), Vec3(1, 1, 1));
+  std::swap(flip.triangles[5][1], flip.triangles[5][2]);
+  const auto rf = eval::analyze_topology(flip);
+  EXPECT_EQ(rf.misoriented_edges, 3);
+  EXPECT_FALSE(rf.is_solid());
+  // Two overlapping cubes intersect each other.
+  core::TriangleMesh two = core::box(Vec3(0, 0, 0), Vec3(1, 1, 1));
+  two.append(core::box(Vec3(0.5, 0.5, 0.5), Vec3(1.5, 1.5, 1.5)));
+  const auto rt = eval::analyze_topology(two);
+  EXPECT_GT(rt.self_intersections, 0);
+  EXPECT_EQ(rt.components, 2);
+  EXPECT_FALSE(rt.is_solid());
+  // Two disjoint cubes are a valid solid of two components.
+  core::TriangleMesh apart = core::box(Vec3(0, 0, 0), Vec3(1, 1, 1));
+  apart.append(core::box(Vec3(3, 0, 0), Vec3(4, 1, 1)));
+  const auto ra = eval::analyze_topology(apart);
+  EXPECT_EQ(ra.components, 2);
+  EXPECT_TRUE(ra.is_solid());
+  // An inside-out cube is closed and manifold but not a solid.
+  core::TriangleMesh inv = core::box(Vec3(0, 0, 0), Vec3(1, 1, 1));
+  inv.flip_orientation();
+  EXPECT_FALSE(eval::analyze_topology(inv).is_solid());
+}
+
+TEST(Topology, TorusAndSeamWelding) {
+  // A torus from a swept closed circle: Euler characteristic 0.
+  core::TriangleMesh t;
+  const int n = 24, m = 12;
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < m; ++j) {
+      const double a = 2 * core::kPi * i / n, b = 2 * core::kPi * j / m;
+      t.add_vertex(Vec3((2 + std::cos(b)) * std::cos(a), std::sin(b), (2 + std::cos(b)) * std::sin(a)));
+    }
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < m; ++j) {
+      const int a = i * m + j, b = ((i + 1) % n) * m + j, c = ((i + 1) % n) * m + (j + 1) % m, d = i * m + (j + 1) % m;
+      t.add_triangle(a, c, b);
+      t.add_triangle(a, d, c);
+    }
+  const auto r = eval::analyze_topology(t);
+  EXPECT_EQ(r.euler_characteristic, 0);
+  EXPECT_TRUE(r.closed());
+  EXPECT_EQ(r.self_intersections, 0);
+  EXPECT_TRUE(r.is_solid()) << r.to_text();
+  // A cube with split vertices (as UV seams make) is closed once welded.
+  core::TriangleMesh split = core::box(Vec3(0, 0, 0), Vec3(1, 1, 1));
+  core::TriangleMesh soup;
+  for (const auto& f : split.triangles) {
+    const int base = soup.vertex_count();
+    for (int v : f) soup.add_vertex(split.positions[v]);
+    soup.add_triangle(base, base + 1, base + 2);
+  }
+  EXPECT_TRUE(eval::analyze_topology(soup).closed());
+  EXPECT_FALSE(eval::analyze_topology(soup, {.weld = false}).closed());
+}
