@@ -112,13 +112,7 @@ TriangleMesh sweep_tube(const Polyline& centreline, const std::vector<double>& r
   auto cap = [&](int ring, const Vec3& centre, double v, bool at_start) {
     const int c = m.add_vertex(centre);
     m.uvs.emplace_back(0.5, v);
-    for (int k = 0; k < n; ++k) {
-      const int k1 = (k + 1) % n;
-      if (at_start)
-        m.add_triangle(c, ring + k1, ring + k);
-      else
-        m.add_triangle(c, ring + k, ring + k1);
-    }
+    pole_fan(m, c, ring, n, at_start);
   };
   if (opt.cap_start) cap(starts.front(), centreline.points.front(), 0.0, true);
   if (opt.cap_end) cap(starts.back(), centreline.points.back(), 1.0, false);
