@@ -20,7 +20,9 @@ set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 
 add_library(anthesis_warnings INTERFACE)
 target_compile_options(anthesis_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow=local
-  -Wnon-virtual-dtor -Wcast-align -Woverloaded-virtual)
+  -Wnon-virtual-dtor -Wcast-align -Woverloaded-virtual
+  # GCC 12 at -O3 reports false -Wrestrict/-Wstringop-overflow in std::string and vector code.
+  $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict -Wno-stringop-overflow>)
 if(ANTHESIS_WERROR)
   target_compile_options(anthesis_warnings INTERFACE -Werror)
 endif()

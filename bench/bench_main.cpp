@@ -1,5 +1,5 @@
-// Benchmarks of the foundation: making a flower, writing it, measuring it, previewing it.
-// Run: build/bin/anthesis_bench (figures go into docs/PERFORMANCE.md).
+// Benchmarks: the Flower Factory generator (paper 004 Tables 1-2), gardens, writing, measuring
+// and previewing. Run: build/bin/anthesis_bench; figures go into docs/PERFORMANCE.md.
 #include <benchmark/benchmark.h>
 
 #include "core/shapes.h"
@@ -7,24 +7,83 @@
 #include "eval/topology.h"
 #include "io/gltf.h"
 #include "procedural/assembly.h"
+#include "procedural/garden.h"
+#include "procedural/presets.h"
 #include "render/render.h"
 
 using namespace anthesis;
 
-static void BM_GenerateFlower(benchmark::State& state) {
-  uint64_t seed = 1;
-  int vertices = 0;
-  for (auto _ : state) {
-    const flower::Plant p = procedural::generate_flower({}, seed++);
-    vertices = p.merged_mesh().vertex_count();
-    benchmark::DoNotOptimize(vertices);
+namespace {
+/// Parameter sets shaped like the flowers of Table 2 (petals, stamens, leaves).
+procedural::ParamSet table2(int petals, int stamens, int leaves) {
+  procedural::ParamSet p = procedural::preset_params("default");
+  std::vector<double> layers;
+  for (int left = petals; left > 0;) {
+    const int n = std::min(left, 20);
+    layers.push_back(n);
+    left -= n;
   }
-  state.counters["vertices"] = vertices;
+  p.set("petals.layer_num", static_cast<double>(layers.size()));
+  p.set("petals.layer_x_num", layers);
+  p.set("stamens.num", stamens);
+  p.set("leaves.layer_x_num", static_cast<double>(leaves));
+  return p;
 }
-BENCHMARK(BM_GenerateFlower)->Unit(benchmark::kMillisecond);
+
+void report(benchmark::State& state, const flower::Plant& p) {
+  int v = 0, f = 0;
+  for (const auto& o : p.organs) {
+    v += o.mesh.vertex_count();
+    f += o.mesh.triangle_count();
+  }
+  state.counters["vertices"] = v;
+  state.counters["faces"] = f;
+}
+}  // namespace
+
+static void BM_Table2Flower(benchmark::State& state) {
+  const procedural::ParamSet p = table2(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)), static_cast<int>(state.range(2)));
+  uint64_t seed = 1;
+  flower::Plant last;
+  for (auto _ : state) {
+    last = procedural::generate_flower(p, seed++);
+    benchmark::DoNotOptimize(last.organs.size());
+  }
+  report(state, last);
+}
+// Table 2 rows: Fig. 20a, c, d, e, f, g, h (#petals, #stamens, #leaves).
+BENCHMARK(BM_Table2Flower)->Args({8, 21, 2})->Args({12, 11, 2})->Args({13, 50, 2})->Args({21, 22, 2})->Args({8, 56, 4})
+    ->Args({55, 35, 0})->Args({7, 6, 2})->Unit(benchmark::kMillisecond);
+
+static void BM_Preset(benchmark::State& state, const char* name) {
+  const procedural::ParamSet p = procedural::preset_params(name);
+  flower::Plant last;
+  for (auto _ : state) last = procedural::generate_flower(p, 1);
+  report(state, last);
+}
+BENCHMARK_CAPTURE(BM_Preset, rose, "rose")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Preset, sunflower, "sunflower")->Unit(benchmark::kMillisecond);
+
+static void BM_Bloom(benchmark::State& state) {
+  // Table 1: a 50-frame bloom of a 25-petal flower.
+  const procedural::ParamSet p = table2(25, 20, 2);
+  procedural::BloomOptions o;
+  o.frames = 50;
+  for (auto _ : state) benchmark::DoNotOptimize(procedural::generate_bloom(p, 1, o).animations.size());
+}
+BENCHMARK(BM_Bloom)->Unit(benchmark::kMillisecond);
+
+static void BM_Garden(benchmark::State& state) {
+  procedural::GardenOptions o;
+  o.count = static_cast<int>(state.range(0));
+  size_t bytes = 0;
+  for (auto _ : state) bytes = io::scene_gltf_bytes(procedural::make_garden(o)).size();
+  state.counters["bytes"] = static_cast<double>(bytes);
+}
+BENCHMARK(BM_Garden)->Arg(10000)->Unit(benchmark::kMillisecond)->Iterations(1);
 
 static void BM_WriteGlb(benchmark::State& state) {
-  const flower::Plant p = procedural::generate_flower();
+  const flower::Plant p = procedural::generate_flower(procedural::ParamSet{});
   size_t bytes = 0;
   for (auto _ : state) bytes = io::gltf_bytes(p).size();
   state.counters["bytes"] = static_cast<double>(bytes);
@@ -41,14 +100,14 @@ static void BM_ChamferSpheres(benchmark::State& state) {
 BENCHMARK(BM_ChamferSpheres)->Arg(100000)->Unit(benchmark::kMillisecond);
 
 static void BM_TopologyFlower(benchmark::State& state) {
-  const core::TriangleMesh m = procedural::generate_flower().merged_mesh();
+  const core::TriangleMesh m = procedural::generate_flower(procedural::ParamSet{}).merged_mesh();
   for (auto _ : state) benchmark::DoNotOptimize(eval::analyze_topology(m).self_intersections);
   state.counters["triangles"] = m.triangle_count();
 }
 BENCHMARK(BM_TopologyFlower)->Unit(benchmark::kMillisecond);
 
 static void BM_RenderFlower(benchmark::State& state) {
-  const flower::Plant p = procedural::generate_flower();
+  const flower::Plant p = procedural::generate_flower(procedural::ParamSet{});
   render::RenderOptions o;
   o.width = o.height = static_cast<int>(state.range(0));
   for (auto _ : state) benchmark::DoNotOptimize(render::render_plant(p, o).rgba.size());

@@ -19,6 +19,7 @@ anthesis_test(test_io anthesis::io)
 anthesis_test(test_eval anthesis::eval anthesis::io)
 anthesis_test(test_render anthesis::render anthesis::io)
 anthesis_test(test_procedural anthesis::procedural anthesis::eval anthesis::io)
+target_compile_options(test_procedural PRIVATE -Wno-dangling-else)
 anthesis_test(test_cli anthesis::io anthesis::eval)
 add_dependencies(test_cli anthesis)
 

@@ -7,6 +7,7 @@
 #include <fstream>
 
 #include "core/file_io.h"
+#include "flower/organ.h"
 #include "core/image.h"
 #include "core/shapes.h"
 #include "io/gltf.h"
@@ -54,9 +55,9 @@ TEST(Cli, GenerateRenderValidateEval) {
   const CliRun g = run("generate -o " + glb + " -o " + obj + " -o " + stl + " --seed 3");
   ASSERT_EQ(g.status, 0) << g.out;
   const flower::Plant p = io::read_gltf(glb);
-  EXPECT_EQ(p.organs.size(), 30u);
+  EXPECT_EQ(p.organs.size(), 32u);  // the default flower: stem, receptacle, 5 sepals, 6 petals, 16 stamens, pistil, 2 leaves
   EXPECT_TRUE(std::filesystem::exists(dir.file("f.mtl")));
-  EXPECT_EQ(io::read_plant(obj).organs.size(), 30u);
+  EXPECT_EQ(io::read_plant(obj).organs.size(), 32u);
   const CliRun r = run("render " + glb + " -o " + png + " --width 120 --height 90 --azimuth 45 --elevation 30");
   ASSERT_EQ(r.status, 0) << r.out;
   const core::Image img = core::read_image(png);
@@ -78,6 +79,35 @@ TEST(Cli, GenerateRenderValidateEval) {
   EXPECT_EQ(v.status, 0) << v.out;
   EXPECT_NE(v.out.find("solid no"), std::string::npos) << v.out;  // organs overlap, petals are open sheets
   EXPECT_EQ(run("validate --solid " + stl).status, 2);
+}
+
+TEST(Cli, PresetsParamsBloomGardenAndLod) {
+  test::ScratchDir dir;
+  const CliRun list = run("presets");
+  EXPECT_EQ(list.status, 0);
+  for (const char* name : {"lily", "tulip", "rose", "daisy", "sunflower", "cosmos", "poppy", "camellia", "magnolia", "plumeria", "bud"})
+    EXPECT_NE(list.out.find(name), std::string::npos) << name;
+  const CliRun js = run("params --json");
+  EXPECT_EQ(js.status, 0);
+  EXPECT_NE(js.out.find("\"name\": \"petals.open_angle\""), std::string::npos);
+  const CliRun bad = run("generate --set petal.widht=0.3 -o " + dir.file("x.glb"));
+  EXPECT_EQ(bad.status, 1);
+  EXPECT_NE(bad.out.find("did you mean petal.width"), std::string::npos) << bad.out;
+  const CliRun range = run("generate --set petal.width=0.9 -o " + dir.file("x.glb"));
+  EXPECT_NE(range.out.find("petal.width = 0.9 is outside [0.05, 0.4]"), std::string::npos) << range.out;
+  core::write_file_atomic(dir.file("p.json"), std::string_view(R"({"petals": {"layer_x_num": [5, 8], "open_angle": 70}})"));
+  const CliRun g = run("generate --preset daisy --params " + dir.file("p.json") + " --set petal.length=0.3 --lod 3 -o " + dir.file("d.glb"));
+  ASSERT_EQ(g.status, 0) << g.out;
+  EXPECT_EQ(io::read_gltf(dir.file("d.glb")).count(flower::OrganKind::Petal), 13);
+  EXPECT_TRUE(std::filesystem::exists(dir.file("d_lod1.glb")));
+  EXPECT_TRUE(std::filesystem::exists(dir.file("d_lod2.glb")));
+  EXPECT_LT(std::filesystem::file_size(dir.file("d_lod2.glb")), std::filesystem::file_size(dir.file("d.glb")));
+  const CliRun b = run("bloom --preset tulip --frames 12 -o " + dir.file("b.glb"));
+  ASSERT_EQ(b.status, 0) << b.out;
+  EXPECT_NE(b.out.find("12 frames"), std::string::npos);
+  const CliRun gd = run("garden --count 40 --presets daisy,tulip -o " + dir.file("g.glb"));
+  ASSERT_EQ(gd.status, 0) << gd.out;
+  EXPECT_EQ(run("garden --presets nosuch -o " + dir.file("h.glb")).status, 1);
 }
 
 TEST(Cli, ValidateACubeAndAnOpenCube) {

@@ -1,168 +1,410 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
+#include <set>
 
 #include "core/error.h"
+#include "core/mesh_edges.h"
 #include "eval/topology.h"
+#include "flower/scene.h"
 #include "io/gltf.h"
 #include "procedural/assembly.h"
+#include "procedural/garden.h"
+#include "procedural/params.h"
+#include "procedural/presets.h"
 #include "procedural/sheet.h"
+#include "procedural/texture.h"
 
 using namespace anthesis;
+using namespace anthesis::procedural;
 using flower::OrganKind;
 
-TEST(Sheet, OutlineRespectsLengthWidthAndSymmetry) {
-  procedural::SheetParams p;
+namespace {
+OutlineParams petal_outline() {
+  OutlineParams p;
   p.length = 0.05;
   p.width = 0.02;
+  return p;
+}
+}  // namespace
+
+TEST(Sheet, OutlineRespectsLengthWidthAndSymmetry) {
+  OutlineParams p = petal_outline();
   core::Random rng(4);
-  const auto o = procedural::sheet_outline(p, rng);
-  double widest = 0.0;
-  for (size_t i = 0; i < o.x.size(); ++i) {
-    widest = std::max(widest, o.right[i] + o.left[i]);
-    EXPECT_EQ(o.right[i], o.left[i]);
-  }
-  EXPECT_NEAR(widest, p.width, 0.15 * p.width);
+  const SheetOutline o = sheet_outline(p, rng);
+  EXPECT_NEAR(o.max_width(), p.width, 0.15 * p.width);
+  for (size_t i = 0; i < o.x.size(); ++i) EXPECT_EQ(o.right[i], o.left[i]);
   EXPECT_EQ(o.right.back(), 0.0);
-  EXPECT_NEAR(o.x.back(), 0.05, 1e-15);
   p.symmetric = false;
-  const auto a = procedural::sheet_outline(p, rng);
+  const SheetOutline a = sheet_outline(p, rng);
   double diff = 0.0;
   for (size_t i = 0; i < a.x.size(); ++i) diff = std::max(diff, std::abs(a.right[i] - a.left[i]));
   EXPECT_GT(diff, 1e-5);
-}
-
-TEST(Sheet, FlatSheetIsADiskFacingUpWithTheOutlineArea) {
-  procedural::SheetParams p;
-  p.cup = 0.0;
-  p.curl = 0.0;
-  p.rows = 60;
-  p.columns = 12;
-  core::Random rng(2);
-  const auto outline = procedural::sheet_outline(p, rng);
-  const auto s = procedural::build_sheet(outline, p, rng);
-  const auto r = eval::analyze_topology(s.mesh);
-  EXPECT_EQ(r.components, 1);
-  EXPECT_EQ(r.boundary_loops, 1);
-  EXPECT_EQ(r.euler_characteristic, 1);
-  EXPECT_TRUE(r.edge_manifold());
-  EXPECT_TRUE(r.vertex_manifold());
-  EXPECT_TRUE(r.oriented());
-  EXPECT_EQ(r.degenerate_faces, 0);
-  EXPECT_NEAR(s.mesh.area(), outline.area(), 0.01 * outline.area());
-  for (int t = 0; t < s.mesh.triangle_count(); ++t) EXPECT_GT(s.mesh.triangle_normal(t).y(), 0.999);
-  EXPECT_NEAR(s.vein.length(), p.length, 1e-9);
-}
-
-TEST(Sheet, CurlAndCupBendTheRightWay) {
-  procedural::SheetParams p;
-  p.cup = 0.0;
-  p.curl = 1.0;
-  core::Random rng(2);
-  const auto outline = procedural::sheet_outline(p, rng);
-  const auto up = procedural::build_sheet(outline, p, rng);
-  EXPECT_GT(up.vein.points.back().y(), 0.2 * p.length);  // tip lifted toward the upper face
-  EXPECT_NEAR(up.vein.length(), p.length, 1e-3 * p.length);  // bending keeps the length
-  p.curl = -1.0;
-  EXPECT_LT(procedural::build_sheet(outline, p, rng).vein.points.back().y(), -0.2 * p.length);
-  p.curl = 0.0;
-  p.cup = 0.5;
-  const auto cup = procedural::build_sheet(outline, p, rng);
-  double edge_y = -1;
-  for (const auto& v : cup.mesh.positions)
-    if (std::abs(v.z()) > 0.4 * p.width) edge_y = std::max(edge_y, v.y());
-  EXPECT_GT(edge_y, 0.0);  // the edges rise for omega > 0
-}
-
-TEST(Sheet, ParametersOutOfRangeAreNamed) {
-  procedural::SheetParams p;
+  // Control points 3 to 10 all give a valid outline; 11 is refused by name.
+  for (int n = 3; n <= 10; ++n) {
+    p.control_points = n;
+    EXPECT_GT(sheet_outline(p, rng).area(), 0.3 * p.length * p.width);
+  }
   p.control_points = 11;
-  core::Random rng(1);
   try {
-    procedural::sheet_outline(p, rng);
+    sheet_outline(p, rng);
     FAIL();
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("control_points = 11"), std::string::npos) << e.what();
   }
-  p = {};
-  p.width = std::nan("");
-  EXPECT_THROW(procedural::sheet_outline(p, rng), InputError);
 }
 
-TEST(Flower, HasEveryOrganKindInTheTree) {
-  const flower::Plant p = procedural::generate_flower();
+TEST(Sheet, ConstrainedDelaunayMeshIsADiskWithTheVeinAsEdges) {
+  const OutlineParams p = petal_outline();
+  core::Random rng(2);
+  const SheetOutline o = sheet_outline(p, rng);
+  const FlatSheet f = mesh_sheet(o, p, 0.06 * p.length);
+  core::TriangleMesh m;
+  for (const auto& q : f.points) m.positions.emplace_back(q.x(), 0.0, q.y());
+  m.triangles = f.triangles;
+  const auto r = eval::analyze_topology(m);
+  EXPECT_EQ(r.components, 1);
+  EXPECT_EQ(r.boundary_loops, 1);
+  EXPECT_EQ(r.euler_characteristic, 1);
+  EXPECT_EQ(r.degenerate_faces, 0);
+  EXPECT_TRUE(r.edge_manifold() && r.vertex_manifold() && r.oriented());
+  EXPECT_NEAR(m.area(), o.area(), 0.03 * o.area());
+  for (int t = 0; t < m.triangle_count(); ++t) EXPECT_GT(m.triangle_normal(t).y(), 0.999);  // faces +Y
+  // Refined: no edge much longer than asked, no sliver (CGAL's B = 0.125 bound, about 20 deg).
+  double longest = 0, smallest_angle = 180;
+  for (const auto& t : m.triangles)
+    for (int k = 0; k < 3; ++k) {
+      const core::Vec3 a = m.positions[t[k]], b = m.positions[t[(k + 1) % 3]], c = m.positions[t[(k + 2) % 3]];
+      longest = std::max(longest, (b - a).norm());
+      smallest_angle = std::min(smallest_angle, core::rad_to_deg(std::acos(std::clamp((b - a).normalized().dot((c - a).normalized()), -1.0, 1.0))));
+    }
+  EXPECT_LT(longest, 0.06 * p.length * 1.01);
+  EXPECT_GT(smallest_angle, 5.0);
+  // The vein runs base to tip through vertices: consecutive vein vertices are mesh edges (the
+  // last step to the tip is left to the mesher, see mesh_sheet).
+  ASSERT_GE(f.vein.size(), 10u);
+  EXPECT_NEAR(f.points[f.vein.front()].x(), 0.0, 1e-12);
+  EXPECT_NEAR(f.points[f.vein.back()].x(), p.length, 1e-12);
+  std::set<std::pair<int, int>> edges;
+  for (const core::Edge& e : core::mesh_edges(m)) edges.insert({e.a, e.b});
+  for (size_t j = 1; j + 1 < f.vein.size(); ++j)
+    EXPECT_TRUE(edges.count(std::minmax(f.vein[j - 1], f.vein[j]))) << j;
+}
+
+TEST(Sheet, SerratedLeafHasTeethOnItsOutline) {
+  OutlineParams p = petal_outline();
+  core::Random r1(3), r2(3);
+  const SheetOutline o = sheet_outline(p, r1);
+  const FlatSheet smooth = mesh_sheet(o, p, 0.05 * p.length);
+  p.serrate = true;
+  p.teeth = 11;
+  p.tooth_height = 0.15;
+  const FlatSheet toothed = mesh_sheet(o, p, 0.05 * p.length);
+  auto perimeter = [](const FlatSheet& f) {
+    core::TriangleMesh m;
+    for (const auto& q : f.points) m.positions.emplace_back(q.x(), 0.0, q.y());
+    m.triangles = f.triangles;
+    double len = 0;
+    for (const core::Edge& e : core::mesh_edges(m))
+      if (e.is_boundary()) len += (m.positions[e.a] - m.positions[e.b]).norm();
+    return len;
+  };
+  EXPECT_GT(perimeter(toothed), 1.15 * perimeter(smooth));
+  // Teeth cut into the outline, never beyond it.
+  for (const auto& q : toothed.points) EXPECT_LE(std::abs(q.y()), std::max(o.right_at(q.x()), o.left_at(q.x())) + 1e-9);
+}
+
+TEST(Sheet, Algorithm1WeightsAndTheShapeOfOmega) {
+  const OutlineParams p = petal_outline();
+  core::Random rng(2);
+  const FlatSheet f = mesh_sheet(sheet_outline(p, rng), p, 0.06 * p.length);
+  const Rigging rig = rigging_weights(f, 12.0);
+  for (size_t i = 0; i < f.points.size(); ++i) {
+    // Three nearest vein vertices, weights Distance_i / sum * omega (they sum to omega).
+    EXPECT_NEAR(rig.weights[i][0] + rig.weights[i][1] + rig.weights[i][2], 12.0, 1e-9);
+    EXPECT_LE(rig.distances[i][0], rig.distances[i][1]);
+    EXPECT_LE(rig.distances[i][1], rig.distances[i][2]);
+    for (int v : f.vein) EXPECT_GE((f.points[i] - f.points[v]).norm() + 1e-15, rig.distances[i][0]);
+  }
+  PoseParams flat;
+  const VeinCurve straight = VeinCurve::from_angles(p.length, [](double) { return 0.0; });
+  const Sheet s0 = pose_sheet(f, rig, straight, flat);
+  for (const auto& v : s0.mesh.positions) EXPECT_NEAR(v.y(), 0.0, 1e-12);  // omega 0: a plane (Fig. 6)
+  PoseParams up = flat;
+  up.curl = 60.0;
+  const Sheet s1 = pose_sheet(f, rig, straight, up);
+  PoseParams down = flat;
+  down.curl = -60.0;
+  const Sheet s2 = pose_sheet(f, rig, straight, down);
+  double max_up = 0, min_down = 0;
+  for (const auto& v : s1.mesh.positions) max_up = std::max(max_up, v.y());
+  for (const auto& v : s2.mesh.positions) min_down = std::min(min_down, v.y());
+  EXPECT_GT(max_up, 0.1 * p.width);    // omega > 0 curls the edges up
+  EXPECT_LT(min_down, -0.1 * p.width); // omega < 0 curls them down
+  // Fitting the vein to a curve (Fig. 4): the vein follows it and keeps its length.
+  const VeinCurve bent = VeinCurve::from_angles(p.length, [](double s) { return 1.2 * s; });
+  PoseParams keep;
+  keep.chord_to_x = false;
+  const Sheet s3 = pose_sheet(f, rig, bent, keep);
+  EXPECT_NEAR(s3.vein.length(), p.length, 0.01 * p.length);
+  EXPECT_LT((s3.vein.points.back() - bent.points.back()).norm(), 1e-9);
+}
+
+TEST(Params, SchemaHoldsThePaperAndNamesItsErrors) {
+  int paper = 0;
+  std::set<std::string> names;
+  for (const ParamSpec& s : parameter_schema()) {
+    paper += s.source.rfind("004 Table", 0) == 0;
+    EXPECT_TRUE(names.insert(s.name).second) << s.name;
+    EXPECT_FALSE(s.help.empty()) << s.name;
+    for (double d : s.def) {
+      EXPECT_GE(d, s.min) << s.name;
+      EXPECT_LE(d, s.max) << s.name;
+    }
+  }
+  EXPECT_EQ(paper, 84);
+  ParamSet p;
+  try {
+    p.set_text("petal.widht", "0.3");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("did you mean petal.width"), std::string::npos) << e.what();
+  }
+  try {
+    p.set_assignment("petal.width=0.9");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()), "petal.width = 0.9 is outside [0.05, 0.4] unit");
+  }
+  EXPECT_THROW(p.set_assignment("petal.control_points=4.5"), InputError);
+  EXPECT_THROW(p.set_assignment("petal.symmetry=maybe"), InputError);
+  EXPECT_THROW(p.set_assignment("petal.width"), InputError);
+  EXPECT_THROW(p.set_assignment("petal.width=nan"), InputError);
+  p.set_assignment("petal.width=0.3");
+  EXPECT_EQ(p.num("petal.width"), 0.3);
+  p.set_assignment("petals.layer_x_num=[4,6]");
+  EXPECT_EQ(p.list("petals.layer_x_num"), (std::vector<double>{4, 6, 6, 6, 6}));
+  p.set_assignment("petal_texture.color=#ff0000");
+  EXPECT_NEAR(p.color("petal_texture.color").x(), 1.0, 1e-12);
+  p.merge_json(R"({"petal": {"length": 0.2}, "stamens.num": 7, "leaf": {"serrate_mode": true}})");
+  EXPECT_EQ(p.num("petal.length"), 0.2);
+  EXPECT_EQ(p.integer("stamens.num"), 7);
+  EXPECT_TRUE(p.flag("leaf.serrate_mode"));
+  ParamSet q;
+  q.merge_json(p.to_json());
+  EXPECT_TRUE(q == p);
+  EXPECT_THROW(q.merge_json("{\"petal\": {\"length\": 2}}"), InputError);
+  EXPECT_THROW(q.merge_json("{oops"), FormatError);
+}
+
+TEST(Flower, DefaultFlowerHasEveryOrganInTheTree) {
+  const flower::Plant p = generate_flower(ParamSet{});
   EXPECT_EQ(p.count(OrganKind::Stem), 1);
   EXPECT_EQ(p.count(OrganKind::Receptacle), 1);
   EXPECT_EQ(p.count(OrganKind::Petal), 6);
   EXPECT_EQ(p.count(OrganKind::Sepal), 5);
-  EXPECT_EQ(p.count(OrganKind::Stamen), 14);
+  EXPECT_EQ(p.count(OrganKind::Stamen), 16);
   EXPECT_EQ(p.count(OrganKind::Pistil), 1);
   EXPECT_EQ(p.count(OrganKind::Leaf), 2);
-  EXPECT_NO_THROW(p.check());
   for (size_t i = 0; i < p.organs.size(); ++i) {
     const auto& o = p.organs[i];
-    if (o.kind == OrganKind::Petal || o.kind == OrganKind::Sepal || o.kind == OrganKind::Stamen || o.kind == OrganKind::Pistil) {
+    const bool on_receptacle = o.kind == OrganKind::Petal || o.kind == OrganKind::Sepal || o.kind == OrganKind::Stamen ||
+                               o.kind == OrganKind::Pistil;
+    if (on_receptacle) {
       EXPECT_EQ(p.organs[o.parent].kind, OrganKind::Receptacle);
     }
-    if (o.kind == OrganKind::Leaf || o.kind == OrganKind::Receptacle) {
-      EXPECT_EQ(p.organs[o.parent].kind, OrganKind::Stem);
-    }
-    EXPECT_TRUE(o.skeleton.has_value() || o.kind == OrganKind::Receptacle) << p.organ_name(static_cast<int>(i));
   }
-  const core::Bounds b = p.bounds();
-  EXPECT_NEAR(b.max.y(), 0.16 + 0.03, 0.03);  // stem height plus the flower head
-  EXPECT_GT(b.extent().x(), 0.05);            // an open flower several centimetres wide
+  // 16 stamens in distinct cells of the spiral (Eq. 1).
+  std::set<double> cells;
+  for (const auto& o : p.organs)
+    if (o.kind == OrganKind::Stamen) cells.insert(std::get<double>(o.attributes.at("cell")));
+  EXPECT_EQ(cells.size(), 16u);
 }
 
-TEST(Flower, OrganTopology) {
-  for (uint64_t seed : {1u, 2u, 3u, 17u}) {
-    const flower::Plant p = procedural::generate_flower({}, seed);
-    for (size_t i = 0; i < p.organs.size(); ++i) {
-      const auto& o = p.organs[i];
-      const auto r = eval::analyze_topology(o.mesh, {.weld = true, .self_intersections = o.kind != OrganKind::Stamen});
-      const std::string name = p.organ_name(static_cast<int>(i));
-      EXPECT_TRUE(r.edge_manifold()) << name;
-      EXPECT_TRUE(r.oriented()) << name;
-      EXPECT_EQ(r.degenerate_faces, 0) << name;
-      if (flower::is_sheet(o.kind)) {  // a petal is one disk-like sheet
-        EXPECT_EQ(r.components, 1) << name;
-        EXPECT_EQ(r.boundary_loops, 1) << name;
-        EXPECT_EQ(r.euler_characteristic, 1) << name;
-        EXPECT_EQ(r.self_intersections, 0) << name;
-      } else {  // shafts and bodies are closed, outward
-        EXPECT_TRUE(r.closed()) << name;
-        EXPECT_GT(r.volume, 0.0) << name;
-      }
-      if (o.kind == OrganKind::Stem || o.kind == OrganKind::Receptacle) {
-        EXPECT_TRUE(r.is_solid()) << name << r.to_text();
-      }
+namespace {
+/// The invariants every generated flower keeps.
+void expect_valid_flower(const flower::Plant& p, const std::string& what, bool check_intersections) {
+  ASSERT_NO_THROW(p.check()) << what;
+  int receptacle = -1;
+  for (size_t i = 0; i < p.organs.size(); ++i)
+    if (p.organs[i].kind == OrganKind::Receptacle) receptacle = static_cast<int>(i);
+  ASSERT_GE(receptacle, 0) << what;
+  const core::Bounds rb = p.world_mesh(receptacle).bounds();
+  std::map<double, core::TriangleMesh> layers;
+  std::map<double, std::vector<int>> layer_faces_owner;
+  for (size_t i = 0; i < p.organs.size(); ++i) {
+    const auto& o = p.organs[i];
+    const core::TriangleMesh w = p.world_mesh(static_cast<int>(i));
+    for (const auto& v : w.positions) ASSERT_TRUE(v.allFinite()) << what << " " << p.organ_name(static_cast<int>(i));
+    for (int t = 0; t < w.triangle_count(); ++t)
+      ASSERT_GT(w.triangle_area(t), 0.0) << what << " " << p.organ_name(static_cast<int>(i)) << " triangle " << t;
+    if (o.kind == OrganKind::Stamen) {  // the stamen's base sits on the receptacle
+      const core::Vec3 base = (p.world_matrix(static_cast<int>(i)) * core::Vec4(0, 0, 0, 1)).head<3>();
+      const double slack = 0.05 * rb.diagonal();
+      EXPECT_TRUE((base.array() >= rb.min.array() - slack).all() && (base.array() <= rb.max.array() + slack).all())
+          << what << " " << p.organ_name(static_cast<int>(i));
+    }
+    if (o.kind == OrganKind::Petal && check_intersections) {
+      const double layer = std::get<double>(o.attributes.at("layer"));
+      for (int t = 0; t < w.triangle_count(); ++t) layer_faces_owner[layer].push_back(static_cast<int>(i));
+      layers[layer].append(w);
+    }
+  }
+  for (const auto& [layer, mesh] : layers) {
+    const auto& owner = layer_faces_owner[layer];
+    int crossings = 0;
+    for (const auto& [a, b] : eval::self_intersecting_pairs(mesh))
+      if (owner[a] != owner[b]) ++crossings;
+    EXPECT_EQ(crossings, 0) << what << ": petals of layer " << layer << " intersect each other";
+  }
+}
+
+ParamSet random_params(const ParamSet& base, core::Random& rng) {
+  ParamSet p = base;
+  for (const ParamSpec& s : parameter_schema()) {
+    if (rng.uniform() > 0.35) continue;  // keep most of the preset, vary a third of it
+    // Costly knobs stay modest so the test stays fast; their full ranges are tested alone.
+    double hi = s.max;
+    if (s.name == "capitulum.florets") hi = 600;
+    if (s.name == "petal_texture.size") hi = 128;
+    if (s.name == "stamens.num") hi = 80;
+    std::vector<double> v(s.def.size());
+    for (double& x : v) {
+      x = rng.uniform(s.min, hi);
+      if (s.type == ParamType::Int || s.type == ParamType::IntList || s.type == ParamType::Bool) x = std::round(x);
+    }
+    if (s.name == "petal.mesh_size") v[0] = std::max(v[0], 0.05);
+    p.set(s.name, v);
+  }
+  return p;
+}
+}  // namespace
+
+TEST(Flower, EveryPresetIsValid) {
+  for (const Preset& pr : presets()) {
+    const flower::Plant p = generate_flower(preset_params(pr.name), 3);
+    expect_valid_flower(p, pr.name, true);
+    EXPECT_GT(p.count(OrganKind::Petal), 0) << pr.name;
+  }
+}
+
+TEST(Flower, RandomParameterSetsOfEveryPresetAreValid) {
+  // 60 sets a preset by default (ANTHESIS_RANDOM_SETS=200 for the long run); 8 under the
+  // sanitizers, which run about ten times slower.
+#if defined(__SANITIZE_ADDRESS__)
+  int sets = 8;
+#else
+  int sets = 60;
+#endif
+  if (const char* env = std::getenv("ANTHESIS_RANDOM_SETS")) sets = std::max(1, std::atoi(env));
+  core::Random rng(2024);
+  for (const Preset& pr : presets()) {
+    const ParamSet base = preset_params(pr.name);
+    for (int k = 0; k < sets; ++k) {
+      const ParamSet p = random_params(base, rng);
+      flower::Plant plant;
+      ASSERT_NO_THROW(plant = generate_flower(p, k)) << pr.name << " set " << k << "\n" << p.to_json(true);
+      expect_valid_flower(plant, pr.name + " set " + std::to_string(k) + " " + p.to_json(true), k % 4 == 0);
     }
   }
 }
 
 TEST(Flower, SameSeedSameBytesOtherSeedOtherFlower) {
-  const auto a = io::gltf_bytes(procedural::generate_flower({}, 7));
-  const auto b = io::gltf_bytes(procedural::generate_flower({}, 7));
-  const auto c = io::gltf_bytes(procedural::generate_flower({}, 8));
+  const ParamSet p = preset_params("lily");
+  const auto a = io::gltf_bytes(generate_flower(p, 7));
+  const auto b = io::gltf_bytes(generate_flower(p, 7));
+  const auto c = io::gltf_bytes(generate_flower(p, 8));
   EXPECT_EQ(a, b);
   EXPECT_NE(a, c);
 }
 
-TEST(Flower, EveryPetalCountAndBadParameters) {
-  for (int n = 5; n <= 12; ++n) {
-    procedural::FlowerParams p;
-    p.petal_count = n;
-    EXPECT_EQ(procedural::generate_flower(p, 1).count(OrganKind::Petal), n);
+TEST(Flower, PetalsOfALayerShareOneMeshInTheGlb) {
+  const flower::Plant p = generate_flower(preset_params("daisy"));
+  const flower::Plant q = io::gltf_from_bytes(io::gltf_bytes(p));
+  EXPECT_EQ(q.count(OrganKind::Petal), 34);
+  // 34 petals in 2 layers: the file holds far fewer meshes than organs.
+  const std::vector<uint8_t> glb = io::gltf_bytes(p);
+  const std::string text(glb.begin(), glb.end());
+  size_t meshes = 0;
+  for (size_t at = text.find("\"primitives\""); at != std::string::npos; at = text.find("\"primitives\"", at + 1)) ++meshes;
+  EXPECT_LT(meshes, 12u);
+}
+
+TEST(Bloom, FirstAndLastFramesAreTheClosedAndOpenFlowers) {
+  const ParamSet params = preset_params("tulip");
+  const flower::Plant bloom = generate_bloom(params, 5);
+  ASSERT_EQ(bloom.animations.size(), 1u);
+  const flower::Animation& a = bloom.animations[0];
+  EXPECT_EQ(static_cast<int>(a.times.size()), params.integer("animation.frame_num"));
+  EXPECT_NEAR(a.times[1] - a.times[0], 1.0 / params.integer("animation.fps"), 1e-12);
+  FlowerOptions closed_opt, open_opt;
+  closed_opt.open = 0.0;
+  open_opt.open = 1.0;
+  const flower::Plant closed = generate_flower(params, 5, closed_opt), open = generate_flower(params, 5, open_opt);
+  int checked = 0;
+  for (const flower::AnimationChannel& c : a.channels) {
+    if (c.path != flower::AnimationChannel::Path::Rotation) continue;
+    const int i = c.organ;
+    ASSERT_EQ(bloom.organs[i].kind, OrganKind::Petal);
+    const auto& morph = bloom.organs[i].morph_targets.at(0);
+    for (int frame : {0, static_cast<int>(a.times.size()) - 1}) {
+      const double w = frame == 0 ? 0.0 : 1.0;
+      flower::Plant at = bloom;  // apply the frame: rotation key and morph weight
+      at.organs[i].local.rotation = core::Quat(c.values[4 * frame + 3], c.values[4 * frame], c.values[4 * frame + 1], c.values[4 * frame + 2]);
+      for (size_t v = 0; v < morph.positions.size(); ++v) at.organs[i].mesh.positions[v] += w * morph.positions[v];
+      const core::TriangleMesh got = at.world_mesh(i), want = (frame == 0 ? closed : open).world_mesh(i);
+      ASSERT_EQ(got.vertex_count(), want.vertex_count());
+      for (int v = 0; v < got.vertex_count(); ++v) ASSERT_LT((got.positions[v] - want.positions[v]).norm(), 1e-5) << frame;
+      ++checked;
+    }
   }
-  procedural::FlowerParams p;
-  p.petal_count = 13;
-  try {
-    procedural::generate_flower(p);
-    FAIL();
-  } catch (const InputError& e) {
-    EXPECT_EQ(std::string(e.what()), "flower.petal_count = 13.000000 is outside [5.000000, 12.000000]");
+  EXPECT_EQ(checked, 2 * closed.count(OrganKind::Petal));
+  // The schedule of Eq. 5 runs from 0 to 1, never backwards, slower at the ends when curved.
+  const auto xs = bloom_schedule(50, 1.0);
+  EXPECT_EQ(xs.front(), 0.0);
+  EXPECT_EQ(xs.back(), 1.0);
+  for (size_t i = 1; i < xs.size(); ++i) EXPECT_GE(xs[i], xs[i - 1]);
+  EXPECT_LT(xs[1] - xs[0], xs[25] - xs[24]);
+  const auto lin = bloom_schedule(11, 0.0);
+  EXPECT_NEAR(lin[5], 0.5, 1e-12);
+}
+
+TEST(Lod, LevelsKeepTheOrgansWithFewerTriangles) {
+  const flower::Plant p = generate_flower(preset_params("rose"));
+  const flower::Plant l1 = flower::level_of_detail(p, 0.5), l2 = flower::level_of_detail(p, 0.25);
+  ASSERT_EQ(l1.organs.size(), p.organs.size());
+  ASSERT_EQ(l2.organs.size(), p.organs.size());
+  auto tris = [](const flower::Plant& q) {
+    int n = 0;
+    for (const auto& o : q.organs) n += o.mesh.triangle_count();
+    return n;
+  };
+  EXPECT_LT(tris(l1), 0.8 * tris(p));
+  EXPECT_LT(tris(l2), tris(l1));
+  for (size_t i = 0; i < p.organs.size(); ++i) {
+    EXPECT_EQ(l2.organs[i].kind, p.organs[i].kind);
+    EXPECT_GT(l2.organs[i].mesh.triangle_count(), 0);
+    EXPECT_NO_THROW(l2.organs[i].mesh.check());
   }
-  p = {};
-  p.petal.length = -1;
-  EXPECT_THROW(procedural::generate_flower(p), InputError);
+}
+
+TEST(Garden, ClustersOfSharedFlowers) {
+  GardenOptions o;
+  o.count = 300;
+  o.presets = {"daisy", "poppy"};
+  o.variants = 3;
+  const flower::Scene s = make_garden(o);
+  EXPECT_EQ(s.instances.size(), 301u);  // the flowers and the ground
+  EXPECT_EQ(s.prototypes.size(), 7u);
+  std::set<int> used;
+  for (const auto& i : s.instances) used.insert(i.prototype);
+  EXPECT_EQ(used.size(), 7u);
+  const auto glb = io::scene_gltf_bytes(s);
+  const auto again = io::scene_gltf_bytes(make_garden(o));
+  EXPECT_EQ(glb, again);
+  // Instances share meshes: the file is far smaller than 300 flowers would be.
+  EXPECT_LT(glb.size(), 12u * io::gltf_bytes(s.prototypes[0]).size());
+  o.presets = {"dasiy"};
+  EXPECT_THROW(make_garden(o), InputError);
 }

@@ -1,5 +1,7 @@
 #include "commands.h"
 
+#include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <iostream>
 
@@ -7,8 +9,13 @@
 #include "core/file_io.h"
 #include "eval/distance.h"
 #include "eval/topology.h"
+#include "flower/scene.h"
+#include "io/gltf.h"
 #include "io/mesh_io.h"
 #include "procedural/assembly.h"
+#include "procedural/garden.h"
+#include "procedural/params.h"
+#include "procedural/presets.h"
 
 namespace anthesis::cli {
 
@@ -18,17 +25,101 @@ void check_output_folder(const std::string& path) {
   if (!parent.empty() && !std::filesystem::is_directory(parent))
     throw IoError(path + ": folder '" + parent.string() + "' does not exist");
 }
+
+procedural::ParamSet load_params(const ParamArgs& a) {
+  procedural::ParamSet p = procedural::preset_params(a.preset);
+  if (!a.params_file.empty()) p.merge_json(core::read_text_file(a.params_file), a.params_file);
+  for (const std::string& s : a.sets) p.set_assignment(s);
+  return p;
+}
+
+/// "out/f.glb", 2 -> "out/f_lod2.glb"
+std::string lod_path(const std::string& path, int level) {
+  const std::filesystem::path p(path);
+  return (p.parent_path() / (p.stem().string() + "_lod" + std::to_string(level) + p.extension().string())).string();
+}
 }  // namespace
 
 int run_generate(const GenerateArgs& a) {
-  procedural::FlowerParams p;
-  p.petal_count = a.petals;
-  const flower::Plant plant = procedural::generate_flower(p, a.seed);
+  const procedural::ParamSet params = load_params(a.params);
+  for (const std::string& out : a.outputs) check_output_folder(out);
+  const flower::Plant plant = procedural::generate_flower(params, a.seed);
+  int vertices = 0;
+  for (const auto& o : plant.organs) vertices += o.mesh.vertex_count();
   for (const std::string& out : a.outputs) {
-    check_output_folder(out);
     io::write_plant(plant, out);
-    std::cerr << "wrote " << out << " (" << plant.organs.size() << " organs)\n";
+    std::cerr << "wrote " << out << " (" << plant.organs.size() << " organs, " << vertices << " vertices)\n";
+    for (int level = 1; level < a.lod; ++level) {
+      const flower::Plant coarse = flower::level_of_detail(plant, std::pow(0.5, level));
+      io::write_plant(coarse, lod_path(out, level));
+      std::cerr << "wrote " << lod_path(out, level) << "\n";
+    }
   }
+  return 0;
+}
+
+int run_bloom(const BloomArgs& a) {
+  const procedural::ParamSet params = load_params(a.params);
+  check_output_folder(a.output);
+  const std::string ext = core::file_extension(a.output);
+  if (ext != "glb" && ext != "gltf") throw InputError(a.output + ": the bloom animation is written as glTF (.glb or .gltf)");
+  procedural::BloomOptions o;
+  o.frames = a.frames;
+  o.fps = a.fps;
+  const flower::Plant bloom = procedural::generate_bloom(params, a.seed, o);
+  io::write_gltf(bloom, a.output);
+  const auto& anim = bloom.animations.front();
+  std::cerr << "wrote " << a.output << " (" << anim.times.size() << " frames, " << anim.times.back() << " s)\n";
+  if (!a.frames_dir.empty()) {
+    if (!std::filesystem::is_directory(a.frames_dir)) throw IoError(a.frames_dir + ": folder does not exist");
+    const std::vector<double> xs = procedural::bloom_schedule(static_cast<int>(anim.times.size()), params.num("animation.speed_curve"));
+    for (size_t f = 0; f < xs.size(); ++f) {
+      procedural::FlowerOptions fo;
+      fo.open = xs[f];
+      char name[32];
+      std::snprintf(name, sizeof name, "frame_%03zu.glb", f);
+      io::write_gltf(procedural::generate_flower(params, a.seed, fo), (std::filesystem::path(a.frames_dir) / name).string());
+    }
+    std::cerr << "wrote " << xs.size() << " frame meshes into " << a.frames_dir << "\n";
+  }
+  return 0;
+}
+
+int run_params(const ParamsArgs& a) {
+  if (a.values) {
+    std::cout << load_params(a.params).to_json();
+    return 0;
+  }
+  if (a.json)
+    std::cout << procedural::schema_json();
+  else if (a.markdown)
+    std::cout << procedural::schema_markdown();
+  else
+    std::cout << procedural::schema_table();
+  return 0;
+}
+
+int run_presets(bool json) {
+  for (const auto& p : procedural::presets()) {
+    if (json)
+      std::cout << "{\"name\": \"" << p.name << "\", \"description\": \"" << p.description << "\"}\n";
+    else
+      std::cout << p.name << std::string(std::max<size_t>(1, 14 - p.name.size()), ' ') << p.description << "\n";
+  }
+  return 0;
+}
+
+int run_garden(const GardenArgs& a) {
+  check_output_folder(a.output);
+  procedural::GardenOptions o;
+  o.count = a.count;
+  o.seed = a.seed;
+  if (!a.presets.empty()) o.presets = a.presets;
+  o.size = a.size;
+  o.variants = a.variants;
+  const flower::Scene scene = procedural::make_garden(o);
+  io::write_scene_gltf(scene, a.output);
+  std::cerr << "wrote " << a.output << " (" << a.count << " flowers from " << scene.prototypes.size() - 1 << " distinct ones)\n";
   return 0;
 }
 

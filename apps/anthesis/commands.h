@@ -8,12 +8,49 @@
 
 namespace anthesis::cli {
 
+/// How a flower's parameters are chosen: a preset, then a JSON file, then --set assignments.
+struct ParamArgs {
+  std::string preset = "default";
+  std::string params_file;
+  std::vector<std::string> sets;
+};
+
 struct GenerateArgs {
+  ParamArgs params;
   std::vector<std::string> outputs;  ///< one or more of .glb .gltf .obj .ply .stl .json
   uint64_t seed = 1;
-  int petals = 6;
+  int lod = 1;                       ///< levels of detail (files name_lod1.glb ...)
 };
 int run_generate(const GenerateArgs& a);
+
+struct BloomArgs {
+  ParamArgs params;
+  std::string output;
+  uint64_t seed = 1;
+  int frames = 0;  ///< 0: animation.frame_num
+  int fps = 0;     ///< 0: animation.fps
+  std::string frames_dir;  ///< also write one GLB a frame into this folder
+};
+int run_bloom(const BloomArgs& a);
+
+struct ParamsArgs {
+  bool json = false;
+  bool markdown = false;
+  ParamArgs params;       ///< with a preset or sets: print the resulting values as JSON
+  bool values = false;
+};
+int run_params(const ParamsArgs& a);
+int run_presets(bool json);
+
+struct GardenArgs {
+  int count = 60;
+  uint64_t seed = 1;
+  std::vector<std::string> presets;
+  double size = 0.0;       ///< side of the ground patch, m; 0 chooses one from the count
+  int variants = 6;        ///< distinct flowers a preset, shared by the instances
+  std::string output;
+};
+int run_garden(const GardenArgs& a);
 
 struct RenderArgs {
   std::string input;

@@ -19,11 +19,46 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", std::string("anthesis ") + ANTHESIS_VERSION);
   app.require_subcommand(1);
 
+  auto add_params = [](CLI::App* c, cli::ParamArgs& p) {
+    c->add_option("--preset", p.preset, "Start from a preset (anthesis presets lists them)");
+    c->add_option("--params", p.params_file, "JSON file of parameters (flat or nested by component)")->check(CLI::ExistingFile);
+    c->add_option("--set", p.sets, "Set one parameter, name=value (e.g. petal.width=0.3); repeatable");
+  };
   cli::GenerateArgs gen;
   auto* g = app.add_subcommand("generate", "Make a flower from parameters and write it (.glb .gltf .obj .ply .stl .json)");
+  add_params(g, gen.params);
   g->add_option("-o,--output", gen.outputs, "Output file; give several to write several formats")->required();
   g->add_option("--seed", gen.seed, "Random seed (same seed, same flower)");
-  g->add_option("--petals", gen.petals, "Number of petals")->check(CLI::Range(5, 12));
+  g->add_option("--lod", gen.lod, "Levels of detail to write (name_lod1.glb halves the triangles, ...)")->check(CLI::Range(1, 8));
+
+  cli::BloomArgs bl;
+  auto* b = app.add_subcommand("bloom", "Make a flower's blooming animation (glTF morph targets and node rotations)");
+  add_params(b, bl.params);
+  b->add_option("-o,--output", bl.output, "Output .glb or .gltf")->required();
+  b->add_option("--seed", bl.seed, "Random seed");
+  b->add_option("--frames", bl.frames, "Keyframes (default animation.frame_num)")->check(CLI::Range(2, 10000));
+  b->add_option("--fps", bl.fps, "Frames a second (default animation.fps)")->check(CLI::Range(1, 1000));
+  b->add_option("--frame-meshes", bl.frames_dir, "Also write one GLB a frame into this folder");
+
+  cli::ParamsArgs pa;
+  auto* pr = app.add_subcommand("params", "List every parameter with type, range, default and meaning");
+  pr->add_flag("--json", pa.json, "As JSON");
+  pr->add_flag("--markdown", pa.markdown, "As a Markdown table");
+  pr->add_flag("--values", pa.values, "Print the values a preset and --set give, as parameter JSON");
+  add_params(pr, pa.params);
+
+  bool presets_json = false;
+  auto* ps = app.add_subcommand("presets", "List the presets");
+  ps->add_flag("--json", presets_json, "One JSON object a line");
+
+  cli::GardenArgs ga;
+  auto* gd = app.add_subcommand("garden", "Lay out many varied flowers in blossom clusters on a ground patch, as one GLB");
+  gd->add_option("--count", ga.count, "Number of flowers")->check(CLI::Range(1, 1000000));
+  gd->add_option("--seed", ga.seed, "Random seed");
+  gd->add_option("--presets", ga.presets, "Presets to draw from (comma-separated)")->delimiter(',');
+  gd->add_option("--size", ga.size, "Side of the ground patch in metres (default from the count)")->check(CLI::Range(0.0, 1e5));
+  gd->add_option("--variants", ga.variants, "Distinct flowers a preset")->check(CLI::Range(1, 64));
+  gd->add_option("-o,--output", ga.output, "Output .glb or .gltf")->required();
 
   cli::RenderArgs ren;
   auto* r = app.add_subcommand("render", "Ray-trace a PNG preview of a model");
@@ -63,6 +98,10 @@ int main(int argc, char** argv) {
   }
   try {
     if (*g) return cli::run_generate(gen);
+    if (*b) return cli::run_bloom(bl);
+    if (*pr) return cli::run_params(pa);
+    if (*ps) return cli::run_presets(presets_json);
+    if (*gd) return cli::run_garden(ga);
     if (*r) return cli::run_render(ren);
     if (*e) return cli::run_eval(ev);
     if (*v) return cli::run_validate(val);

@@ -168,11 +168,13 @@ int TriangleMesh::weld_exact() {
 }
 
 void TriangleMesh::remove_unused_vertices() {
+  // Kept vertices stay in their original order.
   std::vector<int> remap(positions.size(), -1);
-  int next = 0;
   for (const Triangle& t : triangles)
-    for (int v : t)
-      if (remap[v] < 0) remap[v] = next++;
+    for (int v : t) remap[v] = 0;
+  int next = 0;
+  for (int& r : remap)
+    if (r == 0) r = next++;
   auto compact = [&](auto& attr) {
     if (attr.empty()) return;
     std::remove_reference_t<decltype(attr)> out(next);

@@ -70,7 +70,7 @@ struct TriangleMesh {
   /// Merges vertices with exactly equal positions (attributes of the first kept); returns the
   /// number of vertices removed. Used for STL and for topology, where UV seams are not edges.
   int weld_exact();
-  /// Removes vertices no triangle uses.
+  /// Removes vertices no triangle uses; the others keep their order.
   void remove_unused_vertices();
 };
 

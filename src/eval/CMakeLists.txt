@@ -1,4 +1,4 @@
 anthesis_module(eval
-  SOURCES distance.cpp topology.cpp self_intersection.cpp
+  SOURCES distance.cpp topology.cpp
   PUBLIC anthesis::flower
-  PRIVATE nanoflann::nanoflann CGAL::CGAL TBB::tbb nlohmann_json::nlohmann_json)
+  PRIVATE nanoflann::nanoflann TBB::tbb nlohmann_json::nlohmann_json)

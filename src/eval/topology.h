@@ -4,6 +4,7 @@
 #include <vector>
 
 #include "core/mesh.h"
+#include "core/self_intersection.h"
 
 namespace anthesis::eval {
 
@@ -43,7 +44,7 @@ struct TopologyReport {
 TopologyReport analyze_topology(const core::TriangleMesh& mesh, const TopologyOptions& opt = {});
 
 /// Pairs of triangles that intersect other than in their shared vertices or edge (exact
-/// predicates, CGAL). Degenerate triangles are skipped. Returns at most `limit` pairs.
-std::vector<std::pair<int, int>> self_intersecting_pairs(const core::TriangleMesh& mesh, size_t limit = 1000000);
+/// predicates, CGAL); see core::self_intersecting_pairs.
+using core::self_intersecting_pairs;
 
 }  // namespace anthesis::eval

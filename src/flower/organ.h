@@ -51,9 +51,19 @@ struct Material {
 using AttributeValue = std::variant<bool, double, std::string, std::vector<double>>;
 using Attributes = std::map<std::string, AttributeValue>;
 
+/// A blend shape: per-vertex offsets added to the mesh times the target's weight.
+struct MorphTarget {
+  std::string name;
+  std::vector<Vec3> positions;  ///< deltas, one a vertex
+  std::vector<Vec3> normals;    ///< deltas, one a vertex, or empty
+  bool operator==(const MorphTarget& o) const { return name == o.name && positions == o.positions && normals == o.normals; }
+};
+
 struct Organ {
   OrganKind kind = OrganKind::Other;
   core::TriangleMesh mesh;                 ///< in the organ's own frame
+  std::vector<MorphTarget> morph_targets;  ///< blend shapes of the mesh (e.g. closed -> open)
+  std::vector<double> morph_weights;       ///< rest weights, one a target
   std::optional<core::Polyline> skeleton;  ///< shaft axis or central vein, organ frame
   Material material;
   int parent = -1;                         ///< index into Plant::organs, -1 for a root

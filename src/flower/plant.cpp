@@ -2,9 +2,21 @@
 
 #include <string>
 
+#include <cmath>
+
 #include "core/error.h"
 
 namespace anthesis::flower {
+
+int Animation::width(const AnimationChannel& c, const Plant& plant) const {
+  switch (c.path) {
+    case AnimationChannel::Path::Translation:
+    case AnimationChannel::Path::Scale: return 3;
+    case AnimationChannel::Path::Rotation: return 4;
+    case AnimationChannel::Path::Weights: return static_cast<int>(plant.organs[c.organ].morph_targets.size());
+  }
+  return 0;
+}
 
 int Plant::add(Organ organ) {
   const int index = static_cast<int>(organs.size());
@@ -73,6 +85,26 @@ void Plant::check() const {
     if (o.local.scale.cwiseAbs().minCoeff() <= 0.0) throw InputError(what + ": transform has a zero scale");
     o.mesh.check(what.c_str());
     if (!o.material.base_color.allFinite()) throw InputError(what + ": base colour is not finite");
+    for (const MorphTarget& t : o.morph_targets) {
+      if (t.positions.size() != o.mesh.positions.size() || (!t.normals.empty() && t.normals.size() != o.mesh.positions.size()))
+        throw InputError(what + ": morph target '" + t.name + "' does not have one offset a vertex");
+    }
+    if (!o.morph_weights.empty() && o.morph_weights.size() != o.morph_targets.size())
+      throw InputError(what + ": " + std::to_string(o.morph_weights.size()) + " morph weights for " +
+                       std::to_string(o.morph_targets.size()) + " targets");
+  }
+  for (const Animation& a : animations) {
+    for (size_t i = 0; i < a.times.size(); ++i)
+      if (!std::isfinite(a.times[i]) || (i > 0 && !(a.times[i] > a.times[i - 1])))
+        throw InputError("animation '" + a.name + "': key times must increase");
+    for (const AnimationChannel& c : a.channels) {
+      if (c.organ < 0 || c.organ >= static_cast<int>(organs.size()))
+        throw InputError("animation '" + a.name + "': a channel targets organ " + std::to_string(c.organ) + ", which does not exist");
+      const int w = a.width(c, *this);
+      if (w == 0 || c.values.size() != a.times.size() * w)
+        throw InputError("animation '" + a.name + "': channel of " + organ_name(c.organ) + " has " + std::to_string(c.values.size()) +
+                         " values for " + std::to_string(a.times.size()) + " keys");
+    }
   }
   for (const FlowerUnit& f : inflorescence.flowers)
     if (f.root < 0 || f.root >= static_cast<int>(organs.size()))

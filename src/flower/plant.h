@@ -19,10 +19,31 @@ struct Inflorescence {
   std::vector<FlowerUnit> flowers;
 };
 
+struct Plant;
+
+/// Keyframes of one property of one organ, interpolated linearly (rotations by slerp), as a
+/// glTF animation channel.
+struct AnimationChannel {
+  enum class Path { Translation, Rotation, Scale, Weights };
+  int organ = 0;
+  Path path = Path::Rotation;
+  /// Per key: 3 numbers (translation, scale), 4 (rotation x, y, z, w) or one a morph target.
+  std::vector<double> values;
+};
+
+struct Animation {
+  std::string name;
+  std::vector<double> times;  ///< seconds, increasing, shared by every channel
+  std::vector<AnimationChannel> channels;
+  /// Numbers a key of the channel (3, 4, or the organ's morph target count).
+  int width(const AnimationChannel& c, const Plant& plant) const;
+};
+
 struct Plant {
   std::string name = "plant";
   std::vector<Organ> organs;  ///< a parent always comes before its children
   Inflorescence inflorescence;
+  std::vector<Animation> animations;
 
   /// Appends an organ and returns its index; throws InputError if its parent is not earlier.
   int add(Organ organ);
@@ -39,7 +60,8 @@ struct Plant {
   /// `with_colors`).
   core::TriangleMesh merged_mesh(bool with_colors = false) const;
   core::Bounds bounds() const;
-  /// Throws InputError naming the first organ with a bad parent, transform or mesh.
+  /// Throws InputError naming the first organ with a bad parent, transform, mesh, morph target
+  /// or animation channel.
   void check() const;
 };
 

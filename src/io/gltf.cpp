@@ -2,11 +2,13 @@
 
 #include <tiny_gltf.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <map>
 #include <sstream>
+#include <tuple>
 
 #include "core/error.h"
 #include "core/file_io.h"
@@ -155,6 +157,63 @@ tinygltf::Value attribute_value(const flower::AttributeValue& v) {
       v);
 }
 
+uint64_t mesh_hash(const flower::Organ& o) {
+  // FNV-1a over the bytes of positions and indices: cheap, and equal meshes hash equal.
+  uint64_t h = 1469598103934665603ULL;
+  auto mix = [&](const void* data, size_t n) {
+    const auto* b = static_cast<const uint8_t*>(data);
+    for (size_t i = 0; i < n; ++i) h = (h ^ b[i]) * 1099511628211ULL;
+  };
+  mix(o.mesh.positions.data(), o.mesh.positions.size() * sizeof(Vec3));
+  mix(o.mesh.triangles.data(), o.mesh.triangles.size() * sizeof(core::Triangle));
+  const size_t n = o.morph_targets.size();
+  mix(&n, sizeof n);
+  return h;
+}
+
+bool same_mesh(const flower::Organ& a, const flower::Organ& b) {
+  return a.mesh.positions == b.mesh.positions && a.mesh.triangles == b.mesh.triangles && a.mesh.normals == b.mesh.normals &&
+         a.mesh.uvs == b.mesh.uvs && a.mesh.colors == b.mesh.colors && a.morph_targets == b.morph_targets;
+}
+
+void write_animation(const flower::Animation& a, const flower::Plant& plant, Builder& b, tinygltf::Model& model) {
+  if (a.times.empty() || a.channels.empty()) return;
+  tinygltf::Animation ga;
+  ga.name = a.name;
+  std::vector<float> times(a.times.begin(), a.times.end());
+  tinygltf::Accessor ta;
+  ta.bufferView = b.add_view(times.data(), times.size() * sizeof(float), 0);
+  ta.componentType = TINYGLTF_COMPONENT_TYPE_FLOAT;
+  ta.count = times.size();
+  ta.type = TINYGLTF_TYPE_SCALAR;
+  ta.minValues = {times.front()};
+  ta.maxValues = {times.back()};
+  model.accessors.push_back(ta);
+  const int time_accessor = static_cast<int>(model.accessors.size()) - 1;
+  for (const flower::AnimationChannel& c : a.channels) {
+    const int w = a.width(c, plant);
+    std::vector<float> v(c.values.begin(), c.values.end());
+    tinygltf::Accessor va;
+    va.bufferView = b.add_view(v.data(), v.size() * sizeof(float), 0);
+    va.componentType = TINYGLTF_COMPONENT_TYPE_FLOAT;
+    using P = flower::AnimationChannel::Path;
+    va.count = c.path == P::Weights ? v.size() : v.size() / w;
+    va.type = c.path == P::Weights ? TINYGLTF_TYPE_SCALAR : (w == 4 ? TINYGLTF_TYPE_VEC4 : TINYGLTF_TYPE_VEC3);
+    model.accessors.push_back(va);
+    tinygltf::AnimationSampler s;
+    s.input = time_accessor;
+    s.output = static_cast<int>(model.accessors.size()) - 1;
+    s.interpolation = "LINEAR";
+    ga.samplers.push_back(s);
+    tinygltf::AnimationChannel ch;
+    ch.sampler = static_cast<int>(ga.samplers.size()) - 1;
+    ch.target_node = c.organ;
+    ch.target_path = c.path == P::Translation ? "translation" : c.path == P::Rotation ? "rotation" : c.path == P::Scale ? "scale" : "weights";
+    ga.channels.push_back(ch);
+  }
+  model.animations.push_back(ga);
+}
+
 }  // namespace
 
 std::vector<uint8_t> gltf_bytes(const flower::Plant& plant, const GltfWriteOptions& opt) {
@@ -166,6 +225,7 @@ std::vector<uint8_t> gltf_bytes(const flower::Plant& plant, const GltfWriteOptio
   tinygltf::Scene scene;
   scene.name = plant.name;
   const std::vector<int> rank = plant.kind_indices();
+  std::vector<std::tuple<uint64_t, int, int>> mesh_cache;  // hash, organ, glTF mesh
   for (size_t i = 0; i < plant.organs.size(); ++i) {
     const flower::Organ& o = plant.organs[i];
     const std::string name = std::string(flower::organ_kind_name(o.kind)) + "." + std::to_string(rank[i]);
@@ -179,24 +239,52 @@ std::vector<uint8_t> gltf_bytes(const flower::Plant& plant, const GltfWriteOptio
     }
     if (t.scale != Vec3::Ones()) node.scale = {t.scale.x(), t.scale.y(), t.scale.z()};
     if (!o.mesh.empty()) {
-      tinygltf::Primitive p;
-      p.mode = TINYGLTF_MODE_TRIANGLES;
-      p.attributes["POSITION"] = b.add_float_accessor<3>(o.mesh.positions, TINYGLTF_TYPE_VEC3, true);
-      if (o.mesh.has_normals())
-        p.attributes["NORMAL"] = b.add_float_accessor<3>(o.mesh.normals, TINYGLTF_TYPE_VEC3, false, true);
-      if (o.mesh.has_uvs()) p.attributes["TEXCOORD_0"] = b.add_float_accessor<2>(o.mesh.uvs, TINYGLTF_TYPE_VEC2, false);
-      if (o.mesh.has_colors()) {
-        std::vector<Vec4> c = o.mesh.colors;
-        for (Vec4& x : c) x = x.cwiseMax(0.0).cwiseMin(1.0);
-        p.attributes["COLOR_0"] = b.add_float_accessor<4>(c, TINYGLTF_TYPE_VEC4, false);
+      const int material = b.material(o.material);
+      // Organs with equal meshes (petals of one layer, stamens, garden instances) share one.
+      const uint64_t h = mesh_hash(o);
+      int found = -1;
+      for (const auto& [hash, organ_index, mesh_index] : mesh_cache)
+        if (hash == h && same_mesh(plant.organs[organ_index], o) && model.meshes[mesh_index].primitives[0].material == material) {
+          found = mesh_index;
+          break;
+        }
+      if (found < 0) {
+        tinygltf::Primitive p;
+        p.mode = TINYGLTF_MODE_TRIANGLES;
+        p.attributes["POSITION"] = b.add_float_accessor<3>(o.mesh.positions, TINYGLTF_TYPE_VEC3, true);
+        if (o.mesh.has_normals())
+          p.attributes["NORMAL"] = b.add_float_accessor<3>(o.mesh.normals, TINYGLTF_TYPE_VEC3, false, true);
+        if (o.mesh.has_uvs()) p.attributes["TEXCOORD_0"] = b.add_float_accessor<2>(o.mesh.uvs, TINYGLTF_TYPE_VEC2, false);
+        if (o.mesh.has_colors()) {
+          std::vector<Vec4> c = o.mesh.colors;
+          for (Vec4& x : c) x = x.cwiseMax(0.0).cwiseMin(1.0);
+          p.attributes["COLOR_0"] = b.add_float_accessor<4>(c, TINYGLTF_TYPE_VEC4, false);
+        }
+        for (const flower::MorphTarget& mt : o.morph_targets) {
+          std::map<std::string, int> target;
+          target["POSITION"] = b.add_float_accessor<3>(mt.positions, TINYGLTF_TYPE_VEC3, true);
+          if (!mt.normals.empty() && o.mesh.has_normals()) target["NORMAL"] = b.add_float_accessor<3>(mt.normals, TINYGLTF_TYPE_VEC3, false);
+          p.targets.push_back(target);
+        }
+        p.indices = b.add_indices(o.mesh.triangles, o.mesh.vertex_count());
+        p.material = material;
+        tinygltf::Mesh mesh;
+        mesh.name = name;
+        mesh.primitives.push_back(p);
+        if (!o.morph_targets.empty()) {
+          mesh.weights = o.morph_weights.empty() ? std::vector<double>(o.morph_targets.size(), 0.0) : o.morph_weights;
+          tinygltf::Value::Array names;
+          for (const auto& mt : o.morph_targets) names.emplace_back(mt.name);
+          tinygltf::Value::Object ex;
+          ex["targetNames"] = tinygltf::Value(std::move(names));
+          mesh.extras = tinygltf::Value(std::move(ex));
+        }
+        model.meshes.push_back(mesh);
+        found = static_cast<int>(model.meshes.size()) - 1;
+        mesh_cache.emplace_back(h, static_cast<int>(i), found);
       }
-      p.indices = b.add_indices(o.mesh.triangles, o.mesh.vertex_count());
-      p.material = b.material(o.material);
-      tinygltf::Mesh mesh;
-      mesh.name = name;
-      mesh.primitives.push_back(p);
-      model.meshes.push_back(mesh);
-      node.mesh = static_cast<int>(model.meshes.size()) - 1;
+      node.mesh = found;
+      if (!o.morph_weights.empty()) node.weights = o.morph_weights;
     }
     if (opt.write_extras) {
       tinygltf::Value::Object extras;
@@ -216,6 +304,7 @@ std::vector<uint8_t> gltf_bytes(const flower::Plant& plant, const GltfWriteOptio
     else
       model.nodes[o.parent].children.push_back(static_cast<int>(i));
   }
+  for (const flower::Animation& a : plant.animations) write_animation(a, plant, b, model);
   model.scenes.push_back(scene);
   model.defaultScene = 0;
   if (model.buffers[0].data.empty()) model.buffers.clear();
@@ -224,6 +313,79 @@ std::vector<uint8_t> gltf_bytes(const flower::Plant& plant, const GltfWriteOptio
   if (!writer.WriteGltfSceneToStream(&model, out, !opt.binary, opt.binary)) throw IoError("glTF: serialisation failed");
   const std::string s = out.str();
   return {s.begin(), s.end()};
+}
+
+std::vector<uint8_t> scene_gltf_bytes(const flower::Scene& scene, bool binary) {
+  scene.check();
+  tinygltf::Model model;
+  model.asset.version = "2.0";
+  model.asset.generator = "Anthesis";
+  Builder b(model);
+  std::vector<int> proto_mesh(scene.prototypes.size(), -1);
+  for (size_t pi = 0; pi < scene.prototypes.size(); ++pi) {
+    const flower::Plant& p = scene.prototypes[pi];
+    std::vector<std::pair<flower::Material, core::TriangleMesh>> groups;
+    for (int i = 0; i < static_cast<int>(p.organs.size()); ++i) {
+      if (p.organs[i].mesh.empty()) continue;
+      core::TriangleMesh m = p.world_mesh(i);
+      if (!m.has_uvs()) m.uvs.assign(m.positions.size(), core::Vec2(0.5, 0.5));
+      if (!m.has_normals()) m.compute_normals();
+      auto it = std::find_if(groups.begin(), groups.end(), [&](const auto& g) { return g.first == p.organs[i].material; });
+      if (it == groups.end())
+        groups.emplace_back(p.organs[i].material, std::move(m));
+      else
+        it->second.append(m);
+    }
+    if (groups.empty()) continue;
+    tinygltf::Mesh mesh;
+    mesh.name = p.name;
+    for (const auto& [mat, m] : groups) {
+      tinygltf::Primitive prim;
+      prim.mode = TINYGLTF_MODE_TRIANGLES;
+      prim.attributes["POSITION"] = b.add_float_accessor<3>(m.positions, TINYGLTF_TYPE_VEC3, true);
+      prim.attributes["NORMAL"] = b.add_float_accessor<3>(m.normals, TINYGLTF_TYPE_VEC3, false, true);
+      prim.attributes["TEXCOORD_0"] = b.add_float_accessor<2>(m.uvs, TINYGLTF_TYPE_VEC2, false);
+      if (m.has_colors()) {
+        std::vector<Vec4> c = m.colors;
+        for (Vec4& x : c) x = x.cwiseMax(0.0).cwiseMin(1.0);
+        prim.attributes["COLOR_0"] = b.add_float_accessor<4>(c, TINYGLTF_TYPE_VEC4, false);
+      }
+      prim.indices = b.add_indices(m.triangles, m.vertex_count());
+      prim.material = b.material(mat);
+      mesh.primitives.push_back(prim);
+    }
+    model.meshes.push_back(mesh);
+    proto_mesh[pi] = static_cast<int>(model.meshes.size()) - 1;
+  }
+  tinygltf::Scene gs;
+  gs.name = scene.name;
+  for (const flower::Scene::Instance& inst : scene.instances) {
+    tinygltf::Node node;
+    node.name = inst.name;
+    node.mesh = proto_mesh[inst.prototype];
+    const core::Transform& t = inst.transform;
+    node.translation = {t.translation.x(), t.translation.y(), t.translation.z()};
+    const core::Quat q = t.rotation.normalized();
+    node.rotation = {q.x(), q.y(), q.z(), q.w()};
+    if (t.scale != Vec3::Ones()) node.scale = {t.scale.x(), t.scale.y(), t.scale.z()};
+    if (node.mesh < 0) continue;
+    model.nodes.push_back(node);
+    gs.nodes.push_back(static_cast<int>(model.nodes.size()) - 1);
+  }
+  model.scenes.push_back(gs);
+  model.defaultScene = 0;
+  if (model.buffers[0].data.empty()) model.buffers.clear();
+  tinygltf::TinyGLTF writer;
+  std::ostringstream out;
+  if (!writer.WriteGltfSceneToStream(&model, out, !binary, binary)) throw IoError("glTF: serialisation failed");
+  const std::string str = out.str();
+  return {str.begin(), str.end()};
+}
+
+void write_scene_gltf(const flower::Scene& scene, const std::string& path) {
+  const std::string ext = core::file_extension(path);
+  if (ext != "glb" && ext != "gltf") throw InputError(path + ": a glTF file must end in .glb or .gltf");
+  core::write_file_atomic(path, scene_gltf_bytes(scene, ext == "glb"));
 }
 
 void write_gltf(const flower::Plant& plant, const std::string& path) {
@@ -333,10 +495,10 @@ struct GltfImporter {
   std::map<int, std::shared_ptr<const core::Image>> images;
   int depth_limit = 64;
 
-  core::TriangleMesh mesh(int index, flower::Material& material) {
-    core::TriangleMesh out;
+  /// The triangle primitives of a mesh, each with its material.
+  std::vector<std::pair<core::TriangleMesh, flower::Material>> primitives(int index) {
+    std::vector<std::pair<core::TriangleMesh, flower::Material>> out;
     const tinygltf::Mesh& gm = model.meshes[index];
-    bool first = true;
     for (const tinygltf::Primitive& p : gm.primitives) {
       if (p.mode != TINYGLTF_MODE_TRIANGLES && p.mode != -1) continue;  // points and lines are not surfaces
       auto pos_it = p.attributes.find("POSITION");
@@ -379,10 +541,9 @@ struct GltfImporter {
         }
         m.triangles.push_back(t);
       }
-      if (first && p.material >= 0 && p.material < static_cast<int>(model.materials.size()))
-        material = read_material(model.materials[p.material]);
-      first = false;
-      out.append(m);
+      flower::Material material;
+      if (p.material >= 0 && p.material < static_cast<int>(model.materials.size())) material = read_material(model.materials[p.material]);
+      out.emplace_back(std::move(m), material);
     }
     return out;
   }
@@ -431,26 +592,58 @@ struct GltfImporter {
     core::Mat4 child_pending = local;
     if (n.mesh >= 0) {
       if (n.mesh >= static_cast<int>(model.meshes.size())) reader.fail("node '" + n.name + "' uses a mesh that does not exist");
-      flower::Organ o;
-      o.mesh = mesh(n.mesh, o.material);
+      auto prims = primitives(n.mesh);
+      if (prims.empty()) prims.emplace_back();
       const std::string prefix = n.name.substr(0, n.name.find('.'));
       auto kind = flower::organ_kind_from_name(prefix);
       if (!kind && n.extras.IsObject() && n.extras.Has("anthesis")) {
         const auto& ex = n.extras.Get("anthesis");
         if (ex.Has("kind") && ex.Get("kind").IsString()) kind = flower::organ_kind_from_name(ex.Get("kind").Get<std::string>());
       }
-      o.kind = kind.value_or(flower::OrganKind::Other);
-      if (!n.name.empty() && !kind) o.attributes["source_name"] = n.name;
-      o.parent = parent_organ;
-      try {
-        o.local = core::Transform::from_matrix(local);
-      } catch (const InputError&) {  // shear or mirror chains: bake into the vertices
-        o.mesh.transform(local);
-        o.local = core::Transform();
+      // One organ a primitive: the first takes the node, the others (other materials) are its
+      // children with no transform of their own.
+      flower::Attributes attrs;
+      if (n.extras.IsObject() && n.extras.Has("anthesis") && n.extras.Get("anthesis").Has("attributes")) {
+        const tinygltf::Value& av = n.extras.Get("anthesis").Get("attributes");
+        for (const std::string& key : av.Keys()) {
+          const tinygltf::Value& v = av.Get(key);
+          if (v.IsBool()) attrs[key] = v.Get<bool>();
+          else if (v.IsNumber()) attrs[key] = v.GetNumberAsDouble();
+          else if (v.IsString()) attrs[key] = v.Get<std::string>();
+          else if (v.IsArray()) {
+            std::vector<double> d;
+            for (size_t i = 0; i < v.ArrayLen(); ++i)
+              if (v.Get(static_cast<int>(i)).IsNumber()) d.push_back(v.Get(static_cast<int>(i)).GetNumberAsDouble());
+            attrs[key] = d;
+          }
+        }
       }
-      if (o.mesh.has_normals())
-        for (Vec3& v : o.mesh.normals) v = v.norm() > 0 ? Vec3(v.normalized()) : Vec3(Vec3::UnitY());
-      organ_index = plant.add(std::move(o));
+      bool baked = false;
+      for (size_t pi = 0; pi < prims.size(); ++pi) {
+        flower::Organ o;
+        if (pi == 0) o.attributes = attrs;
+        o.mesh = std::move(prims[pi].first);
+        o.material = prims[pi].second;
+        o.kind = kind.value_or(flower::OrganKind::Other);
+        if (!n.name.empty() && !kind) o.attributes["source_name"] = n.name;
+        if (pi == 0) {
+          o.parent = parent_organ;
+          try {
+            o.local = core::Transform::from_matrix(local);
+          } catch (const InputError&) {  // shear or mirror chains: bake into the vertices
+            o.mesh.transform(local);
+            o.local = core::Transform();
+            baked = true;
+          }
+        } else {
+          o.parent = organ_index;
+          if (baked) o.mesh.transform(local);
+        }
+        if (o.mesh.has_normals())
+          for (Vec3& v : o.mesh.normals) v = v.norm() > 0 ? Vec3(v.normalized()) : Vec3(Vec3::UnitY());
+        const int added = plant.add(std::move(o));
+        if (pi == 0) organ_index = added;
+      }
       child_pending = core::Mat4::Identity();
     }
     for (int c : n.children) visit(c, organ_index, child_pending, depth + 1);

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "flower/plant.h"
+#include "flower/scene.h"
 
 namespace anthesis::io {
 
@@ -19,6 +20,11 @@ struct GltfWriteOptions {
 std::vector<uint8_t> gltf_bytes(const flower::Plant& plant, const GltfWriteOptions& opt = {});
 /// Writes .glb or .gltf (chosen by the extension) atomically.
 void write_gltf(const flower::Plant& plant, const std::string& path);
+
+/// A scene of many plants (a garden): each prototype becomes one glTF mesh with a primitive a
+/// material (its organs merged in the prototype's frame), each instance a node using it.
+std::vector<uint8_t> scene_gltf_bytes(const flower::Scene& scene, bool binary = true);
+void write_scene_gltf(const flower::Scene& scene, const std::string& path);
 
 /// Reads a .glb or .gltf; organs from nodes with meshes, kinds from the node names
 /// (`petal.3`) or extras, else OrganKind::Other. Throws FormatError on a malformed file.

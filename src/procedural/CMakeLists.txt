@@ -1,3 +1,4 @@
 anthesis_module(procedural
-  SOURCES sheet.cpp shaft.cpp petal_texture.cpp assembly.cpp
-  PUBLIC anthesis::flower)
+  SOURCES params.cpp presets.cpp sheet.cpp shaft.cpp texture.cpp assembly.cpp garden.cpp
+  PUBLIC anthesis::flower
+  PRIVATE nlohmann_json::nlohmann_json TBB::tbb)

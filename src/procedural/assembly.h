@@ -1,61 +1,38 @@
 #pragma once
-/// Assembles components into a flower (paper 004, Section 3.2): a stem with leaves, a
-/// receptacle at its top, a calyx of sepals, one or two whorls of petals, a ring of stamens
-/// and a pistil. Each organ is a child of the organ it grows from.
+/// The Flower Factory generator (paper 004, Section 3.2-3.3): components assembled into a
+/// flower from a ParamSet: a stem (the receptacle's branch) with layers of leaves, a receptacle,
+/// sepals, layers of petals between their closed (bud) and open states, stamens in the spiral
+/// cells of the receptacle (Eq. 1) or a capitulum of florets, and a pistil. Each organ is a
+/// child of the organ it grows from; organs of one layer share their mesh and texture.
 #include <cstdint>
+#include <vector>
 
 #include "flower/plant.h"
-#include "procedural/petal_texture.h"
-#include "procedural/shaft.h"
-#include "procedural/sheet.h"
+#include "procedural/params.h"
 
 namespace anthesis::procedural {
 
-struct FlowerParams {
-  // Petals: two alternating whorls when the count is even, else one.
-  int petal_count = 6;             ///< [5, 12]
-  SheetParams petal = {.length = 0.042, .width = 0.026, .widest_at = 0.62, .base_width = 0.1,
-                       .tip_sharpness = 0.45, .curl = -0.35, .cup = 0.35, .wave = 0.02};
-  double petal_open = 58.0;        ///< degrees between the petal's base and the flower axis (paper's beta)
-  double inner_open = 42.0;        ///< degrees, the inner whorl's opening when there are two
-  double petal_size_random = 0.08; ///< relative size jitter a petal
-  double petal_angle_random = 4.0; ///< degrees of jitter in opening and rotation
-  PetalTextureParams texture;      ///< petal colours
-
-  int sepal_count = 5;             ///< [0, 12]
-  SheetParams sepal = {.length = 0.016, .width = 0.006, .widest_at = 0.35, .base_width = 0.35,
-                       .tip_sharpness = 0.9, .curl = 0.2, .cup = 0.3, .rows = 8, .columns = 3};
-  double sepal_open = 105.0;       ///< degrees from the flower axis
-  core::Vec3 sepal_color = core::Vec3(0.22, 0.42, 0.12);  ///< linear RGB
-
-  int stamen_count = 14;           ///< [0, 60]
-  double stamen_length = 0.014;    ///< m
-  double stamen_tilt = 22.0;       ///< degrees from the axis
-  core::Vec3 filament_color = core::Vec3(0.85, 0.78, 0.55);  ///< linear RGB
-  core::Vec3 anther_color = core::Vec3(0.78, 0.42, 0.03);    ///< linear RGB
-
-  double pistil_length = 0.017;    ///< m
-  core::Vec3 pistil_color = core::Vec3(0.55, 0.7, 0.25);  ///< linear RGB
-
-  core::Vec3 receptacle_diameters = core::Vec3(0.009, 0.007, 0.009);  ///< m, x y z (paper's three diameters)
-  core::Vec3 receptacle_color = core::Vec3(0.3, 0.5, 0.12);          ///< linear RGB
-
-  double stem_height = 0.16;       ///< m
-  double stem_radius = 0.0024;     ///< m at the base
-  double stem_sway = 0.02;         ///< m, sideways offset of the top
-  core::Vec3 stem_color = core::Vec3(0.16, 0.36, 0.08);  ///< linear RGB
-
-  int leaf_count = 2;              ///< [0, 8]
-  SheetParams leaf = {.length = 0.07, .width = 0.028, .control_points = 6, .widest_at = 0.38, .base_width = 0.06,
-                      .tip_sharpness = 0.85, .curl = -0.55, .cup = 0.18, .rows = 20, .columns = 5};
-  double leaf_rise = 38.0;         ///< degrees above the horizontal at the leaf base
-  core::Vec3 leaf_color = core::Vec3(0.07, 0.22, 0.04);  ///< linear RGB
+struct FlowerOptions {
+  double open = -1.0;  ///< bloom state: 0 the closed bud, 1 open (Eq. 2-4 at x = open); < 0 takes flower.open
 };
 
-/// Throws InputError naming the first parameter outside its range.
-void check_flower_params(const FlowerParams& p);
+/// A flower; the same parameters and seed give the same plant. Throws InputError for
+/// parameters that contradict each other (e.g. no petal layer with petals).
+flower::Plant generate_flower(const ParamSet& params, uint64_t seed = 1, const FlowerOptions& opt = {});
 
-/// A flower from parameters and a seed; the same inputs give the same plant.
-flower::Plant generate_flower(const FlowerParams& p = {}, uint64_t seed = 1);
+struct BloomOptions {
+  int frames = 0;  ///< keyframes; 0 takes animation.frame_num
+  int fps = 0;     ///< 0 takes animation.fps
+};
+
+/// The closed flower with a blooming animation (Section 3.3): each petal's mesh is the closed
+/// shape with one morph target to the open shape, weighted by x_t (Eq. 2), and its node turns
+/// from the closed direction to the open one by slerp (Eq. 3-4); x_t follows the speed curve
+/// (Eq. 5). Frame 0 is the closed flower and the last frame the open one.
+flower::Plant generate_bloom(const ParamSet& params, uint64_t seed = 1, const BloomOptions& opt = {});
+
+/// x_t of Eq. 5 for frames 0..frames-1: the running sum of speeds sampled on the speed curve,
+/// from 0 to 1. speed_curve 0 gives constant speed, 1 a slow start and end.
+std::vector<double> bloom_schedule(int frames, double speed_curve);
 
 }  // namespace anthesis::procedural

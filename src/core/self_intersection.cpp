@@ -7,9 +7,9 @@
 
 #include <algorithm>
 
-#include "eval/topology.h"
+#include "core/self_intersection.h"
 
-namespace anthesis::eval {
+namespace anthesis::core {
 
 namespace {
 using K = CGAL::Exact_predicates_inexact_constructions_kernel;
@@ -21,7 +21,7 @@ using Box = CGAL::Box_intersection_d::Box_with_handle_d<double, 3, const int*, C
 struct Finished {};
 }  // namespace
 
-std::vector<std::pair<int, int>> self_intersecting_pairs(const core::TriangleMesh& mesh, size_t limit) {
+std::vector<std::pair<int, int>> self_intersecting_pairs(const TriangleMesh& mesh, size_t limit) {
   std::vector<Point> pts;
   pts.reserve(mesh.positions.size());
   for (const auto& p : mesh.positions) pts.emplace_back(p.x(), p.y(), p.z());
@@ -86,4 +86,16 @@ std::vector<std::pair<int, int>> self_intersecting_pairs(const core::TriangleMes
   return out;
 }
 
-}  // namespace anthesis::eval
+bool meshes_intersect(const TriangleMesh& a, const TriangleMesh& b) {
+  if (a.empty() || b.empty()) return false;
+  const Bounds ba = a.bounds(), bb = b.bounds();
+  if ((ba.max.array() < bb.min.array()).any() || (bb.max.array() < ba.min.array()).any()) return false;
+  TriangleMesh both = a;
+  const int na = a.triangle_count();
+  both.append(b);
+  for (const auto& [x, y] : self_intersecting_pairs(both))
+    if ((x < na) != (y < na)) return true;
+  return false;
+}
+
+}  // namespace anthesis::core

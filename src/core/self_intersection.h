@@ -1,0 +1,18 @@
+#pragma once
+/// Pairs of intersecting triangles of a triangle soup (CGAL box intersection, exact predicates).
+#include <cstddef>
+#include <utility>
+#include <vector>
+
+#include "core/mesh.h"
+
+namespace anthesis::core {
+
+/// Pairs of triangles that intersect other than in their shared vertices or edge. Degenerate
+/// triangles are skipped. Returns at most `limit` pairs, sorted.
+std::vector<std::pair<int, int>> self_intersecting_pairs(const TriangleMesh& mesh, size_t limit = 1000000);
+
+/// True when a triangle of `a` crosses a triangle of `b` (the meshes' own crossings do not count).
+bool meshes_intersect(const TriangleMesh& a, const TriangleMesh& b);
+
+}  // namespace anthesis::core

@@ -1,0 +1,62 @@
+#include "flower/scene.h"
+
+#include <string>
+
+#include "core/error.h"
+#include "core/simplify.h"
+
+namespace anthesis::flower {
+
+void Scene::check() const {
+  for (const Plant& p : prototypes) p.check();
+  for (const Instance& i : instances) {
+    if (i.prototype < 0 || i.prototype >= static_cast<int>(prototypes.size()))
+      throw InputError("scene: instance '" + i.name + "' uses prototype " + std::to_string(i.prototype) + ", which does not exist");
+    if (!i.transform.is_finite()) throw InputError("scene: instance '" + i.name + "' has a non-finite transform");
+  }
+}
+
+Plant Scene::flatten() const {
+  check();
+  Plant out;
+  out.name = name;
+  for (const Instance& inst : instances) {
+    const Plant& p = prototypes[inst.prototype];
+    const int offset = static_cast<int>(out.organs.size());
+    for (const Organ& o : p.organs) {
+      Organ c = o;
+      if (c.parent < 0)
+        c.local = compose(inst.transform, c.local);
+      else
+        c.parent += offset;
+      out.organs.push_back(std::move(c));
+    }
+    for (const FlowerUnit& f : p.inflorescence.flowers) out.inflorescence.flowers.push_back({inst.name, f.root + offset});
+  }
+  return out;
+}
+
+Plant level_of_detail(const Plant& plant, double ratio) {
+  Plant out = plant;
+  for (Organ& o : out.organs) {
+    if (o.mesh.triangle_count() < 8) continue;
+    core::SimplifyOptions opt;
+    opt.ratio = ratio;
+    opt.max_error = 0.05;
+    const core::SimplifyResult r = core::simplify(o.mesh, opt);
+    for (MorphTarget& t : o.morph_targets) {
+      MorphTarget k;
+      k.name = t.name;
+      for (int v : r.kept) {
+        k.positions.push_back(t.positions[v]);
+        if (!t.normals.empty()) k.normals.push_back(t.normals[v]);
+      }
+      t = std::move(k);
+    }
+    o.mesh = r.mesh;
+    o.mesh.compute_normals();
+  }
+  return out;
+}
+
+}  // namespace anthesis::flower

@@ -1,0 +1,84 @@
+#include "procedural/garden.h"
+
+#include <tbb/parallel_for.h>
+
+#include <cmath>
+#include <string>
+
+#include "core/error.h"
+#include "core/random.h"
+#include "procedural/assembly.h"
+#include "procedural/presets.h"
+
+namespace anthesis::procedural {
+
+using core::Vec3;
+
+flower::Scene make_garden(const GardenOptions& opt) {
+  if (opt.count < 1 || opt.count > 1000000) throw InputError("garden: count = " + std::to_string(opt.count) + " is outside [1, 1000000]");
+  if (opt.variants < 1 || opt.variants > 64) throw InputError("garden: variants = " + std::to_string(opt.variants) + " is outside [1, 64]");
+  if (opt.presets.empty()) throw InputError("garden: no presets given");
+  if (!(opt.spacing > 0.0)) throw InputError("garden: spacing must be positive");
+  if (!(opt.size >= 0.0) || !std::isfinite(opt.size)) throw InputError("garden: size must be positive");
+  std::vector<ParamSet> params;
+  for (const std::string& p : opt.presets) params.push_back(preset_params(p));  // throws on unknown names
+  flower::Scene scene;
+  scene.name = "garden";
+  const int np = static_cast<int>(opt.presets.size());
+  const int nv = std::min(opt.variants, opt.count);
+  scene.prototypes.resize(static_cast<size_t>(np) * nv + 1);
+  // Prototypes are independent: generate them in parallel, each from its own seed.
+  tbb::parallel_for(0, np * nv, [&](int k) {
+    const int pi = k / nv, vi = k % nv;
+    flower::Plant p = generate_flower(params[pi], opt.seed * 1000003ULL + static_cast<uint64_t>(k) * 7919ULL + 1);
+    p.name = opt.presets[pi] + "." + std::to_string(vi);
+    scene.prototypes[k] = std::move(p);
+  });
+  const double side = opt.size > 0.0 ? opt.size : std::max(0.5, std::sqrt(static_cast<double>(opt.count)) * opt.spacing * 1.4);
+  // Ground: a square patch.
+  flower::Plant ground;
+  ground.name = "ground";
+  flower::Organ g;
+  g.kind = flower::OrganKind::Other;
+  const double h = 0.5 * side;
+  g.mesh.positions = {Vec3(-h, 0, -h), Vec3(h, 0, -h), Vec3(h, 0, h), Vec3(-h, 0, h)};
+  g.mesh.uvs = {core::Vec2(0, 0), core::Vec2(1, 0), core::Vec2(1, 1), core::Vec2(0, 1)};
+  g.mesh.triangles = {{0, 2, 1}, {0, 3, 2}};
+  g.mesh.compute_normals();
+  g.material.base_color = core::Vec4(0.06, 0.07, 0.03, 1.0);
+  g.material.roughness = 0.95;
+  g.attributes["source_name"] = std::string("ground");
+  ground.add(std::move(g));
+  const int ground_index = np * nv;
+  scene.prototypes[ground_index] = std::move(ground);
+  scene.instances.push_back({ground_index, {}, "ground"});
+  // Blossom clusters: each of one preset, flowers scattered about its centre.
+  core::Random rng(opt.seed, 0x6172);
+  const int per_cluster = 12;
+  const int clusters = std::max(1, (opt.count + per_cluster - 1) / per_cluster);
+  const double spread = opt.spacing * std::sqrt(static_cast<double>(per_cluster)) * 0.55;
+  std::vector<Vec3> centres(clusters);
+  std::vector<int> cluster_preset(clusters);
+  for (int c = 0; c < clusters; ++c) {
+    centres[c] = Vec3(rng.uniform(-h + spread, h - spread), 0.0, rng.uniform(-h + spread, h - spread));
+    cluster_preset[c] = static_cast<int>(rng.below(static_cast<uint32_t>(np)));
+  }
+  for (int i = 0; i < opt.count; ++i) {
+    const int c = i % clusters;
+    flower::Scene::Instance inst;
+    const int pi = cluster_preset[c];
+    inst.prototype = pi * nv + static_cast<int>(rng.below(static_cast<uint32_t>(nv)));
+    Vec3 pos = centres[c] + Vec3(rng.normal(0.0, spread), 0.0, rng.normal(0.0, spread));
+    pos.x() = std::clamp(pos.x(), -h, h);
+    pos.z() = std::clamp(pos.z(), -h, h);
+    inst.transform.translation = pos;
+    inst.transform.rotation = core::Quat(Eigen::AngleAxisd(rng.uniform(0.0, 2.0 * core::kPi), Vec3::UnitY()));
+    inst.transform.scale = Vec3::Constant(1.0 + rng.jitter(0.12));
+    inst.name = "flower." + std::to_string(i) + "." + opt.presets[pi];
+    scene.instances.push_back(inst);
+  }
+  scene.check();
+  return scene;
+}
+
+}  // namespace anthesis::procedural

@@ -1,0 +1,24 @@
+#pragma once
+/// Gardens (paper 004, Fig. 17): many varied flowers of chosen presets laid out on a ground
+/// patch in blossom clusters, as a scene of a few prototype flowers and many instances.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "flower/scene.h"
+
+namespace anthesis::procedural {
+
+struct GardenOptions {
+  int count = 60;                    ///< flowers, [1, 1000000]
+  uint64_t seed = 1;
+  std::vector<std::string> presets = {"daisy", "tulip", "poppy", "cosmos"};
+  double size = 0.0;                 ///< side of the square ground patch, m; 0: from the count
+  int variants = 6;                  ///< distinct flowers a preset (seeds), [1, 64]
+  double spacing = 0.12;             ///< typical distance between neighbouring flowers, m
+};
+
+/// The garden; the same options give the same scene. Throws InputError on bad options.
+flower::Scene make_garden(const GardenOptions& opt);
+
+}  // namespace anthesis::procedural

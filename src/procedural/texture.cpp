@@ -1,0 +1,261 @@
+#include "procedural/texture.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <queue>
+
+namespace anthesis::procedural {
+
+using core::Vec2;
+using core::Vec3;
+
+namespace {
+
+double smoothstep(double e0, double e1, double x) {
+  const double t = std::clamp((x - e0) / (e1 - e0), 0.0, 1.0);
+  return t * t * (3 - 2 * t);
+}
+
+/// Dijkstra on the mesh edges from `source`; returns the predecessor of every vertex.
+std::vector<int> shortest_paths(const FlatSheet& s, int source) {
+  const size_t n = s.points.size();
+  std::vector<std::vector<int>> adj(n);
+  for (const auto& t : s.triangles)
+    for (int k = 0; k < 3; ++k) {
+      adj[t[k]].push_back(t[(k + 1) % 3]);
+      adj[t[(k + 1) % 3]].push_back(t[k]);
+    }
+  std::vector<double> dist(n, std::numeric_limits<double>::infinity());
+  std::vector<int> prev(n, -1);
+  using Item = std::pair<double, int>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<>> q;
+  dist[source] = 0;
+  q.emplace(0.0, source);
+  while (!q.empty()) {
+    auto [d, v] = q.top();
+    q.pop();
+    if (d > dist[v]) continue;
+    for (int w : adj[v]) {
+      const double nd = d + (s.points[v] - s.points[w]).norm();
+      if (nd < dist[w]) {
+        dist[w] = nd;
+        prev[w] = v;
+        q.emplace(nd, w);
+      }
+    }
+  }
+  return prev;
+}
+
+/// Smooth value noise in [-1, 1] on a periodic grid of `cells`.
+class ValueNoise {
+ public:
+  ValueNoise(core::Random& rng, int cells) : n_(cells), v_(static_cast<size_t>(cells) * cells) {
+    for (double& x : v_) x = rng.uniform(-1.0, 1.0);
+  }
+  double operator()(double u, double v) const {
+    const double x = u * n_, y = v * n_;
+    const int x0 = static_cast<int>(std::floor(x)), y0 = static_cast<int>(std::floor(y));
+    const double fx = x - x0, fy = y - y0;
+    auto at = [&](int i, int j) { return v_[static_cast<size_t>(((j % n_) + n_) % n_) * n_ + ((i % n_) + n_) % n_]; };
+    const double sx = fx * fx * (3 - 2 * fx), sy = fy * fy * (3 - 2 * fy);
+    const double a = at(x0, y0) + sx * (at(x0 + 1, y0) - at(x0, y0));
+    const double b = at(x0, y0 + 1) + sx * (at(x0 + 1, y0 + 1) - at(x0, y0 + 1));
+    return a + sy * (b - a);
+  }
+
+ private:
+  int n_;
+  std::vector<double> v_;
+};
+
+core::Vec4 rgba_srgb(const Vec3& linear) {
+  return {core::linear_to_srgb(linear.x()), core::linear_to_srgb(linear.y()), core::linear_to_srgb(linear.z()), 1.0};
+}
+
+}  // namespace
+
+Vec3 pigment(const Vec3& color, double tau) {
+  const Vec3 c = color.cwiseMax(0.0).cwiseMin(1.0);
+  if (tau <= 1.0) return (Vec3::Ones() - (Vec3::Ones() - c) * std::max(tau, 0.0)).cwiseMax(0.0);
+  return Vec3(std::pow(c.x(), tau), std::pow(c.y(), tau), std::pow(c.z(), tau));  // deeper
+}
+
+/// Streak paths: shortest paths on the mesh from the root to points spread along the outer
+/// outline (the paper's backtracking search), smoothed so they do not zigzag along edges.
+std::vector<std::vector<Vec2>> streak_paths(const FlatSheet& s, const PetalTextureParams& p, core::Random& rng) {
+  const size_t n = s.points.size();
+  const double L = s.length;
+  const int root = s.vein.front();
+  const std::vector<int> prev = shortest_paths(s, root);
+  std::vector<std::pair<double, int>> ends;
+  for (size_t i = 0; i < n; ++i)
+    if (s.on_boundary[i] && s.points[i].x() > 0.35 * L) ends.emplace_back(std::atan2(s.points[i].y(), s.points[i].x()), static_cast<int>(i));
+  std::sort(ends.begin(), ends.end());
+  std::vector<std::vector<Vec2>> paths;
+  if (ends.empty()) return paths;
+  for (int k = 0; k < p.streak_num; ++k) {
+    const double f = (k + 0.5 + rng.jitter(0.3)) / p.streak_num;
+    const int end = ends[std::min(ends.size() - 1, static_cast<size_t>(std::clamp(f, 0.0, 0.999) * ends.size()))].second;
+    std::vector<Vec2> path;
+    for (int v = end; v >= 0; v = prev[v]) path.push_back(s.points[v]);
+    std::reverse(path.begin(), path.end());
+    for (int it = 0; it < 6; ++it)  // Laplacian smoothing with fixed ends
+      for (size_t j = 1; j + 1 < path.size(); ++j) path[j] = 0.5 * path[j] + 0.25 * (path[j - 1] + path[j + 1]);
+    paths.push_back(std::move(path));
+  }
+  return paths;
+}
+
+std::vector<double> petal_density(const FlatSheet& s, const PetalTextureParams& p, core::Random& rng) {
+  const size_t n = s.points.size();
+  const double L = s.length, W = s.width, half = 0.5 * W;
+  std::vector<int> boundary;
+  for (size_t i = 0; i < n; ++i)
+    if (s.on_boundary[i]) boundary.push_back(static_cast<int>(i));
+  std::vector<double> density(n);
+  for (size_t i = 0; i < n; ++i) {
+    const Vec2& q = s.points[i];
+    double db = std::numeric_limits<double>::infinity();
+    for (int b : boundary)
+      if (s.points[b].x() > 0.02 * L) db = std::min(db, (q - s.points[b]).norm());
+    double tau = 1.0;
+    tau *= 1.0 + (p.contour_weight - 1.0) * (1.0 - smoothstep(0.0, std::max(1e-9, p.contour_width * half), db));
+    tau *= 1.0 + (p.root_weight - 1.0) * (1.0 - smoothstep(0.5 * p.root_width * L, std::max(1e-9, p.root_width * L), q.x()));
+    for (int c = 0; c < p.curve_num; ++c) {
+      const double at = (c + 1.0) / (p.curve_num + 1.0) * L + 0.04 * L * std::sin(6.0 * q.y() / W + c);
+      tau *= 1.0 + (p.curve_weight - 1.0) * std::exp(-std::pow((q.x() - at) / (0.03 * L), 2));
+    }
+    tau *= 1.0 + rng.jitter(p.weight_random);
+    density[i] = tau;
+  }
+  return density;
+}
+
+core::Image petal_texture(const FlatSheet& s, const PetalTextureParams& p, core::Random& rng) {
+  const std::vector<double> tau = petal_density(s, p, rng);
+  const int N = p.size;
+  const double L = s.length, W = s.width;
+  auto to_px = [&](const Vec2& q) { return Vec2((q.y() / W + 0.5) * N, (1.0 - q.x() / L) * N); };
+  // Smooth fields per vertex, rasterised; texels outside the sheet keep density 1.
+  std::vector<double> dens(static_cast<size_t>(N) * N, 1.0);
+  std::vector<Vec2> uv(s.points.size());
+  for (size_t i = 0; i < s.points.size(); ++i) uv[i] = to_px(s.points[i]);
+  for (const auto& t : s.triangles) {
+    const Vec2 &a = uv[t[0]], &b = uv[t[1]], &c = uv[t[2]];
+    const int x0 = std::max(0, static_cast<int>(std::floor(std::min({a.x(), b.x(), c.x()}))));
+    const int x1 = std::min(N - 1, static_cast<int>(std::ceil(std::max({a.x(), b.x(), c.x()}))));
+    const int y0 = std::max(0, static_cast<int>(std::floor(std::min({a.y(), b.y(), c.y()}))));
+    const int y1 = std::min(N - 1, static_cast<int>(std::ceil(std::max({a.y(), b.y(), c.y()}))));
+    const double area = (b - a).x() * (c - a).y() - (b - a).y() * (c - a).x();
+    if (std::abs(area) < 1e-12) continue;
+    for (int y = y0; y <= y1; ++y)
+      for (int x = x0; x <= x1; ++x) {
+        const Vec2 q(x + 0.5, y + 0.5);
+        const double w1 = ((q - a).x() * (c - a).y() - (q - a).y() * (c - a).x()) / area;
+        const double w2 = ((b - a).x() * (q - a).y() - (b - a).y() * (q - a).x()) / area;
+        const double w0 = 1.0 - w1 - w2;
+        const double eps = -0.5 / N;  // a thin overlap closes cracks between triangles
+        if (w0 < eps || w1 < eps || w2 < eps) continue;
+        dens[static_cast<size_t>(y) * N + x] = w0 * tau[t[0]] + w1 * tau[t[1]] + w2 * tau[t[2]];
+      }
+  }
+  // Streaks drawn along their paths (Eq. 6-7): the density goes from tau_s = MaxWeight at the
+  // root to tau_e = MinWeight at the streak's end, by the distance from the root in the
+  // sheet's plane over the root-to-end distance; across the streak it falls off smoothly.
+  std::vector<double> streak(static_cast<size_t>(N) * N, 0.0);
+  for (const auto& path : streak_paths(s, p, rng)) {
+    const Vec2 ps = path.front(), pe = path.back();
+    const double span = std::max((pe - ps).norm(), 1e-12);
+    const double sigma = std::max(0.6, 0.5 * p.streak_width * W / W * N * rng.uniform(0.7, 1.3));
+    const int rad = static_cast<int>(std::ceil(2.5 * sigma));
+    for (size_t j = 1; j < path.size(); ++j) {
+      const Vec2 a = to_px(path[j - 1]), b = to_px(path[j]);
+      const int steps = std::max(1, static_cast<int>(std::ceil((b - a).norm() / 0.5)));
+      for (int st = 0; st <= steps; ++st) {
+        const double f = static_cast<double>(st) / steps;
+        const Vec2 q = a + f * (b - a);
+        const Vec2 flat = path[j - 1] + f * (path[j] - path[j - 1]);
+        const double t = p.max_weight + std::min(1.0, (flat - ps).norm() / span) * (p.min_weight - p.max_weight) - 1.0;
+        for (int dy = -rad; dy <= rad; ++dy)
+          for (int dx = -rad; dx <= rad; ++dx) {
+            const int x = static_cast<int>(q.x()) + dx, y = static_cast<int>(q.y()) + dy;
+            if (x < 0 || y < 0 || x >= N || y >= N) continue;
+            const double d2 = std::pow(x + 0.5 - q.x(), 2) + std::pow(y + 0.5 - q.y(), 2);
+            const double v = t * std::exp(-0.5 * d2 / (sigma * sigma));
+            double& cell = streak[static_cast<size_t>(y) * N + x];
+            if (std::abs(v) > std::abs(cell)) cell = v;
+          }
+      }
+    }
+  }
+  core::Image img(N, N);
+  for (int y = 0; y < N; ++y)
+    for (int x = 0; x < N; ++x) {
+      const size_t i = static_cast<size_t>(y) * N + x;
+      const double x01 = 1.0 - (y + 0.5) / N;
+      Vec3 c = pigment(p.color, dens[i] * (1.0 + streak[i]));
+      const double r = p.root_mix * (1.0 - smoothstep(0.3 * p.root_width, p.root_width, x01));
+      c = (1.0 - r) * c + r * p.root_color;
+      img.set(x, y, rgba_srgb(c));
+    }
+  return img;
+}
+
+core::Image leaf_texture(const SheetOutline& o, const LeafTextureParams& p, core::Random& rng) {
+  const int N = p.size;
+  core::Image img(N, N);
+  const double L = o.length, W = std::max(o.max_width(), 1e-12), half = 0.5 * W;
+  const ValueNoise noise(rng, 8);
+  // Side veins leave the midrib at evenly spaced points and run toward the tip at 50 degrees.
+  std::vector<double> starts;
+  for (int i = 0; i < p.vein_num; ++i) starts.push_back((0.08 + 0.8 * (i + 0.5) / p.vein_num) * L);
+  const double slope = std::tan(core::deg_to_rad(50.0));
+  for (int y = 0; y < N; ++y) {
+    const double x = (1.0 - (y + 0.5) / N) * L;
+    const double wr = o.right_at(x), wl = o.left_at(x);
+    for (int px = 0; px < N; ++px) {
+      const double z = ((px + 0.5) / N - 0.5) * W;
+      const double w = z >= 0 ? wr : wl;
+      const double az = std::abs(z);
+      const double vw = p.vein_width * half;
+      // Midrib, tapering to the tip.
+      double vein = std::exp(-std::pow(az / (vw * (1.2 - 0.7 * x / L)), 2));
+      for (double x0 : starts) {
+        // Side vein: z = (x - x0) * slope ... in the leaf's plane, curving toward the edge.
+        const double along = x - x0;
+        if (along < 0) continue;
+        const double expect = along / slope * (1.0 + 0.6 * along / L);
+        if (expect > w) continue;
+        const double d = std::abs(az - expect) * std::sin(std::atan(slope));
+        vein = std::max(vein, 0.8 * std::exp(-std::pow(d / (0.6 * vw * (1.0 - 0.7 * expect / std::max(w, 1e-12))), 2)));
+      }
+      double tau = 1.0 + (p.vein_weight - 1.0) * vein;
+      const double to_edge = std::max(0.0, w - az);
+      tau *= 1.0 + (p.contour_weight - 1.0) * (1.0 - smoothstep(0.0, std::max(1e-9, p.contour_width * half), to_edge));
+      for (int c = 0; c < p.curve_num; ++c) {
+        const double at = (c + 1.0) / (p.curve_num + 1.0) * L;
+        tau *= 1.0 + (p.curve_weight - 1.0) * std::exp(-std::pow((x - at) / (0.12 * L), 2));
+      }
+      tau *= 1.0 + p.weight_random * noise((px + 0.5) / N, (y + 0.5) / N);
+      img.set(px, y, rgba_srgb(pigment(p.color, tau)));
+    }
+  }
+  return img;
+}
+
+core::Image disturbed_texture(const Vec3& color, double weight_random, core::Random& rng, int size, const Vec3* right_half) {
+  core::Image img(size, size);
+  const ValueNoise coarse(rng, 4), fine(rng, 16);
+  for (int y = 0; y < size; ++y)
+    for (int x = 0; x < size; ++x) {
+      const double u = (x + 0.5) / size, v = (y + 0.5) / size;
+      const Vec3 base = (right_half && u >= 0.5) ? *right_half : color;
+      const double t = 1.0 + weight_random * (0.7 * coarse(u, v) + 0.3 * fine(u, v));
+      img.set(x, y, rgba_srgb((base * t).cwiseMin(1.0)));
+    }
+  return img;
+}
+
+}  // namespace anthesis::procedural
