@@ -27,11 +27,19 @@ test-asan: deps
 	ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 ctest --test-dir $(ASAN_BUILD) --output-on-failure -j $(JOBS)
 
 demo: build
-	@mkdir -p out
+	@mkdir -p out/gallery
 	$(ANTHESIS) generate -o out/flower.glb -o out/flower.obj -o out/flower.stl
 	$(ANTHESIS) render out/flower.glb -o out/flower.png --elevation 20
 	$(ANTHESIS) render out/flower.glb -o out/flower_head.png --frame-flowers --elevation 35
-	@echo "demo: wrote out/flower.glb out/flower.obj out/flower.stl out/flower.png out/flower_head.png"
+	@for p in $$($(ANTHESIS) presets | awk '{print $$1}'); do \
+	  $(ANTHESIS) generate --preset $$p -o out/gallery/$$p.glb && \
+	  $(ANTHESIS) render out/gallery/$$p.glb -o out/gallery/$$p.png --frame-flowers --elevation 40 \
+	    --width 480 --height 480 --background "#cfd6cf" || exit 1; \
+	done
+	$(ANTHESIS) bloom --preset tulip -o out/bloom.glb
+	$(ANTHESIS) garden --count 120 -o out/garden.glb
+	$(ANTHESIS) render out/garden.glb -o out/garden.png --elevation 35 --width 960 --height 600 --background "#cfd6cf"
+	@echo "demo: wrote out/flower.{glb,obj,stl,png}, out/gallery/*.{glb,png}, out/bloom.glb, out/garden.{glb,png}"
 
 bench: build
 	$(BUILD)/bin/anthesis_bench
