@@ -94,6 +94,23 @@ class Builder {
     return static_cast<int>(model_.accessors.size()) - 1;
   }
 
+  /// A triangle primitive of the mesh's attributes, indices and a material.
+  tinygltf::Primitive primitive(const core::TriangleMesh& m, int material_index) {
+    tinygltf::Primitive p;
+    p.mode = TINYGLTF_MODE_TRIANGLES;
+    p.attributes["POSITION"] = add_float_accessor<3>(m.positions, TINYGLTF_TYPE_VEC3, true);
+    if (m.has_normals()) p.attributes["NORMAL"] = add_float_accessor<3>(m.normals, TINYGLTF_TYPE_VEC3, false, true);
+    if (m.has_uvs()) p.attributes["TEXCOORD_0"] = add_float_accessor<2>(m.uvs, TINYGLTF_TYPE_VEC2, false);
+    if (m.has_colors()) {
+      std::vector<Vec4> c = m.colors;
+      for (Vec4& x : c) x = x.cwiseMax(0.0).cwiseMin(1.0);
+      p.attributes["COLOR_0"] = add_float_accessor<4>(c, TINYGLTF_TYPE_VEC4, false);
+    }
+    p.indices = add_indices(m.triangles, m.vertex_count());
+    p.material = material_index;
+    return p;
+  }
+
   int material(const flower::Material& m) {
     for (size_t i = 0; i < materials_.size(); ++i)
       if (materials_[i] == m) return static_cast<int>(i);
@@ -249,25 +266,13 @@ std::vector<uint8_t> gltf_bytes(const flower::Plant& plant, const GltfWriteOptio
           break;
         }
       if (found < 0) {
-        tinygltf::Primitive p;
-        p.mode = TINYGLTF_MODE_TRIANGLES;
-        p.attributes["POSITION"] = b.add_float_accessor<3>(o.mesh.positions, TINYGLTF_TYPE_VEC3, true);
-        if (o.mesh.has_normals())
-          p.attributes["NORMAL"] = b.add_float_accessor<3>(o.mesh.normals, TINYGLTF_TYPE_VEC3, false, true);
-        if (o.mesh.has_uvs()) p.attributes["TEXCOORD_0"] = b.add_float_accessor<2>(o.mesh.uvs, TINYGLTF_TYPE_VEC2, false);
-        if (o.mesh.has_colors()) {
-          std::vector<Vec4> c = o.mesh.colors;
-          for (Vec4& x : c) x = x.cwiseMax(0.0).cwiseMin(1.0);
-          p.attributes["COLOR_0"] = b.add_float_accessor<4>(c, TINYGLTF_TYPE_VEC4, false);
-        }
+        tinygltf::Primitive p = b.primitive(o.mesh, material);
         for (const flower::MorphTarget& mt : o.morph_targets) {
           std::map<std::string, int> target;
           target["POSITION"] = b.add_float_accessor<3>(mt.positions, TINYGLTF_TYPE_VEC3, true);
           if (!mt.normals.empty() && o.mesh.has_normals()) target["NORMAL"] = b.add_float_accessor<3>(mt.normals, TINYGLTF_TYPE_VEC3, false);
           p.targets.push_back(target);
         }
-        p.indices = b.add_indices(o.mesh.triangles, o.mesh.vertex_count());
-        p.material = material;
         tinygltf::Mesh mesh;
         mesh.name = name;
         mesh.primitives.push_back(p);
@@ -340,19 +345,7 @@ std::vector<uint8_t> scene_gltf_bytes(const flower::Scene& scene, bool binary) {
     tinygltf::Mesh mesh;
     mesh.name = p.name;
     for (const auto& [mat, m] : groups) {
-      tinygltf::Primitive prim;
-      prim.mode = TINYGLTF_MODE_TRIANGLES;
-      prim.attributes["POSITION"] = b.add_float_accessor<3>(m.positions, TINYGLTF_TYPE_VEC3, true);
-      prim.attributes["NORMAL"] = b.add_float_accessor<3>(m.normals, TINYGLTF_TYPE_VEC3, false, true);
-      prim.attributes["TEXCOORD_0"] = b.add_float_accessor<2>(m.uvs, TINYGLTF_TYPE_VEC2, false);
-      if (m.has_colors()) {
-        std::vector<Vec4> c = m.colors;
-        for (Vec4& x : c) x = x.cwiseMax(0.0).cwiseMin(1.0);
-        prim.attributes["COLOR_0"] = b.add_float_accessor<4>(c, TINYGLTF_TYPE_VEC4, false);
-      }
-      prim.indices = b.add_indices(m.triangles, m.vertex_count());
-      prim.material = b.material(mat);
-      mesh.primitives.push_back(prim);
+      mesh.primitives.push_back(b.primitive(m, b.material(mat)));
     }
     model.meshes.push_back(mesh);
     proto_mesh[pi] = static_cast<int>(model.meshes.size()) - 1;
