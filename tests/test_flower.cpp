@@ -67,6 +67,31 @@ TEST(PlantJson, RoundTripIsExact) {
   EXPECT_TRUE(plant_to_json(q) == text);  // a second round trip changes nothing
 }
 
+TEST(PlantJson, MorphTargetsAndAnimationsRoundTrip) {
+  Plant p = test::small_plant();
+  MorphTarget t;
+  t.name = "open";
+  t.positions.assign(p.organs[2].mesh.positions.size(), core::Vec3(0.001, 0.0, 0.0));
+  p.organs[2].morph_targets = {t};
+  p.organs[2].morph_weights = {0.25};
+  Animation a;
+  a.name = "bloom";
+  a.times = {0.0, 0.5, 1.0};
+  a.channels.push_back({2, AnimationChannel::Path::Weights, {0.0, 0.5, 1.0}});
+  a.channels.push_back({2, AnimationChannel::Path::Rotation, {0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1}});
+  p.animations.push_back(a);
+  const Plant q = plant_from_json(plant_to_json(p));
+  ASSERT_EQ(q.organs[2].morph_targets.size(), 1u);
+  EXPECT_TRUE(q.organs[2].morph_targets[0] == t);
+  EXPECT_EQ(q.organs[2].morph_weights, (std::vector<double>{0.25}));
+  ASSERT_EQ(q.animations.size(), 1u);
+  EXPECT_EQ(q.animations[0].times, a.times);
+  EXPECT_EQ(q.animations[0].channels[1].values, a.channels[1].values);
+  a.channels[0].values.pop_back();  // a channel short of keys is refused by name
+  p.animations = {a};
+  EXPECT_THROW(plant_from_json(plant_to_json(p)), FormatError);
+}
+
 TEST(PlantJson, FileRoundTrip) {
   test::ScratchDir dir;
   const Plant p = test::small_plant();

@@ -152,6 +152,16 @@ std::string plant_to_json(const Plant& plant, bool pretty) {
     if (o.mesh.has_colors()) mesh["colors"] = flat<4>(o.mesh.colors);
     mesh["triangles"] = flat<3>(o.mesh.triangles);
     jo["mesh"] = mesh;
+    if (!o.morph_targets.empty()) {
+      json targets = json::array();
+      for (const MorphTarget& t : o.morph_targets) {
+        json jt = {{"name", t.name}, {"positions", flat<3>(t.positions)}};
+        if (!t.normals.empty()) jt["normals"] = flat<3>(t.normals);
+        targets.push_back(jt);
+      }
+      jo["morph_targets"] = targets;
+      jo["morph_weights"] = o.morph_weights;
+    }
     organs.push_back(std::move(jo));
   }
   root["organs"] = organs;
@@ -159,6 +169,15 @@ std::string plant_to_json(const Plant& plant, bool pretty) {
   json flowers = json::array();
   for (const FlowerUnit& f : plant.inflorescence.flowers) flowers.push_back({{"name", f.name}, {"root", f.root}});
   root["inflorescence"] = {{"type", plant.inflorescence.type}, {"flowers", flowers}};
+  json animations = json::array();
+  static const char* paths[] = {"translation", "rotation", "scale", "weights"};
+  for (const Animation& a : plant.animations) {
+    json channels = json::array();
+    for (const AnimationChannel& c : a.channels)
+      channels.push_back({{"organ", c.organ}, {"path", paths[static_cast<int>(c.path)]}, {"values", c.values}});
+    animations.push_back({{"name", a.name}, {"times", a.times}, {"channels", channels}});
+  }
+  if (!animations.empty()) root["animations"] = animations;
   return root.dump(pretty ? 1 : -1);
 }
 
@@ -259,6 +278,25 @@ Plant plant_from_json(const std::string& text, const std::string& what) {
         o.attributes[key] = read_attribute(r, v, p + ".attributes." + key);
     }
     o.mesh = read_mesh(r, r.member(jo, "mesh", p), p + ".mesh");
+    if (jo.contains("morph_targets")) {
+      const json& mts = jo["morph_targets"];
+      if (!mts.is_array()) r.fail(p + ".morph_targets", "is not an array");
+      for (size_t t = 0; t < mts.size(); ++t) {
+        const std::string tp = p + ".morph_targets[" + std::to_string(t) + "]";
+        MorphTarget mt;
+        if (mts[t].contains("name") && mts[t]["name"].is_string()) mt.name = mts[t]["name"].get<std::string>();
+        mt.positions = r.flat_array<3, core::Vec3>(r.member(mts[t], "positions", tp), tp + ".positions");
+        if (mts[t].contains("normals")) mt.normals = r.flat_array<3, core::Vec3>(mts[t]["normals"], tp + ".normals");
+        if (mt.positions.size() != o.mesh.positions.size()) r.fail(tp + ".positions", "does not have one offset a vertex");
+        if (!mt.normals.empty() && mt.normals.size() != o.mesh.positions.size()) r.fail(tp + ".normals", "does not have one offset a vertex");
+        o.morph_targets.push_back(std::move(mt));
+      }
+      if (jo.contains("morph_weights")) {
+        const json& w = jo["morph_weights"];
+        if (!w.is_array() || w.size() != o.morph_targets.size()) r.fail(p + ".morph_weights", "is not one number a morph target");
+        for (size_t t = 0; t < w.size(); ++t) o.morph_weights.push_back(r.number(w[t], p + ".morph_weights[" + std::to_string(t) + "]"));
+      }
+    }
     plant.organs.push_back(std::move(o));
   }
   if (root.contains("inflorescence")) {
@@ -284,6 +322,44 @@ Plant plant_from_json(const std::string& text, const std::string& what) {
         plant.inflorescence.flowers.push_back(f);
       }
     }
+  }
+  if (root.contains("animations")) {
+    const json& as = root["animations"];
+    if (!as.is_array()) r.fail("animations", "is not an array");
+    for (size_t i = 0; i < as.size(); ++i) {
+      const std::string ap = "animations[" + std::to_string(i) + "]";
+      Animation a;
+      if (as[i].contains("name") && as[i]["name"].is_string()) a.name = as[i]["name"].get<std::string>();
+      const json& times = r.member(as[i], "times", ap);
+      if (!times.is_array()) r.fail(ap + ".times", "is not an array");
+      for (size_t k = 0; k < times.size(); ++k) a.times.push_back(r.number(times[k], ap + ".times[" + std::to_string(k) + "]"));
+      const json& chans = r.member(as[i], "channels", ap);
+      if (!chans.is_array()) r.fail(ap + ".channels", "is not an array");
+      for (size_t c = 0; c < chans.size(); ++c) {
+        const std::string cp = ap + ".channels[" + std::to_string(c) + "]";
+        AnimationChannel ch;
+        const json& organ = r.member(chans[c], "organ", cp);
+        if (!organ.is_number_integer()) r.fail(cp + ".organ", "is not an integer");
+        ch.organ = organ.get<int>();
+        const json& path = r.member(chans[c], "path", cp);
+        const std::string ps = path.is_string() ? path.get<std::string>() : "";
+        if (ps == "translation") ch.path = AnimationChannel::Path::Translation;
+        else if (ps == "rotation") ch.path = AnimationChannel::Path::Rotation;
+        else if (ps == "scale") ch.path = AnimationChannel::Path::Scale;
+        else if (ps == "weights") ch.path = AnimationChannel::Path::Weights;
+        else r.fail(cp + ".path", "is not translation, rotation, scale or weights");
+        const json& vals = r.member(chans[c], "values", cp);
+        if (!vals.is_array()) r.fail(cp + ".values", "is not an array");
+        for (size_t k = 0; k < vals.size(); ++k) ch.values.push_back(r.number(vals[k], cp + ".values[" + std::to_string(k) + "]"));
+        a.channels.push_back(std::move(ch));
+      }
+      plant.animations.push_back(std::move(a));
+    }
+  }
+  try {
+    plant.check();
+  } catch (const InputError& e) {
+    throw FormatError(what + ": " + e.what());
   }
   return plant;
 }
