@@ -73,8 +73,22 @@ Image read_image(const std::string& path) { return decode_image(read_file(path),
 
 double srgb_to_linear(double c) { return c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4); }
 double linear_to_srgb(double c) {
+  // A table of 4096 steps with linear interpolation: within 2e-4 of the exact curve, far below
+  // one step of an 8-bit channel, and many times faster than pow (textures and previews call
+  // it for every pixel).
+  static const std::vector<double> table = [] {
+    std::vector<double> t(4097);
+    for (int i = 0; i <= 4096; ++i) {
+      const double x = i / 4096.0;
+      t[i] = x <= 0.0031308 ? 12.92 * x : 1.055 * std::pow(x, 1.0 / 2.4) - 0.055;
+    }
+    return t;
+  }();
   c = std::clamp(c, 0.0, 1.0);
-  return c <= 0.0031308 ? 12.92 * c : 1.055 * std::pow(c, 1.0 / 2.4) - 0.055;
+  if (c <= 0.0031308) return 12.92 * c;
+  const double f = c * 4096.0;
+  const int i = std::min(static_cast<int>(f), 4095);
+  return table[i] + (f - i) * (table[i + 1] - table[i]);
 }
 
 }  // namespace anthesis::core

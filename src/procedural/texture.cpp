@@ -168,22 +168,29 @@ core::Image petal_texture(const FlatSheet& s, const PetalTextureParams& p, core:
   for (const auto& path : streak_paths(s, p, rng)) {
     const Vec2 ps = path.front(), pe = path.back();
     const double span = std::max((pe - ps).norm(), 1e-12);
-    const double sigma = std::max(0.6, 0.5 * p.streak_width * W / W * N * rng.uniform(0.7, 1.3));
+    const double sigma = std::max(0.6, 0.5 * p.streak_width * N * rng.uniform(0.7, 1.3));
     const int rad = static_cast<int>(std::ceil(2.5 * sigma));
+    // Stamps a third of sigma apart overlap into an even line; the Gaussian comes from a table.
+    std::vector<double> kernel(static_cast<size_t>(2 * rad + 1) * (2 * rad + 1));
     for (size_t j = 1; j < path.size(); ++j) {
       const Vec2 a = to_px(path[j - 1]), b = to_px(path[j]);
-      const int steps = std::max(1, static_cast<int>(std::ceil((b - a).norm() / 0.5)));
+      const int steps = std::max(1, static_cast<int>(std::ceil((b - a).norm() / std::max(0.5, sigma / 3.0))));
       for (int st = 0; st <= steps; ++st) {
         const double f = static_cast<double>(st) / steps;
         const Vec2 q = a + f * (b - a);
         const Vec2 flat = path[j - 1] + f * (path[j] - path[j - 1]);
         const double t = p.max_weight + std::min(1.0, (flat - ps).norm() / span) * (p.min_weight - p.max_weight) - 1.0;
+        const int qx = static_cast<int>(q.x()), qy = static_cast<int>(q.y());
+        const double ox = q.x() - qx - 0.5, oy = q.y() - qy - 0.5;
+        for (int dy = -rad; dy <= rad; ++dy)
+          for (int dx = -rad; dx <= rad; ++dx)
+            kernel[static_cast<size_t>(dy + rad) * (2 * rad + 1) + dx + rad] =
+                std::exp(-0.5 * ((dx - ox) * (dx - ox) + (dy - oy) * (dy - oy)) / (sigma * sigma));
         for (int dy = -rad; dy <= rad; ++dy)
           for (int dx = -rad; dx <= rad; ++dx) {
-            const int x = static_cast<int>(q.x()) + dx, y = static_cast<int>(q.y()) + dy;
+            const int x = qx + dx, y = qy + dy;
             if (x < 0 || y < 0 || x >= N || y >= N) continue;
-            const double d2 = std::pow(x + 0.5 - q.x(), 2) + std::pow(y + 0.5 - q.y(), 2);
-            const double v = t * std::exp(-0.5 * d2 / (sigma * sigma));
+            const double v = t * kernel[static_cast<size_t>(dy + rad) * (2 * rad + 1) + dx + rad];
             double& cell = streak[static_cast<size_t>(y) * N + x];
             if (std::abs(v) > std::abs(cell)) cell = v;
           }
