@@ -328,7 +328,13 @@ TEST(Image, PngRoundTripAndSampling) {
   Image flat(8, 8, Vec4(0.2, 0.4, 0.6, 1.0));
   const Vec4 c = flat.sample(0.37, 0.81);
   EXPECT_NEAR(c[1], std::round(0.4 * 255) / 255, 1e-12);
-  EXPECT_NEAR(srgb_to_linear(linear_to_srgb(0.3)), 0.3, 1e-12);
+  // linear_to_srgb comes from a table: within 2e-4 of the exact curve everywhere.
+  for (int i = 0; i <= 1000; ++i) {
+    const double x = i / 1000.0;
+    const double exact = x <= 0.0031308 ? 12.92 * x : 1.055 * std::pow(x, 1.0 / 2.4) - 0.055;
+    EXPECT_NEAR(linear_to_srgb(x), exact, 2e-4) << x;
+  }
+  EXPECT_NEAR(srgb_to_linear(linear_to_srgb(0.3)), 0.3, 1e-6);
 }
 
 TEST(FileIo, AtomicWriteLeavesNoTemporaryAndFailsCleanly) {
