@@ -17,6 +17,13 @@ constexpr double kPi = 3.14159265358979323846;
 inline double deg_to_rad(double deg) { return deg * kPi / 180.0; }
 inline double rad_to_deg(double rad) { return rad * 180.0 / kPi; }
 
+/// Hermite step from 0 at e0 to 1 at e1, smooth in between; with e0 > e1 it falls instead.
+inline double smoothstep(double e0, double e1, double x) {
+  double t = (x - e0) / (e1 - e0);
+  t = t < 0.0 ? 0.0 : t > 1.0 ? 1.0 : t;
+  return t * t * (3 - 2 * t);
+}
+
 /// True when every component is finite (no NaN, no infinity).
 template <typename Derived>
 bool all_finite(const Eigen::MatrixBase<Derived>& v) {

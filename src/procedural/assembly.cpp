@@ -15,6 +15,8 @@
 
 namespace anthesis::procedural {
 
+using core::smoothstep;
+
 using core::Quat;
 using core::Vec2;
 using core::Vec3;
@@ -39,11 +41,6 @@ flower::Material material(const Vec3& c, double roughness, bool sheet, std::shar
   m.double_sided = sheet;
   m.texture = std::move(tex);
   return m;
-}
-
-double smoothstep(double e0, double e1, double x) {
-  const double t = std::clamp((x - e0) / (e1 - e0), 0.0, 1.0);
-  return t * t * (3 - 2 * t);
 }
 
 /// The vein of a petal in the open state: straight at central_curve 0.5, its tip turned by up

@@ -3,7 +3,7 @@
 #include <cmath>
 #include <string>
 
-#include "core/error.h"
+#include "core/check.h"
 #include "core/shapes.h"
 #include "core/transform.h"
 
@@ -12,11 +12,7 @@ namespace anthesis::procedural {
 using core::Vec3;
 
 Tube build_tube(const TubeParams& p, core::Random& rng, const char* what) {
-  auto range = [&](const char* name, double v, double lo, double hi) {
-    if (!(v >= lo && v <= hi))
-      throw InputError(std::string(what) + "." + name + " = " + std::to_string(v) + " is outside [" + std::to_string(lo) +
-                       ", " + std::to_string(hi) + "]");
-  };
+  auto range = [&](const char* name, double v, double lo, double hi) { core::require_range(std::string(what) + "." + name, v, lo, hi); };
   range("length", p.length, 1e-5, 100.0);
   range("base_radius", p.base_radius, 1e-6, 1.0);
   range("tip_radius", p.tip_radius, 1e-6, 1.0);

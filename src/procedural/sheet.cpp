@@ -5,6 +5,7 @@
 #include <string>
 
 #include "core/bspline.h"
+#include "core/check.h"
 #include "core/error.h"
 #include "core/mesh_edges.h"
 #include "core/planar_mesh.h"
@@ -12,15 +13,15 @@
 
 namespace anthesis::procedural {
 
+using core::smoothstep;
+
 using core::Vec2;
 using core::Vec3;
 
 namespace {
 
 void range(const char* what, const char* name, double v, double lo, double hi) {
-  if (!(v >= lo && v <= hi))
-    throw InputError(std::string(what) + "." + name + " = " + std::to_string(v) + " is outside [" + std::to_string(lo) +
-                     ", " + std::to_string(hi) + "]");
+  core::require_range(std::string(what) + "." + name, v, lo, hi);
 }
 
 /// Centre of the feasible region for a control point at fraction t along the vein: rises from
@@ -77,11 +78,6 @@ double tooth(int pattern, double t) {
     case 3: return std::sqrt(std::max(0.0, std::sin(core::kPi * t)));           // crenate
     default: return t < 0.75 ? t / 0.75 : (1.0 - t) / 0.25;                     // sharp, pointing to the tip
   }
-}
-
-double smoothstep(double e0, double e1, double x) {
-  const double t = std::clamp((x - e0) / (e1 - e0), 0.0, 1.0);
-  return t * t * (3 - 2 * t);
 }
 
 }  // namespace

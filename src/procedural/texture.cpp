@@ -7,15 +7,12 @@
 
 namespace anthesis::procedural {
 
+using core::smoothstep;
+
 using core::Vec2;
 using core::Vec3;
 
 namespace {
-
-double smoothstep(double e0, double e1, double x) {
-  const double t = std::clamp((x - e0) / (e1 - e0), 0.0, 1.0);
-  return t * t * (3 - 2 * t);
-}
 
 /// Dijkstra on the mesh edges from `source`; returns the predecessor of every vertex.
 std::vector<int> shortest_paths(const FlatSheet& s, int source) {

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <string>
 
+#include "core/check.h"
 #include "core/error.h"
 #include "core/polyline.h"
 #include "core/random.h"
@@ -116,11 +117,7 @@ double tonemap(double x) {
 }
 
 void check_options(const RenderOptions& o) {
-  auto range = [](const char* name, double v, double lo, double hi) {
-    if (!(v >= lo && v <= hi))
-      throw InputError(std::string("render: ") + name + " = " + std::to_string(v) + " is outside [" + std::to_string(lo) +
-                       ", " + std::to_string(hi) + "]");
-  };
+  auto range = [](const char* name, double v, double lo, double hi) { core::require_range(std::string("render: ") + name, v, lo, hi); };
   range("width", o.width, 16, 8192);
   range("height", o.height, 16, 8192);
   range("elevation", o.elevation, -89, 89);
