@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <set>
 
 #include "core/base64.h"
 #include "core/bspline.h"
@@ -10,6 +11,7 @@
 #include "core/image.h"
 #include "core/laplacian.h"
 #include "core/mesh_edges.h"
+#include "core/planar_mesh.h"
 #include "core/random.h"
 #include "core/shapes.h"
 #include "core/transform.h"
@@ -41,6 +43,14 @@ TEST(Mesh, BoundaryLoopOfAnOpenBox) {
   const auto loops = boundary_loops(b);
   ASSERT_EQ(loops.size(), 1u);
   EXPECT_EQ(loops[0].size(), 4u);
+  const std::vector<bool> on = boundary_vertices(b.triangles, b.positions.size());
+  std::vector<bool> expect(b.positions.size(), false);
+  for (int v : loops[0]) expect[v] = true;
+  EXPECT_EQ(on, expect);
+  EXPECT_EQ(std::count(on.begin(), on.end(), true), 4);
+  const TriangleMesh closed = box(Vec3(0, 0, 0), Vec3(1, 1, 1));
+  const std::vector<bool> none = boundary_vertices(closed.triangles, closed.positions.size());
+  EXPECT_EQ(std::count(none.begin(), none.end(), true), 0);
 }
 
 TEST(Mesh, TransformKeepsVolumeSignAndScalesIt) {
@@ -335,6 +345,23 @@ TEST(Image, PngRoundTripAndSampling) {
     EXPECT_NEAR(linear_to_srgb(x), exact, 2e-4) << x;
   }
   EXPECT_NEAR(srgb_to_linear(linear_to_srgb(0.3)), 0.3, 1e-6);
+  // set_linear's byte table: the exactly rounded byte, or one off only right at a half.
+  Image px(1, 1);
+  int off = 0;
+  for (int i = 0; i <= 20000; ++i) {
+    const double x = i / 20000.0;
+    const double exact = 255.0 * (x <= 0.0031308 ? 12.92 * x : 1.055 * std::pow(x, 1.0 / 2.4) - 0.055);
+    px.set_linear(0, 0, Vec3(x, x, x));
+    const int got = px.pixel(0, 0)[0];
+    ASSERT_LE(std::abs(got - exact), 0.6) << x;
+    off += got != static_cast<int>(exact + 0.5);
+    EXPECT_EQ(px.pixel(0, 0)[3], 255);
+  }
+  EXPECT_LT(off, 400);  // within 0.1 of a half: a few percent of the values at most
+  px.set_linear(0, 0, Vec3(std::nan(""), -1.0, 2.0));
+  EXPECT_EQ(px.pixel(0, 0)[0], 0);
+  EXPECT_EQ(px.pixel(0, 0)[1], 0);
+  EXPECT_EQ(px.pixel(0, 0)[2], 255);
 }
 
 TEST(FileIo, AtomicWriteLeavesNoTemporaryAndFailsCleanly) {
@@ -356,4 +383,45 @@ TEST(FileIo, AtomicWriteLeavesNoTemporaryAndFailsCleanly) {
   EXPECT_THROW(read_file(path, 3), InputError);
   EXPECT_EQ(file_extension("a/b.GLB"), "glb");
   EXPECT_EQ(file_extension("noext"), "");
+}
+
+TEST(PlanarMesh, RefinedTriangulationKeepsItsBoundsWithAndWithoutTheLattice) {
+  // An L-shaped polygon with a constraint across it; the mesher must keep edges under
+  // max_edge, angles above CGAL's bound (B = 0.125: about 20.7 degrees, where the input has
+  // no sharper corner), the exact area, and the constraint as edges.
+  const std::vector<Vec2> outline = {{0, 0}, {2, 0}, {2, 1}, {1, 1}, {1, 2}, {0, 2}};
+  const std::vector<std::vector<Vec2>> constraints = {{{0.2, 0.5}, {1.8, 0.5}}};
+  for (bool lattice : {false, true}) {
+    PlanarMeshOptions o;
+    o.max_edge = 0.1;
+    o.seed_lattice = lattice;
+    const PlanarMesh m = mesh_polygon(outline, constraints, o);
+    double area = 0, longest = 0, smallest = 180;
+    std::set<std::pair<int, int>> edges;
+    for (const Triangle& t : m.triangles) {
+      const Vec2 &a = m.points[t[0]], &b = m.points[t[1]], &c = m.points[t[2]];
+      area += 0.5 * ((b - a).x() * (c - a).y() - (b - a).y() * (c - a).x());
+      for (int k = 0; k < 3; ++k) {
+        const Vec2 p = m.points[t[k]], q = m.points[t[(k + 1) % 3]], r = m.points[t[(k + 2) % 3]];
+        longest = std::max(longest, (q - p).norm());
+        smallest = std::min(smallest, rad_to_deg(std::acos(std::clamp((q - p).normalized().dot((r - p).normalized()), -1.0, 1.0))));
+        edges.insert(std::minmax(t[k], t[(k + 1) % 3]));
+      }
+    }
+    EXPECT_NEAR(area, 3.0, 1e-9) << lattice;  // counter-clockwise and covering the polygon
+    EXPECT_LE(longest, 0.1 * (1 + 1e-9)) << lattice;
+    EXPECT_GT(smallest, 20.0) << lattice;
+    EXPECT_GT(m.triangles.size(), 600u) << lattice;  // 3 / (0.43 * 0.01) = 700 at the bound
+    EXPECT_LT(m.triangles.size(), 2000u) << lattice;
+    // The constraint is a chain of edges: points on y = 0.5 between x = 0.2 and 1.8.
+    std::vector<std::pair<double, int>> on;
+    for (size_t i = 0; i < m.points.size(); ++i)
+      if (std::abs(m.points[i].y() - 0.5) < 1e-12 && m.points[i].x() > 0.2 - 1e-12 && m.points[i].x() < 1.8 + 1e-12)
+        on.emplace_back(m.points[i].x(), static_cast<int>(i));
+    std::sort(on.begin(), on.end());
+    ASSERT_GE(on.size(), 17u) << lattice;
+    for (size_t i = 1; i < on.size(); ++i) EXPECT_TRUE(edges.count(std::minmax(on[i - 1].second, on[i].second))) << lattice;
+  }
+  EXPECT_THROW(mesh_polygon({{0, 0}, {1, 0}}, {}), InputError);
+  EXPECT_THROW(mesh_polygon({{0, 0}, {1, 0}, {0, std::nan("")}}, {}), InputError);
 }

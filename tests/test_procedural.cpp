@@ -92,6 +92,18 @@ TEST(Sheet, ConstrainedDelaunayMeshIsADiskWithTheVeinAsEdges) {
     EXPECT_TRUE(edges.count(std::minmax(f.vein[j - 1], f.vein[j]))) << j;
 }
 
+TEST(Texture, PigmentPalesBelowOneAndDeepensAsAPowerAbove) {
+  const core::Vec3 c(0.8, 0.3, 0.05);
+  const Pigment pig(c);
+  EXPECT_LT((pig(1.0) - c).norm(), 1e-12);
+  EXPECT_LT((pig(0.0) - core::Vec3::Ones()).norm(), 1e-12);  // no pigment: white
+  EXPECT_LT((pig(0.5) - core::Vec3(0.9, 0.65, 0.525)).norm(), 1e-12);
+  for (double tau : {1.01, 1.3, 1.77, 2.5, 2.999, 3.0, 4.2}) {
+    const core::Vec3 exact(std::pow(0.8, tau), std::pow(0.3, tau), std::pow(0.05, tau));
+    EXPECT_LT((pig(tau) - exact).norm(), 1e-5) << tau;  // from the table below 3
+  }
+}
+
 TEST(Sheet, SerratedLeafHasTeethOnItsOutline) {
   OutlineParams p = petal_outline();
   core::Random r1(3), r2(3);

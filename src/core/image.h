@@ -20,6 +20,8 @@ struct Image {
   uint8_t* pixel(int x, int y) { return &rgba[(static_cast<size_t>(y) * width + x) * 4]; }
   const uint8_t* pixel(int x, int y) const { return &rgba[(static_cast<size_t>(y) * width + x) * 4]; }
   void set(int x, int y, const Vec4& srgba);  ///< components in [0,1], clamped
+  /// An opaque pixel from linear RGB in [0,1] (clamped), encoded to sRGB by a table.
+  void set_linear(int x, int y, const Vec3& linear_rgb);
   /// Bilinear sample with wrap-around at texture coordinates (u right, v down), returned as
   /// sRGB in [0,1].
   Vec4 sample(double u, double v) const;

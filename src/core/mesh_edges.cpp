@@ -1,6 +1,7 @@
 #include "core/mesh_edges.h"
 
 #include <algorithm>
+#include <cstdint>
 #include <unordered_map>
 
 namespace anthesis::core {
@@ -35,6 +36,29 @@ std::vector<Edge> mesh_edges(const TriangleMesh& mesh) {
     i = j;
   }
   return edges;
+}
+
+std::vector<bool> boundary_vertices(const std::vector<Triangle>& triangles, size_t vertex_count) {
+  std::vector<uint64_t> keys;
+  keys.reserve(triangles.size() * 3);
+  for (const Triangle& t : triangles)
+    for (int k = 0; k < 3; ++k) {
+      const auto a = static_cast<uint32_t>(std::min(t[k], t[(k + 1) % 3])), b = static_cast<uint32_t>(std::max(t[k], t[(k + 1) % 3]));
+      keys.push_back(static_cast<uint64_t>(a) << 32 | b);
+    }
+  std::sort(keys.begin(), keys.end());
+  std::vector<bool> on(vertex_count, false);
+  for (size_t i = 0; i < keys.size();) {
+    size_t j = i + 1;
+    while (j < keys.size() && keys[j] == keys[i]) ++j;
+    if (j - i == 1) {
+      const size_t a = keys[i] >> 32, b = keys[i] & 0xffffffffu;
+      if (a < vertex_count) on[a] = true;
+      if (b < vertex_count) on[b] = true;
+    }
+    i = j;
+  }
+  return on;
 }
 
 std::vector<std::vector<int>> boundary_loops(const TriangleMesh& mesh) {

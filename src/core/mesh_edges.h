@@ -19,6 +19,9 @@ struct Edge {
 
 /// All undirected edges of the mesh, sorted by (a, b).
 std::vector<Edge> mesh_edges(const TriangleMesh& mesh);
+/// For each of `vertex_count` vertices, whether it lies on an edge used by one triangle only
+/// (the cheap question of mesh_edges, without building the edge list).
+std::vector<bool> boundary_vertices(const std::vector<Triangle>& triangles, size_t vertex_count);
 
 /// Boundary loops as vertex cycles (each edge used by exactly one triangle), following the
 /// triangles' winding. Non-manifold boundary vertices may split a loop; every boundary edge

@@ -8,6 +8,8 @@
 #include <CGAL/Delaunay_mesher_2.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 
+#include <algorithm>
+#include <cmath>
 #include <map>
 #include <string>
 
@@ -46,6 +48,58 @@ PlanarMesh mesh_polygon(const std::vector<Vec2>& outline, const std::vector<std:
   insert_chain(outline, true);
   for (const auto& c : constraints)
     if (c.size() >= 2) insert_chain(c, false);
+  if (opt.seed_lattice) {
+    // Interior points on a triangular lattice of spacing 0.9 max_edge, kept half a spacing
+    // away from every segment: most triangles then meet the criteria at once, and the mesher
+    // only repairs the band along the boundary (several times faster than refining from the
+    // outline alone, with the same guarantees).
+    const double h = 0.9 * opt.max_edge;
+    std::vector<std::pair<Vec2, Vec2>> segs;
+    for (size_t i = 0; i < outline.size(); ++i) segs.emplace_back(outline[i], outline[(i + 1) % outline.size()]);
+    for (const auto& c : constraints)
+      for (size_t i = 1; i < c.size(); ++i) segs.emplace_back(c[i - 1], c[i]);
+    Vec2 lo = outline.front(), hi = outline.front();
+    for (const Vec2& p : outline) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+    auto inside = [&](const Vec2& q) {  // crossing number against the outline
+      bool in = false;
+      for (size_t i = 0, j = outline.size() - 1; i < outline.size(); j = i++) {
+        const Vec2 &a = outline[i], &b = outline[j];
+        if ((a.y() > q.y()) != (b.y() > q.y()) && q.x() < (b.x() - a.x()) * (q.y() - a.y()) / (b.y() - a.y()) + a.x()) in = !in;
+      }
+      return in;
+    };
+    std::vector<K::Point_2> seeds;
+    const double dy = h * std::sqrt(3.0) / 2.0;
+    const long rows = static_cast<long>((hi.y() - lo.y()) / dy) + 1, cols = static_cast<long>((hi.x() - lo.x()) / h) + 2;
+    // Segments binned in cells of size h (a segment in every cell its box touches, grown by
+    // half a spacing), so a lattice point looks only at the segments of its own cell.
+    const long gx = cols + 2, gy = static_cast<long>((hi.y() - lo.y()) / h) + 3;
+    std::vector<std::vector<int>> grid(rows * cols < 4'000'000 ? static_cast<size_t>(gx * gy) : 0);
+    auto cell = [&](double v, double origin, long n) { return std::clamp(static_cast<long>(std::floor((v - origin) / h)), 0L, n - 1); };
+    if (!grid.empty())
+      for (size_t i = 0; i < segs.size(); ++i) {
+        const Vec2 a = segs[i].first.cwiseMin(segs[i].second), b = segs[i].first.cwiseMax(segs[i].second);
+        for (long y = cell(a.y() - 0.5 * h, lo.y(), gy); y <= cell(b.y() + 0.5 * h, lo.y(), gy); ++y)
+          for (long x = cell(a.x() - 0.5 * h, lo.x(), gx); x <= cell(b.x() + 0.5 * h, lo.x(), gx); ++x)
+            grid[static_cast<size_t>(y * gx + x)].push_back(static_cast<int>(i));
+      }
+    auto clear = [&](const Vec2& q) {
+      for (int i : grid[static_cast<size_t>(cell(q.y(), lo.y(), gy) * gx + cell(q.x(), lo.x(), gx))]) {
+        const auto& [a, b] = segs[i];
+        const Vec2 ab = b - a;
+        const double t = std::clamp((q - a).dot(ab) / std::max(ab.squaredNorm(), 1e-300), 0.0, 1.0);
+        if ((q - (a + t * ab)).squaredNorm() < 0.25 * h * h) return false;
+      }
+      return true;
+    };
+    if (!grid.empty())
+      for (long r = 0; r <= rows; ++r)
+        for (long c = 0; c <= cols; ++c) {
+          const Vec2 q(lo.x() + (c + (r % 2 ? 0.5 : 0.0)) * h, lo.y() + r * dy);
+          if (clear(q) && inside(q)) seeds.emplace_back(q.x(), q.y());
+        }
+    cdt.insert(seeds.begin(), seeds.end());
+  }
   // Refine step by step with a bound: sharp input angles (a narrow petal's tip, split by its
   // vein) make Ruppert-style refinement add points there for a very long time. The bound is
   // generous (ten times the points the size criterion alone asks for).

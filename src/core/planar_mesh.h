@@ -9,6 +9,7 @@ namespace anthesis::core {
 struct PlanarMeshOptions {
   double max_edge = 0.1;     ///< upper bound on triangle edge length, same unit as the points
   double shape_bound = 0.125;///< CGAL's B: 0.125 bounds angles below by about 20.6 degrees
+  bool seed_lattice = true;  ///< start from interior lattice points (faster, same criteria)
 };
 
 struct PlanarMesh {

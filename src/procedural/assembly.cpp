@@ -377,6 +377,7 @@ struct Builder {
           gap = std::min(gap, std::abs(d));
         }
       const double sector = 0.5 * gap * 0.9;  // each petal keeps to its own wedge about the axis
+      const double cos2_sector = std::cos(sector) * std::cos(sector);
       const double size_hi = 1.0 + P.num("petals.size_random");
       FlatSheet flat;
       Rigging rig;
@@ -385,6 +386,7 @@ struct Builder {
       double chord_angle = 0.0;
       double bend = P.num("petals.central_curve") - 0.5;  // softened if the vein would cross the axis
       double tip_frac = 0.12;                             // the closed tips' distance from the axis, over R
+      bool in_wedges = n < 2;  // every petal proved inside its own wedge
       for (int attempt = 0; attempt < 14; ++attempt) {
         flat = mesh_sheet(out, op, P.num("petal.mesh_size") * op.length);
         rig = rigging_weights(flat, omega);
@@ -410,8 +412,9 @@ struct Builder {
             const size_t v = i / 2;
             const double size = i % 2 ? size_hi : 2.0 - size_hi;
             const Vec3 w = Vec3(rk, 0, 0) + q * (size * m.positions[v]);
-            const double rho = std::hypot(w.x(), w.z());
-            if (rho < 1e-12) continue;
+            // Inside the wedge when the angle from +X is at most `sector` (< 90 degrees):
+            // x >= rho cos(sector), compared squared to spare the root and the arc tangent.
+            if (w.x() >= 0.0 && w.x() * w.x() >= cos2_sector * (w.x() * w.x() + w.z() * w.z())) continue;
             const double a = std::abs(std::atan2(w.z(), w.x()));
             if (a <= sector) continue;
             ok = false;
@@ -435,7 +438,10 @@ struct Builder {
           for (double c : {0.0, cj})
             for (double o : {-jitter, jitter}) check(mid, (1.0 - x) * (chord_angle + c) + x * (openk + o));
         }
-        if (ok) break;
+        if (ok) {
+          in_wedges = true;
+          break;
+        }
         if (vein_crosses) {  // no width fits: the vein itself reaches over the centre
           if (open_crosses) bend *= 0.6;  // open: curl the tip in less
           else {                          // closing or closed: keep the bud's tips further out
@@ -495,7 +501,10 @@ struct Builder {
         pl.organ = plant.add(std::move(o));
         petals.push_back(pl);
       }
-      if (narrow < 0.3 || layer_is_clear(k, n, state)) break;
+      // Petals inside disjoint convex wedges about the axis cannot cross, so the exact test is
+      // needed only where the wedge test gave up, or where the petals of a golden spiral sit
+      // at radii other than the one the wedge test used.
+      if (narrow < 0.3 || (in_wedges && !golden) || layer_is_clear(k, n, state)) break;
       plant.organs.resize(plant.organs.size() - n);
       petals.resize(petals.size() - n);
       layers.pop_back();

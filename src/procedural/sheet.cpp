@@ -185,12 +185,7 @@ FlatSheet mesh_sheet(const SheetOutline& o, const OutlineParams& p, double max_e
   for (int i = 0; i < static_cast<int>(f.points.size()); ++i)
     if (std::abs(f.points[i].y()) <= 1e-12 * L && f.points[i].x() >= -1e-12 && f.points[i].x() <= L * (1 + 1e-12)) f.vein.push_back(i);
   std::sort(f.vein.begin(), f.vein.end(), [&](int a, int b) { return f.points[a].x() < f.points[b].x(); });
-  core::TriangleMesh tmp;
-  for (const Vec2& q : f.points) tmp.positions.emplace_back(q.x(), 0.0, q.y());
-  tmp.triangles = f.triangles;
-  f.on_boundary.assign(f.points.size(), false);
-  for (const core::Edge& e : core::mesh_edges(tmp))
-    if (e.is_boundary()) f.on_boundary[e.a] = f.on_boundary[e.b] = true;
+  f.on_boundary = core::boundary_vertices(f.triangles, f.points.size());
   return f;
 }
 

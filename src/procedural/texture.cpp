@@ -1,6 +1,7 @@
 #include "procedural/texture.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <queue>
@@ -67,16 +68,75 @@ class ValueNoise {
   std::vector<double> v_;
 };
 
-core::Vec4 rgba_srgb(const Vec3& linear) {
-  return {core::linear_to_srgb(linear.x()), core::linear_to_srgb(linear.y()), core::linear_to_srgb(linear.z()), 1.0};
+/// Indices of the points of `p` that Douglas-Peucker keeps at tolerance `tol` (ends always).
+std::vector<size_t> simplify_path(const std::vector<Vec2>& p, double tol) {
+  std::vector<char> keep(p.size(), 0);
+  if (p.empty()) return {};
+  keep.front() = keep.back() = 1;
+  std::vector<std::pair<size_t, size_t>> todo = {{0, p.size() - 1}};
+  while (!todo.empty()) {
+    const auto [a, b] = todo.back();
+    todo.pop_back();
+    const Vec2 ab = p[b] - p[a];
+    const double len = std::max(ab.norm(), 1e-300);
+    double worst = -1.0;
+    size_t at = a;
+    for (size_t i = a + 1; i < b; ++i) {
+      const Vec2 q = p[i] - p[a];
+      const double d = std::abs(ab.x() * q.y() - ab.y() * q.x()) / len;
+      if (d > worst) worst = d, at = i;
+    }
+    if (worst > tol) {
+      keep[at] = 1;
+      todo.emplace_back(a, at);
+      todo.emplace_back(at, b);
+    }
+  }
+  std::vector<size_t> out;
+  for (size_t i = 0; i < p.size(); ++i)
+    if (keep[i]) out.push_back(i);
+  return out;
 }
+
+/// exp(-x / 2) for x in [0, kRange) by a table with linear interpolation (error below 2e-5).
+class GaussTable {
+ public:
+  static constexpr double kRange = 6.25;  // (2.5 sigma)^2
+  GaussTable() {
+    for (int i = 0; i <= kSize; ++i) v_[i] = std::exp(-0.5 * kRange * i / kSize);
+  }
+  double operator()(double x) const {
+    const double f = x * (kSize / kRange);
+    const int i = std::min(static_cast<int>(f), kSize - 1);
+    return v_[i] + (f - i) * (v_[i + 1] - v_[i]);
+  }
+
+ private:
+  static constexpr int kSize = 256;
+  std::array<double, kSize + 1> v_{};
+};
+
 
 }  // namespace
 
-Vec3 pigment(const Vec3& color, double tau) {
-  const Vec3 c = color.cwiseMax(0.0).cwiseMin(1.0);
-  if (tau <= 1.0) return (Vec3::Ones() - (Vec3::Ones() - c) * std::max(tau, 0.0)).cwiseMax(0.0);
-  return Vec3(std::pow(c.x(), tau), std::pow(c.y(), tau), std::pow(c.z(), tau));  // deeper
+
+Pigment::Pigment(const Vec3& color) : c_(color.cwiseMax(0.0).cwiseMin(1.0)) {
+  for (int k = 0; k < 3; ++k) log_c_[k] = c_[k] > 0.0 ? std::log(c_[k]) : -std::numeric_limits<double>::infinity();
+  // c^tau on [1, kTableEnd] at 1024 steps: linear interpolation is within 1e-5 of it there.
+  deep_.resize(kTableSteps + 1);
+  for (int i = 0; i <= kTableSteps; ++i) deep_[i] = exact_deep(1.0 + (kTableEnd - 1.0) * i / kTableSteps);
+}
+
+Vec3 Pigment::exact_deep(double tau) const {
+  return Vec3(std::exp(tau * log_c_[0]), std::exp(tau * log_c_[1]), std::exp(tau * log_c_[2]));
+}
+
+Vec3 Pigment::operator()(double tau) const {
+  if (tau <= 1.0) return (Vec3::Ones() - (Vec3::Ones() - c_) * std::max(tau, 0.0)).cwiseMax(0.0);
+  if (!(tau < kTableEnd)) return exact_deep(tau);  // deeper: c^tau
+  const double f = (tau - 1.0) * (kTableSteps / (kTableEnd - 1.0));
+  const int i = std::min(static_cast<int>(f), kTableSteps - 1);
+  return deep_[i] + (f - i) * (deep_[i + 1] - deep_[i]);
 }
 
 /// Streak paths: shortest paths on the mesh from the root to points spread along the outer
@@ -122,7 +182,8 @@ std::vector<double> petal_density(const FlatSheet& s, const PetalTextureParams& 
     tau *= 1.0 + (p.root_weight - 1.0) * (1.0 - smoothstep(0.5 * p.root_width * L, std::max(1e-9, p.root_width * L), q.x()));
     for (int c = 0; c < p.curve_num; ++c) {
       const double at = (c + 1.0) / (p.curve_num + 1.0) * L + 0.04 * L * std::sin(6.0 * q.y() / W + c);
-      tau *= 1.0 + (p.curve_weight - 1.0) * std::exp(-std::pow((q.x() - at) / (0.03 * L), 2));
+      const double e = (q.x() - at) / (0.03 * L);
+      tau *= 1.0 + (p.curve_weight - 1.0) * std::exp(-e * e);
     }
     tau *= 1.0 + rng.jitter(p.weight_random);
     density[i] = tau;
@@ -147,11 +208,12 @@ core::Image petal_texture(const FlatSheet& s, const PetalTextureParams& p, core:
     const int y1 = std::min(N - 1, static_cast<int>(std::ceil(std::max({a.y(), b.y(), c.y()}))));
     const double area = (b - a).x() * (c - a).y() - (b - a).y() * (c - a).x();
     if (std::abs(area) < 1e-12) continue;
+    const double inv = 1.0 / area;
     for (int y = y0; y <= y1; ++y)
       for (int x = x0; x <= x1; ++x) {
         const Vec2 q(x + 0.5, y + 0.5);
-        const double w1 = ((q - a).x() * (c - a).y() - (q - a).y() * (c - a).x()) / area;
-        const double w2 = ((b - a).x() * (q - a).y() - (b - a).y() * (q - a).x()) / area;
+        const double w1 = ((q - a).x() * (c - a).y() - (q - a).y() * (c - a).x()) * inv;
+        const double w2 = ((b - a).x() * (q - a).y() - (b - a).y() * (q - a).x()) * inv;
         const double w0 = 1.0 - w1 - w2;
         const double eps = -0.5 / N;  // a thin overlap closes cracks between triangles
         if (w0 < eps || w1 < eps || w2 < eps) continue;
@@ -162,47 +224,50 @@ core::Image petal_texture(const FlatSheet& s, const PetalTextureParams& p, core:
   // root to tau_e = MinWeight at the streak's end, by the distance from the root in the
   // sheet's plane over the root-to-end distance; across the streak it falls off smoothly.
   std::vector<double> streak(static_cast<size_t>(N) * N, 0.0);
+  const GaussTable gauss;
   for (const auto& path : streak_paths(s, p, rng)) {
     const Vec2 ps = path.front(), pe = path.back();
     const double span = std::max((pe - ps).norm(), 1e-12);
     const double sigma = std::max(0.6, 0.5 * p.streak_width * N * rng.uniform(0.7, 1.3));
-    const int rad = static_cast<int>(std::ceil(2.5 * sigma));
-    // Stamps a third of sigma apart overlap into an even line; the Gaussian comes from a table.
-    std::vector<double> kernel(static_cast<size_t>(2 * rad + 1) * (2 * rad + 1));
-    for (size_t j = 1; j < path.size(); ++j) {
-      const Vec2 a = to_px(path[j - 1]), b = to_px(path[j]);
-      const int steps = std::max(1, static_cast<int>(std::ceil((b - a).norm() / std::max(0.5, sigma / 3.0))));
-      for (int st = 0; st <= steps; ++st) {
-        const double f = static_cast<double>(st) / steps;
-        const Vec2 q = a + f * (b - a);
-        const Vec2 flat = path[j - 1] + f * (path[j] - path[j - 1]);
-        const double t = p.max_weight + std::min(1.0, (flat - ps).norm() / span) * (p.min_weight - p.max_weight) - 1.0;
-        const int qx = static_cast<int>(q.x()), qy = static_cast<int>(q.y());
-        const double ox = q.x() - qx - 0.5, oy = q.y() - qy - 0.5;
-        for (int dy = -rad; dy <= rad; ++dy)
-          for (int dx = -rad; dx <= rad; ++dx)
-            kernel[static_cast<size_t>(dy + rad) * (2 * rad + 1) + dx + rad] =
-                std::exp(-0.5 * ((dx - ox) * (dx - ox) + (dy - oy) * (dy - oy)) / (sigma * sigma));
-        for (int dy = -rad; dy <= rad; ++dy)
-          for (int dx = -rad; dx <= rad; ++dx) {
-            const int x = qx + dx, y = qy + dy;
-            if (x < 0 || y < 0 || x >= N || y >= N) continue;
-            const double v = t * kernel[static_cast<size_t>(dy + rad) * (2 * rad + 1) + dx + rad];
-            double& cell = streak[static_cast<size_t>(y) * N + x];
-            if (std::abs(v) > std::abs(cell)) cell = v;
-          }
-      }
+    const double reach = 2.5 * sigma, inv_s2 = 1.0 / (sigma * sigma);
+    // Each texel near a segment takes the profile at its nearest point of the segment: the
+    // limit of stamping Gaussians densely along the path, at one evaluation a texel a segment.
+    // The smoothed path, as few segments as keep it within a fifth of a texel.
+    std::vector<Vec2> px(path.size());
+    for (size_t j = 0; j < path.size(); ++j) px[j] = to_px(path[j]);
+    const std::vector<size_t> kept = simplify_path(px, 0.2);
+    for (size_t j = 1; j < kept.size(); ++j) {
+      const size_t i0 = kept[j - 1], i1 = kept[j];
+      const Vec2 a = px[i0], b = px[i1], ab = b - a;
+      const double ab2 = std::max(ab.squaredNorm(), 1e-300);
+      const double ta = std::min(1.0, (path[i0] - ps).norm() / span), tb = std::min(1.0, (path[i1] - ps).norm() / span);
+      const int x0 = std::max(0, static_cast<int>(std::floor(std::min(a.x(), b.x()) - reach)));
+      const int x1 = std::min(N - 1, static_cast<int>(std::ceil(std::max(a.x(), b.x()) + reach)));
+      const int y0 = std::max(0, static_cast<int>(std::floor(std::min(a.y(), b.y()) - reach)));
+      const int y1 = std::min(N - 1, static_cast<int>(std::ceil(std::max(a.y(), b.y()) + reach)));
+      for (int y = y0; y <= y1; ++y)
+        for (int x = x0; x <= x1; ++x) {
+          const Vec2 q(x + 0.5, y + 0.5);
+          const double f = std::clamp((q - a).dot(ab) / ab2, 0.0, 1.0);
+          const double d2 = (q - (a + f * ab)).squaredNorm() * inv_s2;
+          if (d2 >= GaussTable::kRange) continue;
+          const double t = p.max_weight + (ta + f * (tb - ta)) * (p.min_weight - p.max_weight) - 1.0;
+          const double v = t * gauss(d2);
+          double& cell = streak[static_cast<size_t>(y) * N + x];
+          if (std::abs(v) > std::abs(cell)) cell = v;
+        }
     }
   }
   core::Image img(N, N);
+  const Pigment pig(p.color);
   for (int y = 0; y < N; ++y)
     for (int x = 0; x < N; ++x) {
       const size_t i = static_cast<size_t>(y) * N + x;
       const double x01 = 1.0 - (y + 0.5) / N;
-      Vec3 c = pigment(p.color, dens[i] * (1.0 + streak[i]));
+      Vec3 c = pig(dens[i] * (1.0 + streak[i]));
       const double r = p.root_mix * (1.0 - smoothstep(0.3 * p.root_width, p.root_width, x01));
       c = (1.0 - r) * c + r * p.root_color;
-      img.set(x, y, rgba_srgb(c));
+      img.set_linear(x, y, c);
     }
   return img;
 }
@@ -212,10 +277,11 @@ core::Image leaf_texture(const SheetOutline& o, const LeafTextureParams& p, core
   core::Image img(N, N);
   const double L = o.length, W = std::max(o.max_width(), 1e-12), half = 0.5 * W;
   const ValueNoise noise(rng, 8);
+  const Pigment pig(p.color);
   // Side veins leave the midrib at evenly spaced points and run toward the tip at 50 degrees.
   std::vector<double> starts;
   for (int i = 0; i < p.vein_num; ++i) starts.push_back((0.08 + 0.8 * (i + 0.5) / p.vein_num) * L);
-  const double slope = std::tan(core::deg_to_rad(50.0));
+  const double slope = std::tan(core::deg_to_rad(50.0)), sin_slope = std::sin(core::deg_to_rad(50.0));
   for (int y = 0; y < N; ++y) {
     const double x = (1.0 - (y + 0.5) / N) * L;
     const double wr = o.right_at(x), wl = o.left_at(x);
@@ -225,25 +291,28 @@ core::Image leaf_texture(const SheetOutline& o, const LeafTextureParams& p, core
       const double az = std::abs(z);
       const double vw = p.vein_width * half;
       // Midrib, tapering to the tip.
-      double vein = std::exp(-std::pow(az / (vw * (1.2 - 0.7 * x / L)), 2));
+      const double mz = az / (vw * (1.2 - 0.7 * x / L));
+      double vein = mz < 4.0 ? std::exp(-mz * mz) : 0.0;
       for (double x0 : starts) {
+        if (az > w) break;  // beyond the edge no texel is seen
         // Side vein: z = (x - x0) * slope ... in the leaf's plane, curving toward the edge.
         const double along = x - x0;
         if (along < 0) continue;
         const double expect = along / slope * (1.0 + 0.6 * along / L);
         if (expect > w) continue;
-        const double d = std::abs(az - expect) * std::sin(std::atan(slope));
-        vein = std::max(vein, 0.8 * std::exp(-std::pow(d / (0.6 * vw * (1.0 - 0.7 * expect / std::max(w, 1e-12))), 2)));
+        const double d = std::abs(az - expect) * sin_slope / (0.6 * vw * (1.0 - 0.7 * expect / std::max(w, 1e-12)));
+        if (d < 4.0) vein = std::max(vein, 0.8 * std::exp(-d * d));
       }
       double tau = 1.0 + (p.vein_weight - 1.0) * vein;
       const double to_edge = std::max(0.0, w - az);
       tau *= 1.0 + (p.contour_weight - 1.0) * (1.0 - smoothstep(0.0, std::max(1e-9, p.contour_width * half), to_edge));
       for (int c = 0; c < p.curve_num; ++c) {
         const double at = (c + 1.0) / (p.curve_num + 1.0) * L;
-        tau *= 1.0 + (p.curve_weight - 1.0) * std::exp(-std::pow((x - at) / (0.12 * L), 2));
+        const double e = (x - at) / (0.12 * L);
+        tau *= 1.0 + (p.curve_weight - 1.0) * std::exp(-e * e);
       }
       tau *= 1.0 + p.weight_random * noise((px + 0.5) / N, (y + 0.5) / N);
-      img.set(px, y, rgba_srgb(pigment(p.color, tau)));
+      img.set_linear(px, y, pig(tau));
     }
   }
   return img;
@@ -257,7 +326,7 @@ core::Image disturbed_texture(const Vec3& color, double weight_random, core::Ran
       const double u = (x + 0.5) / size, v = (y + 0.5) / size;
       const Vec3 base = (right_half && u >= 0.5) ? *right_half : color;
       const double t = 1.0 + weight_random * (0.7 * coarse(u, v) + 0.3 * fine(u, v));
-      img.set(x, y, rgba_srgb((base * t).cwiseMin(1.0)));
+      img.set_linear(x, y, base * t);
     }
   return img;
 }

@@ -38,8 +38,19 @@ struct LeafTextureParams {  ///< paper 004 Table 8
 };
 
 /// Colour from a pigment density: tau = 1 gives the base colour, < 1 paler (toward white),
-/// > 1 deeper.
-core::Vec3 pigment(const core::Vec3& color, double tau);
+/// > 1 deeper (c^tau); for one colour at many densities (deep shades from a table).
+class Pigment {
+ public:
+  explicit Pigment(const core::Vec3& color);
+  core::Vec3 operator()(double tau) const;
+
+ private:
+  static constexpr int kTableSteps = 1024;
+  static constexpr double kTableEnd = 3.0;
+  core::Vec3 exact_deep(double tau) const;
+  core::Vec3 c_, log_c_;
+  std::vector<core::Vec3> deep_;
+};
 
 /// The density of every vertex of the flat petal (the mask of Section 4.1).
 std::vector<double> petal_density(const FlatSheet& sheet, const PetalTextureParams& p, core::Random& rng);
