@@ -301,26 +301,42 @@ TEST(Flower, EveryPresetIsValid) {
   }
 }
 
-TEST(Flower, RandomParameterSetsOfEveryPresetAreValid) {
-  // 60 sets a preset by default (ANTHESIS_RANDOM_SETS=200 for the long run); 8 under the
-  // sanitizers, which run about ten times slower.
+class RandomSets : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(RandomSets, AreValidFlowers) {
+  // 200 sets a preset, every one checked for crossing petals; 8 under the sanitizers, which
+  // run about ten times slower (ANTHESIS_RANDOM_SETS sets another count). One test a preset,
+  // so ctest runs them side by side.
 #if defined(__SANITIZE_ADDRESS__)
   int sets = 8;
 #else
-  int sets = 60;
+  int sets = 200;
 #endif
   if (const char* env = std::getenv("ANTHESIS_RANDOM_SETS")) sets = std::max(1, std::atoi(env));
-  core::Random rng(2024);
-  for (const Preset& pr : presets()) {
-    const ParamSet base = preset_params(pr.name);
-    for (int k = 0; k < sets; ++k) {
-      const ParamSet p = random_params(base, rng);
-      flower::Plant plant;
-      ASSERT_NO_THROW(plant = generate_flower(p, k)) << pr.name << " set " << k << "\n" << p.to_json(true);
-      expect_valid_flower(plant, pr.name + " set " + std::to_string(k) + " " + p.to_json(true), k % 4 == 0);
-    }
+  const std::string name = GetParam();
+  uint64_t index = 0;
+  while (presets()[index].name != name) ++index;
+  core::Random rng(2024 + index);
+  const ParamSet base = preset_params(name);
+  for (int k = 0; k < sets; ++k) {
+    const ParamSet p = random_params(base, rng);
+    flower::Plant plant;
+    ASSERT_NO_THROW(plant = generate_flower(p, k)) << name << " set " << k << "\n" << p.to_json(true);
+    expect_valid_flower(plant, name + " set " + std::to_string(k) + " " + p.to_json(true), true);
   }
 }
+
+INSTANTIATE_TEST_SUITE_P(EveryPreset, RandomSets, ::testing::ValuesIn([] {
+                           std::vector<std::string> names;
+                           for (const Preset& pr : presets()) names.push_back(pr.name);
+                           return names;
+                         }()),
+                         [](const ::testing::TestParamInfo<std::string>& i) {
+                           std::string n = i.param;
+                           for (char& c : n)
+                             if (c == '-') c = '_';
+                           return n;
+                         });
 
 TEST(Flower, SameSeedSameBytesOtherSeedOtherFlower) {
   const ParamSet p = preset_params("lily");
@@ -420,3 +436,4 @@ TEST(Garden, ClustersOfSharedFlowers) {
   o.presets = {"dasiy"};
   EXPECT_THROW(make_garden(o), InputError);
 }
+

@@ -344,7 +344,10 @@ struct Builder {
       rl = rl_saved;
       const int n = static_cast<int>(counts[k]);
       const double rk = r0 + k * P.num("petals.delta_radius") * u;
-      const double openk = std::min(open0 + k * step, core::deg_to_rad(150.0));
+      // An open layer points at least straight up: a negative open angle (a strongly negative
+      // layer_open_step on outer layers) would fold open petals in over the centre, where no
+      // narrowing keeps them apart.
+      const double openk = std::clamp(open0 + k * step, 0.0, core::deg_to_rad(150.0));
       core::Random r = root.fork(100 + k);
       OutlineParams op = outline("petal", sizes[k]);
       SheetOutline out = sheet_outline(op, r);
@@ -432,11 +435,11 @@ struct Builder {
         // and Eq. 3 turns the petal, so states in between can reach further.
         const double cj = core::deg_to_rad(P.num("petals.close_random"));
         core::TriangleMesh mid = open.mesh;
-        for (double x : {0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0}) {
+        for (double x : {0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0, state}) {
           state_open = x == 1.0;
           for (size_t i = 0; i < mid.positions.size(); ++i) mid.positions[i] = (1.0 - x) * closed.mesh.positions[i] + x * open.mesh.positions[i];
           for (double c : {0.0, cj})
-            for (double o : {-jitter, jitter}) check(mid, (1.0 - x) * (chord_angle + c) + x * (openk + o));
+            for (double o : {-jitter, jitter}) check(mid, (1.0 - x) * (chord_angle + c) + x * std::max(0.0, openk + o));
         }
         if (ok) {
           in_wedges = true;
@@ -484,7 +487,7 @@ struct Builder {
         // Closed petals only open a little at random: turning inward would push the tips of a
         // closed bud across its axis into their neighbours.
         pl.close = chord_angle + std::abs(core::deg_to_rad(rl.jitter(P.num("petals.close_random"))));
-        pl.open = openk + core::deg_to_rad(rl.jitter(P.num("petals.open_random")));
+        pl.open = std::max(0.0, openk + core::deg_to_rad(rl.jitter(P.num("petals.open_random"))));
         Organ o;
         o.kind = OrganKind::Petal;
         o.material = material(Vec3::Ones(), 0.5, true, layers[k].texture);
@@ -551,9 +554,12 @@ struct Builder {
 
   static Quat petal_rotation(const PetalPlacement& pl, double x) {
     // Eq. 3-4: slerp of the unit direction d from the closed to the open angle; the rotation
-    // that turns +X onto d_t about the petal's azimuthal axis.
-    const Quat qa = ring_orientation(pl.azimuth, pl.close), qb = ring_orientation(pl.azimuth, pl.open);
-    return qa.slerp(x, qb).normalized();
+    // that turns +X onto d_t about the petal's azimuthal axis. Both directions lie in the
+    // petal's axial plane, so the slerp is the linear blend of the two angles; written so, it
+    // also keeps turning through "up" when the two are more than 180 degrees apart (a bud
+    // whose chords point inward below the horizontal), where a quaternion slerp would take
+    // the shorter way down through the receptacle.
+    return ring_orientation(pl.azimuth, (1.0 - x) * pl.close + x * pl.open).normalized();
   }
 
   /// Stamens in the spiral cells of the receptacle top (Fig. 7, Eq. 1).
