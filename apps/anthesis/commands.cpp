@@ -1,5 +1,6 @@
 #include "commands.h"
 
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -12,10 +13,12 @@
 #include "flower/scene.h"
 #include "io/gltf.h"
 #include "io/mesh_io.h"
+#include "io/threemf.h"
 #include "procedural/assembly.h"
 #include "procedural/garden.h"
 #include "procedural/params.h"
 #include "procedural/presets.h"
+#include "solid/solid.h"
 
 namespace anthesis::cli {
 
@@ -161,6 +164,35 @@ int run_validate(const ValidateArgs& a) {
     std::cerr << "anthesis: " << a.input << " is not a solid: " << problems.front() << "\n";
     return 2;
   }
+  return 0;
+}
+
+int run_solid(const SolidArgs& a) {
+  const std::string ext = std::filesystem::path(a.output).extension().string();
+  if (ext != ".stl" && ext != ".3mf" && ext != ".ply")
+    throw InputError(a.output + ": a solid is written as .stl, .3mf or .ply, not '" + ext + "'");
+  check_output_folder(a.output);
+  const flower::Plant plant = a.input.empty() ? procedural::generate_flower(load_params(a.params), a.seed) : io::read_plant(a.input);
+  solid::SolidOptions o;
+  o.scale = a.scale;
+  o.min_thickness = a.min_thickness;
+  o.inflation = a.inflation;
+  o.force_volumetric = a.volumetric;
+  o.voxel = a.voxel;
+  const auto t0 = std::chrono::steady_clock::now();
+  const solid::SolidResult r = solid::make_solid(plant, o);
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (ext == ".3mf")
+    io::write_3mf(r.mesh, a.output, plant.name.empty() ? "flower" : plant.name);
+  else if (ext == ".stl")
+    io::write_stl(r.mesh, a.output);
+  else
+    io::write_ply(r.mesh, a.output);
+  const core::Vec3 size = r.mesh.bounds().extent();
+  std::printf("wrote %s: one solid of %d triangles, %.1f x %.1f x %.1f mm, %.2f cm^3 (%s union of %d parts, %d struts, %.2f s)\n",
+              a.output.c_str(), r.mesh.triangle_count(), size.x(), size.y(), size.z(), r.mesh.volume() / 1000.0, r.method.c_str(),
+              r.parts, r.connectors, s);
+  if (!r.fallback_reason.empty()) std::printf("  volumetric because %s\n", r.fallback_reason.c_str());
   return 0;
 }
 

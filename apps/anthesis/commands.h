@@ -77,4 +77,17 @@ struct ValidateArgs {
 };
 int run_validate(const ValidateArgs& a);
 
+struct SolidArgs {
+  std::string input;  ///< a model or plant file; empty: a flower from `params`
+  ParamArgs params;
+  uint64_t seed = 1;
+  std::string output;
+  double scale = 1.0;
+  double min_thickness = 0.8;
+  double inflation = 1.0;
+  bool volumetric = false;
+  double voxel = 0.0;
+};
+int run_solid(const SolidArgs& a);
+
 }  // namespace anthesis::cli

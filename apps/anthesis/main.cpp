@@ -91,6 +91,19 @@ int main(int argc, char** argv) {
   v->add_flag("--json", val.json, "Print the report as JSON");
   v->add_flag("--no-weld", val.no_weld, "Do not merge vertices at identical positions first");
 
+  cli::SolidArgs so;
+  auto* sd = app.add_subcommand("solid", "Merge a flower into one watertight solid for 3D printing (.stl, .3mf in mm, .ply)");
+  sd->add_option("input", so.input, "Model or plant (.glb .gltf .obj .ply .stl .json); without it, a flower from --preset/--params");
+  add_params(sd, so.params);
+  sd->add_option("--seed", so.seed, "Random seed of a generated flower");
+  sd->add_option("-o,--output", so.output, "Output .stl, .3mf or .ply")->required();
+  sd->add_option("--scale", so.scale, "Print scale (1 = life size; output in millimetres)")->check(CLI::Range(1e-4, 1e4));
+  sd->add_option("--min-thickness", so.min_thickness, "Thinnest wall at print scale, mm")->check(CLI::Range(0.0, 100.0));
+  sd->add_option("--inflation", so.inflation, "Petal inflation ratio r (paper 002 Fig. 8)")->check(CLI::Range(0.01, 20.0));
+  sd->add_flag("--volumetric", so.volumetric, "Use the level-set union instead of exact booleans");
+  sd->add_option("--voxel", so.voxel, "Voxel size of the level-set union, mm (default: a third of the min thickness)")
+      ->check(CLI::Range(0.0, 100.0));
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& err) {
@@ -105,6 +118,7 @@ int main(int argc, char** argv) {
     if (*r) return cli::run_render(ren);
     if (*e) return cli::run_eval(ev);
     if (*v) return cli::run_validate(val);
+    if (*sd) return cli::run_solid(so);
   } catch (const InputError& err) {
     return fail(err.what());
   } catch (const FormatError& err) {

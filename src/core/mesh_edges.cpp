@@ -61,6 +61,40 @@ std::vector<bool> boundary_vertices(const std::vector<Triangle>& triangles, size
   return on;
 }
 
+std::vector<TriangleMesh> split_components(const TriangleMesh& mesh) {
+  std::vector<int> parent(mesh.positions.size());
+  for (size_t i = 0; i < parent.size(); ++i) parent[i] = static_cast<int>(i);
+  auto find = [&](int v) {
+    while (parent[v] != v) v = parent[v] = parent[parent[v]];
+    return v;
+  };
+  for (const Triangle& t : mesh.triangles)
+    for (int k = 1; k < 3; ++k) parent[find(t[k])] = find(t[0]);
+  std::unordered_map<int, size_t> which;
+  std::vector<TriangleMesh> out;
+  std::vector<int> local(mesh.positions.size(), -1);
+  for (const Triangle& t : mesh.triangles) {
+    const int root = find(t[0]);
+    auto [it, fresh] = which.try_emplace(root, out.size());
+    if (fresh) out.emplace_back();
+    TriangleMesh& m = out[it->second];
+    Triangle lt{};
+    for (int k = 0; k < 3; ++k) {
+      int& l = local[t[k]];
+      if (l < 0) {
+        l = m.vertex_count();
+        m.positions.push_back(mesh.positions[t[k]]);
+        if (mesh.has_normals()) m.normals.push_back(mesh.normals[t[k]]);
+        if (mesh.has_uvs()) m.uvs.push_back(mesh.uvs[t[k]]);
+        if (mesh.has_colors()) m.colors.push_back(mesh.colors[t[k]]);
+      }
+      lt[k] = l;
+    }
+    m.triangles.push_back(lt);
+  }
+  return out;
+}
+
 std::vector<std::vector<int>> boundary_loops(const TriangleMesh& mesh) {
   // Directed boundary half-edges in the winding of their one triangle.
   std::unordered_multimap<int, int> next;

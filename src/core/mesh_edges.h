@@ -22,6 +22,9 @@ std::vector<Edge> mesh_edges(const TriangleMesh& mesh);
 /// For each of `vertex_count` vertices, whether it lies on an edge used by one triangle only
 /// (the cheap question of mesh_edges, without building the edge list).
 std::vector<bool> boundary_vertices(const std::vector<Triangle>& triangles, size_t vertex_count);
+/// The mesh split into its connected components (triangles joined by shared vertices), each
+/// with only its own vertices, in the order of their first triangle. Attributes are kept.
+std::vector<TriangleMesh> split_components(const TriangleMesh& mesh);
 
 /// Boundary loops as vertex cycles (each edge used by exactly one triangle), following the
 /// triangles' winding. Non-manifold boundary vertices may split a loop; every boundary edge

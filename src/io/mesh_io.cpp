@@ -6,6 +6,7 @@
 #include "core/file_io.h"
 #include "flower/plant_json.h"
 #include "io/gltf.h"
+#include "io/threemf.h"
 
 namespace anthesis::io {
 
@@ -28,7 +29,14 @@ flower::Plant read_plant(const std::string& path) {
   if (ext == "ply") return single_organ(read_ply(path), path);
   if (ext == "stl") return single_organ(read_stl(path), path);
   if (ext == "json") return flower::read_plant_json(path);
-  throw InputError(path + ": unknown file type '." + ext + "' (expected .glb, .gltf, .obj, .ply, .stl or .json)");
+  if (ext == "3mf") {  // a printable solid, in its unit: to metres
+    ThreeMf t = read_3mf(path);
+    const double to_m = t.unit == "micron" ? 1e-6 : t.unit == "centimeter" ? 1e-2 : t.unit == "inch" ? 0.0254
+                      : t.unit == "foot" ? 0.3048 : t.unit == "meter" ? 1.0 : 1e-3;
+    for (core::Vec3& v : t.mesh.positions) v *= to_m;
+    return single_organ(std::move(t.mesh), path);
+  }
+  throw InputError(path + ": unknown file type '." + ext + "' (expected .glb, .gltf, .obj, .ply, .stl, .3mf or .json)");
 }
 
 core::TriangleMesh read_mesh(const std::string& path, bool require_triangles) {

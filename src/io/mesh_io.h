@@ -1,5 +1,5 @@
 #pragma once
-/// Meshes and plants in and out by file extension: .glb .gltf .obj .ply .stl .json (plant).
+/// Meshes and plants in and out by file extension: .glb .gltf .obj .ply .stl .3mf (read) .json (plant).
 #include <string>
 
 #include "core/mesh.h"
@@ -24,7 +24,8 @@ core::TriangleMesh ply_from_bytes(const std::vector<uint8_t>& bytes, const std::
 core::TriangleMesh read_stl(const std::string& path);
 core::TriangleMesh stl_from_bytes(const std::vector<uint8_t>& bytes, const std::string& what);
 
-/// Any supported file as a plant (PLY and STL give a single organ of kind Other).
+/// Any supported file as a plant (PLY, STL and 3MF give a single organ of kind Other; 3MF is
+/// converted from its unit to metres).
 flower::Plant read_plant(const std::string& path);
 /// Any supported file as one mesh in plant coordinates. Throws FormatError on a file without
 /// triangles when `require_triangles`.

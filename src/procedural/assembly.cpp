@@ -251,7 +251,7 @@ struct Builder {
       const Vec3 c(rr * std::cos(a), y, rr * std::sin(a));
       const double t = std::sqrt(static_cast<double>(i) / N);
       const Vec3 col = (1.0 - smoothstep(0.0, 0.45, t)) * inner + smoothstep(0.0, 0.45, t) * outer;
-      for (Vec3& v : f.positions) v = c + Vec3(v.x() * s, v.y() * s * 0.9 + 0.3 * s, v.z() * s);
+      for (Vec3& v : f.positions) v = c + Vec3(v.x() * s, v.y() * s * 0.9, v.z() * s);  // half sunk in the disc
       f.colors.assign(f.positions.size(), Vec4(col.x() * 3.0, col.y() * 3.0, col.z() * 3.0, 1.0));
       florets.append(f);
     }

@@ -1,0 +1,7 @@
+# OpenVDB ships a find module, not a config file; it also sets BUILD_SHARED_LIBS in this scope.
+list(APPEND CMAKE_MODULE_PATH /usr/lib/x86_64-linux-gnu/cmake/OpenVDB)
+find_package(OpenVDB REQUIRED)
+anthesis_module(solid
+  SOURCES inflate.cpp boolean.cpp volumetric.cpp solid.cpp
+  PUBLIC anthesis::flower
+  PRIVATE anthesis::eval CGAL::CGAL OpenVDB::openvdb)

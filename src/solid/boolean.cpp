@@ -1,0 +1,183 @@
+// Corefinement unions with CGAL. Unions run on exact constructions (Epeck) from the leaves to
+// the root of the union tree, so no rounded intersection point can make a later step's input
+// self-intersect (with inexact constructions a cascade of unions crashes CGAL's coplanar
+// code); checks of the double-precision inputs use exact predicates only (Epick).
+#include "solid/boolean.h"
+
+#include <CGAL/AABB_triangle_primitive.h>
+#include <CGAL/AABB_traits.h>
+#include <CGAL/AABB_tree.h>
+#include <CGAL/Exact_predicates_exact_constructions_kernel.h>
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Polygon_mesh_processing/corefinement.h>
+#include <CGAL/Polygon_mesh_processing/intersection.h>
+#include <CGAL/Polygon_mesh_processing/orientation.h>
+#include <CGAL/Polygon_mesh_processing/self_intersections.h>
+#include <CGAL/Surface_mesh.h>
+#include <CGAL/Surface_mesh_simplification/Policies/Edge_collapse/Edge_length_cost.h>
+#include <CGAL/Surface_mesh_simplification/Policies/Edge_collapse/Edge_length_stop_predicate.h>
+#include <CGAL/Surface_mesh_simplification/Policies/Edge_collapse/Midpoint_placement.h>
+#include <CGAL/Surface_mesh_simplification/edge_collapse.h>
+
+#include <algorithm>
+
+namespace anthesis::solid {
+
+namespace {
+using K = CGAL::Exact_predicates_inexact_constructions_kernel;
+using Mesh = CGAL::Surface_mesh<K::Point_3>;
+using EK = CGAL::Exact_predicates_exact_constructions_kernel;
+using ExactMesh = CGAL::Surface_mesh<EK::Point_3>;
+namespace PMP = CGAL::Polygon_mesh_processing;
+
+template <class SM>
+bool to_surface_mesh(const core::TriangleMesh& m, SM& out) {
+  using P = typename SM::Point;
+  out.clear();
+  std::vector<typename SM::Vertex_index> v;
+  v.reserve(m.positions.size());
+  for (const core::Vec3& p : m.positions) v.push_back(out.add_vertex(P(p.x(), p.y(), p.z())));
+  for (const core::Triangle& t : m.triangles)
+    if (out.add_face(v[t[0]], v[t[1]], v[t[2]]) == SM::null_face()) return false;  // not manifold
+  return true;
+}
+
+template <class SM>
+core::TriangleMesh from_surface_mesh(const SM& sm) {
+  core::TriangleMesh m;
+  std::vector<int> index(sm.number_of_vertices() + sm.number_of_removed_vertices(), -1);
+  for (typename SM::Vertex_index v : sm.vertices()) {
+    const auto& p = sm.point(v);
+    index[v.idx()] = m.add_vertex(core::Vec3(CGAL::to_double(p.x()), CGAL::to_double(p.y()), CGAL::to_double(p.z())));
+  }
+  for (typename SM::Face_index f : sm.faces()) {
+    core::Triangle t{};
+    int k = 0;
+    for (typename SM::Vertex_index v : CGAL::vertices_around_face(sm.halfedge(f), sm)) {
+      if (k < 3) t[k] = index[v.idx()];
+      ++k;
+    }
+    if (k == 3) m.triangles.push_back(t);
+  }
+  return m;
+}
+
+bool boxes_overlap(const core::Bounds& a, const core::Bounds& b) {
+  return (a.min.array() <= b.max.array()).all() && (b.min.array() <= a.max.array()).all();
+}
+
+/// An exact mesh with its box (in doubles, grown by a hair so rounding cannot hide a touch).
+struct Node {
+  ExactMesh mesh;
+  core::Bounds box;
+};
+
+bool exact_union_into(ExactMesh& a, ExactMesh& b, ExactMesh& out) {
+  try {
+    return PMP::corefine_and_compute_union(a, b, out);
+  } catch (const std::exception&) {  // CGAL throws on inputs that break its preconditions
+    return false;
+  }
+}
+}  // namespace
+
+bool is_boolean_operand(const core::TriangleMesh& mesh, std::string* why) {
+  auto fail = [&](const char* w) {
+    if (why) *why = w;
+    return false;
+  };
+  if (mesh.empty()) return fail("empty");
+  Mesh sm;
+  if (!to_surface_mesh(mesh, sm)) return fail("not manifold");
+  if (!CGAL::is_closed(sm)) return fail("not closed");
+  if (PMP::does_self_intersect(sm)) return fail("self-intersecting");
+  if (!PMP::does_bound_a_volume(sm)) return fail("does not bound a volume");
+  return true;
+}
+
+std::optional<core::TriangleMesh> exact_union(const core::TriangleMesh& a, const core::TriangleMesh& b) {
+  return exact_union_all({a, b});
+}
+
+std::optional<core::TriangleMesh> exact_union_all(std::vector<core::TriangleMesh> parts) {
+  std::erase_if(parts, [](const core::TriangleMesh& m) { return m.empty(); });
+  if (parts.empty()) return core::TriangleMesh{};
+  std::vector<Node> nodes(parts.size());
+  for (size_t i = 0; i < parts.size(); ++i) {
+    if (!to_surface_mesh(parts[i], nodes[i].mesh) || !CGAL::is_closed(nodes[i].mesh)) return std::nullopt;
+    nodes[i].box = parts[i].bounds();
+    const double hair = 1e-9 * std::max(1.0, nodes[i].box.diagonal());
+    nodes[i].box.min.array() -= hair;
+    nodes[i].box.max.array() += hair;
+  }
+  parts.clear();
+  while (nodes.size() > 1) {
+    std::vector<Node> next;
+    for (size_t i = 0; i + 1 < nodes.size(); i += 2) {
+      Node& a = nodes[i];
+      Node& b = nodes[i + 1];
+      Node u;
+      u.box = a.box;
+      u.box.add(b.box);
+      if (!boxes_overlap(a.box, b.box)) {
+        u.mesh = std::move(a.mesh);
+        u.mesh += b.mesh;  // disjoint: the union is both
+      } else if (!exact_union_into(a.mesh, b.mesh, u.mesh)) {
+        return std::nullopt;
+      }
+      next.push_back(std::move(u));
+    }
+    if (nodes.size() % 2) next.push_back(std::move(nodes.back()));
+    nodes = std::move(next);
+  }
+  return from_surface_mesh(nodes.front().mesh);
+}
+
+core::TriangleMesh collapse_short_edges(const core::TriangleMesh& mesh, double min_edge) {
+  Mesh sm;
+  if (!to_surface_mesh(mesh, sm)) return mesh;
+  namespace SMS = CGAL::Surface_mesh_simplification;
+  SMS::Edge_length_stop_predicate<double> stop(min_edge);
+  SMS::edge_collapse(sm, stop, CGAL::parameters::get_cost(SMS::Edge_length_cost<Mesh>()).get_placement(SMS::Midpoint_placement<Mesh>()));
+  return from_surface_mesh(sm);
+}
+
+bool solids_touch(const core::TriangleMesh& a, const core::TriangleMesh& b) {
+  if (!boxes_overlap(a.bounds(), b.bounds())) return false;
+  Mesh A, B;
+  if (!to_surface_mesh(a, A) || !to_surface_mesh(b, B)) return false;
+  try {
+    return PMP::do_intersect(A, B, CGAL::parameters::do_overlap_test_of_bounded_sides(true),
+                             CGAL::parameters::do_overlap_test_of_bounded_sides(true));
+  } catch (const std::exception&) {
+    return false;
+  }
+}
+
+core::Vec3 closest_point(const core::TriangleMesh& mesh, const core::Vec3& p) { return closest_points(mesh, {p}).front(); }
+
+std::vector<core::Vec3> closest_points(const core::TriangleMesh& mesh, const std::vector<core::Vec3>& points) {
+  if (mesh.empty()) return points;
+  // A triangle soup, so that any mesh (manifold or not) can be asked.
+  std::vector<K::Triangle_3> tris;
+  tris.reserve(mesh.triangles.size());
+  auto P = [&](int i) { return K::Point_3(mesh.positions[i].x(), mesh.positions[i].y(), mesh.positions[i].z()); };
+  for (const core::Triangle& t : mesh.triangles) {
+    K::Triangle_3 tri(P(t[0]), P(t[1]), P(t[2]));
+    if (!tri.is_degenerate()) tris.push_back(tri);
+  }
+  if (tris.empty()) return points;
+  using Primitive = CGAL::AABB_triangle_primitive<K, std::vector<K::Triangle_3>::const_iterator>;
+  using Tree = CGAL::AABB_tree<CGAL::AABB_traits<K, Primitive>>;
+  Tree tree(tris.begin(), tris.end());
+  tree.accelerate_distance_queries();
+  std::vector<core::Vec3> out;
+  out.reserve(points.size());
+  for (const core::Vec3& p : points) {
+    const K::Point_3 q = tree.closest_point(K::Point_3(p.x(), p.y(), p.z()));
+    out.emplace_back(q.x(), q.y(), q.z());
+  }
+  return out;
+}
+
+}  // namespace anthesis::solid

@@ -1,0 +1,38 @@
+#pragma once
+/// Exact mesh booleans of closed triangle meshes (CGAL's corefinement); CGAL stays inside
+/// boolean.cpp.
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/mesh.h"
+
+namespace anthesis::solid {
+
+/// Whether `mesh` can be an operand of an exact union: a closed, combinatorially manifold
+/// surface without self-intersections that bounds a volume. `why` names the first failure.
+bool is_boolean_operand(const core::TriangleMesh& mesh, std::string* why = nullptr);
+
+/// The union of two operands by corefinement, or nothing when CGAL cannot form it as a
+/// manifold (or an input is not an operand).
+std::optional<core::TriangleMesh> exact_union(const core::TriangleMesh& a, const core::TriangleMesh& b);
+
+/// The union of many operands as a balanced tree of pairwise unions; two parts whose boxes do
+/// not overlap are joined by concatenation (their union is both). Nothing when a step fails.
+std::optional<core::TriangleMesh> exact_union_all(std::vector<core::TriangleMesh> parts);
+
+/// Collapses every edge shorter than `min_edge`, shortest first, where the collapse keeps the
+/// surface manifold (CGAL's edge-collapse simplification): the slivers a boolean leaves along
+/// its intersection curves, which would fold when the vertices are rounded to the float32 of
+/// STL and 3MF. Returns the mesh unchanged when it is not a manifold surface.
+core::TriangleMesh collapse_short_edges(const core::TriangleMesh& mesh, double min_edge);
+
+/// True when the two solids share a point: their surfaces cross, or one lies inside the other.
+bool solids_touch(const core::TriangleMesh& a, const core::TriangleMesh& b);
+
+/// The point of `mesh`'s surface nearest to `p` (an AABB tree query).
+core::Vec3 closest_point(const core::TriangleMesh& mesh, const core::Vec3& p);
+/// The same for many points, with one tree.
+std::vector<core::Vec3> closest_points(const core::TriangleMesh& mesh, const std::vector<core::Vec3>& points);
+
+}  // namespace anthesis::solid

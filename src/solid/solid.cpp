@@ -1,0 +1,300 @@
+#include "solid/solid.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include "core/error.h"
+#include "core/mesh_edges.h"
+#include "core/polyline.h"
+#include "core/shapes.h"
+#include "eval/topology.h"
+#include "solid/boolean.h"
+#include "solid/inflate.h"
+#include "solid/volumetric.h"
+
+namespace anthesis::solid {
+
+using core::TriangleMesh;
+using core::Vec3;
+using flower::OrganKind;
+
+core::TriangleMesh cap_holes(const TriangleMesh& mesh) {
+  TriangleMesh m;
+  m.positions = mesh.positions;
+  m.triangles = mesh.triangles;
+  for (const std::vector<int>& loop : core::boundary_loops(m)) {
+    if (loop.size() < 3) continue;
+    Vec3 c = Vec3::Zero();
+    for (int v : loop) c += m.positions[v];
+    const int ci = m.add_vertex(c / static_cast<double>(loop.size()));
+    // The loop runs along its edges as their triangles traverse them; the cap runs back.
+    for (size_t i = 0; i < loop.size(); ++i) m.add_triangle(loop[(i + 1) % loop.size()], loop[i], ci);
+  }
+  return m;
+}
+
+namespace {
+
+constexpr size_t kMaxExactPieces = 32;
+
+/// Pushes vertices nearer than r to the polyline out to r, across it.
+void thicken_about(TriangleMesh& m, const std::vector<Vec3>& axis, double r) {
+  if (axis.size() < 2 || r <= 0.0) return;
+  for (Vec3& p : m.positions) {
+    double best = std::numeric_limits<double>::infinity();
+    Vec3 foot = p;
+    for (size_t i = 1; i < axis.size(); ++i) {
+      const Vec3 ab = axis[i] - axis[i - 1];
+      const double t = std::clamp((p - axis[i - 1]).dot(ab) / std::max(ab.squaredNorm(), 1e-300), 0.0, 1.0);
+      const Vec3 f = axis[i - 1] + t * ab;
+      const double d = (p - f).norm();
+      if (d < best) best = d, foot = f;
+    }
+    if (best < r && best > 1e-9 * r) p = foot + (p - foot) * (r / best);
+  }
+}
+
+TriangleMesh positions_only(const TriangleMesh& m) {
+  TriangleMesh out;
+  out.positions = m.positions;
+  out.triangles = m.triangles;
+  out.weld_exact();
+  std::erase_if(out.triangles, [](const core::Triangle& t) { return t[0] == t[1] || t[1] == t[2] || t[0] == t[2]; });
+  out.remove_unused_vertices();
+  return out;
+}
+
+/// A capped cylinder of radius r from a to b, reaching 1.5 r past both ends.
+TriangleMesh strut(const Vec3& a, const Vec3& b, double r) {
+  Vec3 dir = b - a;
+  if (dir.norm() < 1e-12) dir = Vec3::UnitY();
+  dir.normalize();
+  core::Polyline axis;
+  axis.points = {a - 1.5 * r * dir, b + 1.5 * r * dir};
+  TriangleMesh m = core::sweep_tube(axis, {r}, {.segments = 12});
+  TriangleMesh out;
+  out.positions = m.positions;
+  out.triangles = m.triangles;
+  out.weld_exact();
+  out.remove_unused_vertices();
+  return out;
+}
+
+/// Struts that join every component of `m` but the largest to the nearest point of the
+/// largest: the joins a person would make to keep a print in one piece.
+std::vector<TriangleMesh> join_components(const TriangleMesh& m, double r) {
+  std::vector<TriangleMesh> comps = core::split_components(m);
+  if (comps.size() < 2) return {};
+  std::sort(comps.begin(), comps.end(), [](const TriangleMesh& a, const TriangleMesh& b) { return std::abs(a.volume()) > std::abs(b.volume()); });
+  std::vector<Vec3> queries;
+  std::vector<size_t> owner;
+  for (size_t i = 1; i < comps.size(); ++i) {
+    const size_t step = std::max<size_t>(1, comps[i].positions.size() / 64);  // a sample of its vertices
+    for (size_t v = 0; v < comps[i].positions.size(); v += step) {
+      queries.push_back(comps[i].positions[v]);
+      owner.push_back(i);
+    }
+  }
+  const std::vector<Vec3> near = closest_points(comps.front(), queries);
+  std::vector<double> best(comps.size(), std::numeric_limits<double>::infinity());
+  std::vector<std::pair<Vec3, Vec3>> ends(comps.size());
+  for (size_t q = 0; q < queries.size(); ++q) {
+    const double d = (near[q] - queries[q]).norm();
+    if (d < best[owner[q]]) best[owner[q]] = d, ends[owner[q]] = {queries[q], near[q]};
+  }
+  std::vector<TriangleMesh> out;
+  for (size_t i = 1; i < comps.size(); ++i) out.push_back(strut(ends[i].first, ends[i].second, r));
+  return out;
+}
+
+/// Positions held by more than one vertex of the mesh.
+std::vector<Vec3> coincident_vertices(const TriangleMesh& m) {
+  std::vector<std::pair<std::array<double, 3>, int>> keys(m.positions.size());
+  for (size_t i = 0; i < m.positions.size(); ++i) keys[i] = {{m.positions[i].x(), m.positions[i].y(), m.positions[i].z()}, static_cast<int>(i)};
+  std::sort(keys.begin(), keys.end());
+  std::vector<Vec3> out;
+  for (size_t i = 1; i < keys.size(); ++i)
+    if (keys[i].first == keys[i - 1].first && (out.empty() || (out.back() - m.positions[keys[i].second]).norm() > 0.0))
+      out.push_back(m.positions[keys[i].second]);
+  return out;
+}
+
+/// The mesh as STL and 3MF will hold it: slivers collapsed (edges under 1e-6 of the size),
+/// positions rounded to float32, then checked in that form.
+TriangleMesh printable(const TriangleMesh& m, double diag) {
+  TriangleMesh out = collapse_short_edges(m, 1e-6 * diag);
+  for (Vec3& p : out.positions) p = p.cast<float>().cast<double>();
+  return out;
+}
+
+struct Check {
+  bool ok = false;
+  std::string why;
+};
+
+Check check_solid(const TriangleMesh& m) {
+  const eval::TopologyReport r = eval::analyze_topology(m);
+  Check c;
+  std::vector<std::string> p = r.problems(true);
+  if (r.components != 1) p.push_back(std::to_string(r.components) + " components");
+  c.ok = p.empty();
+  for (size_t i = 0; i < p.size(); ++i) c.why += (i ? "; " : "") + p[i];
+  return c;
+}
+
+}  // namespace
+
+SolidResult make_solid(const flower::Plant& plant, const SolidOptions& opt) {
+  auto positive = [](double v) { return v > 0.0 && std::isfinite(v); };
+  if (!positive(opt.scale)) throw InputError("solid: scale must be positive");
+  if (!(opt.min_thickness >= 0.0) || !std::isfinite(opt.min_thickness)) throw InputError("solid: min_thickness must be >= 0 mm");
+  if (!positive(opt.inflation)) throw InputError("solid: inflation must be positive");
+  if (!(opt.voxel >= 0.0) || !std::isfinite(opt.voxel)) throw InputError("solid: voxel must be >= 0 mm");
+  if (plant.organs.empty()) throw InputError("solid: the plant has no organs");
+  const double k = 1000.0 * opt.scale;  // metres to millimetres at print scale
+  const core::Mat4 to_mm = core::Vec4(k, k, k, 1.0).asDiagonal();
+  const double t = opt.min_thickness;
+
+  // Each organ as closed pieces (mm).
+  const size_t n = plant.organs.size();
+  std::vector<std::vector<TriangleMesh>> pieces(n);
+  std::vector<TriangleMesh> organ_solid(n);
+  SolidResult res;
+  for (size_t i = 0; i < n; ++i) {
+    const flower::Organ& o = plant.organs[i];
+    if (o.mesh.empty()) continue;
+    const core::Mat4 w = to_mm * plant.world_matrix(static_cast<int>(i));
+    TriangleMesh m = positions_only(o.mesh);
+    m.transform(w);
+    const bool shaft = o.kind == OrganKind::Stem || o.kind == OrganKind::Stamen || o.kind == OrganKind::Pistil;
+    if (shaft && t > 0.0) {
+      std::vector<Vec3> axis;
+      if (o.skeleton)
+        for (const Vec3& p : o.skeleton->points) axis.push_back((w * p.homogeneous()).head<3>());
+      thicken_about(m, axis, 0.5 * t);
+    }
+    for (TriangleMesh& c : core::split_components(m)) {
+      const bool open = !core::boundary_loops(c).empty();
+      TriangleMesh s;
+      if (open && (flower::is_sheet(o.kind) || o.kind == OrganKind::Other))
+        s = inflate_sheet(c, {.ratio = opt.inflation, .smooth_iterations = 8, .min_thickness = t});
+      else
+        s = open ? cap_holes(c) : c;
+      if (s.volume() < 0.0) s.flip_orientation();
+      if (s.triangle_count() >= 4) pieces[i].push_back(std::move(s));
+    }
+    // Many small pieces (the florets of a capitulum) unite far faster, and as robustly, as
+    // one level set; the organ then enters the exact union as one piece.
+    if (pieces[i].size() > kMaxExactPieces) {
+      core::Bounds b;
+      for (const auto& p : pieces[i]) b.add(p.bounds());
+      const double v = std::max(t > 0.0 ? t / 3.0 : 0.0, b.max_extent() / 600.0);
+      TriangleMesh u = volumetric_union(pieces[i], v);
+      pieces[i] = core::split_components(u);
+      // Shells facing inward are voids the pieces enclose: filled, as a print wants them.
+      std::erase_if(pieces[i], [](const TriangleMesh& c) { return c.volume() <= 0.0; });
+      res.volumetric_organs += 1;
+    }
+    res.parts += static_cast<int>(pieces[i].size());
+  }
+
+  // Every organ must reach its parent; where it does not, a strut joins them.
+  std::vector<TriangleMesh> struts;
+  std::vector<TriangleMesh> joined(n);
+  for (size_t i = 0; i < n; ++i) {
+    TriangleMesh all;
+    for (const auto& p : pieces[i]) all.append(p);
+    joined[i] = std::move(all);
+  }
+  for (size_t i = 0; i < n; ++i) {
+    const int p = plant.organs[i].parent;
+    if (p < 0 || joined[i].empty() || joined[p].empty()) continue;
+    if (solids_touch(joined[i], joined[p])) continue;
+    const Vec3 origin = (to_mm * plant.world_matrix(static_cast<int>(i)) * core::Vec4(0, 0, 0, 1)).head<3>();
+    const Vec3 b = closest_point(joined[p], origin), a = closest_point(joined[i], b);
+    struts.push_back(strut(a, b, std::max(0.75 * t, 0.04 * joined[i].bounds().diagonal())));
+    ++res.connectors;
+  }
+
+  std::vector<TriangleMesh> parts;
+  for (auto& v : pieces)
+    for (auto& p : v) parts.push_back(std::move(p));
+  for (auto& s : struts) parts.push_back(std::move(s));
+  res.parts = static_cast<int>(parts.size());
+
+  core::Bounds all_box;
+  for (const auto& p : parts) all_box.add(p.bounds());
+  const double all_diag = all_box.diagonal();
+  if (!opt.force_volumetric) {
+    std::string why;
+    for (const auto& p : parts)
+      if (!is_boolean_operand(p, &why)) break;
+    if (why.empty()) {
+      std::optional<TriangleMesh> u = exact_union_all(parts);
+      // Parts that touch in a single point (a stem's end on the pole of the receptacle) give
+      // a union whose surface passes through that point twice: a ball there joins them.
+      for (int round = 0; u && round < 3; ++round) {
+        const std::vector<Vec3> contacts = coincident_vertices(*u);
+        if (contacts.empty()) break;
+        std::vector<TriangleMesh> balls = {std::move(*u)};
+        for (const Vec3& c : contacts) {
+          TriangleMesh b = core::icosphere(std::max(0.5 * t, 1e-3 * all_diag), 1);
+          for (Vec3& q : b.positions) q += c;
+          balls.push_back(std::move(b));
+        }
+        res.contacts += static_cast<int>(contacts.size());
+        u = exact_union_all(std::move(balls));
+      }
+      // Pieces that touch nothing (a floret above the disc, a lobe beside its style) are
+      // joined to their nearest neighbour.
+      for (int round = 0; u && round < 2; ++round) {
+        std::vector<TriangleMesh> joins = join_components(*u, std::max(0.75 * t, 2e-3 * all_diag));
+        if (joins.empty()) break;
+        res.connectors += static_cast<int>(joins.size());
+        joins.insert(joins.begin(), std::move(*u));
+        u = exact_union_all(std::move(joins));
+      }
+      if (u) {
+        *u = printable(*u, all_diag);
+        const Check c = check_solid(*u);
+        if (c.ok) {
+          res.mesh = std::move(*u);
+          res.mesh.compute_normals();
+          res.method = "exact";
+          return res;
+        }
+        res.fallback_reason = "exact union: " + c.why;
+      } else {
+        res.fallback_reason = "exact union failed";
+      }
+    } else {
+      res.fallback_reason = "a part is " + why;
+    }
+    if (!opt.volumetric_fallback) throw FormatError("solid: " + res.fallback_reason + " (volumetric fallback is off)");
+  }
+  core::Bounds all;
+  for (const auto& p : parts) all.add(p.bounds());
+  double voxel = opt.voxel > 0.0 ? opt.voxel : std::max(t > 0.0 ? t / 3.0 : 0.0, all.max_extent() / 2000.0);
+  if (voxel <= 0.0) voxel = all.max_extent() / 2000.0;
+  res.mesh = volumetric_union(parts, voxel);
+  for (int round = 0; round < 2; ++round) {
+    std::vector<TriangleMesh> joins = join_components(res.mesh, std::max(0.75 * t, 2.0 * voxel));
+    if (joins.empty()) break;
+    res.connectors += static_cast<int>(joins.size());
+    for (auto& j : joins) parts.push_back(std::move(j));
+    res.mesh = volumetric_union(parts, voxel);
+  }
+  res.mesh = printable(res.mesh, all_diag);
+  res.method = "volumetric";
+  res.voxel = voxel;
+  const Check c = check_solid(res.mesh);
+  if (!c.ok)
+    throw FormatError("solid: " + (res.fallback_reason.empty() ? std::string() : res.fallback_reason + "; ") +
+                      "the volumetric union is not a clean solid either: " + c.why);
+  return res;
+}
+
+}  // namespace anthesis::solid

@@ -1,0 +1,42 @@
+#pragma once
+/// Any plant into ONE printable solid (paper 002, "Forming a solid shape"): sheets inflated
+/// (Fig. 8), tubes capped and thickened, every organ united with its parent (stems into stems,
+/// filaments into anthers, organs into the receptacle) by exact booleans, with a volumetric
+/// union where the exact path cannot finish.
+#include <string>
+
+#include "core/mesh.h"
+#include "flower/plant.h"
+
+namespace anthesis::solid {
+
+struct SolidOptions {
+  double scale = 1.0;          ///< print scale: 1 prints the plant life size
+  double min_thickness = 0.8;  ///< mm at print scale: thinnest wall, filament and petal rim
+  double inflation = 1.0;      ///< the r of Fig. 8
+  bool volumetric_fallback = true;
+  bool force_volumetric = false;
+  double voxel = 0.0;  ///< mm for the volumetric path; 0: a third of min_thickness, coarser if the grid would pass 2000 voxels a side
+};
+
+struct SolidResult {
+  core::TriangleMesh mesh;  ///< millimetres at print scale, outward oriented
+  std::string method;       ///< "exact" or "volumetric"
+  int parts = 0;            ///< closed parts united (organ pieces and connectors)
+  int connectors = 0;       ///< struts added where an organ did not touch its parent
+  int contacts = 0;         ///< point contacts joined by a small ball
+  int volumetric_organs = 0;  ///< organs of many pieces (florets) united as a level set first
+  std::string fallback_reason;  ///< why the exact path was left, when it was
+  double voxel = 0.0;           ///< mm, when volumetric
+};
+
+/// Throws InputError on an empty plant or options out of range (scale, thickness, inflation
+/// must be positive and finite). The result is checked (closed, manifold, oriented, no
+/// self-intersection, one component, positive volume); if neither path gives such a solid,
+/// throws FormatError naming the problems.
+SolidResult make_solid(const flower::Plant& plant, const SolidOptions& opt = {});
+
+/// Caps every boundary loop of `mesh` with a fan about the loop's centroid (tube ends).
+core::TriangleMesh cap_holes(const core::TriangleMesh& mesh);
+
+}  // namespace anthesis::solid

@@ -1,0 +1,162 @@
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cmath>
+
+#include "core/error.h"
+#include "core/mesh_edges.h"
+#include "core/shapes.h"
+#include "eval/distance.h"
+#include "eval/topology.h"
+#include "procedural/assembly.h"
+#include "procedural/presets.h"
+#include "solid/boolean.h"
+#include "solid/inflate.h"
+#include "solid/solid.h"
+#include "solid/volumetric.h"
+
+using namespace anthesis;
+using core::TriangleMesh;
+using core::Vec3;
+
+namespace {
+/// A flat disk of radius R in the XZ plane facing +Y, fanned from rings.
+TriangleMesh disk(double R, int rings = 12, int segments = 48) {
+  TriangleMesh m;
+  m.add_vertex(Vec3::Zero());
+  for (int r = 1; r <= rings; ++r)
+    for (int s = 0; s < segments; ++s) {
+      const double a = 2.0 * core::kPi * s / segments;
+      m.add_vertex(R * r / rings * Vec3(std::cos(a), 0.0, std::sin(a)));
+    }
+  auto id = [&](int r, int s) { return r == 0 ? 0 : 1 + (r - 1) * segments + (s % segments); };
+  for (int s = 0; s < segments; ++s) m.add_triangle(0, id(1, s + 1), id(1, s));
+  for (int r = 1; r < rings; ++r)
+    for (int s = 0; s < segments; ++s) {
+      m.add_triangle(id(r, s), id(r, s + 1), id(r + 1, s + 1));
+      m.add_triangle(id(r, s), id(r + 1, s + 1), id(r + 1, s));
+    }
+  return m;
+}
+
+void expect_clean_solid(const TriangleMesh& m, const std::string& what) {
+  const eval::TopologyReport r = eval::analyze_topology(m);
+  EXPECT_TRUE(r.is_solid()) << what << ": " << r.to_text();
+  EXPECT_EQ(r.components, 1) << what;
+  EXPECT_GT(r.volume, 0.0) << what;
+}
+}  // namespace
+
+TEST(Inflate, Fig8ThicknessFollowsTheDistanceToTheBoundary) {
+  const TriangleMesh d = disk(10.0);
+  ASSERT_GT(d.triangle_normal(0).y(), 0.99);
+  const double max_diff = d.bounds().diagonal() / 40.0;  // r = 1
+  solid::InflateOptions o;
+  o.smooth_iterations = 0;
+  const TriangleMesh s = solid::inflate_sheet(d, o);
+  expect_clean_solid(s, "knife-edged disk");
+  // The centre is the farthest from the boundary: it moves by maxDiff to each side; the rim
+  // stays where it was (shared by both faces).
+  double top = -1e9, bottom = 1e9;
+  for (const Vec3& p : s.positions) top = std::max(top, p.y()), bottom = std::min(bottom, p.y());
+  EXPECT_NEAR(top, max_diff, 1e-9);
+  EXPECT_NEAR(bottom, -max_diff, 1e-9);
+  EXPECT_EQ(s.vertex_count(), 2 * d.vertex_count() - 48);  // the 48 rim vertices are shared
+  // A cone on each side: volume 2 * (pi R^2 h / 3), within the polygon's shortfall.
+  EXPECT_NEAR(s.volume(), 2.0 * core::kPi * 100.0 * max_diff / 3.0, 0.02 * s.volume());
+  // r scales the thickness (Fig. 9).
+  o.ratio = 3.0;
+  const TriangleMesh fat = solid::inflate_sheet(d, o);
+  EXPECT_NEAR(fat.volume(), 3.0 * s.volume(), 1e-6 * fat.volume());
+}
+
+TEST(Inflate, MinimumThicknessGivesARimAndAFloor) {
+  const TriangleMesh d = disk(10.0);
+  solid::InflateOptions o;
+  o.min_thickness = 0.4;
+  const TriangleMesh s = solid::inflate_sheet(d, o);
+  expect_clean_solid(s, "disk with rim");
+  EXPECT_EQ(s.vertex_count(), 2 * d.vertex_count());
+  // Vertex i of the top and of the bottom are 2 dis apart: never below the floor.
+  const int n = d.vertex_count();
+  for (int i = 0; i < n; ++i) EXPECT_GE((s.positions[i] - s.positions[n + i]).norm(), 0.4 - 1e-9);
+  EXPECT_THROW(solid::inflate_sheet(d, {.ratio = -1.0}), InputError);
+  EXPECT_THROW(solid::inflate_sheet(TriangleMesh{}, {}), InputError);
+}
+
+TEST(Solid, CapHolesClosesATube) {
+  core::Polyline axis;
+  axis.points = {Vec3(0, 0, 0), Vec3(0, 1, 0), Vec3(0.2, 2, 0)};
+  TriangleMesh tube = core::sweep_tube(axis, {0.1}, {.segments = 10, .cap_start = false, .cap_end = false});
+  tube.weld_exact();
+  EXPECT_EQ(core::boundary_loops(tube).size(), 2u);
+  const TriangleMesh c = solid::cap_holes(tube);
+  expect_clean_solid(c, "capped tube");
+}
+
+TEST(Boolean, UnionOfTwoBoxesHasTheExactVolume) {
+  const TriangleMesh a = core::box(Vec3(0, 0, 0), Vec3(2, 2, 2)), b = core::box(Vec3(1, 1, 1), Vec3(3, 3, 3));
+  ASSERT_TRUE(solid::is_boolean_operand(a));
+  const auto u = solid::exact_union(a, b);
+  ASSERT_TRUE(u.has_value());
+  expect_clean_solid(*u, "box union");
+  EXPECT_NEAR(u->volume(), 8.0 + 8.0 - 1.0, 1e-9);
+  // Disjoint parts are joined as they are; touching-at-a-distance parts are not "touching".
+  const TriangleMesh far = core::box(Vec3(5, 0, 0), Vec3(6, 1, 1));
+  const auto all = solid::exact_union_all({a, b, far});
+  ASSERT_TRUE(all.has_value());
+  EXPECT_NEAR(all->volume(), 16.0, 1e-9);
+  EXPECT_TRUE(solid::solids_touch(a, b));
+  EXPECT_FALSE(solid::solids_touch(a, far));
+  EXPECT_TRUE(solid::solids_touch(core::box(Vec3(0, 0, 0), Vec3(4, 4, 4)), core::box(Vec3(1, 1, 1), Vec3(2, 2, 2))));  // inside
+  EXPECT_NEAR((solid::closest_point(a, Vec3(1, 5, 1)) - Vec3(1, 2, 1)).norm(), 0.0, 1e-12);
+  std::string why;
+  TriangleMesh open = a;
+  open.triangles.pop_back();
+  EXPECT_FALSE(solid::is_boolean_operand(open, &why));
+  EXPECT_EQ(why, "not closed");
+}
+
+TEST(Volumetric, UnionOfTwoSpheresIsWithinHalfAVoxel) {
+  TriangleMesh a = core::icosphere(1.0, 4), b = core::icosphere(1.0, 4);
+  for (Vec3& p : b.positions) p.x() += 1.0;
+  const TriangleMesh u = solid::volumetric_union({a, b}, 0.05);
+  expect_clean_solid(u, "sphere union");
+  // Two unit spheres one radius apart: 2 * 4/3 pi - lens (5/12 pi).
+  const double exact = 2.0 * 4.0 / 3.0 * core::kPi - 5.0 / 12.0 * core::kPi;
+  EXPECT_NEAR(u.volume(), exact, 0.02 * exact);
+  EXPECT_THROW(solid::volumetric_union({a}, 0.0), InputError);
+  EXPECT_THROW(solid::volumetric_union({a}, 1e-5), InputError);  // far too many voxels
+}
+
+TEST(Solid, DefaultFlowerBecomesOneSolidCloseToItsOrgans) {
+  const flower::Plant p = procedural::generate_flower(procedural::preset_params("default"));
+  const solid::SolidResult r = solid::make_solid(p);
+  expect_clean_solid(r.mesh, "default flower");
+  EXPECT_EQ(r.method, "exact") << r.fallback_reason;
+  // Millimetres, life size: the flower's height in mm.
+  const core::Bounds src = p.merged_mesh().bounds();
+  EXPECT_NEAR(r.mesh.bounds().extent().y(), 1000.0 * src.extent().y(), 0.05 * 1000.0 * src.extent().y());
+  // The solid stays near the organs: every point of the solid within a few wall thicknesses of
+  // the source surface (struts and thickened filaments are the largest departures).
+  TriangleMesh source = p.merged_mesh();
+  source.transform(core::Mat4(core::Vec4(1000.0, 1000.0, 1000.0, 1.0).asDiagonal()));
+  eval::DistanceOptions o;
+  o.samples = 20000;
+  const eval::DistanceReport c = eval::compare_meshes(source, r.mesh, o);
+  EXPECT_LT(c.other_to_truth.max, 4.0) << "mm";
+  EXPECT_LT(c.other_to_truth.mean, 0.5) << "mm";
+}
+
+TEST(Solid, EveryPresetBecomesOneSolid) {
+  for (const procedural::Preset& pr : procedural::presets()) {
+    const flower::Plant p = procedural::generate_flower(procedural::preset_params(pr.name));
+    const auto t0 = std::chrono::steady_clock::now();
+    solid::SolidResult r;
+    ASSERT_NO_THROW(r = solid::make_solid(p)) << pr.name;
+    const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    std::fprintf(stderr, "%-14s %-10s %6d tris %3d parts %2d struts %2d contacts %8.0f ms %s\n", pr.name.c_str(), r.method.c_str(),
+                r.mesh.triangle_count(), r.parts, r.connectors, r.contacts, ms, r.fallback_reason.c_str());
+    expect_clean_solid(r.mesh, pr.name);
+  }
+}
