@@ -39,7 +39,11 @@ demo: build
 	$(ANTHESIS) bloom --preset tulip -o out/bloom.glb
 	$(ANTHESIS) garden --count 120 -o out/garden.glb
 	$(ANTHESIS) render out/garden.glb -o out/garden.png --elevation 35 --width 960 --height 600 --background "#cfd6cf"
-	@echo "demo: wrote out/flower.{glb,obj,stl,png}, out/gallery/*.{glb,png}, out/bloom.glb, out/garden.{glb,png}"
+	$(ANTHESIS) solid out/flower.glb -o out/flower_solid.3mf
+	$(ANTHESIS) solid out/flower.glb -o out/flower_solid.stl
+	$(ANTHESIS) render out/flower_solid.stl -o out/flower_solid.png --elevation 30
+	@echo "demo: wrote out/flower.{glb,obj,stl,png}, out/gallery/*.{glb,png}, out/bloom.glb, out/garden.{glb,png},"
+	@echo "      out/flower_solid.{3mf,stl,png} (one watertight solid, millimetres, life size)"
 
 bench: build
 	$(BUILD)/bin/anthesis_bench

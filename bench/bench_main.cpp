@@ -10,6 +10,7 @@
 #include "procedural/garden.h"
 #include "procedural/presets.h"
 #include "render/render.h"
+#include "solid/solid.h"
 
 using namespace anthesis;
 
@@ -113,5 +114,22 @@ static void BM_RenderFlower(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(render::render_plant(p, o).rgba.size());
 }
 BENCHMARK(BM_RenderFlower)->Arg(800)->Unit(benchmark::kMillisecond);
+
+static void BM_SolidFlower(benchmark::State& state, const char* name) {
+  // Paper 002's last step: every organ of a flower into one printable solid (mm, life size).
+  const flower::Plant p = procedural::generate_flower(procedural::preset_params(name));
+  int tris = 0, parts = 0;
+  for (auto _ : state) {
+    const solid::SolidResult r = solid::make_solid(p);
+    tris = r.mesh.triangle_count();
+    parts = r.parts;
+  }
+  state.counters["organs"] = static_cast<double>(p.organs.size());
+  state.counters["parts"] = parts;
+  state.counters["triangles"] = tris;
+}
+BENCHMARK_CAPTURE(BM_SolidFlower, default, "default")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_SolidFlower, tulip, "tulip")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_SolidFlower, rose, "rose")->Unit(benchmark::kMillisecond);
 
 BENCHMARK_MAIN();

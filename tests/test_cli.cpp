@@ -154,3 +154,27 @@ TEST(Cli, BadInputGivesOneLineErrorsAndWritesNothing) {
   for (const auto& entry : std::filesystem::directory_iterator(dir.path()))
     EXPECT_EQ(entry.path().filename().string().find(".tmp-"), std::string::npos);
 }
+
+TEST(Cli, SolidWritesAPrintableThreeMfAndStlInMillimetres) {
+  test::ScratchDir dir;
+  const CliRun s = run("solid --preset tulip -o " + dir.file("tulip.3mf"));
+  ASSERT_EQ(s.status, 0) << s.out;
+  EXPECT_NE(s.out.find("one solid of"), std::string::npos) << s.out;
+  const CliRun v = run("validate --solid " + dir.file("tulip.3mf"));
+  EXPECT_EQ(v.status, 0) << v.out;
+  EXPECT_NE(v.out.find("components 1"), std::string::npos) << v.out;
+  // The same flower from its GLB, at half scale, as STL: half the height.
+  ASSERT_EQ(run("generate --preset tulip -o " + dir.file("tulip.glb")).status, 0);
+  const CliRun h = run("solid " + dir.file("tulip.glb") + " --scale 0.5 -o " + dir.file("half.stl"));
+  ASSERT_EQ(h.status, 0) << h.out;
+  const core::TriangleMesh full = io::read_mesh(dir.file("tulip.3mf")), half = io::read_mesh(dir.file("half.stl"));
+  // 3MF says millimetres and reads back in metres; the STL holds millimetres as numbers.
+  EXPECT_NEAR(half.bounds().extent().y(), 0.5 * 1000.0 * full.bounds().extent().y(), 0.01 * half.bounds().extent().y());
+  EXPECT_EQ(run("validate --solid " + dir.file("half.stl")).status, 0);
+  const CliRun bad = run("solid --preset tulip -o " + dir.file("t.glb"));
+  EXPECT_EQ(bad.status, 1);
+  EXPECT_NE(bad.out.find("a solid is written as .stl, .3mf or .ply"), std::string::npos) << bad.out;
+  const CliRun neg = run("solid --preset tulip --min-thickness -1 -o " + dir.file("t.stl"));
+  EXPECT_NE(neg.status, 0);
+  EXPECT_FALSE(std::filesystem::exists(dir.file("t.stl")));
+}

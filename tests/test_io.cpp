@@ -11,6 +11,7 @@
 #include "fixtures.h"
 #include "io/gltf.h"
 #include "io/mesh_io.h"
+#include "io/threemf.h"
 #include "test_util.h"
 
 using namespace anthesis;
@@ -47,7 +48,13 @@ TEST(Gltf, GlbRoundTripKeepsOrgansTreeMaterialsAndTextures) {
     EXPECT_LT((q.organs[i].material.base_color - p.organs[i].material.base_color).norm(), 1e-6);
     EXPECT_EQ(q.organs[i].material.double_sided, p.organs[i].material.double_sided);
     EXPECT_EQ(q.organs[i].mesh.uvs.size(), p.organs[i].mesh.uvs.size());
+    // Skeletons (shaft axes, veins) travel in the node extras, exactly (JSON numbers).
+    ASSERT_EQ(q.organs[i].skeleton.has_value(), p.organs[i].skeleton.has_value());
+    if (p.organs[i].skeleton) {
+      EXPECT_EQ(q.organs[i].skeleton->points, p.organs[i].skeleton->points);
+    }
   }
+  ASSERT_TRUE(p.organs[0].skeleton.has_value());
   ASSERT_TRUE(q.organs[2].material.texture);
   EXPECT_TRUE(*q.organs[2].material.texture == *p.organs[2].material.texture);
   EXPECT_EQ(q.organs[2].material.texture.get(), q.organs[3].material.texture.get());
@@ -208,4 +215,31 @@ TEST(MeshIo, RealOrchidObjReads) {
   int vertices = 0;
   for (const auto& o : p.organs) vertices += o.mesh.vertex_count();
   EXPECT_GE(vertices, 22369);  // the README's vertex count, before seams split vertices
+}
+
+TEST(ThreeMf, RoundTripKeepsTheMeshAndTheUnit) {
+  test::ScratchDir dir;
+  core::TriangleMesh m = core::box(core::Vec3(0, 0, 0), core::Vec3(10, 20, 30));
+  m.weld_exact();
+  io::write_3mf(m, dir.file("box.3mf"), "box");
+  const io::ThreeMf r = io::read_3mf(dir.file("box.3mf"));
+  EXPECT_EQ(r.unit, "millimeter");
+  EXPECT_EQ(r.objects, 1);
+  ASSERT_EQ(r.mesh.vertex_count(), m.vertex_count());
+  ASSERT_EQ(r.mesh.triangle_count(), m.triangle_count());
+  for (int i = 0; i < m.vertex_count(); ++i) EXPECT_EQ((r.mesh.positions[i] - m.positions[i]).norm(), 0.0);
+  EXPECT_EQ(r.mesh.triangles, m.triangles);
+  // The package is a zip (PK) holding the 3D model part.
+  const std::vector<uint8_t> bytes = core::read_file(dir.file("box.3mf"));
+  ASSERT_GE(bytes.size(), 4u);
+  EXPECT_EQ(bytes[0], 'P');
+  EXPECT_EQ(bytes[1], 'K');
+  EXPECT_NE(std::string(bytes.begin(), bytes.end()).find("3D/3dmodel.model"), std::string::npos);
+  // Read as a plant, 3MF millimetres become metres.
+  const core::TriangleMesh asm_m = io::read_mesh(dir.file("box.3mf"));
+  EXPECT_NEAR(asm_m.bounds().extent().z(), 0.03, 1e-9);
+  // Not a package, and nothing to write.
+  core::write_file_atomic(dir.file("junk.3mf"), std::string_view("PK but not really"));
+  EXPECT_THROW(io::read_3mf(dir.file("junk.3mf")), FormatError);
+  EXPECT_THROW(io::threemf_bytes(core::TriangleMesh{}), InputError);
 }

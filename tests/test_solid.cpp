@@ -2,8 +2,15 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <map>
 
 #include "core/error.h"
+#include "core/random.h"
+#include "io/mesh_io.h"
+#include "procedural/params.h"
+#include "test_util.h"
 #include "core/mesh_edges.h"
 #include "core/shapes.h"
 #include "eval/distance.h"
@@ -148,15 +155,122 @@ TEST(Solid, DefaultFlowerBecomesOneSolidCloseToItsOrgans) {
   EXPECT_LT(c.other_to_truth.mean, 0.5) << "mm";
 }
 
-TEST(Solid, EveryPresetBecomesOneSolid) {
-  for (const procedural::Preset& pr : procedural::presets()) {
-    const flower::Plant p = procedural::generate_flower(procedural::preset_params(pr.name));
-    const auto t0 = std::chrono::steady_clock::now();
-    solid::SolidResult r;
-    ASSERT_NO_THROW(r = solid::make_solid(p)) << pr.name;
-    const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-    std::fprintf(stderr, "%-14s %-10s %6d tris %3d parts %2d struts %2d contacts %8.0f ms %s\n", pr.name.c_str(), r.method.c_str(),
-                r.mesh.triangle_count(), r.parts, r.connectors, r.contacts, ms, r.fallback_reason.c_str());
-    expect_clean_solid(r.mesh, pr.name);
+namespace {
+/// admesh's verdict on an STL, the independent check: parts, degenerate facets, edges it had to
+/// fix, facets it removed, added or reversed, backwards edges, normals fixed.
+struct Admesh {
+  bool ran = false;
+  std::map<std::string, double> stats;
+};
+
+Admesh admesh(const std::string& stl) {
+  Admesh a;
+  if (std::system("command -v admesh > /dev/null 2>&1") != 0) return a;
+  const std::string out = stl + ".admesh.txt";
+  if (std::system(("admesh '" + stl + "' > '" + out + "' 2>&1").c_str()) != 0) return a;
+  a.ran = true;
+  std::ifstream in(out);
+  std::string line;
+  while (std::getline(in, line))
+    for (const char* key : {"Number of parts", "Degenerate facets", "Edges fixed", "Facets removed", "Facets added", "Facets reversed",
+                            "Backwards edges", "Normals fixed"}) {
+      const size_t at = line.find(key);
+      if (at == std::string::npos) continue;
+      const size_t colon = line.find(':', at);
+      a.stats[key] = std::atof(line.c_str() + colon + 1);
+    }
+  return a;
+}
+
+void expect_printable(const flower::Plant& p, const std::string& what, const solid::SolidOptions& o = {}) {
+  solid::SolidResult r;
+  const auto t0 = std::chrono::steady_clock::now();
+  ASSERT_NO_THROW(r = solid::make_solid(p, o)) << what;
+  const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  std::fprintf(stderr, "%-16s %-10s %7d triangles %4d parts %3d struts %8.0f ms\n", what.c_str(), r.method.c_str(), r.mesh.triangle_count(),
+               r.parts, r.connectors, ms);
+  expect_clean_solid(r.mesh, what);
+  // Merging keeps the flower's shape: the solid's surface lies on the organs, offset by the
+  // inflation (Fig. 8: up to diagonal / 40 a side, about 1 mm for a 4 cm petal, at least half the
+  // 0.8 mm wall), but for the seams, struts and thickened filaments; so its mean and RMS
+  // distance to the zero-thickness organs stay about that offset.
+  TriangleMesh source = p.merged_mesh();
+  source.transform(core::Mat4(core::Vec4(1000.0 * o.scale, 1000.0 * o.scale, 1000.0 * o.scale, 1.0).asDiagonal()));
+  eval::DistanceOptions d;
+  d.samples = 20000;
+  const eval::DistanceReport c = eval::compare_meshes(source, r.mesh, d);
+  EXPECT_LT(c.other_to_truth.mean, 0.8) << what << " (mm)";
+  EXPECT_LT(c.other_to_truth.rms, 1.2) << what << " (mm)";
+  // The independent tool reads what a printer gets: the binary STL.
+  test::ScratchDir dir;
+  const std::string stl = dir.file("solid.stl");
+  io::write_stl(r.mesh, stl);
+  const Admesh a = admesh(stl);
+  if (!a.ran) {
+    std::fprintf(stderr, "admesh is not installed: the independent check is skipped\n");
+    return;
   }
+  EXPECT_EQ(a.stats.at("Number of parts"), 1) << what;
+  for (const char* key : {"Degenerate facets", "Edges fixed", "Facets removed", "Facets added", "Facets reversed", "Backwards edges"})
+    EXPECT_EQ(a.stats.at(key), 0) << what << ": admesh " << key;
+  // admesh recomputes every facet normal in float; on a few needle-thin facets along boolean
+  // seams its answer and ours differ in the last bits. Slicers recompute normals anyway.
+  EXPECT_LE(a.stats.at("Normals fixed"), 1e-4 * r.mesh.triangle_count()) << what;
+}
+}  // namespace
+
+TEST(Solid, EveryPresetBecomesOneSolid) {
+#if defined(__SANITIZE_ADDRESS__)
+  // Ten times slower under the sanitizers: three presets there; the release tests unite all.
+  const std::vector<std::string> names = {"default", "lily", "plumeria"};
+#else
+  std::vector<std::string> names;
+  for (const procedural::Preset& pr : procedural::presets()) names.push_back(pr.name);
+#endif
+  for (const std::string& name : names) expect_printable(procedural::generate_flower(procedural::preset_params(name)), name);
+}
+
+TEST(Solid, RandomFlowersBecomeOneSolid) {
+  // Random parameter sets, a third of each preset varied (as the generator's own tests do).
+  core::Random rng(77);
+  const std::vector<std::string> names = {"default", "tulip", "poppy", "camellia", "cosmos", "bud"};
+#if defined(__SANITIZE_ADDRESS__)
+  const size_t count = 1;
+#else
+  const size_t count = names.size();
+#endif
+  for (size_t i = 0; i < count; ++i) {
+    procedural::ParamSet p = procedural::preset_params(names[i]);
+    for (const procedural::ParamSpec& spec : procedural::parameter_schema()) {
+      if (rng.uniform() > 0.3 || spec.type != procedural::ParamType::Float) continue;
+      if (spec.name.rfind("petal", 0) != 0 && spec.name.rfind("leaves", 0) != 0 && spec.name.rfind("stamen", 0) != 0) continue;
+      p.set(spec.name, std::vector<double>(spec.def.size(), rng.uniform(spec.min, spec.max)));
+    }
+    expect_printable(procedural::generate_flower(p, i + 1), names[i] + " random");
+  }
+}
+
+TEST(Solid, ScaleThicknessAndErrors) {
+  const flower::Plant p = procedural::generate_flower(procedural::preset_params("tulip"));
+  const solid::SolidResult one = solid::make_solid(p), two = solid::make_solid(p, {.scale = 2.0});
+  // Twice the print scale: twice the size, about eight times the volume (walls have a floor).
+  EXPECT_NEAR(two.mesh.bounds().extent().y(), 2.0 * one.mesh.bounds().extent().y(), 0.01 * two.mesh.bounds().extent().y());
+  EXPECT_NEAR(two.mesh.volume() / one.mesh.volume(), 8.0, 1.5);
+  EXPECT_THROW(solid::make_solid(p, {.scale = 0.0}), InputError);
+  EXPECT_THROW(solid::make_solid(p, {.min_thickness = -1.0}), InputError);
+  EXPECT_THROW(solid::make_solid(p, {.inflation = std::nan("")}), InputError);
+  EXPECT_THROW(solid::make_solid(flower::Plant{}), InputError);
+}
+
+TEST(Solid, VolumetricPathGivesTheSameFlowerWithinVoxels) {
+  const flower::Plant p = procedural::generate_flower(procedural::preset_params("tulip"));
+  const solid::SolidResult exact = solid::make_solid(p);
+  const solid::SolidResult vol = solid::make_solid(p, {.force_volumetric = true, .voxel = 0.3});
+  EXPECT_EQ(vol.method, "volumetric");
+  expect_clean_solid(vol.mesh, "volumetric tulip");
+  eval::DistanceOptions o;
+  o.samples = 20000;
+  const eval::DistanceReport d = eval::compare_meshes(exact.mesh, vol.mesh, o);
+  EXPECT_LT(d.chamfer, 0.3) << "mm";  // about a voxel
+  EXPECT_NEAR(vol.mesh.volume(), exact.mesh.volume(), 0.15 * exact.mesh.volume());
 }

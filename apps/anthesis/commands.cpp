@@ -192,7 +192,8 @@ int run_solid(const SolidArgs& a) {
   std::printf("wrote %s: one solid of %d triangles, %.1f x %.1f x %.1f mm, %.2f cm^3 (%s union of %d parts, %d struts, %.2f s)\n",
               a.output.c_str(), r.mesh.triangle_count(), size.x(), size.y(), size.z(), r.mesh.volume() / 1000.0, r.method.c_str(),
               r.parts, r.connectors, s);
-  if (!r.fallback_reason.empty()) std::printf("  volumetric because %s\n", r.fallback_reason.c_str());
+  if (r.repaired > 0) std::printf("  %d parts were not clean (degenerate or self-crossing) and were repaired or remeshed\n", r.repaired);
+  if (!r.fallback_reason.empty() && r.method == "volumetric") std::printf("  volumetric because %s\n", r.fallback_reason.c_str());
   return 0;
 }
 

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <limits>
+#include <queue>
 #include <unordered_map>
 
 namespace anthesis::core {
@@ -59,6 +61,40 @@ std::vector<bool> boundary_vertices(const std::vector<Triangle>& triangles, size
     i = j;
   }
   return on;
+}
+
+EdgePaths shortest_edge_paths(const std::vector<Triangle>& triangles, size_t n, const std::vector<int>& sources,
+                              const std::function<double(int, int)>& length) {
+  std::vector<std::vector<int>> adj(n);
+  for (const Triangle& t : triangles)
+    for (int k = 0; k < 3; ++k) {
+      adj[t[k]].push_back(t[(k + 1) % 3]);
+      adj[t[(k + 1) % 3]].push_back(t[k]);
+    }
+  EdgePaths r;
+  r.distance.assign(n, std::numeric_limits<double>::infinity());
+  r.previous.assign(n, -1);
+  using Item = std::pair<double, int>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<>> q;
+  for (int s : sources)
+    if (s >= 0 && static_cast<size_t>(s) < n) {
+      r.distance[s] = 0.0;
+      q.emplace(0.0, s);
+    }
+  while (!q.empty()) {
+    const auto [d, v] = q.top();
+    q.pop();
+    if (d > r.distance[v]) continue;
+    for (int w : adj[v]) {
+      const double nd = d + length(v, w);
+      if (nd < r.distance[w]) {
+        r.distance[w] = nd;
+        r.previous[w] = v;
+        q.emplace(nd, w);
+      }
+    }
+  }
+  return r;
 }
 
 std::vector<TriangleMesh> split_components(const TriangleMesh& mesh) {

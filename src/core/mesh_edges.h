@@ -1,5 +1,6 @@
 #pragma once
 /// Edge and boundary queries on a TriangleMesh (by vertex index, not by position).
+#include <functional>
 #include <vector>
 
 #include "core/mesh.h"
@@ -22,6 +23,15 @@ std::vector<Edge> mesh_edges(const TriangleMesh& mesh);
 /// For each of `vertex_count` vertices, whether it lies on an edge used by one triangle only
 /// (the cheap question of mesh_edges, without building the edge list).
 std::vector<bool> boundary_vertices(const std::vector<Triangle>& triangles, size_t vertex_count);
+/// Shortest paths along the edges of a triangle mesh from a set of sources (Dijkstra).
+struct EdgePaths {
+  std::vector<double> distance;  ///< infinity where no source is reached
+  std::vector<int> previous;     ///< the vertex before each on its shortest path; -1 at sources
+};
+/// `length(a, b)` gives the length of edge a-b (so 2D and 3D meshes share the search).
+EdgePaths shortest_edge_paths(const std::vector<Triangle>& triangles, size_t vertex_count, const std::vector<int>& sources,
+                              const std::function<double(int, int)>& length);
+
 /// The mesh split into its connected components (triangles joined by shared vertices), each
 /// with only its own vertices, in the order of their first triangle. Attributes are kept.
 std::vector<TriangleMesh> split_components(const TriangleMesh& mesh);

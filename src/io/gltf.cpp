@@ -6,7 +6,9 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <limits>
 #include <map>
+#include <optional>
 #include <sstream>
 #include <tuple>
 
@@ -298,6 +300,12 @@ std::vector<uint8_t> gltf_bytes(const flower::Plant& plant, const GltfWriteOptio
         tinygltf::Value::Object attrs;
         for (const auto& [k, v] : o.attributes) attrs[k] = attribute_value(v);
         extras["attributes"] = tinygltf::Value(std::move(attrs));
+      }
+      if (o.skeleton && !o.skeleton->points.empty()) {  // shaft axis or vein, organ frame
+        tinygltf::Value::Array pts;
+        for (const Vec3& q : o.skeleton->points)
+          for (int k = 0; k < 3; ++k) pts.emplace_back(q[k]);
+        extras["skeleton"] = tinygltf::Value(std::move(pts));
       }
       tinygltf::Value::Object root;
       root["anthesis"] = tinygltf::Value(std::move(extras));
@@ -611,10 +619,27 @@ struct GltfImporter {
           }
         }
       }
+      std::optional<core::Polyline> skeleton;
+      if (n.extras.IsObject() && n.extras.Has("anthesis") && n.extras.Get("anthesis").Has("skeleton")) {
+        const tinygltf::Value& sv = n.extras.Get("anthesis").Get("skeleton");
+        core::Polyline pl;
+        if (sv.IsArray() && sv.ArrayLen() % 3 == 0)
+          for (size_t i = 0; i + 2 < sv.ArrayLen(); i += 3) {
+            Vec3 q;
+            for (int k = 0; k < 3; ++k) {
+              const tinygltf::Value& c = sv.Get(static_cast<int>(i) + k);
+              q[k] = c.IsNumber() ? c.GetNumberAsDouble() : std::numeric_limits<double>::quiet_NaN();
+            }
+            if (!q.allFinite()) reader.fail("node '" + n.name + "': the skeleton has a value that is not a number");
+            pl.points.push_back(q);
+          }
+        if (!pl.points.empty()) skeleton = std::move(pl);
+      }
       bool baked = false;
       for (size_t pi = 0; pi < prims.size(); ++pi) {
         flower::Organ o;
         if (pi == 0) o.attributes = attrs;
+        if (pi == 0) o.skeleton = skeleton;
         o.mesh = std::move(prims[pi].first);
         o.material = prims[pi].second;
         o.kind = kind.value_or(flower::OrganKind::Other);

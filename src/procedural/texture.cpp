@@ -4,7 +4,8 @@
 #include <array>
 #include <cmath>
 #include <limits>
-#include <queue>
+
+#include "core/mesh_edges.h"
 
 namespace anthesis::procedural {
 
@@ -17,33 +18,8 @@ namespace {
 
 /// Dijkstra on the mesh edges from `source`; returns the predecessor of every vertex.
 std::vector<int> shortest_paths(const FlatSheet& s, int source) {
-  const size_t n = s.points.size();
-  std::vector<std::vector<int>> adj(n);
-  for (const auto& t : s.triangles)
-    for (int k = 0; k < 3; ++k) {
-      adj[t[k]].push_back(t[(k + 1) % 3]);
-      adj[t[(k + 1) % 3]].push_back(t[k]);
-    }
-  std::vector<double> dist(n, std::numeric_limits<double>::infinity());
-  std::vector<int> prev(n, -1);
-  using Item = std::pair<double, int>;
-  std::priority_queue<Item, std::vector<Item>, std::greater<>> q;
-  dist[source] = 0;
-  q.emplace(0.0, source);
-  while (!q.empty()) {
-    auto [d, v] = q.top();
-    q.pop();
-    if (d > dist[v]) continue;
-    for (int w : adj[v]) {
-      const double nd = d + (s.points[v] - s.points[w]).norm();
-      if (nd < dist[w]) {
-        dist[w] = nd;
-        prev[w] = v;
-        q.emplace(nd, w);
-      }
-    }
-  }
-  return prev;
+  return core::shortest_edge_paths(s.triangles, s.points.size(), {source}, [&](int a, int b) { return (s.points[a] - s.points[b]).norm(); })
+      .previous;
 }
 
 /// Smooth value noise in [-1, 1] on a periodic grid of `cells`.

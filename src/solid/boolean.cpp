@@ -12,6 +12,8 @@
 #include <CGAL/Polygon_mesh_processing/corefinement.h>
 #include <CGAL/Polygon_mesh_processing/intersection.h>
 #include <CGAL/Polygon_mesh_processing/orientation.h>
+#include <CGAL/Polygon_mesh_processing/repair_degeneracies.h>
+#include <CGAL/Polygon_mesh_processing/repair_self_intersections.h>
 #include <CGAL/Polygon_mesh_processing/self_intersections.h>
 #include <CGAL/Surface_mesh.h>
 #include <CGAL/Surface_mesh_simplification/Policies/Edge_collapse/Edge_length_cost.h>
@@ -90,6 +92,8 @@ bool is_boolean_operand(const core::TriangleMesh& mesh, std::string* why) {
   Mesh sm;
   if (!to_surface_mesh(mesh, sm)) return fail("not manifold");
   if (!CGAL::is_closed(sm)) return fail("not closed");
+  for (Mesh::Face_index f : sm.faces())
+    if (PMP::is_degenerate_triangle_face(f, sm)) return fail("degenerate (a triangle of collinear corners)");
   if (PMP::does_self_intersect(sm)) return fail("self-intersecting");
   if (!PMP::does_bound_a_volume(sm)) return fail("does not bound a volume");
   return true;
@@ -131,6 +135,32 @@ std::optional<core::TriangleMesh> exact_union_all(std::vector<core::TriangleMesh
     nodes = std::move(next);
   }
   return from_surface_mesh(nodes.front().mesh);
+}
+
+std::optional<core::TriangleMesh> repair_operand(const core::TriangleMesh& mesh) {
+  Mesh sm;
+  if (!to_surface_mesh(mesh, sm)) return std::nullopt;
+  try {
+    PMP::remove_degenerate_faces(sm);
+  } catch (const std::exception&) {
+    return std::nullopt;
+  }
+  sm.collect_garbage();
+  core::TriangleMesh out = from_surface_mesh(sm);
+  if (!is_boolean_operand(out)) return std::nullopt;
+  return out;
+}
+
+std::optional<core::TriangleMesh> remove_self_intersections(const core::TriangleMesh& mesh) {
+  Mesh sm;
+  if (!to_surface_mesh(mesh, sm)) return std::nullopt;
+  try {
+    if (!PMP::experimental::remove_self_intersections(sm)) return std::nullopt;
+  } catch (const std::exception&) {
+    return std::nullopt;
+  }
+  sm.collect_garbage();
+  return from_surface_mesh(sm);
 }
 
 core::TriangleMesh collapse_short_edges(const core::TriangleMesh& mesh, double min_edge) {

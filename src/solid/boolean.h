@@ -13,6 +13,10 @@ namespace anthesis::solid {
 /// surface without self-intersections that bounds a volume. `why` names the first failure.
 bool is_boolean_operand(const core::TriangleMesh& mesh, std::string* why = nullptr);
 
+/// The mesh with its degenerate triangles removed (CGAL's edge collapses and flips), if it is
+/// then an operand.
+std::optional<core::TriangleMesh> repair_operand(const core::TriangleMesh& mesh);
+
 /// The union of two operands by corefinement, or nothing when CGAL cannot form it as a
 /// manifold (or an input is not an operand).
 std::optional<core::TriangleMesh> exact_union(const core::TriangleMesh& a, const core::TriangleMesh& b);
@@ -26,6 +30,11 @@ std::optional<core::TriangleMesh> exact_union_all(std::vector<core::TriangleMesh
 /// its intersection curves, which would fold when the vertices are rounded to the float32 of
 /// STL and 3MF. Returns the mesh unchanged when it is not a manifold surface.
 core::TriangleMesh collapse_short_edges(const core::TriangleMesh& mesh, double min_edge);
+
+/// The mesh with its crossing triangles cut out and the holes refilled and smoothed (CGAL's
+/// experimental repair), for the crossings rounding to float32 can make where two surfaces
+/// nearly touch; nothing when the repair fails.
+std::optional<core::TriangleMesh> remove_self_intersections(const core::TriangleMesh& mesh);
 
 /// True when the two solids share a point: their surfaces cross, or one lies inside the other.
 bool solids_touch(const core::TriangleMesh& a, const core::TriangleMesh& b);

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <queue>
 
 #include "core/error.h"
 #include "core/mesh_edges.h"
@@ -26,32 +25,17 @@ core::TriangleMesh inflate_sheet(const core::TriangleMesh& sheet, const InflateO
   if (std::none_of(boundary.begin(), boundary.end(), [](bool b) { return b; })) return s;
 
   // Distance to the boundary along the edges (multi-source Dijkstra).
+  std::vector<int> sources;
+  for (size_t i = 0; i < n; ++i)
+    if (boundary[i]) sources.push_back(static_cast<int>(i));
+  const std::vector<double> d =
+      core::shortest_edge_paths(s.triangles, n, sources, [&](int a, int b) { return (s.positions[a] - s.positions[b]).norm(); }).distance;
   std::vector<std::vector<int>> adj(n);
   for (const core::Triangle& t : s.triangles)
     for (int k = 0; k < 3; ++k) {
       adj[t[k]].push_back(t[(k + 1) % 3]);
       adj[t[(k + 1) % 3]].push_back(t[k]);
     }
-  std::vector<double> d(n, std::numeric_limits<double>::infinity());
-  using Item = std::pair<double, int>;
-  std::priority_queue<Item, std::vector<Item>, std::greater<>> q;
-  for (size_t i = 0; i < n; ++i)
-    if (boundary[i]) {
-      d[i] = 0.0;
-      q.emplace(0.0, static_cast<int>(i));
-    }
-  while (!q.empty()) {
-    const auto [dv, v] = q.top();
-    q.pop();
-    if (dv > d[v]) continue;
-    for (int w : adj[v]) {
-      const double nd = dv + (s.positions[v] - s.positions[w]).norm();
-      if (nd < d[w]) {
-        d[w] = nd;
-        q.emplace(nd, w);
-      }
-    }
-  }
   double dmax = 0.0;
   for (double x : d)
     if (std::isfinite(x)) dmax = std::max(dmax, x);

@@ -9,6 +9,9 @@
 #include "core/error.h"
 #include "core/mesh_edges.h"
 #include "core/polyline.h"
+#include "core/random.h"
+#include "core/self_intersection.h"
+#include "core/simplify.h"
 #include "core/shapes.h"
 #include "eval/topology.h"
 #include "solid/boolean.h"
@@ -110,6 +113,32 @@ std::vector<TriangleMesh> join_components(const TriangleMesh& m, double r) {
   return out;
 }
 
+/// A small ball about a contact point, turned and shifted by a hair (seeded by `salt`) so that
+/// none of its faces lines up with the surfaces it joins.
+TriangleMesh contact_ball(const Vec3& c, double r, size_t salt) {
+  core::Random rng(0x5eed + salt);
+  const core::Quat q = core::Quat(Eigen::AngleAxisd(rng.uniform(0.0, 6.28), Vec3(rng.uniform(-1, 1), rng.uniform(-1, 1), 1.0).normalized()));
+  const Vec3 shift = 1e-3 * r * Vec3(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1));
+  TriangleMesh b = core::icosphere(r, 1);
+  for (Vec3& p : b.positions) p = c + shift + q * p;
+  return b;
+}
+
+/// Positions that vertices of two different parts share: where the parts would only touch.
+std::vector<Vec3> shared_positions(const std::vector<TriangleMesh>& parts) {
+  std::vector<std::pair<std::array<double, 3>, size_t>> keys;
+  for (size_t i = 0; i < parts.size(); ++i)
+    for (const Vec3& p : parts[i].positions) keys.push_back({{p.x(), p.y(), p.z()}, i});
+  std::sort(keys.begin(), keys.end());
+  std::vector<Vec3> out;
+  for (size_t i = 1; i < keys.size(); ++i)
+    if (keys[i].first == keys[i - 1].first && keys[i].second != keys[i - 1].second) {
+      const Vec3 p(keys[i].first[0], keys[i].first[1], keys[i].first[2]);
+      if (out.empty() || out.back() != p) out.push_back(p);
+    }
+  return out;
+}
+
 /// Positions held by more than one vertex of the mesh.
 std::vector<Vec3> coincident_vertices(const TriangleMesh& m) {
   std::vector<std::pair<std::array<double, 3>, int>> keys(m.positions.size());
@@ -124,10 +153,41 @@ std::vector<Vec3> coincident_vertices(const TriangleMesh& m) {
 
 /// The mesh as STL and 3MF will hold it: slivers collapsed (edges under 1e-6 of the size),
 /// positions rounded to float32, then checked in that form.
+/// The mesh without its inward-facing shells: voids the parts enclose (a ring of stamens
+/// closing over the pistil) are filled, as a print wants them.
+TriangleMesh fill_voids(const TriangleMesh& m) {
+  std::vector<TriangleMesh> comps = core::split_components(m);
+  if (comps.size() < 2) return m;
+  TriangleMesh out;
+  for (const TriangleMesh& c : comps)
+    if (c.volume() > 0.0) out.append(c);
+  return out;
+}
+
 TriangleMesh printable(const TriangleMesh& m, double diag) {
-  TriangleMesh out = collapse_short_edges(m, 1e-6 * diag);
+  TriangleMesh out = collapse_short_edges(fill_voids(m), 1e-6 * diag);
   for (Vec3& p : out.positions) p = p.cast<float>().cast<double>();
   return out;
+}
+
+/// Moves the corners of crossing triangles inward along their normals by a few float32 steps
+/// at the model's size, rounds again, and repeats; true when no crossing is left.
+bool nudge_apart(TriangleMesh& m, double diag) {
+  for (int round = 0; round < 6; ++round) {
+    const auto pairs = core::self_intersecting_pairs(m, 10000);
+    if (pairs.empty()) return true;
+    m.compute_normals();
+    std::vector<char> moved(m.positions.size(), 0);
+    const double step = 4e-7 * diag * (round + 1);
+    for (const auto& [a, b] : pairs)
+      for (int t : {a, b})
+        for (int v : m.triangles[t])
+          if (!moved[v]) {
+            moved[v] = 1;
+            m.positions[v] = (m.positions[v] - step * m.normals[v]).cast<float>().cast<double>();
+          }
+  }
+  return core::self_intersecting_pairs(m, 1).empty();
 }
 
 struct Check {
@@ -179,8 +239,14 @@ SolidResult make_solid(const flower::Plant& plant, const SolidOptions& opt) {
     for (TriangleMesh& c : core::split_components(m)) {
       const bool open = !core::boundary_loops(c).empty();
       TriangleMesh s;
-      if (open && (flower::is_sheet(o.kind) || o.kind == OrganKind::Other))
-        s = inflate_sheet(c, {.ratio = opt.inflation, .smooth_iterations = 8, .min_thickness = t});
+      if (open && (flower::is_sheet(o.kind) || o.kind == OrganKind::Other)) {
+        // A tightly curled sheet (a bud's petal) can fold through itself when thickened: thin
+        // it (down to an eighth of the ratio, never below the wall) until it does not.
+        for (double f = 1.0; f >= 0.125; f *= 0.5) {
+          s = inflate_sheet(c, {.ratio = opt.inflation * f, .smooth_iterations = 8, .min_thickness = t});
+          if (core::self_intersecting_pairs(s, 1).empty()) break;
+        }
+      }
       else
         s = open ? cap_holes(c) : c;
       if (s.volume() < 0.0) s.flip_orientation();
@@ -192,7 +258,7 @@ SolidResult make_solid(const flower::Plant& plant, const SolidOptions& opt) {
       core::Bounds b;
       for (const auto& p : pieces[i]) b.add(p.bounds());
       const double v = std::max(t > 0.0 ? t / 3.0 : 0.0, b.max_extent() / 600.0);
-      TriangleMesh u = volumetric_union(pieces[i], v);
+      TriangleMesh u = volumetric_union(pieces[i], v);  // adaptive meshing would be smaller but can self-intersect
       pieces[i] = core::split_components(u);
       // Shells facing inward are voids the pieces enclose: filled, as a print wants them.
       std::erase_if(pieces[i], [](const TriangleMesh& c) { return c.volume() <= 0.0; });
@@ -229,37 +295,108 @@ SolidResult make_solid(const flower::Plant& plant, const SolidOptions& opt) {
   for (const auto& p : parts) all_box.add(p.bounds());
   const double all_diag = all_box.diagonal();
   if (!opt.force_volumetric) {
+    // Every part must be a clean operand; one that is not is repaired (degenerate triangles
+    // removed) or else remeshed alone as a level set, so one bad part does not send the whole
+    // plant down the volumetric path.
     std::string why;
-    for (const auto& p : parts)
-      if (!is_boolean_operand(p, &why)) break;
+    for (auto& p : parts) {
+      if (is_boolean_operand(p, &why)) continue;
+      if (std::optional<TriangleMesh> fixed = repair_operand(p)) {
+        p = std::move(*fixed);
+        why.clear();
+        ++res.repaired;
+        continue;
+      }
+      const double v = std::max(t > 0.0 ? t / 3.0 : 0.0, p.bounds().max_extent() / 300.0);
+      TriangleMesh remeshed = volumetric_union({p}, v);
+      // The level set's surface has far more triangles than the part had: simplified back
+      // toward its count (a fifth of a voxel of error at most) where that stays a clean operand.
+      core::SimplifyOptions so;
+      so.ratio = std::min(1.0, 4.0 * p.triangle_count() / std::max(1.0, static_cast<double>(remeshed.triangle_count())));
+      so.max_error = 0.2 * v / std::max(remeshed.bounds().diagonal(), 1e-12);
+      so.lock_border = false;
+      TriangleMesh simpler = core::simplify(remeshed, so).mesh;
+      simpler.normals.clear();
+      simpler.uvs.clear();
+      simpler.colors.clear();
+      if (is_boolean_operand(simpler)) remeshed = std::move(simpler);
+      if (is_boolean_operand(remeshed)) {
+        p = std::move(remeshed);
+        why.clear();
+        ++res.repaired;
+        continue;
+      }
+      break;
+    }
     if (why.empty()) {
+      for (const Vec3& c : shared_positions(parts)) {
+        parts.push_back(contact_ball(c, std::max(0.5 * t, 1e-3 * all_diag), parts.size()));
+        ++res.contacts;
+      }
       std::optional<TriangleMesh> u = exact_union_all(parts);
+      if (u) *u = printable(*u, all_diag);
+      // A further union takes the rounded mesh as an operand: only if it is a clean one.
+      auto operand = [&](const std::optional<TriangleMesh>& m) {
+        if (!m) return false;
+        std::string w;
+        if (is_boolean_operand(*m, &w)) return true;
+        res.fallback_reason = "the union, rounded, is " + w;
+        return false;
+      };
       // Parts that touch in a single point (a stem's end on the pole of the receptacle) give
       // a union whose surface passes through that point twice: a ball there joins them.
       for (int round = 0; u && round < 3; ++round) {
         const std::vector<Vec3> contacts = coincident_vertices(*u);
         if (contacts.empty()) break;
-        std::vector<TriangleMesh> balls = {std::move(*u)};
-        for (const Vec3& c : contacts) {
-          TriangleMesh b = core::icosphere(std::max(0.5 * t, 1e-3 * all_diag), 1);
-          for (Vec3& q : b.positions) q += c;
-          balls.push_back(std::move(b));
+        if (!operand(u)) {
+          u.reset();
+          break;
         }
+        std::vector<TriangleMesh> balls = {std::move(*u)};
+        for (const Vec3& c : contacts) balls.push_back(contact_ball(c, std::max(0.5 * t, 1e-3 * all_diag), balls.size()));
         res.contacts += static_cast<int>(contacts.size());
         u = exact_union_all(std::move(balls));
+        if (u) *u = printable(*u, all_diag);
       }
       // Pieces that touch nothing (a floret above the disc, a lobe beside its style) are
       // joined to their nearest neighbour.
       for (int round = 0; u && round < 2; ++round) {
         std::vector<TriangleMesh> joins = join_components(*u, std::max(0.75 * t, 2e-3 * all_diag));
         if (joins.empty()) break;
+        if (!operand(u)) {
+          u.reset();
+          break;
+        }
         res.connectors += static_cast<int>(joins.size());
         joins.insert(joins.begin(), std::move(*u));
         u = exact_union_all(std::move(joins));
+        if (u) *u = printable(*u, all_diag);
       }
       if (u) {
-        *u = printable(*u, all_diag);
-        const Check c = check_solid(*u);
+        Check c = check_solid(*u);
+        if (!c.ok && c.why.find("self-intersecting") != std::string::npos) {
+          // Rounding to float32 made surfaces that nearly touch (a closed bud) cross: first
+          // move the crossing triangles' corners inward by a few float steps, else let CGAL
+          // cut out and refill the crossing patches.
+          TriangleMesh nudged = *u;
+          if (nudge_apart(nudged, all_diag)) {
+            const Check c2 = check_solid(nudged);
+            if (c2.ok) {
+              *u = std::move(nudged);
+              c = c2;
+            }
+          }
+        }
+        if (!c.ok && c.why.find("self-intersecting") != std::string::npos) {
+          if (std::optional<TriangleMesh> fixed = remove_self_intersections(*u)) {
+            TriangleMesh r = printable(*fixed, all_diag);
+            const Check c2 = check_solid(r);
+            if (c2.ok) {
+              *u = std::move(r);
+              c = c2;
+            }
+          }
+        }
         if (c.ok) {
           res.mesh = std::move(*u);
           res.mesh.compute_normals();
@@ -267,7 +404,7 @@ SolidResult make_solid(const flower::Plant& plant, const SolidOptions& opt) {
           return res;
         }
         res.fallback_reason = "exact union: " + c.why;
-      } else {
+      } else if (res.fallback_reason.empty()) {
         res.fallback_reason = "exact union failed";
       }
     } else {
@@ -279,13 +416,13 @@ SolidResult make_solid(const flower::Plant& plant, const SolidOptions& opt) {
   for (const auto& p : parts) all.add(p.bounds());
   double voxel = opt.voxel > 0.0 ? opt.voxel : std::max(t > 0.0 ? t / 3.0 : 0.0, all.max_extent() / 2000.0);
   if (voxel <= 0.0) voxel = all.max_extent() / 2000.0;
-  res.mesh = volumetric_union(parts, voxel);
+  res.mesh = fill_voids(volumetric_union(parts, voxel));
   for (int round = 0; round < 2; ++round) {
     std::vector<TriangleMesh> joins = join_components(res.mesh, std::max(0.75 * t, 2.0 * voxel));
     if (joins.empty()) break;
     res.connectors += static_cast<int>(joins.size());
     for (auto& j : joins) parts.push_back(std::move(j));
-    res.mesh = volumetric_union(parts, voxel);
+    res.mesh = fill_voids(volumetric_union(parts, voxel));
   }
   res.mesh = printable(res.mesh, all_diag);
   res.method = "volumetric";

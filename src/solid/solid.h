@@ -25,6 +25,7 @@ struct SolidResult {
   int parts = 0;            ///< closed parts united (organ pieces and connectors)
   int connectors = 0;       ///< struts added where an organ did not touch its parent
   int contacts = 0;         ///< point contacts joined by a small ball
+  int repaired = 0;         ///< parts cleaned (degenerate triangles) or remeshed before the union
   int volumetric_organs = 0;  ///< organs of many pieces (florets) united as a level set first
   std::string fallback_reason;  ///< why the exact path was left, when it was
   double voxel = 0.0;           ///< mm, when volumetric

@@ -24,15 +24,15 @@ bool clean(const core::TriangleMesh& m) {
 
 /// The zero iso-surface, or a slightly outer one where the zero one pinches into non-manifold
 /// edges or degenerate triangles (two parts meeting within a voxel).
-core::TriangleMesh level_set_surface(const openvdb::FloatGrid& grid) {
+core::TriangleMesh level_set_surface(const openvdb::FloatGrid& grid, double adaptivity) {
   const double voxel = grid.voxelSize()[0];
   core::TriangleMesh out;
-  for (double iso : {0.0, 0.1 * voxel, 0.25 * voxel, 0.4 * voxel}) {
+  for (const auto& [iso, adapt] : {std::pair{0.0, adaptivity}, {0.0, 0.0}, {0.1 * voxel, 0.0}, {0.25 * voxel, 0.0}, {0.4 * voxel, 0.0}}) {
     out = core::TriangleMesh{};
     std::vector<openvdb::Vec3s> points;
     std::vector<openvdb::Vec3I> triangles;
     std::vector<openvdb::Vec4I> quads;
-    openvdb::tools::volumeToMesh(grid, points, triangles, quads, iso, 0.0);
+    openvdb::tools::volumeToMesh(grid, points, triangles, quads, iso, adapt);
     out.positions.reserve(points.size());
     for (const auto& p : points) out.positions.emplace_back(p.x(), p.y(), p.z());
     for (const auto& t : triangles) out.add_triangle(static_cast<int>(t.x()), static_cast<int>(t.y()), static_cast<int>(t.z()));
@@ -56,7 +56,7 @@ core::TriangleMesh level_set_surface(const openvdb::FloatGrid& grid) {
 
 }  // namespace
 
-core::TriangleMesh volumetric_union(const std::vector<core::TriangleMesh>& parts, double voxel, int max_voxels_across) {
+core::TriangleMesh volumetric_union(const std::vector<core::TriangleMesh>& parts, double voxel, int max_voxels_across, double adaptivity) {
   if (!(voxel > 0.0) || !std::isfinite(voxel)) throw InputError("volumetric union: voxel size must be positive");
   core::Bounds all;
   for (const auto& p : parts) all.add(p.bounds());
@@ -83,7 +83,7 @@ core::TriangleMesh volumetric_union(const std::vector<core::TriangleMesh>& parts
       openvdb::tools::csgUnion(*acc, *g);
   }
   if (!acc) return {};
-  return level_set_surface(*acc);
+  return level_set_surface(*acc, adaptivity);
 }
 
 }  // namespace anthesis::solid
