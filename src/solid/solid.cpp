@@ -151,8 +151,6 @@ std::vector<Vec3> coincident_vertices(const TriangleMesh& m) {
   return out;
 }
 
-/// The mesh as STL and 3MF will hold it: slivers collapsed (edges under 1e-6 of the size),
-/// positions rounded to float32, then checked in that form.
 /// The mesh without its inward-facing shells: voids the parts enclose (a ring of stamens
 /// closing over the pistil) are filled, as a print wants them.
 TriangleMesh fill_voids(const TriangleMesh& m) {
@@ -164,6 +162,8 @@ TriangleMesh fill_voids(const TriangleMesh& m) {
   return out;
 }
 
+/// The mesh as STL and 3MF will hold it: voids filled, slivers collapsed (edges under 1e-6 of
+/// the size), positions rounded to float32; callers check it in that form.
 TriangleMesh printable(const TriangleMesh& m, double diag) {
   TriangleMesh out = collapse_short_edges(fill_voids(m), 1e-6 * diag);
   for (Vec3& p : out.positions) p = p.cast<float>().cast<double>();
@@ -221,7 +221,6 @@ SolidResult make_solid(const flower::Plant& plant, const SolidOptions& opt) {
   // Each organ as closed pieces (mm).
   const size_t n = plant.organs.size();
   std::vector<std::vector<TriangleMesh>> pieces(n);
-  std::vector<TriangleMesh> organ_solid(n);
   SolidResult res;
   for (size_t i = 0; i < n; ++i) {
     const flower::Organ& o = plant.organs[i];
@@ -246,9 +245,9 @@ SolidResult make_solid(const flower::Plant& plant, const SolidOptions& opt) {
           s = inflate_sheet(c, {.ratio = opt.inflation * f, .smooth_iterations = 8, .min_thickness = t});
           if (core::self_intersecting_pairs(s, 1).empty()) break;
         }
-      }
-      else
+      } else {
         s = open ? cap_holes(c) : c;
+      }
       if (s.volume() < 0.0) s.flip_orientation();
       if (s.triangle_count() >= 4) pieces[i].push_back(std::move(s));
     }
@@ -264,7 +263,6 @@ SolidResult make_solid(const flower::Plant& plant, const SolidOptions& opt) {
       std::erase_if(pieces[i], [](const TriangleMesh& c) { return c.volume() <= 0.0; });
       res.volumetric_organs += 1;
     }
-    res.parts += static_cast<int>(pieces[i].size());
   }
 
   // Every organ must reach its parent; where it does not, a strut joins them.
