@@ -650,6 +650,8 @@ struct GltfImporter {
             o.local = core::Transform::from_matrix(local);
           } catch (const InputError&) {  // shear or mirror chains: bake into the vertices
             o.mesh.transform(local);
+            if (o.skeleton)
+              for (Vec3& q : o.skeleton->points) q = (local * q.homogeneous()).head<3>();
             o.local = core::Transform();
             baked = true;
           }

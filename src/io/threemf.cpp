@@ -72,21 +72,35 @@ ThreeMf threemf_from_bytes(const std::vector<uint8_t>& bytes, const std::string&
   ok(NMR::lib3mf_model_getunit(model.p, &unit), "reading the unit");
   const char* names[] = {"micron", "millimeter", "centimeter", "inch", "foot", "meter"};
   out.unit = unit < 6 ? names[unit] : "unknown";
+  // What the package builds: every build item's object, placed by the item's transform.
   Handle it;
-  ok(NMR::lib3mf_model_getmeshobjects(model.p, &it.p), "listing the meshes");
+  ok(NMR::lib3mf_model_getbuilditems(model.p, &it.p), "listing the build items");
   BOOL more = false;
-  while (NMR::lib3mf_resourceiterator_movenext(it.p, &more) == LIB3MF_OK && more) {
-    Handle res;
-    ok(NMR::lib3mf_resourceiterator_getcurrent(it.p, &res.p), "reading a mesh");
+  while (NMR::lib3mf_builditemiterator_movenext(it.p, &more) == LIB3MF_OK && more) {
+    Handle item, object;
+    ok(NMR::lib3mf_builditemiterator_getcurrent(it.p, &item.p), "reading a build item");
+    ok(NMR::lib3mf_builditem_getobjectresource(item.p, &object.p), "reading a build item's object");
+    BOOL is_mesh = false;
+    ok(NMR::lib3mf_object_ismeshobject(object.p, &is_mesh), "reading an object's type");
+    if (!is_mesh) throw FormatError(what + ": a build item is a components object, which Anthesis does not read");
+    core::Mat4 m = core::Mat4::Identity();
+    BOOL has_transform = false;
+    ok(NMR::lib3mf_builditem_hasobjecttransform(item.p, &has_transform), "reading a transform");
+    if (has_transform) {
+      NMR::MODELTRANSFORM tf;
+      ok(NMR::lib3mf_builditem_getobjecttransform(item.p, &tf), "reading a transform");
+      for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 4; ++c) m(r, c) = tf.m_fFields[r][c];
+    }
     DWORD nv = 0, nt = 0;
-    ok(NMR::lib3mf_meshobject_getvertexcount(res.p, &nv), "counting vertices");
-    ok(NMR::lib3mf_meshobject_gettrianglecount(res.p, &nt), "counting triangles");
+    ok(NMR::lib3mf_meshobject_getvertexcount(object.p, &nv), "counting vertices");
+    ok(NMR::lib3mf_meshobject_gettrianglecount(object.p, &nt), "counting triangles");
     std::vector<NMR::MODELMESHVERTEX> v(nv);
     std::vector<NMR::MODELMESHTRIANGLE> t(nt);
-    if (nv) ok(NMR::lib3mf_meshobject_getvertices(res.p, v.data(), nv, nullptr), "reading vertices");
-    if (nt) ok(NMR::lib3mf_meshobject_gettriangleindices(res.p, t.data(), nt, nullptr), "reading triangles");
+    if (nv) ok(NMR::lib3mf_meshobject_getvertices(object.p, v.data(), nv, nullptr), "reading vertices");
+    if (nt) ok(NMR::lib3mf_meshobject_gettriangleindices(object.p, t.data(), nt, nullptr), "reading triangles");
     const int base = out.mesh.vertex_count();
-    for (const auto& p : v) out.mesh.positions.emplace_back(p.m_fPosition[0], p.m_fPosition[1], p.m_fPosition[2]);
+    for (const auto& p : v) out.mesh.positions.push_back((m * core::Vec4(p.m_fPosition[0], p.m_fPosition[1], p.m_fPosition[2], 1.0)).head<3>());
     for (const auto& tri : t) {
       for (int k = 0; k < 3; ++k)
         if (tri.m_nIndices[k] >= nv) throw FormatError(what + ": a triangle names vertex " + std::to_string(tri.m_nIndices[k]) + " of " + std::to_string(nv));

@@ -14,11 +14,12 @@ std::vector<uint8_t> threemf_bytes(const core::TriangleMesh& mesh, const std::st
 void write_3mf(const core::TriangleMesh& mesh, const std::string& path, const std::string& name = "anthesis");
 
 struct ThreeMf {
-  core::TriangleMesh mesh;  ///< every mesh object of the package, appended, in its unit
+  core::TriangleMesh mesh;  ///< every build item's mesh, placed by its transform, appended, in the unit
   std::string unit;         ///< "millimeter", "micron", "centimeter", "inch", "foot" or "meter"
-  int objects = 0;
+  int objects = 0;          ///< build items read
 };
-/// Reads every mesh object of a 3MF package; throws FormatError naming `what` when it is not one.
+/// Reads what a 3MF package builds; throws FormatError naming `what` when it is not a package or
+/// builds a components object (assemblies are not read).
 ThreeMf threemf_from_bytes(const std::vector<uint8_t>& bytes, const std::string& what = "3MF");
 ThreeMf read_3mf(const std::string& path);
 

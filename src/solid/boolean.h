@@ -18,7 +18,8 @@ bool is_boolean_operand(const core::TriangleMesh& mesh, std::string* why = nullp
 std::optional<core::TriangleMesh> repair_operand(const core::TriangleMesh& mesh);
 
 /// The union of two operands by corefinement, or nothing when CGAL cannot form it as a
-/// manifold (or an input is not an operand).
+/// manifold or an input is not closed and manifold. Inputs are not tested for
+/// self-intersections here (is_boolean_operand does that, once, on the leaves).
 std::optional<core::TriangleMesh> exact_union(const core::TriangleMesh& a, const core::TriangleMesh& b);
 
 /// The union of many operands as a balanced tree of pairwise unions; two parts whose boxes do

@@ -16,8 +16,8 @@ core::TriangleMesh inflate_sheet(const core::TriangleMesh& sheet, const InflateO
   s.positions = sheet.positions;
   s.triangles = sheet.triangles;
   s.weld_exact();
-  s.remove_unused_vertices();
   std::erase_if(s.triangles, [&](const core::Triangle& t) { return t[0] == t[1] || t[1] == t[2] || t[0] == t[2]; });
+  s.remove_unused_vertices();
   if (s.empty()) throw InputError("inflate: the sheet has no triangles");
   s.compute_normals();
   const size_t n = s.positions.size();

@@ -91,7 +91,10 @@ TriangleMesh strut(const Vec3& a, const Vec3& b, double r) {
 std::vector<TriangleMesh> join_components(const TriangleMesh& m, double r) {
   std::vector<TriangleMesh> comps = core::split_components(m);
   if (comps.size() < 2) return {};
-  std::sort(comps.begin(), comps.end(), [](const TriangleMesh& a, const TriangleMesh& b) { return std::abs(a.volume()) > std::abs(b.volume()); });
+  std::vector<std::pair<double, size_t>> by_volume;
+  for (size_t i = 0; i < comps.size(); ++i) by_volume.emplace_back(-std::abs(comps[i].volume()), i);
+  std::sort(by_volume.begin(), by_volume.end());
+  std::swap(comps[0], comps[by_volume.front().second]);  // the largest first
   std::vector<Vec3> queries;
   std::vector<size_t> owner;
   for (size_t i = 1; i < comps.size(); ++i) {
@@ -286,6 +289,7 @@ SolidResult make_solid(const flower::Plant& plant, const SolidOptions& opt) {
   std::vector<TriangleMesh> parts;
   for (auto& v : pieces)
     for (auto& p : v) parts.push_back(std::move(p));
+  if (parts.empty()) throw InputError("solid: no organ gives a closed piece (every mesh is empty or degenerate)");
   for (auto& s : struts) parts.push_back(std::move(s));
   res.parts = static_cast<int>(parts.size());
 
@@ -317,9 +321,9 @@ SolidResult make_solid(const flower::Plant& plant, const SolidOptions& opt) {
       simpler.normals.clear();
       simpler.uvs.clear();
       simpler.colors.clear();
-      if (is_boolean_operand(simpler)) remeshed = std::move(simpler);
-      if (is_boolean_operand(remeshed)) {
-        p = std::move(remeshed);
+      const bool simpler_ok = is_boolean_operand(simpler);
+      if (simpler_ok || is_boolean_operand(remeshed)) {
+        p = simpler_ok ? std::move(simpler) : std::move(remeshed);
         why.clear();
         ++res.repaired;
         continue;

@@ -31,8 +31,8 @@ struct SolidResult {
   double voxel = 0.0;           ///< mm, when volumetric
 };
 
-/// Throws InputError on an empty plant or options out of range (scale, thickness, inflation
-/// must be positive and finite). The result is checked (closed, manifold, oriented, no
+/// Throws InputError on an empty plant or options out of range (scale and inflation positive,
+/// min_thickness and voxel at least 0, all finite). The result is checked (closed, manifold, oriented, no
 /// self-intersection, one component, positive volume); if neither path gives such a solid,
 /// throws FormatError naming the problems.
 SolidResult make_solid(const flower::Plant& plant, const SolidOptions& opt = {});

@@ -28,6 +28,7 @@ core::TriangleMesh level_set_surface(const openvdb::FloatGrid& grid, double adap
   const double voxel = grid.voxelSize()[0];
   core::TriangleMesh out;
   for (const auto& [iso, adapt] : {std::pair{0.0, adaptivity}, {0.0, 0.0}, {0.1 * voxel, 0.0}, {0.25 * voxel, 0.0}, {0.4 * voxel, 0.0}}) {
+    if (adapt == 0.0 && iso == 0.0 && adaptivity == 0.0 && !out.empty()) continue;  // the first try was this one
     out = core::TriangleMesh{};
     std::vector<openvdb::Vec3s> points;
     std::vector<openvdb::Vec3I> triangles;
