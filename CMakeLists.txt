@@ -58,6 +58,7 @@ add_subdirectory(src/io)
 add_subdirectory(src/eval)
 add_subdirectory(src/render)
 add_subdirectory(src/procedural)
+add_subdirectory(src/structure)
 add_subdirectory(src/solid)
 add_subdirectory(apps/anthesis)
 

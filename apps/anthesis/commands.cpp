@@ -18,16 +18,41 @@
 #include "procedural/garden.h"
 #include "procedural/params.h"
 #include "procedural/presets.h"
+#include "render/render.h"
 #include "solid/solid.h"
+#include "structure/document.h"
+#include <nlohmann/json.hpp>
 
 namespace anthesis::cli {
 
-namespace {
 void check_output_folder(const std::string& path) {
   const std::filesystem::path parent = std::filesystem::path(path).parent_path();
   if (!parent.empty() && !std::filesystem::is_directory(parent))
     throw IoError(path + ": folder '" + parent.string() + "' does not exist");
 }
+
+flower::Plant read_model(const std::string& path) {
+  if (core::file_extension(path) == "json") {
+    const std::string text = core::read_text_file(path);
+    // A sketch document (strokes and diagrams) builds its plant; other JSON is a plant file.
+    const auto j = nlohmann::json::parse(text, nullptr, false);
+    if (j.is_object() && j.contains("components")) return structure::build_plant(structure::sketch_from_json(text, path));
+  }
+  return io::read_plant(path);
+}
+
+void write_model(const flower::Plant& plant, const std::string& path) {
+  if (core::file_extension(path) == "png") {
+    render::RenderOptions o;
+    o.width = 640;
+    o.height = 640;
+    core::write_png(render::render_plant(plant, o), path);
+  } else {
+    io::write_plant(plant, path);
+  }
+}
+
+namespace {
 
 procedural::ParamSet load_params(const ParamArgs& a) {
   procedural::ParamSet p = procedural::preset_params(a.preset);
@@ -137,7 +162,7 @@ int run_render(const RenderArgs& a) {
   else
     throw InputError("--projection = " + a.projection + " is not perspective or orthographic");
   o.background = render::parse_color(a.background);
-  const flower::Plant plant = io::read_plant(a.input);
+  const flower::Plant plant = read_model(a.input);
   core::write_png(render::render_plant(plant, o), a.output);
   std::cerr << "wrote " << a.output << " (" << o.width << " x " << o.height << ")\n";
   return 0;
@@ -172,7 +197,7 @@ int run_solid(const SolidArgs& a) {
   if (ext != ".stl" && ext != ".3mf" && ext != ".ply")
     throw InputError(a.output + ": a solid is written as .stl, .3mf or .ply, not '" + ext + "'");
   check_output_folder(a.output);
-  const flower::Plant plant = a.input.empty() ? procedural::generate_flower(load_params(a.params), a.seed) : io::read_plant(a.input);
+  const flower::Plant plant = a.input.empty() ? procedural::generate_flower(load_params(a.params), a.seed) : read_model(a.input);
   solid::SolidOptions o;
   o.scale = a.scale;
   o.min_thickness = a.min_thickness;

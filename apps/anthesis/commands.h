@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "flower/plant.h"
 #include "render/render.h"
 
 namespace anthesis::cli {
@@ -89,5 +90,31 @@ struct SolidArgs {
   double voxel = 0.0;
 };
 int run_solid(const SolidArgs& a);
+
+struct DiagramArgs {
+  std::string input;                ///< diagram JSON (inflorescence or floral); empty: --preset or --floral
+  std::string preset;               ///< a named inflorescence (raceme, panicle, ...)
+  bool floral = false;              ///< start from the default floral diagram
+  std::vector<std::string> edits;   ///< edit operations, in order
+  std::string components;           ///< sketch JSON or example name whose components are mapped
+  std::vector<std::string> outputs; ///< .json (the diagram), a model (.glb ...), or .png
+};
+int run_diagram(const DiagramArgs& a);
+
+struct SketchArgs {
+  std::string input;                ///< sketch JSON; empty: --example
+  std::string example;              ///< a built-in sketch
+  std::vector<std::string> outputs; ///< models (.glb .gltf .obj .ply .stl .json) or .png
+  std::string write_strokes;        ///< also write the sketch document (strokes) here
+  bool no_lod = false;
+};
+int run_sketch(const SketchArgs& a);
+
+// Shared by the commands.
+void check_output_folder(const std::string& path);
+/// A model, plant JSON or sketch document (JSON with "components").
+flower::Plant read_model(const std::string& path);
+/// Any model format io::write_plant writes, or a PNG preview.
+void write_model(const flower::Plant& plant, const std::string& path);
 
 }  // namespace anthesis::cli

@@ -104,6 +104,27 @@ int main(int argc, char** argv) {
   sd->add_option("--voxel", so.voxel, "Voxel size of the level-set union, mm (default: a third of the min thickness)")
       ->check(CLI::Range(0.0, 100.0));
 
+  cli::DiagramArgs dg;
+  auto* dgc = app.add_subcommand("diagram", "Build and edit an inflorescence or floral diagram (paper 002 gestures)");
+  dgc->add_option("input", dg.input, "Diagram JSON (inflorescence, or floral with \"whorls\")")->check(CLI::ExistingFile);
+  dgc->add_option("--preset", dg.preset, "A named inflorescence: raceme umbel dichasium drepanium spike corymb panicle "
+                                         "compound-raceme compound-umbel cincinnus raceme-of-umbels drepanium-of-dichasia");
+  dgc->add_flag("--floral", dg.floral, "Start from the default floral diagram");
+  dgc->add_option("--edit", dg.edits,
+                  "Edit, in order; repeatable. Inflorescence: [LEVEL:]NAME[@BRANCH]=VALUE (Hs Hb Hd Lb av ar Rb rL rR N), "
+                  "move-bottom=DY, translate=X,Y,Z, drag-flower@B=X,Y,Z, engraft@B=PRESET|FILE. Floral: petal.size=V, "
+                  "stamen[2].rotation=V, ring1.count=V, pistil.size=V, center=DX,DZ");
+  dgc->add_option("--components", dg.components, "Sketch JSON or built-in sketch whose components are mapped onto the diagram");
+  dgc->add_option("-o,--output", dg.outputs, "Output: .json (the diagram), a model (.glb .gltf .obj .ply .stl) or .png")->required();
+
+  cli::SketchArgs sk;
+  auto* skc = app.add_subcommand("sketch", "Build a flower from strokes and diagrams (a sketch JSON) and write it");
+  skc->add_option("input", sk.input, "Sketch JSON: components' strokes, floral diagram, inflorescence")->check(CLI::ExistingFile);
+  skc->add_option("--example", sk.example, "A built-in sketch: lily, lily-panicle, bellflower-raceme");
+  skc->add_option("-o,--output", sk.outputs, "Output model (.glb .gltf .obj .ply .stl .json) or .png; repeatable")->required();
+  skc->add_option("--write-strokes", sk.write_strokes, "Also write the sketch document (strokes and diagrams) as JSON");
+  skc->add_flag("--no-lod", sk.no_lod, "Do not simplify components by the size of their destination");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& err) {
@@ -119,6 +140,8 @@ int main(int argc, char** argv) {
     if (*e) return cli::run_eval(ev);
     if (*v) return cli::run_validate(val);
     if (*sd) return cli::run_solid(so);
+    if (*dgc) return cli::run_diagram(dg);
+    if (*skc) return cli::run_sketch(sk);
   } catch (const InputError& err) {
     return fail(err.what());
   } catch (const FormatError& err) {

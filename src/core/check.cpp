@@ -2,11 +2,36 @@
 
 #include "core/error.h"
 
+#include <algorithm>
+
 namespace anthesis::core {
 
 void require_range(const std::string& name, double value, double lo, double hi) {
   if (!(value >= lo && value <= hi))
     throw InputError(name + " = " + std::to_string(value) + " is outside [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+}
+
+size_t edit_distance(std::string_view a, std::string_view b) {
+  std::vector<size_t> prev(b.size() + 1), cur(b.size() + 1);
+  for (size_t j = 0; j <= b.size(); ++j) prev[j] = j;
+  for (size_t i = 1; i <= a.size(); ++i) {
+    cur[0] = i;
+    for (size_t j = 1; j <= b.size(); ++j)
+      cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + (a[i - 1] == b[j - 1] ? 0 : 1)});
+    std::swap(prev, cur);
+  }
+  return prev[b.size()];
+}
+
+std::string did_you_mean(std::string_view name, const std::vector<std::string>& candidates) {
+  const std::string* best = nullptr;
+  size_t best_d = 0;
+  for (const std::string& c : candidates) {
+    const size_t d = edit_distance(name, c);
+    if (!best || d < best_d) best = &c, best_d = d;
+  }
+  if (!best || best_d > std::max<size_t>(2, name.size() / 3)) return "";
+  return " (did you mean '" + *best + "'?)";
 }
 
 }  // namespace anthesis::core

@@ -1,11 +1,20 @@
 #pragma once
 /// Argument checks shared by the modules: one message format for every range error.
 #include <string>
+#include <string_view>
+#include <vector>
 
 namespace anthesis::core {
 
 /// Throws InputError "<name> = <value> is outside [<lo>, <hi>]" unless lo <= value <= hi;
 /// NaN is always outside.
 void require_range(const std::string& name, double value, double lo, double hi);
+
+/// Levenshtein distance (insertions, deletions, substitutions), for did-you-mean messages.
+size_t edit_distance(std::string_view a, std::string_view b);
+
+/// " (did you mean 'x'?)" for the candidate closest to `name` when it is within a third of
+/// the name's length (at least 2 edits), else "".
+std::string did_you_mean(std::string_view name, const std::vector<std::string>& candidates);
 
 }  // namespace anthesis::core

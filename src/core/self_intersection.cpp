@@ -22,6 +22,10 @@ struct Finished {};
 }  // namespace
 
 std::vector<std::pair<int, int>> self_intersecting_pairs(const TriangleMesh& mesh, size_t limit) {
+  return self_intersecting_pairs_of(mesh, {}, limit);
+}
+
+std::vector<std::pair<int, int>> self_intersecting_pairs_of(const TriangleMesh& mesh, const std::vector<int>& only, size_t limit) {
   std::vector<Point> pts;
   pts.reserve(mesh.positions.size());
   for (const auto& p : mesh.positions) pts.emplace_back(p.x(), p.y(), p.z());
@@ -79,10 +83,25 @@ std::vector<std::pair<int, int>> self_intersecting_pairs(const TriangleMesh& mes
     }
   };
   try {
-    CGAL::box_self_intersection_d(boxes.begin(), boxes.end(), test);
+    if (only.empty()) {
+      CGAL::box_self_intersection_d(boxes.begin(), boxes.end(), test);
+    } else {
+      // The chosen triangles against all: far cheaper than all against all when few are chosen.
+      std::vector<Box> chosen;
+      for (int t : only) {
+        if (t < 0 || t >= mesh.triangle_count()) continue;
+        const auto& f = mesh.triangles[t];
+        const Tri tri(pts[f[0]], pts[f[1]], pts[f[2]]);
+        if (!tri.is_degenerate()) chosen.emplace_back(tri.bbox(), &ids[t]);
+      }
+      CGAL::box_intersection_d(chosen.begin(), chosen.end(), boxes.begin(), boxes.end(), [&](const Box& a, const Box& b) {
+        if (*a.handle() != *b.handle()) test(a, b);
+      });
+    }
   } catch (const Finished&) {
   }
   std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
   return out;
 }
 

@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "core/check.h"
 #include "core/error.h"
 
 namespace anthesis::procedural {
@@ -165,18 +166,6 @@ size_t value_count(const ParamSpec& s) {
 
 bool is_integral(ParamType t) { return t == T::Int || t == T::IntList || t == T::Bool; }
 
-size_t edit_distance(std::string_view a, std::string_view b) {
-  std::vector<size_t> prev(b.size() + 1), cur(b.size() + 1);
-  for (size_t j = 0; j <= b.size(); ++j) prev[j] = j;
-  for (size_t i = 1; i <= a.size(); ++i) {
-    cur[0] = i;
-    for (size_t j = 1; j <= b.size(); ++j)
-      cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + (a[i - 1] == b[j - 1] ? 0 : 1)});
-    std::swap(prev, cur);
-  }
-  return prev[b.size()];
-}
-
 std::string format_number(double v) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.6g", v);
@@ -226,7 +215,7 @@ std::vector<std::string> similar_param_names(std::string_view name, size_t count
   const std::string_view tail = name.substr(name.find('.') == std::string_view::npos ? 0 : name.find('.') + 1);
   for (const ParamSpec& s : parameter_schema()) {
     const std::string_view stail = std::string_view(s.name).substr(s.name.find('.') + 1);
-    const size_t d = std::min(edit_distance(name, s.name), edit_distance(tail, stail) + 1);
+    const size_t d = std::min(core::edit_distance(name, s.name), core::edit_distance(tail, stail) + 1);
     scored.emplace_back(d, s.name);
   }
   std::stable_sort(scored.begin(), scored.end(), [](const auto& a, const auto& b) { return a.first < b.first; });

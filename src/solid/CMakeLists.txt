@@ -4,7 +4,7 @@ find_package(OpenVDB REQUIRED)
 anthesis_module(solid
   SOURCES inflate.cpp boolean.cpp volumetric.cpp solid.cpp
   PUBLIC anthesis::flower
-  PRIVATE anthesis::eval CGAL::CGAL OpenVDB::openvdb)
+  PRIVATE anthesis::eval CGAL::CGAL OpenVDB::openvdb TBB::tbb)
 # GCC 12 with the sanitizers reports false -Wmaybe-uninitialized inside CGAL's kernel headers
 # (boost::optional and std::pair of CGAL objects) in this file's instantiations.
 set_source_files_properties(boolean.cpp PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)

@@ -22,6 +22,12 @@
 #include <CGAL/Surface_mesh_simplification/edge_collapse.h>
 
 #include <algorithm>
+#include <tbb/parallel_for.h>
+
+#ifndef CGAL_HAS_THREADS
+#error "exact_union_grouped unites groups in parallel: CGAL must be built with thread support"
+#endif
+#include <map>
 
 namespace anthesis::solid {
 
@@ -103,18 +109,21 @@ std::optional<core::TriangleMesh> exact_union(const core::TriangleMesh& a, const
   return exact_union_all({a, b});
 }
 
-std::optional<core::TriangleMesh> exact_union_all(std::vector<core::TriangleMesh> parts) {
-  std::erase_if(parts, [](const core::TriangleMesh& m) { return m.empty(); });
-  if (parts.empty()) return core::TriangleMesh{};
-  std::vector<Node> nodes(parts.size());
-  for (size_t i = 0; i < parts.size(); ++i) {
-    if (!to_surface_mesh(parts[i], nodes[i].mesh) || !CGAL::is_closed(nodes[i].mesh)) return std::nullopt;
-    nodes[i].box = parts[i].bounds();
-    const double hair = 1e-9 * std::max(1.0, nodes[i].box.diagonal());
-    nodes[i].box.min.array() -= hair;
-    nodes[i].box.max.array() += hair;
-  }
-  parts.clear();
+namespace {
+
+std::optional<Node> to_node(const core::TriangleMesh& part) {
+  Node n;
+  if (!to_surface_mesh(part, n.mesh) || !CGAL::is_closed(n.mesh)) return std::nullopt;
+  n.box = part.bounds();
+  const double hair = 1e-9 * std::max(1.0, n.box.diagonal());
+  n.box.min.array() -= hair;
+  n.box.max.array() += hair;
+  return n;
+}
+
+/// Balanced tree of pairwise unions; disjoint boxes are concatenated.
+std::optional<Node> union_nodes(std::vector<Node> nodes) {
+  if (nodes.empty()) return Node{};
   while (nodes.size() > 1) {
     std::vector<Node> next;
     for (size_t i = 0; i + 1 < nodes.size(); i += 2) {
@@ -134,7 +143,71 @@ std::optional<core::TriangleMesh> exact_union_all(std::vector<core::TriangleMesh
     if (nodes.size() % 2) next.push_back(std::move(nodes.back()));
     nodes = std::move(next);
   }
-  return from_surface_mesh(nodes.front().mesh);
+  return std::move(nodes.front());
+}
+
+}  // namespace
+
+std::optional<core::TriangleMesh> exact_union_all(std::vector<core::TriangleMesh> parts) {
+  return exact_union_grouped(std::move(parts), {});
+}
+
+std::optional<core::TriangleMesh> exact_union_grouped(std::vector<core::TriangleMesh> parts, const std::vector<int>& groups) {
+  std::vector<int> g = groups;
+  g.resize(parts.size(), -1);
+  std::map<int, std::vector<Node>> grouped;
+  std::vector<Node> rest;
+  for (size_t i = 0; i < parts.size(); ++i) {
+    if (parts[i].empty()) continue;
+    std::optional<Node> n = to_node(parts[i]);
+    if (!n) return std::nullopt;
+    (g[i] >= 0 ? grouped[g[i]] : rest).push_back(std::move(*n));
+  }
+  parts.clear();
+  if (grouped.empty() && rest.empty()) return core::TriangleMesh{};
+  // Each group (a flower) on its own: small unions, near each other.
+  // Groups are independent meshes: united in parallel (CGAL's lazy exact kernel is thread
+  // safe with CGAL_HAS_THREADS; no mesh is shared between tasks).
+  std::vector<std::vector<Node>*> work;
+  for (auto& [id, nodes] : grouped) work.push_back(&nodes);
+  std::vector<std::optional<Node>> results(work.size());
+  tbb::parallel_for(size_t{0}, work.size(), [&](size_t k) { results[k] = union_nodes(std::move(*work[k])); });
+  std::vector<Node> united;
+  for (auto& u : results) {
+    if (!u) return std::nullopt;
+    united.push_back(std::move(*u));
+  }
+  // Groups whose boxes are disjoint share a layer, concatenated: the union with the rest then
+  // handles each large mesh once instead of once a tree level.
+  std::sort(united.begin(), united.end(), [](const Node& a, const Node& b) { return a.box.diagonal() > b.box.diagonal(); });
+  std::vector<std::vector<Node*>> layers;
+  for (Node& n : united) {
+    bool placed = false;
+    for (auto& layer : layers)
+      if (std::none_of(layer.begin(), layer.end(), [&](const Node* m) { return boxes_overlap(m->box, n.box); })) {
+        layer.push_back(&n);
+        placed = true;
+        break;
+      }
+    if (!placed) layers.push_back({&n});
+  }
+  std::vector<Node> top;
+  if (!rest.empty()) {
+    std::optional<Node> r = union_nodes(std::move(rest));
+    if (!r) return std::nullopt;
+    top.push_back(std::move(*r));
+  }
+  for (auto& layer : layers) {
+    Node l;
+    for (Node* n : layer) {
+      l.mesh += n->mesh;
+      l.box.add(n->box);
+    }
+    top.push_back(std::move(l));
+  }
+  std::optional<Node> all = union_nodes(std::move(top));
+  if (!all) return std::nullopt;
+  return from_surface_mesh(all->mesh);
 }
 
 std::optional<core::TriangleMesh> repair_operand(const core::TriangleMesh& mesh) {
@@ -158,6 +231,18 @@ std::optional<core::TriangleMesh> remove_self_intersections(const core::Triangle
     if (!PMP::experimental::remove_self_intersections(sm)) return std::nullopt;
   } catch (const std::exception&) {
     return std::nullopt;
+  }
+  sm.collect_garbage();
+  return from_surface_mesh(sm);
+}
+
+core::TriangleMesh remove_slivers(const core::TriangleMesh& mesh, double max_collapse) {
+  Mesh sm;
+  if (!to_surface_mesh(mesh, sm)) return mesh;
+  try {
+    PMP::experimental::remove_almost_degenerate_faces(sm, std::cos(179.0 * CGAL_PI / 180.0), 1000.0, max_collapse);
+  } catch (const std::exception&) {
+    return mesh;
   }
   sm.collect_garbage();
   return from_surface_mesh(sm);

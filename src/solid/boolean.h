@@ -26,6 +26,18 @@ std::optional<core::TriangleMesh> exact_union(const core::TriangleMesh& a, const
 /// not overlap are joined by concatenation (their union is both). Nothing when a step fails.
 std::optional<core::TriangleMesh> exact_union_all(std::vector<core::TriangleMesh> parts);
 
+/// The same, hierarchically: parts with the same group id >= 0 (one flower) are united first;
+/// groups whose boxes are disjoint are then concatenated into layers, and the layers united
+/// with the parts of no group (stems, struts). `groups` has one id a part, or is shorter (the
+/// rest are -1).
+std::optional<core::TriangleMesh> exact_union_grouped(std::vector<core::TriangleMesh> parts, const std::vector<int>& groups);
+
+/// Flips or collapses near-degenerate triangles (CGAL's almost-degenerate face removal): caps
+/// with an angle over 179 degrees and needles whose longest edge is over 1000 times the
+/// shortest, collapsing no edge longer than `max_collapse`. Rounding such triangles to float32
+/// would make their corners collinear. Returns the mesh unchanged when CGAL cannot.
+core::TriangleMesh remove_slivers(const core::TriangleMesh& mesh, double max_collapse);
+
 /// Collapses every edge shorter than `min_edge`, shortest first, where the collapse keeps the
 /// surface manifold (CGAL's edge-collapse simplification): the slivers a boolean leaves along
 /// its intersection curves, which would fold when the vertices are rounded to the float32 of

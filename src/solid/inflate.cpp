@@ -58,10 +58,21 @@ core::TriangleMesh inflate_sheet(const core::TriangleMesh& sheet, const InflateO
   const double half_min = 0.5 * opt.min_thickness;
   for (double& x : dis) x = std::max(x, half_min);
 
+  std::vector<core::Vec3> dir = s.normals;
+  for (int it = 0; it < opt.normal_smoothing; ++it) {
+    std::vector<core::Vec3> next = dir;
+    for (size_t i = 0; i < n; ++i) {
+      core::Vec3 sum = dir[i];
+      for (int w : adj[i]) sum += dir[w];
+      if (sum.norm() > 0.0) next[i] = sum.normalized();
+    }
+    dir = std::move(next);
+  }
+
   core::TriangleMesh out;
   std::vector<int> top(n), bottom(n);
-  for (size_t i = 0; i < n; ++i) top[i] = out.add_vertex(s.positions[i] + dis[i] * s.normals[i]);
-  for (size_t i = 0; i < n; ++i) bottom[i] = dis[i] > 0.0 ? out.add_vertex(s.positions[i] - dis[i] * s.normals[i]) : top[i];
+  for (size_t i = 0; i < n; ++i) top[i] = out.add_vertex(s.positions[i] + dis[i] * dir[i]);
+  for (size_t i = 0; i < n; ++i) bottom[i] = dis[i] > 0.0 ? out.add_vertex(s.positions[i] - dis[i] * dir[i]) : top[i];
   for (const core::Triangle& t : s.triangles) {
     out.add_triangle(top[t[0]], top[t[1]], top[t[2]]);
     out.add_triangle(bottom[t[0]], bottom[t[2]], bottom[t[1]]);

@@ -11,6 +11,10 @@ struct InflateOptions {
   /// Smallest wall, in the mesh's units: every point of the solid is at least this thick, the
   /// rim included (0 lets the two faces meet in a knife edge, as the paper does).
   double min_thickness = 0.0;
+  /// Smoothing passes over the offset directions (vertex normals averaged with their
+  /// neighbours'): a wall thicker than the sheet's curvature radius (a small, cupped petal
+  /// printed at a 0.8 mm floor) would otherwise fold through itself.
+  int normal_smoothing = 0;
 };
 
 /// Offsets the sheet to both sides into a closed, outward-oriented solid. Fig. 8 on a B-spline

@@ -44,20 +44,35 @@ namespace {
 constexpr size_t kMaxExactPieces = 32;
 
 /// Pushes vertices nearer than r to the polyline out to r, across it.
+/// Pushes the vertices of a tube that lie closer than r to its axis out to r. Only a piece
+/// that runs along the axis is a tube of it: one three quarters of whose vertices have their
+/// nearest axis point inside the axis, not at an end (an anther that a filament's axis enters
+/// has half of them beyond the axis' end).
 void thicken_about(TriangleMesh& m, const std::vector<Vec3>& axis, double r) {
   if (axis.size() < 2 || r <= 0.0) return;
-  for (Vec3& p : m.positions) {
+  std::vector<Vec3> feet(m.positions.size());
+  std::vector<double> dist(m.positions.size());
+  size_t inside = 0;
+  for (size_t k = 0; k < m.positions.size(); ++k) {
+    const Vec3& p = m.positions[k];
     double best = std::numeric_limits<double>::infinity();
-    Vec3 foot = p;
+    bool interior = false;
     for (size_t i = 1; i < axis.size(); ++i) {
       const Vec3 ab = axis[i] - axis[i - 1];
       const double t = std::clamp((p - axis[i - 1]).dot(ab) / std::max(ab.squaredNorm(), 1e-300), 0.0, 1.0);
       const Vec3 f = axis[i - 1] + t * ab;
       const double d = (p - f).norm();
-      if (d < best) best = d, foot = f;
+      if (d < best) {
+        best = d, feet[k] = f;
+        interior = !((i == 1 && t <= 0.0) || (i + 1 == axis.size() && t >= 1.0));
+      }
     }
-    if (best < r && best > 1e-9 * r) p = foot + (p - foot) * (r / best);
+    dist[k] = best;
+    inside += interior ? 1 : 0;
   }
+  if (4 * inside < 3 * m.positions.size()) return;
+  for (size_t k = 0; k < m.positions.size(); ++k)
+    if (dist[k] < r && dist[k] > 1e-9 * r) m.positions[k] = feet[k] + (m.positions[k] - feet[k]) * (r / dist[k]);
 }
 
 TriangleMesh positions_only(const TriangleMesh& m) {
@@ -165,10 +180,11 @@ TriangleMesh fill_voids(const TriangleMesh& m) {
   return out;
 }
 
-/// The mesh as STL and 3MF will hold it: voids filled, slivers collapsed (edges under 1e-6 of
-/// the size), positions rounded to float32; callers check it in that form.
+/// The mesh as STL and 3MF will hold it: voids filled, short edges collapsed (under 1e-6 of
+/// the size), needles and caps flipped or collapsed, positions rounded to float32; callers
+/// check it in that form.
 TriangleMesh printable(const TriangleMesh& m, double diag) {
-  TriangleMesh out = collapse_short_edges(fill_voids(m), 1e-6 * diag);
+  TriangleMesh out = remove_slivers(collapse_short_edges(fill_voids(m), 1e-6 * diag), 1e-4 * diag);
   for (Vec3& p : out.positions) p = p.cast<float>().cast<double>();
   return out;
 }
@@ -176,21 +192,29 @@ TriangleMesh printable(const TriangleMesh& m, double diag) {
 /// Moves the corners of crossing triangles inward along their normals by a few float32 steps
 /// at the model's size, rounds again, and repeats; true when no crossing is left.
 bool nudge_apart(TriangleMesh& m, double diag) {
+  // Only triangles at moved corners can cross anew: after the first full test, the rounds test
+  // those against all.
+  const std::vector<std::vector<int>> faces_at = core::vertex_faces(m);
+  std::vector<int> suspects;
   for (int round = 0; round < 6; ++round) {
-    const auto pairs = core::self_intersecting_pairs(m, 10000);
+    const auto pairs = round == 0 ? core::self_intersecting_pairs(m, 10000) : core::self_intersecting_pairs_of(m, suspects, 10000);
     if (pairs.empty()) return true;
     m.compute_normals();
     std::vector<char> moved(m.positions.size(), 0);
     const double step = 4e-7 * diag * (round + 1);
+    suspects.clear();
     for (const auto& [a, b] : pairs)
       for (int t : {a, b})
         for (int v : m.triangles[t])
           if (!moved[v]) {
             moved[v] = 1;
             m.positions[v] = (m.positions[v] - step * m.normals[v]).cast<float>().cast<double>();
+            suspects.insert(suspects.end(), faces_at[v].begin(), faces_at[v].end());
           }
+    std::sort(suspects.begin(), suspects.end());
+    suspects.erase(std::unique(suspects.begin(), suspects.end()), suspects.end());
   }
-  return core::self_intersecting_pairs(m, 1).empty();
+  return core::self_intersecting_pairs_of(m, suspects, 1).empty();
 }
 
 struct Check {
@@ -232,20 +256,20 @@ SolidResult make_solid(const flower::Plant& plant, const SolidOptions& opt) {
     TriangleMesh m = positions_only(o.mesh);
     m.transform(w);
     const bool shaft = o.kind == OrganKind::Stem || o.kind == OrganKind::Stamen || o.kind == OrganKind::Pistil;
-    if (shaft && t > 0.0) {
-      std::vector<Vec3> axis;
-      if (o.skeleton)
-        for (const Vec3& p : o.skeleton->points) axis.push_back((w * p.homogeneous()).head<3>());
-      thicken_about(m, axis, 0.5 * t);
-    }
+    std::vector<Vec3> axis;
+    if (shaft && t > 0.0 && o.skeleton)
+      for (const Vec3& p : o.skeleton->points) axis.push_back((w * p.homogeneous()).head<3>());
     for (TriangleMesh& c : core::split_components(m)) {
+      thicken_about(c, axis, 0.5 * t);
       const bool open = !core::boundary_loops(c).empty();
       TriangleMesh s;
       if (open && (flower::is_sheet(o.kind) || o.kind == OrganKind::Other)) {
         // A tightly curled sheet (a bud's petal) can fold through itself when thickened: thin
-        // it (down to an eighth of the ratio, never below the wall) until it does not.
-        for (double f = 1.0; f >= 0.125; f *= 0.5) {
-          s = inflate_sheet(c, {.ratio = opt.inflation * f, .smooth_iterations = 8, .min_thickness = t});
+        // it (down to an eighth of the ratio, never below the wall) and smooth the directions
+        // it is offset along until it does not.
+        const std::pair<double, int> tries[] = {{1.0, 0}, {0.5, 0}, {0.5, 8}, {0.25, 32}, {0.125, 128}};
+        for (const auto& [f, smooth] : tries) {
+          s = inflate_sheet(c, {.ratio = opt.inflation * f, .smooth_iterations = 8, .min_thickness = t, .normal_smoothing = smooth});
           if (core::self_intersecting_pairs(s, 1).empty()) break;
         }
       } else {
@@ -286,9 +310,21 @@ SolidResult make_solid(const flower::Plant& plant, const SolidOptions& opt) {
     ++res.connectors;
   }
 
+  // Each flower of an inflorescence is united on its own first (hierarchical union).
+  std::vector<int> flower_of(n, -1);
+  for (size_t f = 0; f < plant.inflorescence.flowers.size(); ++f) {
+    const int root = plant.inflorescence.flowers[f].root;
+    if (root >= 0 && root < static_cast<int>(n)) flower_of[static_cast<size_t>(root)] = static_cast<int>(f);
+  }
+  for (size_t i = 0; i < n; ++i)
+    if (flower_of[i] < 0 && plant.organs[i].parent >= 0) flower_of[i] = flower_of[static_cast<size_t>(plant.organs[i].parent)];
   std::vector<TriangleMesh> parts;
-  for (auto& v : pieces)
-    for (auto& p : v) parts.push_back(std::move(p));
+  std::vector<int> part_group;
+  for (size_t i = 0; i < n; ++i)
+    for (auto& p : pieces[i]) {
+      parts.push_back(std::move(p));
+      part_group.push_back(flower_of[i]);
+    }
   if (parts.empty()) throw InputError("solid: no organ gives a closed piece (every mesh is empty or degenerate)");
   for (auto& s : struts) parts.push_back(std::move(s));
   res.parts = static_cast<int>(parts.size());
@@ -335,13 +371,23 @@ SolidResult make_solid(const flower::Plant& plant, const SolidOptions& opt) {
         parts.push_back(contact_ball(c, std::max(0.5 * t, 1e-3 * all_diag), parts.size()));
         ++res.contacts;
       }
-      std::optional<TriangleMesh> u = exact_union_all(parts);
+      std::optional<TriangleMesh> u = exact_union_grouped(parts, part_group);
       if (u) *u = printable(*u, all_diag);
       // A further union takes the rounded mesh as an operand: only if it is a clean one.
-      auto operand = [&](const std::optional<TriangleMesh>& m) {
+      // Rounding can leave needles whose corners became collinear: CGAL's degenerate-face
+      // removal flips or collapses them, and the result is rounded and checked again.
+      auto operand = [&](std::optional<TriangleMesh>& m) {
         if (!m) return false;
         std::string w;
         if (is_boolean_operand(*m, &w)) return true;
+        if (w.find("degenerate") != std::string::npos)
+          if (std::optional<TriangleMesh> fixed = repair_operand(*m)) {
+            TriangleMesh r = printable(*fixed, all_diag);
+            if (is_boolean_operand(r, &w)) {
+              *m = std::move(r);
+              return true;
+            }
+          }
         res.fallback_reason = "the union, rounded, is " + w;
         return false;
       };
@@ -376,6 +422,15 @@ SolidResult make_solid(const flower::Plant& plant, const SolidOptions& opt) {
       }
       if (u) {
         Check c = check_solid(*u);
+        if (!c.ok && c.why.find("degenerate") != std::string::npos)
+          if (std::optional<TriangleMesh> fixed = repair_operand(*u)) {
+            TriangleMesh r = printable(*fixed, all_diag);
+            const Check c2 = check_solid(r);
+            if (c2.ok) {
+              *u = std::move(r);
+              c = c2;
+            }
+          }
         if (!c.ok && c.why.find("self-intersecting") != std::string::npos) {
           // Rounding to float32 made surfaces that nearly touch (a closed bud) cross: first
           // move the crossing triangles' corners inward by a few float steps, else let CGAL

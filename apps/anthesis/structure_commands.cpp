@@ -1,0 +1,120 @@
+// anthesis diagram and anthesis sketch: structure diagrams and stroke-built flowers.
+#include <cstdio>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "commands.h"
+#include "core/error.h"
+#include "core/file_io.h"
+#include "structure/document.h"
+#include "structure/edits.h"
+
+namespace anthesis::cli {
+
+namespace {
+
+structure::InflorescenceDiagram resolve_diagram(const std::string& value) {
+  if (core::file_extension(value) == "json") return structure::inflorescence_from_json(core::read_text_file(value), value);
+  return structure::named_inflorescence(value);
+}
+
+structure::SketchDocument load_components(const std::string& source) {
+  if (core::file_extension(source) == "json") return structure::sketch_from_json(core::read_text_file(source), source);
+  return structure::example_sketch(source);
+}
+
+int count_flowers(const structure::InflorescenceLayout& l) { return static_cast<int>(l.flowers.size()); }
+
+}  // namespace
+
+int run_diagram(const DiagramArgs& a) {
+  if (a.outputs.empty()) throw InputError("diagram: give at least one output (-o)");
+  for (const std::string& out : a.outputs) check_output_folder(out);
+  bool floral = a.floral;
+  structure::InflorescenceDiagram inf;
+  structure::FloralDiagram fl;
+  if (!a.input.empty()) {
+    if (!a.preset.empty()) throw InputError("diagram: give an input file or --preset, not both");
+    const std::string text = core::read_text_file(a.input);
+    const auto j = nlohmann::json::parse(text, nullptr, false);
+    if (j.is_discarded()) throw FormatError(a.input + ": not valid JSON");
+    floral = j.is_object() && (j.contains("whorls") || j.contains("pistil"));
+    if (floral)
+      fl = structure::floral_from_json(text, a.input);
+    else
+      inf = structure::inflorescence_from_json(text, a.input);
+  } else if (!a.preset.empty()) {
+    if (floral) throw InputError("diagram: --preset names an inflorescence; --floral starts a floral diagram");
+    inf = structure::named_inflorescence(a.preset);
+  } else if (!floral) {
+    inf = structure::named_inflorescence("raceme");
+  }
+  for (const std::string& e : a.edits) {
+    if (floral)
+      fl = structure::apply_edit(fl, e);
+    else
+      inf = structure::apply_edit(inf, e, resolve_diagram);
+  }
+
+  std::optional<structure::SketchDocument> comps;
+  if (!a.components.empty()) comps = load_components(a.components);
+  for (const std::string& out : a.outputs) {
+    if (core::file_extension(out) == "json") {
+      core::write_file_atomic(out, floral ? structure::floral_to_json(fl) : structure::inflorescence_to_json(inf));
+      std::cerr << "wrote " << out << "\n";
+      continue;
+    }
+    flower::Plant model;
+    if (floral) {
+      structure::SketchDocument doc = comps ? *comps : structure::example_sketch("lily");
+      doc.floral = fl;
+      doc.inflorescence.reset();
+      structure::ComponentSet set;
+      for (const auto& s : doc.components) set.components.push_back(structure::build_component(s));
+      model = structure::map_flower(set, fl, doc.mapping);
+      model.name = "floral diagram";
+    } else if (comps) {
+      structure::SketchDocument doc = *comps;
+      doc.inflorescence = inf;
+      model = structure::build_plant(doc);
+    } else {
+      model = structure::diagram_model(structure::layout(inf));
+    }
+    write_model(model, out);
+    std::cerr << "wrote " << out << " (" << model.organs.size() << " organs)\n";
+  }
+  if (floral) {
+    const auto sites = structure::layout(fl);
+    std::printf("floral diagram: %zu rings, %zu elements and a pistil\n", fl.whorls.size(), sites.size() - 1);
+  } else {
+    const structure::InflorescenceLayout l = structure::layout(inf);
+    std::printf("%s inflorescence%s: %zu axes, %d flowers\n", std::string(structure::inflorescence_type_name(inf.type)).c_str(),
+                inf.grafts.empty() ? "" : " (compound)", l.axes.size(), count_flowers(l));
+  }
+  return 0;
+}
+
+int run_sketch(const SketchArgs& a) {
+  if (a.outputs.empty()) throw InputError("sketch: give at least one output (-o)");
+  for (const std::string& out : a.outputs) check_output_folder(out);
+  if (!a.input.empty() && !a.example.empty()) throw InputError("sketch: give a strokes file or --example, not both");
+  structure::SketchDocument doc = a.input.empty() ? structure::example_sketch(a.example.empty() ? "lily" : a.example)
+                                                  : structure::sketch_from_json(core::read_text_file(a.input), a.input);
+  if (a.no_lod) doc.mapping.lod = false;
+  if (!a.write_strokes.empty()) {
+    check_output_folder(a.write_strokes);
+    core::write_file_atomic(a.write_strokes, structure::sketch_to_json(doc));
+    std::cerr << "wrote " << a.write_strokes << "\n";
+  }
+  const flower::Plant plant = structure::build_plant(doc);
+  int triangles = 0;
+  for (const auto& o : plant.organs) triangles += o.mesh.triangle_count();
+  for (const std::string& out : a.outputs) {
+    write_model(plant, out);
+    std::cerr << "wrote " << out << " (" << plant.organs.size() << " organs, " << plant.inflorescence.flowers.size() << " flowers, "
+              << triangles << " triangles)\n";
+  }
+  return 0;
+}
+
+}  // namespace anthesis::cli
