@@ -42,8 +42,18 @@ demo: build
 	$(ANTHESIS) solid out/flower.glb -o out/flower_solid.3mf
 	$(ANTHESIS) solid out/flower.glb -o out/flower_solid.stl
 	$(ANTHESIS) render out/flower_solid.stl -o out/flower_solid.png --elevation 30
+	@mkdir -p out/sketch
+	$(ANTHESIS) sketch --example lily --write-strokes out/sketch/lily_strokes.json -o out/sketch/lily.glb
+	$(ANTHESIS) render out/sketch/lily.glb -o out/sketch/lily.png --frame-flowers --elevation 35
+	$(ANTHESIS) solid out/sketch/lily_strokes.json -o out/sketch/lily_solid.3mf
+	$(ANTHESIS) diagram --preset panicle -o out/sketch/panicle_diagram.json -o out/sketch/panicle_diagram.png
+	$(ANTHESIS) sketch --example lily-panicle --write-strokes out/sketch/lily_panicle_strokes.json -o out/sketch/lily_panicle.glb
+	$(ANTHESIS) render out/sketch/lily_panicle.glb -o out/sketch/lily_panicle.png --elevation 10
+	$(ANTHESIS) solid out/sketch/lily_panicle_strokes.json -o out/sketch/lily_panicle_solid.3mf
+	$(ANTHESIS) render out/sketch/lily_panicle_solid.3mf -o out/sketch/lily_panicle_solid.png --elevation 10
 	@echo "demo: wrote out/flower.{glb,obj,stl,png}, out/gallery/*.{glb,png}, out/bloom.glb, out/garden.{glb,png},"
-	@echo "      out/flower_solid.{3mf,stl,png} (one watertight solid, millimetres, life size)"
+	@echo "      out/flower_solid.{3mf,stl,png} (one watertight solid, millimetres, life size),"
+	@echo "      out/sketch/: a flower sketched from strokes, a compound inflorescence (panicle) and their solids"
 
 bench: build
 	$(BUILD)/bin/anthesis_bench

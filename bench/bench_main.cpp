@@ -11,6 +11,7 @@
 #include "procedural/presets.h"
 #include "render/render.h"
 #include "solid/solid.h"
+#include "structure/document.h"
 
 using namespace anthesis;
 
@@ -131,5 +132,30 @@ static void BM_SolidFlower(benchmark::State& state, const char* name) {
 BENCHMARK_CAPTURE(BM_SolidFlower, default, "default")->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_SolidFlower, tulip, "tulip")->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_SolidFlower, rose, "rose")->Unit(benchmark::kMillisecond);
+
+static void BM_SolidSketch(benchmark::State& state, const char* name) {
+  // The sketched lily alone, and mapped onto a 20-flower panicle (the 2 s goal).
+  const flower::Plant p = structure::build_plant(structure::example_sketch(name));
+  int tris = 0, parts = 0;
+  for (auto _ : state) {
+    const solid::SolidResult r = solid::make_solid(p);
+    tris = r.mesh.triangle_count();
+    parts = r.parts;
+  }
+  state.counters["organs"] = static_cast<double>(p.organs.size());
+  state.counters["flowers"] = static_cast<double>(p.inflorescence.flowers.size());
+  state.counters["parts"] = parts;
+  state.counters["triangles"] = tris;
+}
+BENCHMARK_CAPTURE(BM_SolidSketch, lily, "lily")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_SolidSketch, lily_panicle, "lily-panicle")->Unit(benchmark::kMillisecond)->Iterations(2);
+
+static void BM_SketchToPlant(benchmark::State& state, const char* name) {
+  // Strokes to components, mapped onto the diagrams (with levels of detail).
+  const structure::SketchDocument doc = structure::example_sketch(name);
+  for (auto _ : state) benchmark::DoNotOptimize(structure::build_plant(doc));
+}
+BENCHMARK_CAPTURE(BM_SketchToPlant, lily, "lily")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_SketchToPlant, lily_panicle, "lily-panicle")->Unit(benchmark::kMillisecond);
 
 BENCHMARK_MAIN();

@@ -178,3 +178,54 @@ TEST(Cli, SolidWritesAPrintableThreeMfAndStlInMillimetres) {
   EXPECT_NE(neg.status, 0);
   EXPECT_FALSE(std::filesystem::exists(dir.file("t.stl")));
 }
+
+TEST(Cli, DiagramBuildsEditsAndWritesDiagrams) {
+  test::ScratchDir dir;
+  // A preset, two gestures and an engraft, written as JSON and read back.
+  const CliRun d = run("diagram --preset raceme --edit Hs=0.4 --edit Lb@2=0.09 --edit engraft@1=umbel -o " + dir.file("r.json") +
+                       " -o " + dir.file("r.glb"));
+  ASSERT_EQ(d.status, 0) << d.out;
+  EXPECT_NE(d.out.find("raceme inflorescence (compound): 18 axes, 16 flowers"), std::string::npos) << d.out;
+  const std::string json = core::read_text_file(dir.file("r.json"));
+  EXPECT_NE(json.find("\"Hs\": 0.4"), std::string::npos) << json;
+  const flower::Plant model = io::read_plant(dir.file("r.glb"));
+  EXPECT_EQ(model.count(flower::OrganKind::Other), 16);  // a sphere a flower
+  // The JSON edits further; a constraint broken by an edit is refused by name, nothing written.
+  const CliRun e = run("diagram " + dir.file("r.json") + " --edit Hb=0.05 -o " + dir.file("r2.json"));
+  EXPECT_EQ(e.status, 0) << e.out;
+  const CliRun bad = run("diagram " + dir.file("r.json") + " --edit Hs=0.2 -o " + dir.file("bad.json"));
+  EXPECT_EQ(bad.status, 1);
+  EXPECT_NE(bad.out.find("must be within the stem height"), std::string::npos) << bad.out;
+  EXPECT_FALSE(std::filesystem::exists(dir.file("bad.json")));
+  const CliRun unk = run("diagram --preset panical -o " + dir.file("x.json"));
+  EXPECT_NE(unk.out.find("did you mean 'panicle'"), std::string::npos) << unk.out;
+  // A floral diagram, edited, mapped with the built-in lily's components.
+  const CliRun f = run("diagram --floral --edit petal.count=5 --edit stamen.size=0.01 -o " + dir.file("f.json") + " -o " +
+                       dir.file("f.glb"));
+  ASSERT_EQ(f.status, 0) << f.out;
+  EXPECT_NE(f.out.find("floral diagram: 2 rings, 11 elements and a pistil"), std::string::npos) << f.out;
+  EXPECT_EQ(io::read_plant(dir.file("f.glb")).count(flower::OrganKind::Petal), 5);
+}
+
+TEST(Cli, SketchBuildsAFlowerFromStrokesAndItsSolid) {
+  test::ScratchDir dir;
+  const CliRun s = run("sketch --example lily --write-strokes " + dir.file("lily.json") + " -o " + dir.file("lily.glb"));
+  ASSERT_EQ(s.status, 0) << s.out;
+  const flower::Plant p = io::read_plant(dir.file("lily.glb"));
+  EXPECT_EQ(p.count(flower::OrganKind::Petal), 6);
+  EXPECT_EQ(p.count(flower::OrganKind::Stamen), 6);
+  // The strokes file builds the same flower; the solid command takes it directly.
+  const CliRun again = run("sketch " + dir.file("lily.json") + " -o " + dir.file("again.obj"));
+  ASSERT_EQ(again.status, 0) << again.out;
+  EXPECT_EQ(io::read_plant(dir.file("again.obj")).organs.size(), p.organs.size());
+  const CliRun solid = run("solid " + dir.file("lily.json") + " -o " + dir.file("lily.3mf"));
+  ASSERT_EQ(solid.status, 0) << solid.out;
+  EXPECT_NE(solid.out.find("exact union"), std::string::npos) << solid.out;
+  EXPECT_EQ(run("validate --solid " + dir.file("lily.3mf")).status, 0);
+  // A broken strokes file names the field.
+  core::write_file_atomic(dir.file("bad.json"), std::string(R"({"components": [{"kind": "petal", "strokes": [[[0, 0]]]}]})"));
+  const CliRun bad = run("sketch " + dir.file("bad.json") + " -o " + dir.file("bad.glb"));
+  EXPECT_EQ(bad.status, 1);
+  EXPECT_NE(bad.out.find("needs 2 strokes"), std::string::npos) << bad.out;
+  EXPECT_FALSE(std::filesystem::exists(dir.file("bad.glb")));
+}

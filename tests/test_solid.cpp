@@ -21,6 +21,7 @@
 #include "solid/inflate.h"
 #include "solid/solid.h"
 #include "solid/volumetric.h"
+#include "structure/document.h"
 
 using namespace anthesis;
 using core::TriangleMesh;
@@ -187,15 +188,17 @@ void expect_printable(const flower::Plant& p, const std::string& what, const sol
   const auto t0 = std::chrono::steady_clock::now();
   ASSERT_NO_THROW(r = solid::make_solid(p, o)) << what;
   const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-  std::fprintf(stderr, "%-16s %-10s %7d triangles %4d parts %3d struts %8.0f ms\n", what.c_str(), r.method.c_str(), r.mesh.triangle_count(),
-               r.parts, r.connectors, ms);
+  std::fprintf(stderr, "%-16s %-10s %7d triangles %4d parts %3d struts %8.0f ms%s%s\n", what.c_str(), r.method.c_str(),
+               r.mesh.triangle_count(), r.parts, r.connectors, ms, r.fallback_reason.empty() ? "" : ": ", r.fallback_reason.c_str());
   expect_clean_solid(r.mesh, what);
   // Merging keeps the flower's shape: the solid's surface lies on the organs, offset by the
   // inflation (Fig. 8: up to diagonal / 40 a side, about 1 mm for a 4 cm petal, at least half the
   // 0.8 mm wall), but for the seams, struts and thickened filaments; so its mean and RMS
   // distance to the zero-thickness organs stay about that offset.
+  // The merge seams (struts and contact balls) are left out: they are compared with themselves.
   TriangleMesh source = p.merged_mesh();
   source.transform(core::Mat4(core::Vec4(1000.0 * o.scale, 1000.0 * o.scale, 1000.0 * o.scale, 1.0).asDiagonal()));
+  source.append(r.joins);
   eval::DistanceOptions d;
   d.samples = 20000;
   const eval::DistanceReport c = eval::compare_meshes(source, r.mesh, d);
@@ -230,25 +233,71 @@ TEST(Solid, EveryPresetBecomesOneSolid) {
   for (const std::string& name : names) expect_printable(procedural::generate_flower(procedural::preset_params(name)), name);
 }
 
-TEST(Solid, RandomFlowersBecomeOneSolid) {
-  // Random parameter sets, a third of each preset varied (as the generator's own tests do).
-  core::Random rng(77);
-  const std::vector<std::string> names = {"default", "tulip", "poppy", "camellia", "cosmos", "bud"};
+/// 100 random parameter sets in 10 shards (one ctest each, so they run side by side): a third
+/// of a preset's petal, leaf and stamen values drawn anew, as the generator's own tests do.
+/// The sunflower and gerbera (hundreds of florets, 3-40 s a solid) are left to EveryPreset.
+class RandomSolid : public ::testing::TestWithParam<int> {};
+
+TEST_P(RandomSolid, BecomesOneSolid) {
+  const int shard = GetParam();
+  // The bud (petals pressed together, 0.4-70 s a random set) is left to EveryPreset.
+  const std::vector<std::string> names = {"default", "tulip", "poppy", "camellia", "cosmos", "lily", "magnolia", "plumeria", "rose", "daisy"};
 #if defined(__SANITIZE_ADDRESS__)
-  const size_t count = 1;
+  const int count = shard < 2 ? 1 : 0;  // ten times slower: two sets there
 #else
-  const size_t count = names.size();
+  const int count = 10;
 #endif
-  for (size_t i = 0; i < count; ++i) {
-    procedural::ParamSet p = procedural::preset_params(names[i]);
+  // ANTHESIS_RANDOM_SET=N runs set N alone (in its shard), to look at one case.
+  const char* only = std::getenv("ANTHESIS_RANDOM_SET");
+  for (int k = 0; k < count; ++k) {
+    const int index = shard * 10 + k;
+    if (only && std::atoi(only) != index) continue;
+    core::Random rng(1000 + static_cast<uint64_t>(index));
+    const std::string& name = names[static_cast<size_t>(index) % names.size()];
+    procedural::ParamSet p = procedural::preset_params(name);
     for (const procedural::ParamSpec& spec : procedural::parameter_schema()) {
       if (rng.uniform() > 0.3 || spec.type != procedural::ParamType::Float) continue;
       if (spec.name.rfind("petal", 0) != 0 && spec.name.rfind("leaves", 0) != 0 && spec.name.rfind("stamen", 0) != 0) continue;
       p.set(spec.name, std::vector<double>(spec.def.size(), rng.uniform(spec.min, spec.max)));
     }
-    expect_printable(procedural::generate_flower(p, i + 1), names[i] + " random");
+    expect_printable(procedural::generate_flower(p, static_cast<uint64_t>(index) + 1), name + " random " + std::to_string(index));
   }
 }
+
+INSTANTIATE_TEST_SUITE_P(Sets, RandomSolid, ::testing::Range(0, 10));
+
+TEST(Solid, SketchedFlowersBecomeOneSolid) {
+#if defined(__SANITIZE_ADDRESS__)
+  const std::vector<std::string> names = {"lily"};
+#else
+  const std::vector<std::string> names = structure::example_sketch_names();
+#endif
+  for (const std::string& name : names) expect_printable(structure::build_plant(structure::example_sketch(name)), "sketch " + name);
+}
+
+/// Every inflorescence type, basic and derived, carrying a sketched bell of five petals and a
+/// pistil (the full bellflower, stamens and calyx too, is in SketchedFlowers; 80 of them on a
+/// compound umbel take a minute and a half).
+class InflorescenceSolid : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(InflorescenceSolid, BecomesOneSolid) {
+#if defined(__SANITIZE_ADDRESS__)
+  if (GetParam() != "raceme") GTEST_SKIP() << "one type under the sanitizers";
+#endif
+  structure::SketchDocument doc = structure::example_sketch("bellflower-raceme");
+  doc.floral.whorls = {doc.floral.whorls[1]};  // the petals
+  doc.inflorescence = structure::named_inflorescence(GetParam());
+  const flower::Plant p = structure::build_plant(doc);
+  expect_printable(p, GetParam());
+}
+
+INSTANTIATE_TEST_SUITE_P(Types, InflorescenceSolid, ::testing::ValuesIn(structure::inflorescence_names()),
+                         [](const ::testing::TestParamInfo<std::string>& i) {
+                           std::string n = i.param;
+                           for (char& c : n)
+                             if (c == '-') c = '_';
+                           return n;
+                         });
 
 TEST(Solid, ScaleThicknessAndErrors) {
   const flower::Plant p = procedural::generate_flower(procedural::preset_params("tulip"));

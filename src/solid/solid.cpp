@@ -217,6 +217,24 @@ bool nudge_apart(TriangleMesh& m, double diag) {
   return core::self_intersecting_pairs_of(m, suspects, 1).empty();
 }
 
+/// The mesh without its components of less than `min_volume` (the largest always stays).
+TriangleMesh drop_crumbs(const TriangleMesh& m, double min_volume, int& dropped) {
+  std::vector<TriangleMesh> parts = core::split_components(m);
+  if (parts.size() < 2) return m;
+  size_t largest = 0;
+  for (size_t i = 1; i < parts.size(); ++i)
+    if (std::abs(parts[i].volume()) > std::abs(parts[largest].volume())) largest = i;
+  TriangleMesh out;
+  for (size_t i = 0; i < parts.size(); ++i) {
+    if (i != largest && std::abs(parts[i].volume()) < min_volume) {
+      ++dropped;
+      continue;
+    }
+    out.append(parts[i]);
+  }
+  return out;
+}
+
 struct Check {
   bool ok = false;
   std::string why;
@@ -326,7 +344,10 @@ SolidResult make_solid(const flower::Plant& plant, const SolidOptions& opt) {
       part_group.push_back(flower_of[i]);
     }
   if (parts.empty()) throw InputError("solid: no organ gives a closed piece (every mesh is empty or degenerate)");
-  for (auto& s : struts) parts.push_back(std::move(s));
+  for (auto& s : struts) {
+    res.joins.append(s);
+    parts.push_back(std::move(s));
+  }
   res.parts = static_cast<int>(parts.size());
 
   core::Bounds all_box;
@@ -351,7 +372,7 @@ SolidResult make_solid(const flower::Plant& plant, const SolidOptions& opt) {
       // toward its count (a fifth of a voxel of error at most) where that stays a clean operand.
       core::SimplifyOptions so;
       so.ratio = std::min(1.0, 4.0 * p.triangle_count() / std::max(1.0, static_cast<double>(remeshed.triangle_count())));
-      so.max_error = 0.2 * v / std::max(remeshed.bounds().diagonal(), 1e-12);
+      so.max_error = std::min(1.0, 0.2 * v / std::max(remeshed.bounds().diagonal(), 1e-12));
       so.lock_border = false;
       TriangleMesh simpler = core::simplify(remeshed, so).mesh;
       simpler.normals.clear();
@@ -369,13 +390,15 @@ SolidResult make_solid(const flower::Plant& plant, const SolidOptions& opt) {
     if (why.empty()) {
       for (const Vec3& c : shared_positions(parts)) {
         parts.push_back(contact_ball(c, std::max(0.5 * t, 1e-3 * all_diag), parts.size()));
+        res.joins.append(parts.back());
         ++res.contacts;
       }
       std::optional<TriangleMesh> u = exact_union_grouped(parts, part_group);
       if (u) *u = printable(*u, all_diag);
       // A further union takes the rounded mesh as an operand: only if it is a clean one.
-      // Rounding can leave needles whose corners became collinear: CGAL's degenerate-face
-      // removal flips or collapses them, and the result is rounded and checked again.
+      // Rounding can leave needles whose corners became collinear (CGAL's degenerate-face
+      // removal flips or collapses them) or surfaces that nearly touch crossing (their corners
+      // are nudged apart); the result is rounded and checked again.
       auto operand = [&](std::optional<TriangleMesh>& m) {
         if (!m) return false;
         std::string w;
@@ -388,6 +411,13 @@ SolidResult make_solid(const flower::Plant& plant, const SolidOptions& opt) {
               return true;
             }
           }
+        if (w.find("self-intersecting") != std::string::npos) {
+          TriangleMesh nudged = *m;
+          if (nudge_apart(nudged, all_diag) && is_boolean_operand(nudged, &w)) {
+            *m = std::move(nudged);
+            return true;
+          }
+        }
         res.fallback_reason = "the union, rounded, is " + w;
         return false;
       };
@@ -401,7 +431,10 @@ SolidResult make_solid(const flower::Plant& plant, const SolidOptions& opt) {
           break;
         }
         std::vector<TriangleMesh> balls = {std::move(*u)};
-        for (const Vec3& c : contacts) balls.push_back(contact_ball(c, std::max(0.5 * t, 1e-3 * all_diag), balls.size()));
+        for (const Vec3& c : contacts) {
+          balls.push_back(contact_ball(c, std::max(0.5 * t, 1e-3 * all_diag), balls.size()));
+          res.joins.append(balls.back());
+        }
         res.contacts += static_cast<int>(contacts.size());
         u = exact_union_all(std::move(balls));
         if (u) *u = printable(*u, all_diag);
@@ -416,6 +449,7 @@ SolidResult make_solid(const flower::Plant& plant, const SolidOptions& opt) {
           break;
         }
         res.connectors += static_cast<int>(joins.size());
+        for (const TriangleMesh& j : joins) res.joins.append(j);
         joins.insert(joins.begin(), std::move(*u));
         u = exact_union_all(std::move(joins));
         if (u) *u = printable(*u, all_diag);
@@ -473,13 +507,19 @@ SolidResult make_solid(const flower::Plant& plant, const SolidOptions& opt) {
   for (const auto& p : parts) all.add(p.bounds());
   double voxel = opt.voxel > 0.0 ? opt.voxel : std::max(t > 0.0 ? t / 3.0 : 0.0, all.max_extent() / 2000.0);
   if (voxel <= 0.0) voxel = all.max_extent() / 2000.0;
-  res.mesh = fill_voids(volumetric_union(parts, voxel));
+  // Crumbs smaller than a wall's cube (slivers of a sheet that the grid resolves as islands)
+  // cannot print; they are dropped rather than each joined by a strut.
+  const double crumb = std::max(t * t * t, std::pow(voxel, 3.0));
+  res.mesh = drop_crumbs(fill_voids(volumetric_union(parts, voxel)), crumb, res.dropped);
   for (int round = 0; round < 2; ++round) {
     std::vector<TriangleMesh> joins = join_components(res.mesh, std::max(0.75 * t, 2.0 * voxel));
     if (joins.empty()) break;
     res.connectors += static_cast<int>(joins.size());
-    for (auto& j : joins) parts.push_back(std::move(j));
-    res.mesh = fill_voids(volumetric_union(parts, voxel));
+    for (auto& j : joins) {
+      res.joins.append(j);
+      parts.push_back(std::move(j));
+    }
+    res.mesh = drop_crumbs(fill_voids(volumetric_union(parts, voxel)), crumb, res.dropped);
   }
   res.mesh = printable(res.mesh, all_diag);
   res.method = "volumetric";

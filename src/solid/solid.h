@@ -26,8 +26,12 @@ struct SolidResult {
   int connectors = 0;       ///< struts added where an organ did not touch its parent
   int contacts = 0;         ///< point contacts joined by a small ball
   int repaired = 0;         ///< parts cleaned (degenerate triangles) or remeshed before the union
+  int dropped = 0;            ///< level-set crumbs under a wall's cube, dropped (volumetric path)
   int volumetric_organs = 0;  ///< organs of many pieces (florets) united as a level set first
   std::string fallback_reason;  ///< why the exact path was left, when it was
+  /// What the joins added (struts and contact balls), mm: the merge seams a comparison with
+  /// the source organs leaves out.
+  core::TriangleMesh joins;
   double voxel = 0.0;           ///< mm, when volumetric
 };
 
