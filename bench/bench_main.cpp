@@ -116,26 +116,8 @@ static void BM_RenderFlower(benchmark::State& state) {
 }
 BENCHMARK(BM_RenderFlower)->Arg(800)->Unit(benchmark::kMillisecond);
 
-static void BM_SolidFlower(benchmark::State& state, const char* name) {
-  // Paper 002's last step: every organ of a flower into one printable solid (mm, life size).
-  const flower::Plant p = procedural::generate_flower(procedural::preset_params(name));
-  int tris = 0, parts = 0;
-  for (auto _ : state) {
-    const solid::SolidResult r = solid::make_solid(p);
-    tris = r.mesh.triangle_count();
-    parts = r.parts;
-  }
-  state.counters["organs"] = static_cast<double>(p.organs.size());
-  state.counters["parts"] = parts;
-  state.counters["triangles"] = tris;
-}
-BENCHMARK_CAPTURE(BM_SolidFlower, default, "default")->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_SolidFlower, tulip, "tulip")->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_SolidFlower, rose, "rose")->Unit(benchmark::kMillisecond);
-
-static void BM_SolidSketch(benchmark::State& state, const char* name) {
-  // The sketched lily alone, and mapped onto a 20-flower panicle (the 2 s goal).
-  const flower::Plant p = structure::build_plant(structure::example_sketch(name));
+/// Times make_solid on `p` and reports its organs, flowers, parts and triangles.
+static void time_solid(benchmark::State& state, const flower::Plant& p) {
   int tris = 0, parts = 0;
   for (auto _ : state) {
     const solid::SolidResult r = solid::make_solid(p);
@@ -146,6 +128,19 @@ static void BM_SolidSketch(benchmark::State& state, const char* name) {
   state.counters["flowers"] = static_cast<double>(p.inflorescence.flowers.size());
   state.counters["parts"] = parts;
   state.counters["triangles"] = tris;
+}
+
+static void BM_SolidFlower(benchmark::State& state, const char* name) {
+  // Paper 002's last step: every organ of a flower into one printable solid (mm, life size).
+  time_solid(state, procedural::generate_flower(procedural::preset_params(name)));
+}
+BENCHMARK_CAPTURE(BM_SolidFlower, default, "default")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_SolidFlower, tulip, "tulip")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_SolidFlower, rose, "rose")->Unit(benchmark::kMillisecond);
+
+static void BM_SolidSketch(benchmark::State& state, const char* name) {
+  // The sketched lily alone, and mapped onto a 20-flower panicle (the 2 s goal).
+  time_solid(state, structure::build_plant(structure::example_sketch(name)));
 }
 BENCHMARK_CAPTURE(BM_SolidSketch, lily, "lily")->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_SolidSketch, lily_panicle, "lily-panicle")->Unit(benchmark::kMillisecond)->Iterations(2);

@@ -169,13 +169,19 @@ Component build_stem(const ComponentSketch& s) {
   return c;
 }
 
-Component build_revolution(const ComponentSketch& s) {
-  require_strokes(s, 2, "left and right silhouettes");
+/// The two strokes of a revolution or a sheet, in world space, both from the same end,
+/// resampled to `count` points and smoothed.
+std::pair<Polyline, Polyline> stroke_pair(const ComponentSketch& s, const char* what, int count) {
+  require_strokes(s, 2, what);
   std::vector<Vec3> a = world_points(s.strokes[0], label(s) + " stroke 0");
   std::vector<Vec3> b = world_points(s.strokes[1], label(s) + " stroke 1");
   match_direction(a, b);
+  return {smooth_stroke(a, count, label(s) + " stroke 0"), smooth_stroke(b, count, label(s) + " stroke 1")};
+}
+
+Component build_revolution(const ComponentSketch& s) {
   const int k = 32;
-  const Polyline pa = smooth_stroke(a, k, label(s) + " stroke 0"), pb = smooth_stroke(b, k, label(s) + " stroke 1");
+  const auto [pa, pb] = stroke_pair(s, "left and right silhouettes", k);
   const Vec3 base = 0.5 * (pa.points.front() + pb.points.front());
   const Vec3 top = 0.5 * (pa.points.back() + pb.points.back());
   const double height = (top - base).norm();
@@ -260,12 +266,8 @@ Component build_stamen(const ComponentSketch& s) {
 }
 
 Component build_sheet(const ComponentSketch& s) {
-  require_strokes(s, 2, "left and right boundaries, base to tip");
-  std::vector<Vec3> a = world_points(s.strokes[0], label(s) + " stroke 0");
-  std::vector<Vec3> b = world_points(s.strokes[1], label(s) + " stroke 1");
-  match_direction(a, b);
   const int nv = 10, nu = 5;
-  const Polyline pa = smooth_stroke(a, nv, label(s) + " stroke 0"), pb = smooth_stroke(b, nv, label(s) + " stroke 1");
+  const auto [pa, pb] = stroke_pair(s, "left and right boundaries, base to tip", nv);
   const Vec3 base = 0.5 * (pa.points.front() + pb.points.front());
   const Vec3 tip = 0.5 * (pa.points.back() + pb.points.back());
   const double length = (tip - base).norm();
