@@ -198,6 +198,7 @@ TEST(Cli, DiagramBuildsEditsAndWritesDiagrams) {
   EXPECT_NE(bad.out.find("must be within the stem height"), std::string::npos) << bad.out;
   EXPECT_FALSE(std::filesystem::exists(dir.file("bad.json")));
   const CliRun unk = run("diagram --preset panical -o " + dir.file("x.json"));
+  EXPECT_EQ(unk.status, 1);
   EXPECT_NE(unk.out.find("did you mean 'panicle'"), std::string::npos) << unk.out;
   // A floral diagram, edited, mapped with the built-in lily's components.
   const CliRun f = run("diagram --floral --edit petal.count=5 --edit stamen.size=0.01 -o " + dir.file("f.json") + " -o " +

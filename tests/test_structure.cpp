@@ -132,15 +132,23 @@ TEST(Inflorescence, ConstraintsAreRefusedByName) {
   expect_error([&] { set_parameter(d, {}, "Hx", 1); }, "did you mean 'Hs'");
   expect_error([&] { set_parameter(d, {"", 3}, "Hs", 1); }, "not to one branch");
   expect_error([&] { set_parameter(d, {"", 30}, "Lb", 0.1); }, "does not exist");
-  expect_error([&] { move_stem_bottom(d, -0.05); }, "within the stem height");  // Hb grows to 0.15
-  expect_error([&] { move_stem_bottom(d, 0.1); }, "Hb (base length)");        // Hb reaches 0
+  expect_error([&] { move_stem_bottom(d, 0.1); }, "Hb (base length)");  // Hb reaches 0
+  expect_error([&] { move_stem_bottom(d, 0.3); }, "Hs (stem height)");
   // The input is left as it was, and a valid edit goes through.
   EXPECT_DOUBLE_EQ(d.params.base_length, 0.1);
   const InflorescenceDiagram e = set_parameter(d, {}, "Hs", 0.5);
   EXPECT_DOUBLE_EQ(e.params.stem_height, 0.5);
-  const InflorescenceDiagram m = move_stem_bottom(d, 0.02);  // gesture A: branches stay put
-  EXPECT_NEAR(layout(m).axes[1].start.y(), layout(d).axes[1].start.y(), 1e-12);
-  EXPECT_NEAR(m.params.root.y(), 0.02, 1e-12);
+  // Gesture A: the stem's bottom moves, every branch and the stem's top stay put.
+  for (const char* type : {"raceme", "umbel", "dichasium"}) {
+    const InflorescenceDiagram x = named_inflorescence(type);
+    for (double dy : {0.02, -0.05}) {
+      const InflorescenceDiagram m = move_stem_bottom(x, dy);
+      const InflorescenceLayout a = layout(x), b = layout(m);
+      EXPECT_NEAR(b.axes[0].start.y(), a.axes[0].start.y() + dy, 1e-12) << type;
+      EXPECT_NEAR((b.axes[0].end - a.axes[0].end).norm(), 0.0, 1e-12) << type;
+      for (size_t i = 0; i < a.flowers.size(); ++i) EXPECT_LT((a.flowers[i].base - b.flowers[i].base).norm(), 1e-12) << type;
+    }
+  }
 }
 
 TEST(Inflorescence, EngraftingKeepsTheChildUpToASimilarity) {
@@ -211,6 +219,13 @@ TEST(Inflorescence, EditScopesWholeLevelAndComponent) {
   EXPECT_NEAR(std::acos(layout(f).axes[5].direction().dot(Vec3::UnitY())),
               std::acos((target - layout(f).axes[5].start).normalized().dot(Vec3::UnitY())), 1e-9);
   EXPECT_NEAR(layout(f).axes[5].length(), (target - layout(f).axes[5].start).norm(), 1e-12);
+  EXPECT_LT((layout(f).flowers[4].base - target).norm(), 1e-12);  // it lands on the point
+  // Dragging for the whole level sets Lb and av: the other branches follow the new angle.
+  const InflorescenceDiagram fa = drag_flower(named_inflorescence("raceme"), "", 4, target, true);
+  EXPECT_TRUE(fa.edits.empty());
+  const double av = core::rad_to_deg(std::acos((target - layout(f).axes[5].start).normalized().dot(Vec3::UnitY())));
+  EXPECT_NEAR(fa.params.down_angle, av, 1e-9);
+  EXPECT_NEAR(layout(fa).axes[5].length(), (target - layout(f).axes[5].start).norm(), 1e-12);
   // The edit strings of the CLI reach the same operations.
   EXPECT_DOUBLE_EQ(apply_edit(d, "b1:av=20").grafts[1].diagram.params.down_angle, 20);
   EXPECT_DOUBLE_EQ(apply_edit(named_inflorescence("raceme"), "Rb@3=0.05").edits[0].second.flower_size.value(), 0.05);
@@ -229,6 +244,10 @@ TEST(Inflorescence, JsonRoundTripAndErrors) {
   ASSERT_EQ(a.axes.size(), b.axes.size());
   for (size_t i = 0; i < a.axes.size(); ++i) EXPECT_LT((a.axes[i].end - b.axes[i].end).norm(), 1e-12);
   expect_error([] { inflorescence_from_json(R"({"type": "raceme", "Hss": 1})"); }, "unknown key 'Hss'");
+  expect_error([] { inflorescence_from_json(R"({"edits": [{"branch": 4294967299, "Lb": 0.1}]})"); }, "is outside [0, 1000000]");
+  expect_error([] { inflorescence_from_json(R"({"edits": [{"branch": 1, "Lb": 0.1}, {"branch": 1, "av": 3}]})"); }, "two edits");
+  expect_error([] { apply_edit(apply_edit(named_inflorescence("raceme"), "engraft@3=umbel"), "Lb@3=0"); }, "branch of length 0");
+  expect_error([] { apply_edit(named_inflorescence("raceme"), "Lb@1e10=0.1"); }, "is not an index");
   expect_error([] { inflorescence_from_json(R"({"type": "spiral"})"); }, "is not raceme");
   expect_error([] { inflorescence_from_json(R"({"Hb": 0.2, "Hd": 0.05, "N": 5})"); }, "within the stem height");
   EXPECT_THROW(inflorescence_from_json("{"), FormatError);
@@ -249,7 +268,8 @@ TEST(FloralDiagram, SitesFollowTheTwelveParameters) {
     EXPECT_EQ(f.kind, OrganKind::Petal);
     const Vec3 r = f.base - Vec3(0.001, 0, -0.002);
     EXPECT_NEAR(r.norm(), pw.distance, 1e-12);
-    EXPECT_NEAR(std::atan2(r.z(), r.x()), std::remainder(core::deg_to_rad(pw.rotation + 60.0 * i), 2 * core::kPi), 1e-9);
+    // Right-handed about +Y (as the inflorescence's azimuths): X turns toward -Z.
+    EXPECT_NEAR(std::atan2(-r.z(), r.x()), std::remainder(core::deg_to_rad(pw.rotation + 60.0 * i), 2 * core::kPi), 1e-9);
     EXPECT_NEAR(std::asin(-f.direction.y()), core::deg_to_rad(pw.down_angle), 1e-9);
     EXPECT_NEAR(f.direction.dot(f.normal), 0.0, 1e-12);
     EXPECT_DOUBLE_EQ(f.size, pw.size);
@@ -260,7 +280,7 @@ TEST(FloralDiagram, SitesFollowTheTwelveParameters) {
   const FloralDiagram e = apply_edit(d, "petal.count=5");
   EXPECT_EQ(layout(e).size(), 5u + 6u + 1u);
   const FloralDiagram f = apply_edit(d, "stamen[2].rotation=100");
-  EXPECT_NEAR(std::atan2(layout(f)[8].base.z() + 0.002, layout(f)[8].base.x() - 0.001), core::deg_to_rad(100), 1e-9);
+  EXPECT_NEAR(std::atan2(-(layout(f)[8].base.z() + 0.002), layout(f)[8].base.x() - 0.001), core::deg_to_rad(100), 1e-9);
   EXPECT_NEAR(layout(apply_edit(d, "center=0.01,0"))[0].base.x(), 0.011 + pw.distance, 1e-12);
   EXPECT_DOUBLE_EQ(apply_edit(d, "pistil.size=0.02").pistil_size, 0.02);
   EXPECT_DOUBLE_EQ(apply_edit(d, "ring1.down_angle=-10").whorls[1].down_angle, -10);

@@ -196,9 +196,11 @@ bool nudge_apart(TriangleMesh& m, double diag) {
   // those against all.
   const std::vector<std::vector<int>> faces_at = core::vertex_faces(m);
   std::vector<int> suspects;
+  bool full = true;  // a first scan that hit its limit leaves crossings unseen: scan all again
   for (int round = 0; round < 6; ++round) {
-    const auto pairs = round == 0 ? core::self_intersecting_pairs(m, 10000) : core::self_intersecting_pairs_of(m, suspects, 10000);
+    const auto pairs = full ? core::self_intersecting_pairs(m, 10000) : core::self_intersecting_pairs_of(m, suspects, 10000);
     if (pairs.empty()) return true;
+    full = pairs.size() >= 10000;
     m.compute_normals();
     std::vector<char> moved(m.positions.size(), 0);
     const double step = 4e-7 * diag * (round + 1);
@@ -214,7 +216,7 @@ bool nudge_apart(TriangleMesh& m, double diag) {
     std::sort(suspects.begin(), suspects.end());
     suspects.erase(std::unique(suspects.begin(), suspects.end()), suspects.end());
   }
-  return core::self_intersecting_pairs_of(m, suspects, 1).empty();
+  return (full ? core::self_intersecting_pairs(m, 1) : core::self_intersecting_pairs_of(m, suspects, 1)).empty();
 }
 
 /// The mesh without its components of less than `min_volume` (the largest always stays).
@@ -348,6 +350,7 @@ SolidResult make_solid(const flower::Plant& plant, const SolidOptions& opt) {
     res.joins.append(s);
     parts.push_back(std::move(s));
   }
+  TriangleMesh strut_joins = res.joins;  // the joins that are parts: the volumetric path keeps them
   res.parts = static_cast<int>(parts.size());
 
   core::Bounds all_box;
@@ -391,6 +394,7 @@ SolidResult make_solid(const flower::Plant& plant, const SolidOptions& opt) {
       for (const Vec3& c : shared_positions(parts)) {
         parts.push_back(contact_ball(c, std::max(0.5 * t, 1e-3 * all_diag), parts.size()));
         res.joins.append(parts.back());
+        strut_joins.append(parts.back());
         ++res.contacts;
       }
       std::optional<TriangleMesh> u = exact_union_grouped(parts, part_group);
@@ -510,6 +514,7 @@ SolidResult make_solid(const flower::Plant& plant, const SolidOptions& opt) {
   // Crumbs smaller than a wall's cube (slivers of a sheet that the grid resolves as islands)
   // cannot print; they are dropped rather than each joined by a strut.
   const double crumb = std::max(t * t * t, std::pow(voxel, 3.0));
+  res.joins = strut_joins;  // the exact rounds' balls and struts are not in this solid
   res.mesh = drop_crumbs(fill_voids(volumetric_union(parts, voxel)), crumb, res.dropped);
   for (int round = 0; round < 2; ++round) {
     std::vector<TriangleMesh> joins = join_components(res.mesh, std::max(0.75 * t, 2.0 * voxel));

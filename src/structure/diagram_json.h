@@ -17,6 +17,8 @@ nlohmann::json floral_json(const FloralDiagram& d);
 /// Number at j[key] when present (else `fallback`); throws InputError naming what.key when it
 /// is not a finite number.
 double number(const nlohmann::json& j, const char* key, double fallback, const std::string& what);
+/// Whole number at j[key] in [0, 1000000]; throws InputError naming what.key otherwise.
+int whole_index(const nlohmann::json& j, const char* key, const std::string& what);
 /// Throws InputError naming the first key of `j` not in `allowed` (with the allowed list).
 void check_keys(const nlohmann::json& j, std::initializer_list<const char*> allowed, const std::string& what);
 /// Parses text, turning parse errors into FormatError naming `what`.

@@ -28,9 +28,7 @@ View view_from_json(const json& j, const View& fallback, const std::string& what
         v.matrix(r, c) = x.get<double>();
       }
     if (!v.matrix.allFinite()) throw InputError(what + ".matrix is not finite");
-    const core::Mat3 rot = v.matrix.block<3, 3>(0, 0);
-    if (!((rot.transpose() * rot - core::Mat3::Identity()).cwiseAbs().maxCoeff() < 1e-6) || rot.determinant() < 0)
-      throw InputError(what + ".matrix must be rigid (a rotation and a translation): a view, not a projection");
+    if (!is_rigid(v.matrix)) throw InputError(what + ".matrix must be rigid (a rotation and a translation): a view, not a projection");
   }
   v.units = detail::number(j, "units", v.units, what);
   if (!(v.units > 0)) throw InputError(what + ".units must be > 0");
@@ -212,10 +210,18 @@ SketchDocument sketch_from_json(const std::string& text, const std::string& what
     doc.components.push_back(std::move(s));
   }
   if (j.contains("floral_diagram")) doc.floral = detail::floral_from_json(j["floral_diagram"], what + ".floral_diagram");
-  check(doc.floral);
+  try {
+    check(doc.floral);
+  } catch (const InputError& e) {
+    throw InputError(what + ".floral_diagram: " + e.what());
+  }
   if (j.contains("inflorescence") && !j["inflorescence"].is_null()) {
     doc.inflorescence = detail::inflorescence_from_json(j["inflorescence"], what + ".inflorescence");
-    check(*doc.inflorescence);
+    try {
+      check(*doc.inflorescence);
+    } catch (const InputError& e) {
+      throw InputError(what + ".inflorescence: " + e.what());
+    }
   }
   if (j.contains("lod")) {
     if (!j["lod"].is_boolean()) throw InputError(what + ".lod must be true or false");

@@ -1,5 +1,6 @@
 #include "structure/edits.h"
 
+#include <cmath>
 #include <cstdlib>
 #include <vector>
 
@@ -32,7 +33,7 @@ std::vector<double> parse_numbers(const std::string& s, size_t count, const std:
 
 int parse_index(const std::string& s, const std::string& edit) {
   const double v = parse_number(s, edit);
-  if (v != static_cast<int>(v) || v < 0) throw InputError("edit '" + edit + "': '" + s + "' is not an index (0, 1, ...)");
+  if (!(v >= 0 && v <= 1e6) || v != std::floor(v)) throw InputError("edit '" + edit + "': '" + s + "' is not an index (0, 1, ...)");
   return static_cast<int>(v);
 }
 

@@ -45,9 +45,12 @@ void check(const FloralDiagram& d) {
       throw InputError(name + ".kind = " + std::string(flower::organ_kind_name(w.kind)) + " is not petal, sepal or stamen");
     check_values(name, w.distance, w.size, w.rotation, w.down_angle);
     core::require_range(name + ".count", w.count, 1, 200);
-    for (const auto& [i, e] : w.edits) {
-      const std::string en = name + ".edits[" + std::to_string(i) + "]";
+    for (size_t k2 = 0; k2 < w.edits.size(); ++k2) {
+      const auto& [i, e] = w.edits[k2];
+      const std::string en = name + ".edits[" + std::to_string(k2) + "] (element " + std::to_string(i) + ")";
       if (i < 0 || i >= w.count) throw InputError(en + ": the ring has " + std::to_string(w.count) + " elements");
+      for (size_t k3 = 0; k3 < k2; ++k3)
+        if (w.edits[k3].first == i) throw InputError(en + ": two edits of one element (merge them)");
       check_values(en, e.distance.value_or(w.distance), e.size.value_or(w.size), e.rotation.value_or(w.rotation),
                    e.down_angle.value_or(w.down_angle));
     }
@@ -69,7 +72,8 @@ std::vector<FloralSite> layout(const FloralDiagram& d) {
       const double dist = e && e->distance ? *e->distance : w.distance;
       const double down = deg_to_rad(e && e->down_angle ? *e->down_angle : w.down_angle);
       const double a = deg_to_rad(rot);
-      const Vec3 radial(std::cos(a), 0.0, std::sin(a));
+      // Right-handed about the flower axis (+Y), as the inflorescence's azimuths turn.
+      const Vec3 radial(std::cos(a), 0.0, -std::sin(a));
       FloralSite s;
       s.kind = w.kind;
       s.whorl = static_cast<int>(k);
@@ -187,13 +191,13 @@ FloralDiagram floral_from_json(const nlohmann::json& j, const std::string& what)
           const nlohmann::json& y = x["edits"][e];
           const std::string en = w + ".edits[" + std::to_string(e) + "]";
           check_keys(y, {"index", "distance", "size", "rotation", "down_angle"}, en);
-          if (!y.contains("index") || !y["index"].is_number_integer()) throw InputError(en + ".index must be a whole number");
+          const int index = whole_index(y, "index", en);
           WhorlEdit we;
           if (y.contains("distance")) we.distance = number(y, "distance", 0, en);
           if (y.contains("size")) we.size = number(y, "size", 0, en);
           if (y.contains("rotation")) we.rotation = number(y, "rotation", 0, en);
           if (y.contains("down_angle")) we.down_angle = number(y, "down_angle", 0, en);
-          r.edits.emplace_back(y["index"].get<int>(), we);
+          r.edits.emplace_back(index, we);
         }
       }
       d.whorls.push_back(r);
@@ -243,7 +247,11 @@ nlohmann::json floral_json(const FloralDiagram& d) {
 
 FloralDiagram floral_from_json(const std::string& text, const std::string& what) {
   FloralDiagram d = detail::floral_from_json(detail::parse(text, what), what);
-  check(d);
+  try {
+    check(d);
+  } catch (const InputError& e) {
+    throw InputError(what + ": " + e.what());
+  }
   return d;
 }
 

@@ -153,12 +153,21 @@ void check_level(const InflorescenceDiagram& d, const std::string& path) {
     if (e.rotation_angle) core::require_range(b + ".ar", *e.rotation_angle, -360.0, 360.0);
     if (e.flower_size) core::require_range(b + ".Rb", *e.flower_size, 1e-6, 10.0);
   }
+  std::vector<int> edited;
+  for (const auto& [i, e] : d.edits) {
+    if (std::find(edited.begin(), edited.end(), i) != edited.end())
+      throw InputError(path + "b" + std::to_string(i) + ": two edits of one branch (merge them)");
+    edited.push_back(i);
+  }
+  const std::vector<Branch> lengths = d.grafts.empty() ? std::vector<Branch>{} : branches_of(d);
   std::vector<int> seen;
   for (const Graft& g : d.grafts) {
     const std::string b = path + "b" + std::to_string(g.branch);
     if (g.branch < 0 || g.branch >= n)
       throw InputError(b + ": a graft on branch " + std::to_string(g.branch) + ", but the diagram has " + std::to_string(n) + " branches");
     if (std::find(seen.begin(), seen.end(), g.branch) != seen.end()) throw InputError(b + ": two diagrams engrafted on one branch");
+    if (!(lengths[static_cast<size_t>(g.branch)].length > 0))
+      throw InputError(b + ": a diagram is engrafted on a branch of length 0 (a sessile flower)");
     seen.push_back(g.branch);
     check_level(g.diagram, b + "/");
   }
@@ -437,6 +446,7 @@ InflorescenceDiagram move_stem_bottom(const InflorescenceDiagram& d, double dy) 
   InflorescenceDiagram out = d;
   out.params.root.y() += dy;
   out.params.base_length -= dy;
+  out.params.stem_height -= dy;  // the stem's top, and so every branch, stays
   check(out);
   return out;
 }
@@ -465,13 +475,19 @@ InflorescenceDiagram drag_flower(const InflorescenceDiagram& d, const std::strin
   const Mat4 inv = m.inverse();
   const Vec3 local = inv.block<3, 3>(0, 0) * point + inv.block<3, 1>(0, 3);
   const Vec3 parent_t = b.parent < 0 ? Vec3::UnitY() : bs[static_cast<size_t>(b.parent)].dir;
+  const Vec3 parent_s = b.parent < 0 ? Vec3::UnitX() : bs[static_cast<size_t>(b.parent)].side;
   const Vec3 v = local - b.root;
   const double length = v.norm();
   const double angle = length > 0 ? core::rad_to_deg(std::acos(std::clamp(v.normalized().dot(parent_t), -1.0, 1.0))) : 0.0;
+  // The azimuth about the parent axis too, so that the flower lands on the point.
+  const Vec3 radial = v - v.dot(parent_t) * parent_t;
+  const bool has_azimuth = radial.norm() > 1e-12 * std::max(length, 1e-300);
+  const double azimuth = has_azimuth ? core::rad_to_deg(std::atan2(radial.dot(parent_t.cross(parent_s)), radial.dot(parent_s))) : 0.0;
   if (!whole_level) {
     BranchEdit& e = edit_of(level, branch);
     e.branch_length = length;
     e.down_angle = angle;
+    if (has_azimuth) e.rotation_angle = azimuth;
   } else {
     level.params.branch_length = length / std::pow(level.params.length_ratio, b.generation - (is_cyme(level.type) ? 1 : 0));
     level.params.down_angle = angle;
@@ -625,6 +641,13 @@ double number(const nlohmann::json& j, const char* key, double fallback, const s
   return x;
 }
 
+int whole_index(const nlohmann::json& j, const char* key, const std::string& what) {
+  if (!j.contains(key) || !j.at(key).is_number_integer()) throw InputError(what + "." + key + " must be a whole number");
+  const int64_t v = j.at(key).get<int64_t>();
+  if (v < 0 || v > 1000000) throw InputError(what + "." + key + " = " + std::to_string(v) + " is outside [0, 1000000]");
+  return static_cast<int>(v);
+}
+
 void check_keys(const nlohmann::json& j, std::initializer_list<const char*> allowed, const std::string& what) {
   if (!j.is_object()) throw InputError(what + " must be a JSON object");
   std::vector<std::string> names(allowed.begin(), allowed.end());
@@ -681,13 +704,13 @@ InflorescenceDiagram inflorescence_from_json(const nlohmann::json& j, const std:
       const nlohmann::json& e = j["edits"][k];
       const std::string w = what + ".edits[" + std::to_string(k) + "]";
       check_keys(e, {"branch", "Lb", "av", "ar", "Rb"}, w);
-      if (!e.contains("branch") || !e["branch"].is_number_integer()) throw InputError(w + ".branch must be a whole number");
+      const int branch = whole_index(e, "branch", w);
       BranchEdit be;
       if (e.contains("Lb")) be.branch_length = number(e, "Lb", 0, w);
       if (e.contains("av")) be.down_angle = number(e, "av", 0, w);
       if (e.contains("ar")) be.rotation_angle = number(e, "ar", 0, w);
       if (e.contains("Rb")) be.flower_size = number(e, "Rb", 0, w);
-      d.edits.emplace_back(e["branch"].get<int>(), be);
+      d.edits.emplace_back(branch, be);
     }
   }
   if (j.contains("grafts")) {
@@ -697,9 +720,9 @@ InflorescenceDiagram inflorescence_from_json(const nlohmann::json& j, const std:
       const nlohmann::json& g = j["grafts"][k];
       const std::string w = what + ".grafts[" + std::to_string(k) + "]";
       check_keys(g, {"branch", "diagram"}, w);
-      if (!g.contains("branch") || !g["branch"].is_number_integer()) throw InputError(w + ".branch must be a whole number");
+      const int branch = whole_index(g, "branch", w);
       if (!g.contains("diagram")) throw InputError(w + ".diagram is missing");
-      d.grafts.push_back({g["branch"].get<int>(), inflorescence_from_json(g["diagram"], w + ".diagram")});
+      d.grafts.push_back({branch, inflorescence_from_json(g["diagram"], w + ".diagram")});
     }
   }
   return d;
@@ -744,7 +767,11 @@ nlohmann::json inflorescence_json(const InflorescenceDiagram& d) {
 
 InflorescenceDiagram inflorescence_from_json(const std::string& text, const std::string& what) {
   InflorescenceDiagram d = detail::inflorescence_from_json(detail::parse(text, what), what);
-  check(d);
+  try {
+    check(d);
+  } catch (const InputError& e) {
+    throw InputError(what + ": " + e.what());
+  }
   return d;
 }
 

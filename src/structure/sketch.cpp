@@ -28,9 +28,14 @@ std::string label(const ComponentSketch& s) {
   return n;
 }
 
+void check_view(const View& v, const std::string& what) {
+  if (!(v.units > 0) || !std::isfinite(v.units)) throw InputError(what + ": view units must be > 0");
+  if (!v.matrix.allFinite()) throw InputError(what + ": the view matrix is not finite");
+  if (!is_rigid(v.matrix)) throw InputError(what + ": the view matrix must be rigid (a rotation and a translation)");
+}
+
 std::vector<Vec3> world_points(const Stroke& s, const std::string& what) {
-  if (!(s.view.units > 0) || !std::isfinite(s.view.units)) throw InputError(what + ": view units must be > 0");
-  if (!s.view.matrix.allFinite()) throw InputError(what + ": the view matrix is not finite");
+  check_view(s.view, what);
   std::vector<Vec3> out;
   out.reserve(s.points.size());
   for (const Vec2& p : s.points) {
@@ -225,6 +230,7 @@ Component build_stamen(const ComponentSketch& s) {
   const std::string fw = label(s) + " stroke 0 (filament)", aw = label(s) + " stroke 1 (anther)";
   std::vector<Vec3> fil = world_points(s.strokes[0], fw);
   const Stroke& as = s.strokes[1];
+  check_view(as.view, aw);
   if (as.points.size() < 3) throw InputError(aw + ": a closed outline needs at least 3 points");
   std::vector<Vec2> outline;
   for (const Vec2& p : as.points) {
@@ -318,6 +324,13 @@ Component build_sheet(const ComponentSketch& s) {
 }
 
 }  // namespace
+
+bool is_rigid(const core::Mat4& m) {
+  if (!m.allFinite()) return false;
+  const Mat3 r = m.block<3, 3>(0, 0);
+  return (r.transpose() * r - Mat3::Identity()).cwiseAbs().maxCoeff() < 1e-6 && r.determinant() > 0 &&
+         (m.row(3) - core::Vec4(0, 0, 0, 1).transpose()).cwiseAbs().maxCoeff() == 0;
+}
 
 TriangleMesh inflate_outline(const std::vector<Vec2>& outline_in, double ratio, int boundary_points) {
   if (!(ratio > 0 && ratio <= 4)) throw InputError("inflation ratio = " + std::to_string(ratio) + " is outside (0, 4]");

@@ -23,6 +23,9 @@ struct View {
   double units = 0.001;                        ///< metres a stroke unit (default millimetres)
 };
 
+/// True when `m` is a rotation (no reflection) and a translation, with bottom row (0, 0, 0, 1).
+bool is_rigid(const core::Mat4& m);
+
 struct Stroke {
   std::vector<core::Vec2> points;
   View view;
