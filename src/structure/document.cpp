@@ -151,7 +151,7 @@ FloralDiagram lily_diagram() {
 
 SketchDocument sketch_from_json(const std::string& text, const std::string& what) {
   const json j = detail::parse(text, what);
-  detail::check_keys(j, {"name", "view", "components", "floral_diagram", "inflorescence", "lod", "lod_min_ratio"}, what);
+  detail::check_keys(j, {"name", "view", "components", "floral_diagram", "inflorescence", "lod", "lod_min_ratio", "sink"}, what);
   SketchDocument doc;
   if (j.contains("name")) {
     if (!j["name"].is_string()) throw InputError(what + ".name must be a string");
@@ -228,6 +228,8 @@ SketchDocument sketch_from_json(const std::string& text, const std::string& what
     doc.mapping.lod = j["lod"].get<bool>();
   }
   doc.mapping.lod_min_ratio = detail::number(j, "lod_min_ratio", doc.mapping.lod_min_ratio, what);
+  doc.mapping.sink = detail::number(j, "sink", doc.mapping.sink, what);
+  core::require_range(what + ".sink", doc.mapping.sink, 0.0, 1.0);
   core::require_range(what + ".lod_min_ratio", doc.mapping.lod_min_ratio, 0.01, 1.0);
   return doc;
 }
@@ -251,7 +253,7 @@ std::string sketch_to_json(const SketchDocument& doc) {
     comps.push_back(c);
   }
   json j = {{"name", doc.name}, {"components", comps}, {"floral_diagram", detail::floral_json(doc.floral)}, {"lod", doc.mapping.lod},
-            {"lod_min_ratio", doc.mapping.lod_min_ratio}};
+            {"lod_min_ratio", doc.mapping.lod_min_ratio}, {"sink", doc.mapping.sink}};
   if (doc.inflorescence) j["inflorescence"] = detail::inflorescence_json(*doc.inflorescence);
   return j.dump(1);
 }
