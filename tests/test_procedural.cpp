@@ -388,6 +388,22 @@ TEST(Bloom, FirstAndLastFramesAreTheClosedAndOpenFlowers) {
     }
   }
   EXPECT_EQ(checked, 2 * closed.count(OrganKind::Petal));
+  // Stamens grow from stamen_growth of their size to their size, with the petals' schedule.
+  int stamens = 0;
+  const double g = params.num("animation.stamen_growth");
+  for (const flower::AnimationChannel& c : a.channels) {
+    if (c.path != flower::AnimationChannel::Path::Scale) continue;
+    ASSERT_EQ(bloom.organs[c.organ].kind, OrganKind::Stamen);
+    const core::Vec3 rest = bloom.organs[c.organ].local.scale;
+    const size_t last = 3 * (a.times.size() - 1);
+    for (int k = 0; k < 3; ++k) {
+      EXPECT_NEAR(c.values[k], g * rest[k], 1e-12);
+      EXPECT_NEAR(c.values[last + k], rest[k], 1e-12);
+    }
+    ++stamens;
+  }
+  EXPECT_EQ(stamens, bloom.count(OrganKind::Stamen));
+  EXPECT_GT(stamens, 0);
   // The schedule of Eq. 5 runs from 0 to 1, never backwards, slower at the ends when curved.
   const auto xs = bloom_schedule(50, 1.0);
   EXPECT_EQ(xs.front(), 0.0);

@@ -794,6 +794,19 @@ flower::Plant generate_bloom(const ParamSet& params, uint64_t seed, const BloomO
     anim.channels.push_back(std::move(rot));
     anim.channels.push_back(std::move(w));
   }
+  // Filaments lengthen as the flower opens: each stamen grows from stamen_growth of its size,
+  // in step with the petals (a scale channel about its base).
+  const double growth = params.num("animation.stamen_growth");
+  for (int i = 0; i < static_cast<int>(b.plant.organs.size()); ++i) {
+    const flower::Organ& o = b.plant.organs[static_cast<size_t>(i)];
+    if (o.kind != OrganKind::Stamen) continue;
+    flower::AnimationChannel sc{i, flower::AnimationChannel::Path::Scale, {}};
+    for (double x : xs) {
+      const core::Vec3 s = o.local.scale * (growth + (1.0 - growth) * x);
+      sc.values.insert(sc.values.end(), {s.x(), s.y(), s.z()});
+    }
+    anim.channels.push_back(std::move(sc));
+  }
   b.plant.animations.push_back(std::move(anim));
   b.plant.name = "bloom";
   b.plant.check();

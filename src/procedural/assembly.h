@@ -28,7 +28,8 @@ struct BloomOptions {
 /// The closed flower with a blooming animation (Section 3.3): each petal's mesh is the closed
 /// shape with one morph target to the open shape, weighted by x_t (Eq. 2), and its node turns
 /// from the closed direction to the open one by slerp (Eq. 3-4); x_t follows the speed curve
-/// (Eq. 5). Frame 0 is the closed flower and the last frame the open one.
+/// (Eq. 5). Frame 0 is the closed flower and the last frame the open one. Stamens grow from
+/// animation.stamen_growth of their size to it (a scale channel), in step with the petals.
 flower::Plant generate_bloom(const ParamSet& params, uint64_t seed = 1, const BloomOptions& opt = {});
 
 /// x_t of Eq. 5 for frames 0..frames-1: the running sum of speeds sampled on the speed curve,

@@ -51,6 +51,7 @@ std::vector<ParamSpec> make_schema() {
       {"animation.frame_num", T::Int, 10, 100, {50}, "", "number of frames of the bloom", "004 Table 5 FrameNum"},
       {"animation.fps", T::Int, 20, 80, {30}, "1/s", "frames a second", "004 Table 5 FPS"},
       {"animation.speed_curve", T::Float, 0, 1, {0.5}, "", "speed curve: 0 constant speed, 1 slow start and end", "004 Table 5 SpeedCurve"},
+      {"animation.stamen_growth", T::Float, 0.2, 1, {0.6}, "", "stamen length at the start of the bloom over the open flower's (filaments lengthen at anthesis)", "added"},
       // Paper 004, Table 6: assembling petals.
       {"petals.layer_num", T::Int, 1, 5, {2}, "", "number of petal layers (1 is the innermost, highest)", "004 Table 6 LayerNum"},
       {"petals.layer_x_num", T::IntList, 1, 20, {3, 3, 5, 8, 13}, "", "number of petals in layer X", "004 Table 6 LayerXNum"},
