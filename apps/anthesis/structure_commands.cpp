@@ -23,8 +23,6 @@ structure::SketchDocument load_components(const std::string& source) {
   return structure::example_sketch(source);
 }
 
-int count_flowers(const structure::InflorescenceLayout& l) { return static_cast<int>(l.flowers.size()); }
-
 }  // namespace
 
 int run_diagram(const DiagramArgs& a) {
@@ -88,8 +86,8 @@ int run_diagram(const DiagramArgs& a) {
     std::printf("floral diagram: %zu rings, %zu elements and a pistil\n", fl.whorls.size(), sites.size() - 1);
   } else {
     const structure::InflorescenceLayout l = structure::layout(inf);
-    std::printf("%s inflorescence%s: %zu axes, %d flowers\n", std::string(structure::inflorescence_type_name(inf.type)).c_str(),
-                inf.grafts.empty() ? "" : " (compound)", l.axes.size(), count_flowers(l));
+    std::printf("%s inflorescence%s: %zu axes, %zu flowers\n", std::string(structure::inflorescence_type_name(inf.type)).c_str(),
+                inf.grafts.empty() ? "" : " (compound)", l.axes.size(), l.flowers.size());
   }
   return 0;
 }

@@ -234,9 +234,9 @@ void lay_out(const InflorescenceDiagram& d, const Mat4& m, const std::string& pr
   }
 }
 
-/// Applies f to the diagram at `level` (a path of "bK/" steps); throws when there is none.
-InflorescenceDiagram& level_ref(InflorescenceDiagram& d, const std::string& level) {
-  InflorescenceDiagram* cur = &d;
+/// The branches a level path ("b3/b1/") walks through; throws InputError on a bad step.
+std::vector<int> level_steps(const std::string& level) {
+  std::vector<int> out;
   size_t pos = 0;
   while (pos < level.size()) {
     const size_t slash = level.find('/', pos);
@@ -254,12 +254,22 @@ InflorescenceDiagram& level_ref(InflorescenceDiagram& d, const std::string& leve
       }
     }
     if (branch < 0) throw InputError("level '" + level + "': '" + step + "' is not a branch (b0, b1, ...)");
-    Graft* found = nullptr;
-    for (Graft& g : cur->grafts)
-      if (g.branch == branch) found = &g;
-    if (!found) throw InputError("level '" + level + "': no diagram is engrafted on branch " + step);
-    cur = &found->diagram;
+    out.push_back(branch);
   }
+  return out;
+}
+
+/// The graft on `branch` of `d`; throws naming the level when there is none.
+const Graft& graft_on(const InflorescenceDiagram& d, int branch, const std::string& level) {
+  for (const Graft& g : d.grafts)
+    if (g.branch == branch) return g;
+  throw InputError("level '" + level + "': no diagram is engrafted on branch b" + std::to_string(branch));
+}
+
+/// The diagram at `level`; throws when there is none.
+InflorescenceDiagram& level_ref(InflorescenceDiagram& d, const std::string& level) {
+  InflorescenceDiagram* cur = &d;
+  for (int branch : level_steps(level)) cur = &const_cast<Graft&>(graft_on(*cur, branch, level)).diagram;
   return *cur;
 }
 
@@ -319,19 +329,10 @@ void set_param(InflorescenceDiagram& d, P p, double v) {
 Mat4 level_transform(const InflorescenceDiagram& d, const std::string& level) {
   Mat4 m = Mat4::Identity();
   const InflorescenceDiagram* cur = &d;
-  size_t pos = 0;
-  while (pos < level.size()) {
-    const size_t slash = level.find('/', pos);
-    const std::string step = level.substr(pos, slash == std::string::npos ? std::string::npos : slash - pos);
-    pos = slash == std::string::npos ? level.size() : slash + 1;
-    if (step.empty()) continue;
-    const int branch = std::stoi(step.substr(1));
-    const std::vector<Branch> bs = branches_of(*cur);
-    const InflorescenceDiagram* next = nullptr;
-    for (const Graft& g : cur->grafts)
-      if (g.branch == branch) next = &g.diagram;
-    m = m * similarity(bs[static_cast<size_t>(branch)], *next);
-    cur = next;
+  for (int branch : level_steps(level)) {
+    const Graft& g = graft_on(*cur, branch, level);
+    m = m * similarity(branches_of(*cur)[static_cast<size_t>(branch)], g.diagram);
+    cur = &g.diagram;
   }
   return m;
 }

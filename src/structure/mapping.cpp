@@ -78,7 +78,7 @@ Component default_receptacle() {
   c.mesh = core::surface_of_revolution({{0.0, 0.0}, {0.6, 0.15}, {1.0, 0.5}, {0.8, 0.85}, {0.0, 1.0}}, {24});
   for (int i = 0; i <= 4; ++i) c.skeleton.points.push_back(Vec3(0, i / 4.0, 0));
   c.length = 1.0;
-  c.material.base_color = {0.30, 0.52, 0.12, 1.0};
+  c.material = default_material(OrganKind::Receptacle);
   c.name = "default receptacle";
   return c;
 }
@@ -91,7 +91,7 @@ Component default_stem() {
   for (int i = 0; i <= 8; ++i) radii.push_back(0.02 - 0.008 * i / 8.0);
   c.mesh = core::sweep_tube(c.skeleton, radii);
   c.length = 1.0;
-  c.material.base_color = {0.16, 0.38, 0.08, 1.0};
+  c.material = default_material(OrganKind::Stem);
   c.name = "default stem";
   return c;
 }
@@ -145,7 +145,7 @@ flower::Plant map_flower_lod(const ComponentSet& set, const FloralDiagram& flora
     site.base.y() = top_at(Vec3(site.base.x(), 0, site.base.z()).norm()) - opt.sink * height;
     flower::Organ o = organ_from(*c, cache.get(*c, std::pow(scale * site.size / c->length, 2.0)));
     o.kind = site0.kind;  // a petal drawn once may stand in for the calyx
-    if (c->kind != site0.kind) o.material.base_color = site0.kind == OrganKind::Sepal ? core::Vec4(0.18, 0.42, 0.10, 1.0) : c->material.base_color;
+    if (c->kind != site0.kind && site0.kind == OrganKind::Sepal) o.material.base_color = default_material(OrganKind::Sepal).base_color;
     o.parent = 0;
     o.local = Transform::from_matrix(rec_inv * map_onto_site(*c, site).matrix());
     if (site.whorl >= 0) {

@@ -129,21 +129,6 @@ double segment_distance(const Vec2& p, const Vec2& a, const Vec2& b) {
   return (p - (a + t * ab)).norm();
 }
 
-flower::Material default_material(OrganKind kind) {
-  flower::Material m;
-  switch (kind) {
-    case OrganKind::Petal: m.base_color = {0.92, 0.42, 0.55, 1.0}; break;
-    case OrganKind::Sepal: m.base_color = {0.18, 0.42, 0.10, 1.0}; break;
-    case OrganKind::Stamen: m.base_color = {0.85, 0.55, 0.06, 1.0}; break;
-    case OrganKind::Pistil: m.base_color = {0.55, 0.72, 0.22, 1.0}; break;
-    case OrganKind::Receptacle: m.base_color = {0.30, 0.52, 0.12, 1.0}; break;
-    default: m.base_color = {0.16, 0.38, 0.08, 1.0}; break;
-  }
-  m.double_sided = flower::is_sheet(kind);
-  m.roughness = flower::is_sheet(kind) ? 0.55 : 0.7;
-  return m;
-}
-
 void require_strokes(const ComponentSketch& s, size_t n, const char* what) {
   if (s.strokes.size() != n)
     throw InputError(label(s) + ": needs " + std::to_string(n) + " strokes (" + what + "), got " + std::to_string(s.strokes.size()));
@@ -324,6 +309,21 @@ Component build_sheet(const ComponentSketch& s) {
 }
 
 }  // namespace
+
+flower::Material default_material(OrganKind kind) {
+  flower::Material m;
+  switch (kind) {
+    case OrganKind::Petal: m.base_color = {0.92, 0.42, 0.55, 1.0}; break;
+    case OrganKind::Sepal: m.base_color = {0.18, 0.42, 0.10, 1.0}; break;
+    case OrganKind::Stamen: m.base_color = {0.85, 0.55, 0.06, 1.0}; break;
+    case OrganKind::Pistil: m.base_color = {0.55, 0.72, 0.22, 1.0}; break;
+    case OrganKind::Receptacle: m.base_color = {0.30, 0.52, 0.12, 1.0}; break;
+    default: m.base_color = {0.16, 0.38, 0.08, 1.0}; break;
+  }
+  m.double_sided = flower::is_sheet(kind);
+  m.roughness = flower::is_sheet(kind) ? 0.55 : 0.7;
+  return m;
+}
 
 bool is_rigid(const core::Mat4& m) {
   if (!m.allFinite()) return false;

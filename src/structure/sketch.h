@@ -58,6 +58,9 @@ struct Component {
   flower::Material material;
 };
 
+/// The colour and finish a component of `kind` gets unless its sketch names one.
+flower::Material default_material(flower::OrganKind kind);
+
 /// Builds the component; throws InputError naming the component and stroke when the strokes
 /// are too few, degenerate (a zero-length stroke, an outline that crosses itself), not finite.
 Component build_component(const ComponentSketch& sketch);
