@@ -1,0 +1,10 @@
+# ITK reads and writes NRRD, NIfTI, MetaImage and DICOM; ITK_USE_FILE registers those IO
+# factories (without it no reader is found). ITK's headers stay in itk_io.cpp.
+find_package(ITK REQUIRED COMPONENTS ITKCommon ITKIOImageBase ITKIONRRD ITKIONIFTI ITKIOMeta ITKIOGDCM)
+include(${ITK_USE_FILE})
+find_package(TIFF REQUIRED)
+anthesis_module(volume
+  SOURCES volume.cpp filters.cpp slice.cpp volume_io.cpp itk_io.cpp tiff_io.cpp
+  PUBLIC anthesis::core
+  PRIVATE ${ITK_LIBRARIES} TIFF::TIFF TBB::tbb nlohmann_json::nlohmann_json)
+target_include_directories(anthesis_volume SYSTEM PRIVATE ${ITK_INCLUDE_DIRS})

@@ -1,0 +1,25 @@
+#pragma once
+/// Readers and writers behind volume_io.h, one file per library (ITK, libtiff). Writers write
+/// to the path they are given; volume_io.cpp hands them a staging folder and renames.
+#include <string>
+#include <vector>
+
+#include "volume/volume_io.h"
+
+namespace anthesis::volume::detail {
+
+AnyVolume read_itk(const std::string& path, VolumeFileInfo& info);
+void write_itk(const AnyVolume& v, const std::string& path, bool compress);
+AnyVolume read_dicom_series(const std::string& folder, VolumeFileInfo& info);
+void write_dicom_series(const AnyVolume& v, const std::string& folder);
+/// True when the folder holds at least one file that GDCM recognises as DICOM.
+bool folder_has_dicom(const std::string& folder);
+
+AnyVolume read_tiff(const std::string& path, VolumeFileInfo& info);
+/// Each path one slice (k = 0, 1, ...), in the order given.
+AnyVolume read_tiff_slices(const std::vector<std::string>& paths, VolumeFileInfo& info);
+void write_tiff(const AnyVolume& v, const std::string& path, bool compress);
+/// Writes slice k of the volume to `folder`/slice_NNNN.tif.
+void write_tiff_slices(const AnyVolume& v, const std::string& folder, bool compress);
+
+}  // namespace anthesis::volume::detail
