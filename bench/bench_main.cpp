@@ -12,6 +12,11 @@
 #include "render/render.h"
 #include "solid/solid.h"
 #include "structure/document.h"
+#include "volume/filters.h"
+
+#include <tbb/global_control.h>
+
+#include <cstring>
 
 using namespace anthesis;
 
@@ -152,5 +157,58 @@ static void BM_SketchToPlant(benchmark::State& state, const char* name) {
 }
 BENCHMARK_CAPTURE(BM_SketchToPlant, lily, "lily")->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_SketchToPlant, lily_panicle, "lily-panicle")->Unit(benchmark::kMillisecond);
+
+// Volume filters on a volume of the Eustoma's size (CT paper Table 1: 371 x 393 x 361 at
+// 0.17 mm): a field of soft balls, so the distance transform has real work. Arg: threads.
+static const volume::Volume<float>& eustoma_sized() {
+  static const volume::Volume<float> v = [] {
+    volume::Grid g;
+    g.dims = {371, 393, 361};
+    g.spacing = volume::Vec3::Constant(0.17);
+    volume::Volume<float> out(g);
+    const volume::Vec3 c(185, 196, 180);
+    for (int64_t k = 0; k < 361; ++k)
+      for (int64_t j = 0; j < 393; ++j)
+        for (int64_t i = 0; i < 371; ++i) {
+          const double r = (volume::Vec3(double(i), double(j), double(k)) - c).norm();
+          out.at(i, j, k) = static_cast<float>(1000.0 * std::exp(-0.5 * std::pow(std::fmod(r, 40.0) / 6.0, 2)));
+        }
+    return out;
+  }();
+  return v;
+}
+
+// The yardstick of the volume filters' goal (3x a plain copy a pass): one copy of the volume.
+static void BM_VolumeCopy(benchmark::State& state) {
+  const auto& v = eustoma_sized();
+  for (auto _ : state) {
+    auto copy = volume::Volume<float>::uninitialized(v.grid);
+    std::memcpy(copy.data.data(), v.data.data(), v.data.size() * sizeof(float));
+    benchmark::DoNotOptimize(copy.data.data());
+  }
+}
+BENCHMARK(BM_VolumeCopy)->Unit(benchmark::kMillisecond)->Iterations(4);
+
+static void BM_VolumeGaussian(benchmark::State& state) {
+  tbb::global_control threads(tbb::global_control::max_allowed_parallelism, static_cast<size_t>(state.range(0)));
+  const auto& v = eustoma_sized();
+  for (auto _ : state) benchmark::DoNotOptimize(volume::gaussian_smooth(v, {1.5 * 0.17, 3.0}));
+  state.counters["voxels"] = static_cast<double>(v.grid.voxel_count());
+}
+BENCHMARK(BM_VolumeGaussian)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->Iterations(4);
+
+static void BM_VolumeGradient(benchmark::State& state) {
+  tbb::global_control threads(tbb::global_control::max_allowed_parallelism, static_cast<size_t>(state.range(0)));
+  const auto& v = eustoma_sized();
+  for (auto _ : state) benchmark::DoNotOptimize(volume::gradient(v));
+}
+BENCHMARK(BM_VolumeGradient)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->Iterations(4);
+
+static void BM_VolumeDistance(benchmark::State& state) {
+  tbb::global_control threads(tbb::global_control::max_allowed_parallelism, static_cast<size_t>(state.range(0)));
+  const auto mask = volume::threshold(eustoma_sized(), 500.0, 1e9);
+  for (auto _ : state) benchmark::DoNotOptimize(volume::distance_transform(mask));
+}
+BENCHMARK(BM_VolumeDistance)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->Iterations(4);
 
 BENCHMARK_MAIN();

@@ -474,7 +474,7 @@ TEST(VolumeIo, RealCtSamplesReadWithTheirDimensions) {
     const AnyVolume v = read_volume(path, &info);
     EXPECT_EQ(type_of(v), VoxelType::u8) << c.file;
     EXPECT_EQ(grid_of(v).dims, c.dims) << c.file;
-    EXPECT_EQ(info.stored_type, c.file.ends_with(".nrrd") ? "unsigned_char" : "uint8") << c.file;
+    EXPECT_EQ(info.stored_type, "uint8") << c.file;
     // The bonsai's header says "spacing" where NRRD says "spacings"; it reads, and says so.
     if (c.file.ends_with(".nrrd")) {
       EXPECT_NE(info.note.find("'spacing' read as 'spacings'"), std::string::npos) << info.note;

@@ -110,6 +110,35 @@ struct SketchArgs {
 };
 int run_sketch(const SketchArgs& a);
 
+struct VolumeInfoArgs {
+  std::string input;
+  bool json = false;
+};
+int run_volume_info(const VolumeInfoArgs& a);
+
+struct VolumeConvertArgs {
+  std::string input;
+  std::string output;
+  std::string type;    ///< uint8, uint16 or float; empty keeps the type
+  std::string format;  ///< a format name for folder outputs (dicom); empty: by the output's extension
+  bool no_compress = false;
+};
+int run_volume_convert(const VolumeConvertArgs& a);
+
+struct VolumeSliceArgs {
+  std::string input;
+  std::string output;  ///< .png
+  std::string axis = "z";
+  int64_t index = -1;  ///< -1: the middle slice
+  std::string plane_center, right, down;        ///< a plane through a point (mm)
+  std::string ellipsoid_center, b1, b2, radii;  ///< the CT paper's ellipsoidal section
+  double max_polar = 120;
+  std::string size;    ///< W,H pixels of a plane or ellipsoid section
+  double pitch = 0;    ///< mm a pixel of a plane section; 0: the finest voxel pitch
+  std::string window;  ///< LO,HI grey window; empty: the volume's range
+};
+int run_volume_slice(const VolumeSliceArgs& a);
+
 // Shared by the commands.
 void check_output_folder(const std::string& path);
 /// A model, plant JSON or sketch document (JSON with "components").

@@ -125,6 +125,41 @@ int main(int argc, char** argv) {
   skc->add_option("--write-strokes", sk.write_strokes, "Also write the sketch document (strokes and diagrams) as JSON");
   skc->add_flag("--no-lod", sk.no_lod, "Do not simplify components by the size of their destination");
 
+  auto* vol = app.add_subcommand("volume", "Volume files (CT): info, convert between formats, slice to PNG");
+  vol->require_subcommand(1);
+  const std::string formats = "NRRD (.nrrd .nhdr), NIfTI (.nii .nii.gz), MetaImage (.mha .mhd), TIFF stack (.tif), "
+                              "a folder of TIFF or DICOM slices, raw with a JSON sidecar (.raw/.json)";
+  cli::VolumeInfoArgs vinfo;
+  auto* vi = vol->add_subcommand("info", "Dimensions, spacing, origin, direction and value range of a volume");
+  vi->add_option("input", vinfo.input, "Volume: " + formats)->required();
+  vi->add_flag("--json", vinfo.json, "Print JSON");
+  cli::VolumeConvertArgs vconv;
+  auto* vc = vol->add_subcommand("convert", "Convert a volume to another format (by the output's extension) or type");
+  vc->add_option("input", vconv.input, "Volume: " + formats)->required();
+  vc->add_option("output", vconv.output, "Output volume; a folder name writes TIFF slices (or DICOM with --format dicom)")
+      ->required();
+  vc->add_option("--type", vconv.type, "Voxel type of the output: uint8, uint16, float (values clamped and rounded)");
+  vc->add_option("--format", vconv.format, "Output format: nrrd nifti metaimage tiff tiff-slices dicom raw");
+  vc->add_flag("--no-compress", vconv.no_compress, "Write uncompressed data");
+  cli::VolumeSliceArgs vsl;
+  auto* vs = vol->add_subcommand("slice", "Write a cross section as a grey PNG: axis slice, plane, or ellipsoidal section");
+  vs->add_option("input", vsl.input, "Volume: " + formats)->required();
+  vs->add_option("-o,--output", vsl.output, "Output .png")->required();
+  vs->add_option("--axis", vsl.axis, "Axis slice across x, y or z (default z)");
+  vs->add_option("--index", vsl.index, "Slice index (default: the middle)");
+  vs->add_option("--plane", vsl.plane_center, "Plane section through X,Y,Z (mm)");
+  vs->add_option("--right", vsl.right, "Plane: the image's right direction X,Y,Z (default 1,0,0)");
+  vs->add_option("--down", vsl.down, "Plane: the image's down direction X,Y,Z (default 0,1,0)");
+  vs->add_option("--pitch", vsl.pitch, "Plane: mm a pixel (default: the finest voxel pitch)")->check(CLI::Range(0.0, 1e4));
+  vs->add_option("--ellipsoid", vsl.ellipsoid_center, "Ellipsoidal section (CT paper Fig. 4g) centred on X,Y,Z (mm)");
+  vs->add_option("--b1", vsl.b1, "Ellipsoid: receptacle axis X,Y,Z (default 0,0,1)");
+  vs->add_option("--b2", vsl.b2, "Ellipsoid: second axis X,Y,Z (default 1,0,0)");
+  vs->add_option("--radii", vsl.radii, "Ellipsoid: semi-axes along b1,b2,b3, mm (default 10,10,10)");
+  vs->add_option("--max-polar", vsl.max_polar, "Ellipsoid: rows run from the pole to this angle, degrees")
+      ->check(CLI::Range(1.0, 180.0));
+  vs->add_option("--size", vsl.size, "Plane or ellipsoid: W,H pixels");
+  vs->add_option("--window", vsl.window, "Grey window LO,HI (default: the volume's range)");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& err) {
@@ -142,6 +177,9 @@ int main(int argc, char** argv) {
     if (*sd) return cli::run_solid(so);
     if (*dgc) return cli::run_diagram(dg);
     if (*skc) return cli::run_sketch(sk);
+    if (*vi) return cli::run_volume_info(vinfo);
+    if (*vc) return cli::run_volume_convert(vconv);
+    if (*vs) return cli::run_volume_slice(vsl);
   } catch (const InputError& err) {
     return fail(err.what());
   } catch (const FormatError& err) {

@@ -27,16 +27,21 @@ std::vector<float> gaussian_kernel(double sigma_voxels, double truncate) {
   return w;
 }
 
-// One pass of a 1D convolution along axis `axis`, border repeated. The inner loops run over i,
-// which is contiguous, for every axis: rows of the input are weighted and added.
+// One pass of a 1D convolution along `axis`, border repeated. Every inner loop runs over i,
+// which is contiguous, and loops are ordered so each input row is read from memory once: along
+// i a padded copy of the line, along j and k a sliding window of rows that stays in cache
+// (the k pass runs over k innermost for each j, not slice after slice).
 void convolve_axis(const Volume<float>& in, Volume<float>& out, int axis, const std::vector<float>& w) {
   const int64_t nx = in.grid.dims[0], ny = in.grid.dims[1], nz = in.grid.dims[2];
   const int radius = static_cast<int>(w.size() / 2);
-  tbb::parallel_for(tbb::blocked_range<int64_t>(0, nz), [&](const tbb::blocked_range<int64_t>& r) {
+  const int64_t outer = axis == 2 ? ny : nz;  // parallel over slices k, or over rows j for the k pass
+  tbb::parallel_for(tbb::blocked_range<int64_t>(0, outer), [&](const tbb::blocked_range<int64_t>& r) {
     std::vector<float> line(static_cast<size_t>(nx + 2 * radius));
-    for (int64_t k = r.begin(); k != r.end(); ++k) {
-      for (int64_t j = 0; j < ny; ++j) {
-        float* dst = &out.data[static_cast<size_t>(in.index(0, j, k))];
+    for (int64_t o = r.begin(); o != r.end(); ++o) {
+      const int64_t n = axis == 0 ? ny : axis == 1 ? ny : nz;
+      for (int64_t c = 0; c < n; ++c) {
+        const int64_t j = axis == 2 ? o : c, k = axis == 2 ? c : o;
+        float* __restrict dst = &out.data[static_cast<size_t>(in.index(0, j, k))];
         if (axis == 0) {
           const float* src = &in.data[static_cast<size_t>(in.index(0, j, k))];
           for (int t = 0; t < radius; ++t) {
@@ -44,19 +49,25 @@ void convolve_axis(const Volume<float>& in, Volume<float>& out, int axis, const 
             line[static_cast<size_t>(nx + radius + t)] = src[nx - 1];
           }
           std::copy(src, src + nx, line.begin() + radius);
-          for (int64_t i = 0; i < nx; ++i) {
-            float acc = 0;
-            for (size_t t = 0; t < w.size(); ++t) acc += w[t] * line[static_cast<size_t>(i) + t];
-            dst[i] = acc;
+          const float* l = line.data();
+          const float w0 = w[0];
+          for (int64_t i = 0; i < nx; ++i) dst[i] = w0 * l[i];
+          for (size_t t = 1; t < w.size(); ++t) {
+            const float wt = w[t];
+            const float* lt = l + t;
+            for (int64_t i = 0; i < nx; ++i) dst[i] += wt * lt[i];
           }
         } else {
-          std::fill(dst, dst + nx, 0.0f);
-          const int64_t n = axis == 1 ? ny : nz;
+          const int64_t len = axis == 1 ? ny : nz;
           for (int t = -radius; t <= radius; ++t) {
-            const int64_t c = std::clamp<int64_t>((axis == 1 ? j : k) + t, 0, n - 1);
-            const float* src = &in.data[static_cast<size_t>(axis == 1 ? in.index(0, c, k) : in.index(0, j, c))];
+            const int64_t q = std::clamp<int64_t>(c + t, 0, len - 1);
+            const float* __restrict src = &in.data[static_cast<size_t>(axis == 1 ? in.index(0, q, k) : in.index(0, j, q))];
             const float wt = w[static_cast<size_t>(t + radius)];
-            for (int64_t i = 0; i < nx; ++i) dst[i] += wt * src[i];
+            if (t == -radius) {
+              for (int64_t i = 0; i < nx; ++i) dst[i] = wt * src[i];
+            } else {
+              for (int64_t i = 0; i < nx; ++i) dst[i] += wt * src[i];
+            }
           }
         }
       }
@@ -66,71 +77,80 @@ void convolve_axis(const Volume<float>& in, Volume<float>& out, int axis, const 
 
 // Felzenszwalb-Huttenlocher lower envelope of parabolas along one line of squared distances
 // f (infinity where no feature is known yet), sample pitch h. Writes the squared distances to d.
-void edt_line(const double* f, double* d, int64_t n, double h, std::vector<int64_t>& v, std::vector<double>& z) {
-  v.resize(static_cast<size_t>(n));
-  z.resize(static_cast<size_t>(n) + 1);
+// `inv` holds 1 / (2 h dq) for every index distance dq, so the envelope needs no division.
+struct EnvelopeScratch {
+  std::vector<int64_t> v;  // parabolas of the envelope
+  std::vector<double> g;   // their f + x^2
+  std::vector<double> z;   // where each begins
+};
+
+void edt_line(const double* f, double* d, int64_t n, double h, const std::vector<double>& inv, EnvelopeScratch& e) {
+  e.v.resize(static_cast<size_t>(n));
+  e.g.resize(static_cast<size_t>(n));
+  e.z.resize(static_cast<size_t>(n) + 1);
+  int64_t* v = e.v.data();
+  double* g = e.g.data();
+  double* z = e.z.data();
+  constexpr double kInfD = std::numeric_limits<double>::infinity();
   int64_t count = -1;
   for (int64_t q = 0; q < n; ++q) {
-    if (!std::isfinite(f[q])) continue;
+    if (!(f[q] < kInfD)) continue;
     const double xq = static_cast<double>(q) * h;
+    const double gq = f[q] + xq * xq;
+    double s = -kInfD;
     while (count >= 0) {
-      const int64_t p = v[static_cast<size_t>(count)];
-      const double xp = static_cast<double>(p) * h;
-      const double s = ((f[q] + xq * xq) - (f[p] + xp * xp)) / (2 * (xq - xp));
-      if (s > z[static_cast<size_t>(count)]) {
-        ++count;
-        v[static_cast<size_t>(count)] = q;
-        z[static_cast<size_t>(count)] = s;
-        z[static_cast<size_t>(count) + 1] = std::numeric_limits<double>::infinity();
-        break;
-      }
+      s = (gq - g[count]) * inv[static_cast<size_t>(q - v[count])];
+      if (s > z[count]) break;
       --count;
     }
-    if (count < 0) {
-      count = 0;
-      v[0] = q;
-      z[0] = -std::numeric_limits<double>::infinity();
-      z[1] = std::numeric_limits<double>::infinity();
-    }
+    ++count;
+    v[count] = q;
+    g[count] = gq;
+    z[count] = count == 0 ? -kInfD : s;
+    z[count + 1] = kInfD;
   }
   if (count < 0) {
-    for (int64_t q = 0; q < n; ++q) d[q] = std::numeric_limits<double>::infinity();
+    for (int64_t q = 0; q < n; ++q) d[q] = kInfD;
     return;
   }
   int64_t c = 0;
   for (int64_t q = 0; q < n; ++q) {
     const double xq = static_cast<double>(q) * h;
-    while (z[static_cast<size_t>(c) + 1] < xq) ++c;
-    const int64_t p = v[static_cast<size_t>(c)];
-    const double dx = xq - static_cast<double>(p) * h;
-    d[q] = dx * dx + f[p];
+    while (z[c + 1] < xq) ++c;
+    const double dx = xq - static_cast<double>(v[c]) * h;
+    d[q] = dx * dx + f[v[c]];
   }
 }
 
-// The squared-distance pass along axis 1 or 2: lines are gathered a block of i at a time so
-// each cache line of the strided reads is used for several lines.
-void edt_axis(Volume<float>& sq, int axis) {
+// The squared-distance pass along axis 1 or 2: lines are gathered, solved and scattered a
+// block of i at a time, so every cache line of the strided reads and writes serves the whole
+// block instead of one line.
+void edt_axis(Volume<float>& sq, int axis, bool take_sqrt) {
   const int64_t nx = sq.grid.dims[0], ny = sq.grid.dims[1], nz = sq.grid.dims[2];
   const int64_t n = axis == 1 ? ny : nz;
   const int64_t outer = axis == 1 ? nz : ny;
   const double h = sq.grid.spacing[axis];
   constexpr int64_t kBlock = 16;
+  std::vector<double> inv(static_cast<size_t>(n) + 1, 0.0);
+  for (int64_t dq = 1; dq <= n; ++dq) inv[static_cast<size_t>(dq)] = 1.0 / (2.0 * h * static_cast<double>(dq));
   tbb::parallel_for(tbb::blocked_range<int64_t>(0, outer), [&](const tbb::blocked_range<int64_t>& r) {
-    std::vector<double> f(static_cast<size_t>(n * kBlock)), d(static_cast<size_t>(n));
-    std::vector<int64_t> v;
-    std::vector<double> z;
+    std::vector<double> f(static_cast<size_t>(n * kBlock)), d(static_cast<size_t>(n * kBlock));
+    EnvelopeScratch scratch;
     for (int64_t o = r.begin(); o != r.end(); ++o) {
       for (int64_t i0 = 0; i0 < nx; i0 += kBlock) {
         const int64_t b = std::min(kBlock, nx - i0);
         for (int64_t c = 0; c < n; ++c) {
-          const int64_t base = axis == 1 ? sq.index(i0, c, o) : sq.index(i0, o, c);
-          for (int64_t t = 0; t < b; ++t) f[static_cast<size_t>(t * n + c)] = sq.data[static_cast<size_t>(base + t)];
+          const float* src = &sq.data[static_cast<size_t>(axis == 1 ? sq.index(i0, c, o) : sq.index(i0, o, c))];
+          for (int64_t t = 0; t < b; ++t) f[static_cast<size_t>(t * n + c)] = src[t];
         }
         for (int64_t t = 0; t < b; ++t) {
-          edt_line(&f[static_cast<size_t>(t * n)], d.data(), n, h, v, z);
-          for (int64_t c = 0; c < n; ++c) {
-            const int64_t at = axis == 1 ? sq.index(i0 + t, c, o) : sq.index(i0 + t, o, c);
-            sq.data[static_cast<size_t>(at)] = static_cast<float>(d[static_cast<size_t>(c)]);
+          edt_line(&f[static_cast<size_t>(t * n)], &d[static_cast<size_t>(t * n)], n, h, inv, scratch);
+        }
+        for (int64_t c = 0; c < n; ++c) {
+          float* dst = &sq.data[static_cast<size_t>(axis == 1 ? sq.index(i0, c, o) : sq.index(i0, o, c))];
+          for (int64_t t = 0; t < b; ++t) {
+            const double dd = d[static_cast<size_t>(t * n + c)];
+            dst[t] = static_cast<float>(take_sqrt ? std::sqrt(dd) : dd);
           }
         }
       }
@@ -147,44 +167,61 @@ Volume<float> gaussian_smooth(const Volume<float>& v, const GaussianOptions& opt
   if (!(opt.truncate > 0) || opt.truncate > 10) {
     throw InputError("gaussian truncate = " + std::to_string(opt.truncate) + "; it must be in (0, 10]");
   }
-  Volume<float> a = v;
-  if (v.data.empty()) return a;
-  Volume<float> b(v.grid);
+  if (v.data.empty()) return v;
+  // Ping-pong between two buffers; the first pass reads the input itself.
+  Volume<float> a = Volume<float>::uninitialized(v.grid), b = Volume<float>::uninitialized(v.grid);
+  const Volume<float>* src = &v;
   for (int axis = 0; axis < 3; ++axis) {
     const double s = opt.sigma / v.grid.spacing[axis];
     if (v.grid.dims[axis] < 2 || std::ceil(opt.truncate * s) < 1) continue;
-    convolve_axis(a, b, axis, gaussian_kernel(s, opt.truncate));
-    std::swap(a.data, b.data);
+    Volume<float>& dst = src == &a ? b : a;
+    convolve_axis(*src, dst, axis, gaussian_kernel(s, opt.truncate));
+    src = &dst;
   }
-  return a;
+  if (src == &v) return v;
+  return src == &a ? std::move(a) : std::move(b);
 }
 
 Gradient gradient(const Volume<float>& v) {
-  Gradient g{Volume<float>(v.grid), Volume<float>(v.grid), Volume<float>(v.grid)};
+  Gradient g{Volume<float>::uninitialized(v.grid), Volume<float>::uninitialized(v.grid), Volume<float>::uninitialized(v.grid)};
   const int64_t nx = v.grid.dims[0], ny = v.grid.dims[1], nz = v.grid.dims[2];
-  const Mat3& dir = v.grid.direction;
+  const Mat3 dir = v.grid.direction;
   const bool axis_aligned = dir.isIdentity(1e-12);
   const Vec3 sp = v.grid.spacing;
   tbb::parallel_for(tbb::blocked_range<int64_t>(0, nz), [&](const tbb::blocked_range<int64_t>& r) {
     for (int64_t k = r.begin(); k != r.end(); ++k) {
+      // Central differences, one-sided at the border; an axis of one voxel has no slope.
+      const int64_t k0 = std::max<int64_t>(k - 1, 0), k1 = std::min(k + 1, nz - 1);
+      const float sk = k1 > k0 ? static_cast<float>(1.0 / (static_cast<double>(k1 - k0) * sp[2])) : 0.0f;
       for (int64_t j = 0; j < ny; ++j) {
-        for (int64_t i = 0; i < nx; ++i) {
-          // Central differences, one-sided at the border; an axis of one voxel has no slope.
-          auto diff = [&](int64_t lo_i, int64_t lo_j, int64_t lo_k, int64_t hi_i, int64_t hi_j, int64_t hi_k,
-                          double h) {
-            return h > 0 ? (v.at(hi_i, hi_j, hi_k) - v.at(lo_i, lo_j, lo_k)) / h : 0.0;
-          };
-          const int64_t i0 = std::max<int64_t>(i - 1, 0), i1 = std::min(i + 1, nx - 1);
-          const int64_t j0 = std::max<int64_t>(j - 1, 0), j1 = std::min(j + 1, ny - 1);
-          const int64_t k0 = std::max<int64_t>(k - 1, 0), k1 = std::min(k + 1, nz - 1);
-          Vec3 d(diff(i0, j, k, i1, j, k, static_cast<double>(i1 - i0) * sp[0]),
-                 diff(i, j0, k, i, j1, k, static_cast<double>(j1 - j0) * sp[1]),
-                 diff(i, j, k0, i, j, k1, static_cast<double>(k1 - k0) * sp[2]));
-          if (!axis_aligned) d = dir * d;
-          const size_t n = static_cast<size_t>(v.index(i, j, k));
-          g.x.data[n] = static_cast<float>(d[0]);
-          g.y.data[n] = static_cast<float>(d[1]);
-          g.z.data[n] = static_cast<float>(d[2]);
+        const int64_t j0 = std::max<int64_t>(j - 1, 0), j1 = std::min(j + 1, ny - 1);
+        const float sj = j1 > j0 ? static_cast<float>(1.0 / (static_cast<double>(j1 - j0) * sp[1])) : 0.0f;
+        const float* row = &v.data[static_cast<size_t>(v.index(0, j, k))];
+        const float* yl = &v.data[static_cast<size_t>(v.index(0, j0, k))];
+        const float* yh = &v.data[static_cast<size_t>(v.index(0, j1, k))];
+        const float* zl = &v.data[static_cast<size_t>(v.index(0, j, k0))];
+        const float* zh = &v.data[static_cast<size_t>(v.index(0, j, k1))];
+        const size_t at = static_cast<size_t>(v.index(0, j, k));
+        float* __restrict gx = &g.x.data[at];
+        float* __restrict gy = &g.y.data[at];
+        float* __restrict gz = &g.z.data[at];
+        const float si = static_cast<float>(0.5 / sp[0]);
+        for (int64_t i = 1; i + 1 < nx; ++i) gx[i] = (row[i + 1] - row[i - 1]) * si;
+        if (nx > 1) {
+          gx[0] = (row[1] - row[0]) * (2 * si);
+          gx[nx - 1] = (row[nx - 1] - row[nx - 2]) * (2 * si);
+        } else {
+          gx[0] = 0;
+        }
+        for (int64_t i = 0; i < nx; ++i) gy[i] = (yh[i] - yl[i]) * sj;
+        for (int64_t i = 0; i < nx; ++i) gz[i] = (zh[i] - zl[i]) * sk;
+        if (!axis_aligned) {
+          for (int64_t i = 0; i < nx; ++i) {
+            const Vec3 d = dir * Vec3(gx[i], gy[i], gz[i]);
+            gx[i] = static_cast<float>(d[0]);
+            gy[i] = static_cast<float>(d[1]);
+            gz[i] = static_cast<float>(d[2]);
+          }
         }
       }
     }
@@ -193,7 +230,7 @@ Gradient gradient(const Volume<float>& v) {
 }
 
 Volume<float> gradient_magnitude(const Gradient& g) {
-  Volume<float> m(g.x.grid);
+  Volume<float> m = Volume<float>::uninitialized(g.x.grid);
   tbb::parallel_for(tbb::blocked_range<size_t>(0, m.data.size(), 1 << 16), [&](const tbb::blocked_range<size_t>& r) {
     for (size_t n = r.begin(); n != r.end(); ++n) {
       m.data[n] = std::sqrt(g.x.data[n] * g.x.data[n] + g.y.data[n] * g.y.data[n] + g.z.data[n] * g.z.data[n]);
@@ -203,7 +240,7 @@ Volume<float> gradient_magnitude(const Gradient& g) {
 }
 
 Volume<float> distance_transform(const Volume<uint8_t>& mask) {
-  Volume<float> sq(mask.grid);
+  Volume<float> sq = Volume<float>::uninitialized(mask.grid);
   if (mask.data.empty()) return sq;
   const int64_t nx = mask.grid.dims[0], ny = mask.grid.dims[1], nz = mask.grid.dims[2];
   const double h = mask.grid.spacing[0];
@@ -226,11 +263,8 @@ Volume<float> distance_transform(const Volume<uint8_t>& mask) {
       }
     }
   });
-  edt_axis(sq, 1);
-  edt_axis(sq, 2);
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, sq.data.size(), 1 << 16), [&](const tbb::blocked_range<size_t>& r) {
-    for (size_t n = r.begin(); n != r.end(); ++n) sq.data[n] = std::sqrt(sq.data[n]);
-  });
+  edt_axis(sq, 1, false);
+  edt_axis(sq, 2, true);  // the last pass also takes the square root
   return sq;
 }
 

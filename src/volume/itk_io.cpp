@@ -80,6 +80,24 @@ Volume<T> from_itk(const itk::Image<T, 3>& image, const std::string& path) {
   return v;
 }
 
+// The file's voxel type in the names TIFF and numpy use (uint8, int16, float...).
+std::string type_name(itk::IOComponentEnum c) {
+  using C = itk::IOComponentEnum;
+  switch (c) {
+    case C::UCHAR: return "uint8";
+    case C::CHAR: return "int8";
+    case C::USHORT: return "uint16";
+    case C::SHORT: return "int16";
+    case C::UINT: return "uint32";
+    case C::INT: return "int32";
+    case C::ULONG: case C::ULONGLONG: return "uint64";
+    case C::LONG: case C::LONGLONG: return "int64";
+    case C::FLOAT: return "float";
+    case C::DOUBLE: return "double";
+    default: return itk::ImageIOBase::GetComponentTypeAsString(c);
+  }
+}
+
 // The file's voxel type, and the Anthesis type it reads to.
 VoxelType read_type(itk::IOComponentEnum c) {
   if (c == itk::IOComponentEnum::UCHAR) return VoxelType::u8;
@@ -165,7 +183,7 @@ AnyVolume read_itk_file(const std::string& path, const std::string& shown, Volum
   io->SetFileName(path);
   io->ReadImageInformation();
   check_header(*io, shown);
-  info.stored_type = itk::ImageIOBase::GetComponentTypeAsString(io->GetComponentType());
+  info.stored_type = type_name(io->GetComponentType());
   switch (read_type(io->GetComponentType())) {
     case VoxelType::u8: return read_as<uint8_t>(path, io);
     case VoxelType::u16: return read_as<uint16_t>(path, io);
@@ -247,7 +265,7 @@ AnyVolume read_dicom_series(const std::string& folder, VolumeFileInfo& info) {
     io->SetFileName(files.front());
     io->ReadImageInformation();
     check_header(*io, folder);
-    info.stored_type = itk::ImageIOBase::GetComponentTypeAsString(io->GetComponentType());
+    info.stored_type = type_name(io->GetComponentType());
     info.files = static_cast<int64_t>(files.size());
     // CT slices often carry a rescale slope and intercept; ITK applies them, which turns the
     // stored integers into float values unless the rescale is the identity.

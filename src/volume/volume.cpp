@@ -1,15 +1,42 @@
 #include "volume/volume.h"
 
 #include <algorithm>
+#include <cstdlib>
+#include <new>
+
+#include <sys/mman.h>
 #include <cmath>
 #include <limits>
 
+#include <tbb/parallel_for.h>
 #include <tbb/parallel_reduce.h>
 #include <tbb/blocked_range.h>
 
 #include "core/error.h"
 
 namespace anthesis::volume {
+
+namespace detail {
+
+constexpr size_t kHugePage = size_t{2} << 20;
+constexpr size_t kHugeFrom = size_t{8} << 20;  // smaller blocks use the ordinary heap
+
+void* allocate_voxels(size_t bytes) {
+  if (bytes < kHugeFrom) {
+    void* p = std::malloc(bytes ? bytes : 1);
+    if (!p) throw std::bad_alloc();
+    return p;
+  }
+  const size_t rounded = (bytes + kHugePage - 1) / kHugePage * kHugePage;
+  void* p = nullptr;
+  if (posix_memalign(&p, kHugePage, rounded) != 0 || !p) throw std::bad_alloc();
+  ::madvise(p, rounded, MADV_HUGEPAGE);  // a hint; without huge pages it changes nothing
+  return p;
+}
+
+void free_voxels(void* p, size_t) noexcept { std::free(p); }
+
+}  // namespace detail
 
 Vec3 Grid::index_of(const Vec3& point) const {
   // The direction is orthonormal (check()), so its inverse is its transpose.
@@ -46,9 +73,20 @@ void Grid::check(const std::string& what) const {
 }
 
 template <typename T>
-Volume<T>::Volume(const Grid& g, T fill) : grid(g) {
-  grid.check("volume");
-  data.assign(static_cast<size_t>(grid.voxel_count()), fill);
+Volume<T> Volume<T>::uninitialized(const Grid& g) {
+  g.check("volume");
+  Volume v;
+  v.grid = g;
+  v.data.resize(static_cast<size_t>(g.voxel_count()));
+  return v;
+}
+
+template <typename T>
+Volume<T>::Volume(const Grid& g, T fill) : Volume(uninitialized(g)) {
+  // Filled in parallel, which also places the pages near the threads that use them.
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, data.size(), 1 << 18), [&](const tbb::blocked_range<size_t>& r) {
+    std::fill(data.begin() + static_cast<std::ptrdiff_t>(r.begin()), data.begin() + static_cast<std::ptrdiff_t>(r.end()), fill);
+  });
 }
 
 template <typename T>

@@ -3,6 +3,9 @@
 /// orientation. Lengths are millimetres, as CT users and every volume format give them; a voxel
 /// index (i, j, k) maps to the physical point origin + direction * (spacing .* (i, j, k)).
 #include <array>
+#include <memory>
+#include <type_traits>
+#include <utility>
 #include <cstdint>
 #include <string>
 #include <variant>
@@ -42,15 +45,51 @@ struct Grid {
 /// Largest volume Anthesis accepts (voxels): 2^31, 8 GiB of float.
 constexpr int64_t kMaxVoxels = int64_t{1} << 31;
 
+namespace detail {
+/// Voxel storage: large blocks are 2 MiB aligned and marked for transparent huge pages, since
+/// first touching a fresh 200 MB volume page by 4 KiB page costs more than a filter pass.
+void* allocate_voxels(size_t bytes);
+void free_voxels(void* p, size_t bytes) noexcept;
+}  // namespace detail
+
+/// An allocator that leaves scalars uninitialised on resize, so a volume about to be
+/// overwritten is not first filled with zeros in one serial pass (half the cost of a filter).
+template <typename T>
+struct UninitializedAllocator : std::allocator<T> {
+  using value_type = T;
+  T* allocate(size_t n) { return static_cast<T*>(detail::allocate_voxels(n * sizeof(T))); }
+  void deallocate(T* p, size_t n) noexcept { detail::free_voxels(p, n * sizeof(T)); }
+  bool operator==(const UninitializedAllocator&) const noexcept { return true; }
+  template <typename U>
+  struct rebind {
+    using other = UninitializedAllocator<U>;
+  };
+  UninitializedAllocator() = default;
+  template <typename U>
+  UninitializedAllocator(const UninitializedAllocator<U>&) noexcept {}
+  template <typename U>
+  void construct(U* p) noexcept(std::is_nothrow_default_constructible_v<U>) {
+    ::new (static_cast<void*>(p)) U;
+  }
+  template <typename U, typename... Args>
+  void construct(U* p, Args&&... args) {
+    ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
+  }
+};
+
 /// A dense volume of one scalar type. Data are stored with i fastest, then j, then k.
 template <typename T>
 struct Volume {
   using value_type = T;
+  using Data = std::vector<T, UninitializedAllocator<T>>;
   Grid grid;
-  std::vector<T> data;
+  Data data;
 
   Volume() = default;
+  /// Every voxel set to `fill`, in parallel.
   explicit Volume(const Grid& g, T fill = T{});
+  /// A volume whose voxels are left unset, for a filter that writes every one of them.
+  static Volume uninitialized(const Grid& g);
 
   int64_t index(int64_t i, int64_t j, int64_t k) const {
     return i + grid.dims[0] * (j + grid.dims[1] * k);
