@@ -20,7 +20,7 @@ anthesis_test(test_eval anthesis::eval anthesis::io)
 anthesis_test(test_render anthesis::render anthesis::io)
 anthesis_test(test_procedural anthesis::procedural anthesis::eval anthesis::io)
 target_compile_options(test_procedural PRIVATE -Wno-dangling-else)
-anthesis_test(test_cli anthesis::io anthesis::eval)
+anthesis_test(test_cli anthesis::io anthesis::eval anthesis::volume nlohmann_json::nlohmann_json)
 add_dependencies(test_cli anthesis)
 
 # The Khronos glTF validator (npm gltf-validator) on what the CLI writes; skipped when the

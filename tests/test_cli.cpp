@@ -13,6 +13,9 @@
 #include "io/gltf.h"
 #include "io/mesh_io.h"
 #include "test_util.h"
+#include "volume/volume_io.h"
+
+#include <nlohmann/json.hpp>
 
 using namespace anthesis;
 
@@ -40,7 +43,7 @@ TEST(Cli, VersionAndHelp) {
   const CliRun v = run("--version");
   EXPECT_EQ(v.status, 0);
   EXPECT_NE(v.out.find("anthesis 0."), std::string::npos) << v.out;
-  for (const char* sub : {"generate", "render", "eval", "validate"}) {
+  for (const char* sub : {"generate", "render", "eval", "validate", "volume info", "volume convert", "volume slice"}) {
     const CliRun h = run(std::string(sub) + " --help");
     EXPECT_EQ(h.status, 0) << sub;
     EXPECT_NE(h.out.find("--"), std::string::npos) << sub;
@@ -229,4 +232,66 @@ TEST(Cli, SketchBuildsAFlowerFromStrokesAndItsSolid) {
   EXPECT_EQ(bad.status, 1);
   EXPECT_NE(bad.out.find("needs 2 strokes"), std::string::npos) << bad.out;
   EXPECT_FALSE(std::filesystem::exists(dir.file("bad.glb")));
+}
+
+TEST(Cli, VolumeInfoConvertAndSlice) {
+  test::ScratchDir dir;
+  volume::Grid g;
+  g.dims = {20, 16, 12};
+  g.spacing = volume::Vec3(0.2, 0.25, 0.3);
+  g.origin = volume::Vec3(1, 2, 3);
+  volume::Volume<uint16_t> v(g, 100);
+  for (int64_t k = 4; k < 8; ++k)
+    for (int64_t j = 4; j < 12; ++j)
+      for (int64_t i = 5; i < 15; ++i) v.at(i, j, k) = 3000;
+  volume::write_volume(v, dir.file("ct.nrrd"));
+
+  // info: dims, spacing, range; --json for scripts.
+  const CliRun info = run("volume info " + dir.file("ct.nrrd"));
+  ASSERT_EQ(info.status, 0) << info.out;
+  EXPECT_NE(info.out.find("20 x 16 x 12 voxels"), std::string::npos) << info.out;
+  EXPECT_NE(info.out.find("0.2 x 0.25 x 0.3 mm"), std::string::npos) << info.out;
+  EXPECT_NE(info.out.find("100 to 3000"), std::string::npos) << info.out;
+
+  // convert to NIfTI as float, then a folder of TIFF slices; every copy reads back the same.
+  ASSERT_EQ(run("volume convert " + dir.file("ct.nrrd") + " " + dir.file("ct.nii.gz") + " --type float").status, 0);
+  const auto nii = volume::read_volume(dir.file("ct.nii.gz"));
+  ASSERT_EQ(volume::type_of(nii), volume::VoxelType::f32);
+  EXPECT_FLOAT_EQ(std::get<volume::Volume<float>>(nii).at(10, 8, 6), 3000.0f);
+  const CliRun j = run("volume info --json " + dir.file("ct.nii.gz"));
+  ASSERT_EQ(j.status, 0) << j.out;
+  const auto js = nlohmann::json::parse(j.out);
+  EXPECT_EQ(js["dims"], nlohmann::json({20, 16, 12}));
+  EXPECT_NEAR(js["spacing_mm"][2].get<double>(), 0.3, 1e-6);
+  EXPECT_NEAR(js["origin_mm"][1].get<double>(), 2.0, 1e-6);
+  EXPECT_EQ(js["nonzero_voxels"].get<int64_t>(), 20 * 16 * 12);
+  ASSERT_EQ(run("volume convert " + dir.file("ct.nrrd") + " " + dir.file("slices")).status, 0);
+  EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir.file("slices")), {}), 12);
+  EXPECT_TRUE(std::get<volume::Volume<uint16_t>>(volume::read_volume(dir.file("slices"))) == v);
+
+  // slices as PNG: the middle z slice, a plane and the ellipsoidal section.
+  const CliRun z = run("volume slice " + dir.file("ct.nrrd") + " -o " + dir.file("z.png"));
+  ASSERT_EQ(z.status, 0) << z.out;
+  const core::Image zi = core::read_image(dir.file("z.png"));
+  EXPECT_EQ(zi.width, 20);
+  EXPECT_EQ(zi.height, 16);
+  EXPECT_EQ(zi.pixel(10, 8)[0], 255);  // inside the box: the top of the window
+  EXPECT_EQ(zi.pixel(1, 1)[0], 0);
+  ASSERT_EQ(run("volume slice " + dir.file("ct.nrrd") + " --plane 3,4,4.5 --right 1,0,0 --down 0,1,0 --size 40,30 --pitch 0.1 -o " +
+                dir.file("p.png")).status, 0);
+  EXPECT_EQ(core::read_image(dir.file("p.png")).width, 40);
+  ASSERT_EQ(run("volume slice " + dir.file("ct.nrrd") + " --ellipsoid 3,4,4.5 --radii 1,1,1 --size 64,16 -o " + dir.file("e.png"))
+                .status, 0);
+  EXPECT_EQ(core::read_image(dir.file("e.png")).height, 16);
+
+  // Errors name what is wrong and write nothing.
+  const CliRun bad = run("volume convert " + dir.file("ct.nrrd") + " " + dir.file("x.nrrd") + " --type int7");
+  EXPECT_NE(bad.status, 0);
+  EXPECT_NE(bad.out.find("int7"), std::string::npos) << bad.out;
+  EXPECT_FALSE(std::filesystem::exists(dir.file("x.nrrd")));
+  const CliRun idx = run("volume slice " + dir.file("ct.nrrd") + " --index 12 -o " + dir.file("q.png"));
+  EXPECT_NE(idx.status, 0);
+  EXPECT_NE(idx.out.find("outside [0, 11]"), std::string::npos) << idx.out;
+  EXPECT_FALSE(std::filesystem::exists(dir.file("q.png")));
+  EXPECT_NE(run("volume info " + dir.file("nothing.nrrd")).status, 0);
 }

@@ -260,7 +260,9 @@ VolumeFormat format_of_path(const std::string& path, bool for_reading) {
   if (ends_with(p, ".tif") || ends_with(p, ".tiff")) return VolumeFormat::tiff;
   if (ends_with(p, ".raw") || ends_with(p, ".json")) return VolumeFormat::raw;
   if (ends_with(p, ".dcm")) return VolumeFormat::dicom_series;
-  const bool folder = ends_with(p, "/") || fs::is_directory(path);
+  // A folder: one that exists, a path ending in '/', or (for writing) a name without extension.
+  const bool folder = ends_with(p, "/") || fs::is_directory(path) ||
+                      (!for_reading && !fs::path(path).filename().empty() && !fs::path(path).has_extension());
   if (folder) {
     if (!for_reading) return VolumeFormat::tiff_slices;
     if (!tiff_files_in(path).empty()) return VolumeFormat::tiff_slices;

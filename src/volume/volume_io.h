@@ -16,7 +16,8 @@ std::string to_string(VolumeFormat f);
 /// Parses a format name: nrrd, nifti, metaimage, tiff, tiff-slices, dicom, raw.
 VolumeFormat volume_format_from_string(const std::string& s);
 /// The format a path names: by extension, or a folder of TIFF slices or DICOM files (for reading,
-/// by its contents; for writing, tiff-slices). Throws InputError for an unknown extension.
+/// by its contents; for writing, tiff-slices, also for a name without extension). Throws
+/// InputError for an unknown extension.
 VolumeFormat format_of_path(const std::string& path, bool for_reading);
 
 /// What a file held, beside the volume it read to.
