@@ -61,6 +61,7 @@ add_subdirectory(src/procedural)
 add_subdirectory(src/structure)
 add_subdirectory(src/solid)
 add_subdirectory(src/volume)
+add_subdirectory(src/synth)
 add_subdirectory(apps/anthesis)
 
 if(ANTHESIS_BUILD_TESTS)
