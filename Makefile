@@ -51,9 +51,13 @@ demo: build
 	$(ANTHESIS) render out/sketch/lily_panicle.glb -o out/sketch/lily_panicle.png --elevation 10
 	$(ANTHESIS) solid out/sketch/lily_panicle_strokes.json -o out/sketch/lily_panicle_solid.3mf
 	$(ANTHESIS) render out/sketch/lily_panicle_solid.3mf -o out/sketch/lily_panicle_solid.png --elevation 10
+	@mkdir -p out/synth
+	$(ANTHESIS) synth ct --preset tulip --contact -o out/synth/ct_tulip
+	$(ANTHESIS) volume slice out/synth/ct_tulip/ct.nrrd --axis x -o out/synth/ct_tulip/slice_x.png
 	@echo "demo: wrote out/flower.{glb,obj,stl,png}, out/gallery/*.{glb,png}, out/bloom.glb, out/garden.{glb,png},"
 	@echo "      out/flower_solid.{3mf,stl,png} (one watertight solid, millimetres, life size),"
-	@echo "      out/sketch/: a flower sketched from strokes, a compound inflorescence (panicle) and their solids"
+	@echo "      out/sketch/: a flower sketched from strokes, a compound inflorescence (panicle) and their solids,"
+	@echo "      out/synth/ct_tulip/: a simulated CT of a tulip with petals pressed together, its labels and session"
 
 bench: build
 	$(BUILD)/bin/anthesis_bench

@@ -12,6 +12,7 @@
 #include "render/render.h"
 #include "solid/solid.h"
 #include "structure/document.h"
+#include "synth/ct.h"
 #include "volume/filters.h"
 
 #include <tbb/global_control.h>
@@ -210,5 +211,24 @@ static void BM_VolumeDistance(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(volume::distance_transform(mask));
 }
 BENCHMARK(BM_VolumeDistance)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->Iterations(4);
+
+// Simulated CT of the default flower (32 organs) at 0.2 mm: a 387 x 201 x 375 grid, the size
+// of the CT paper's volumes (Table 1). Goal: under 5 s.
+static void BM_SynthCt(benchmark::State& state, bool contact, double voxel) {
+  const flower::Plant p = procedural::generate_flower(procedural::preset_params("default"), 1);
+  synth::CtOptions o;
+  o.contact = contact;
+  o.voxel = voxel;
+  int64_t voxels = 0;
+  for (auto _ : state) {
+    const synth::CtScan s = synth::simulate_ct(p, o);
+    voxels = s.ct.grid.voxel_count();
+  }
+  state.counters["organs"] = static_cast<double>(p.organs.size());
+  state.counters["voxels"] = static_cast<double>(voxels);
+}
+BENCHMARK_CAPTURE(BM_SynthCt, default, false, 0.2)->Unit(benchmark::kMillisecond)->Iterations(2);
+BENCHMARK_CAPTURE(BM_SynthCt, default_contact, true, 0.2)->Unit(benchmark::kMillisecond)->Iterations(2);
+BENCHMARK_CAPTURE(BM_SynthCt, default_fine, false, 0.15)->Unit(benchmark::kMillisecond)->Iterations(2);
 
 BENCHMARK_MAIN();

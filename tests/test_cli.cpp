@@ -295,3 +295,38 @@ TEST(Cli, VolumeInfoConvertAndSlice) {
   EXPECT_FALSE(std::filesystem::exists(dir.file("q.png")));
   EXPECT_NE(run("volume info " + dir.file("nothing.nrrd")).status, 0);
 }
+
+TEST(Cli, SynthCtWritesTheScanAndItsTruth) {
+  test::ScratchDir dir;
+  const std::string out = dir.file("tulip_ct");
+  const CliRun r = run("synth ct --preset tulip --voxel 0.3 --contact -o " + out);
+  ASSERT_EQ(r.status, 0) << r.out;
+  for (const char* f : {"ct.nrrd", "labels.nrrd", "truth.glb", "truth.json", "session.json", "section_plane.png",
+                        "section_ellipsoid.png", "section_side.png"}) {
+    EXPECT_TRUE(std::filesystem::exists(out + "/" + f)) << f;
+  }
+  const auto ct = volume::read_volume(out + "/ct.nrrd");
+  const auto labels = volume::read_volume(out + "/labels.nrrd");
+  EXPECT_TRUE(volume::grid_of(ct).same_as(volume::grid_of(labels), 1e-9));
+  EXPECT_NEAR(volume::grid_of(ct).spacing[0], 0.3, 1e-9);
+  const auto truth = nlohmann::json::parse(core::read_text_file(out + "/truth.json"));
+  // Every organ of the truth model has a label.
+  const flower::Plant model = io::read_plant(out + "/truth.glb");
+  EXPECT_EQ(truth["organs"].size(), model.organs.size());
+  int64_t labelled = 0;
+  for (const auto& o : truth["organs"]) labelled += o["labelled_voxels"].get<int64_t>();
+  const auto& lv = std::get<volume::Volume<uint16_t>>(labels);
+  int64_t nonzero = 0;
+  for (uint16_t l : lv.data) nonzero += l ? 1 : 0;
+  EXPECT_EQ(labelled, nonzero);
+  EXPECT_TRUE(truth["contact"].get<bool>());
+  const auto session = nlohmann::json::parse(core::read_text_file(out + "/session.json"));
+  EXPECT_EQ(session["petals"].size(), 6u);
+  // Bad input: a file where the folder should be, and nothing written.
+  core::write_file_atomic(dir.file("file"), std::string("x"));
+  const CliRun bad = run("synth ct --preset tulip -o " + dir.file("file"));
+  EXPECT_NE(bad.status, 0);
+  EXPECT_NE(bad.out.find("not a folder"), std::string::npos) << bad.out;
+  EXPECT_NE(run("synth ct --preset tulip --voxel 0 -o " + dir.file("x")).status, 0);
+  EXPECT_FALSE(std::filesystem::exists(dir.file("x")));
+}

@@ -68,6 +68,10 @@ std::string lod_path(const std::string& path, int level) {
 }
 }  // namespace
 
+flower::Plant plant_from(const std::string& input, const ParamArgs& params, uint64_t seed) {
+  return input.empty() ? procedural::generate_flower(load_params(params), seed) : read_model(input);
+}
+
 int run_generate(const GenerateArgs& a) {
   const procedural::ParamSet params = load_params(a.params);
   for (const std::string& out : a.outputs) check_output_folder(out);
@@ -197,7 +201,7 @@ int run_solid(const SolidArgs& a) {
   if (ext != ".stl" && ext != ".3mf" && ext != ".ply")
     throw InputError(a.output + ": a solid is written as .stl, .3mf or .ply, not '" + ext + "'");
   check_output_folder(a.output);
-  const flower::Plant plant = a.input.empty() ? procedural::generate_flower(load_params(a.params), a.seed) : read_model(a.input);
+  const flower::Plant plant = plant_from(a.input, a.params, a.seed);
   solid::SolidOptions o;
   o.scale = a.scale;
   o.min_thickness = a.min_thickness;

@@ -139,7 +139,23 @@ struct VolumeSliceArgs {
 };
 int run_volume_slice(const VolumeSliceArgs& a);
 
+struct SynthCtArgs {
+  std::string input;        ///< a model or plant file; empty: a flower from `params`
+  ParamArgs params;
+  uint64_t seed = 1;        ///< of the generated flower and of the noise
+  std::string output;       ///< folder
+  double voxel = 0.2;
+  double noise = 0.015;
+  double psf = 0.5;
+  bool contact = false;
+  bool whole = false;       ///< scan stems and leaves too, not only the flower head
+  std::string extension = "nrrd";  ///< volume file type: nrrd, nii.gz, mha, tif
+};
+int run_synth_ct(const SynthCtArgs& a);
+
 // Shared by the commands.
+/// The plant of a command: read from `input`, or generated from the parameters.
+flower::Plant plant_from(const std::string& input, const ParamArgs& params, uint64_t seed);
 void check_output_folder(const std::string& path);
 /// A model, plant JSON or sketch document (JSON with "components").
 flower::Plant read_model(const std::string& path);

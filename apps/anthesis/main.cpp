@@ -160,6 +160,21 @@ int main(int argc, char** argv) {
   vs->add_option("--size", vsl.size, "Plane or ellipsoid: W,H pixels");
   vs->add_option("--window", vsl.window, "Grey window LO,HI (default: the volume's range)");
 
+  auto* syn = app.add_subcommand("synth", "Simulate an instrument on a flower, with ground truth (ct)");
+  syn->require_subcommand(1);
+  cli::SynthCtArgs sct;
+  auto* sc = syn->add_subcommand("ct", "Simulated X-ray CT: volume, label volume, organ volumes, the CT method's session");
+  sc->add_option("input", sct.input, "Model or plant (.glb .gltf .obj .ply .stl .json); without it, a flower from --preset/--params");
+  add_params(sc, sct.params);
+  sc->add_option("--seed", sct.seed, "Random seed of a generated flower and of the noise");
+  sc->add_option("-o,--output", sct.output, "Output folder")->required();
+  sc->add_option("--voxel", sct.voxel, "Voxel pitch, mm (CT paper Table 1: 0.14-0.27)")->check(CLI::Range(0.01, 10.0));
+  sc->add_option("--noise", sct.noise, "Detector noise, fraction of full scale")->check(CLI::Range(0.0, 1.0));
+  sc->add_option("--psf", sct.psf, "Point-spread blur, voxels")->check(CLI::Range(0.0, 10.0));
+  sc->add_flag("--contact", sct.contact, "Press neighbouring petals into contact (no air between them)");
+  sc->add_flag("--whole", sct.whole, "Scan stems and leaves too, not only the flower head");
+  sc->add_option("--volume-format", sct.extension, "Volume files: nrrd (default), nii.gz, nii, mha, tif");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& err) {
@@ -180,6 +195,7 @@ int main(int argc, char** argv) {
     if (*vi) return cli::run_volume_info(vinfo);
     if (*vc) return cli::run_volume_convert(vconv);
     if (*vs) return cli::run_volume_slice(vsl);
+    if (*sc) return cli::run_synth_ct(sct);
   } catch (const InputError& err) {
     return fail(err.what());
   } catch (const FormatError& err) {

@@ -1,0 +1,112 @@
+// anthesis synth ct: a flower scanned by a simulated CT, with everything a test of the CT
+// pipeline needs beside it.
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+
+#include <nlohmann/json.hpp>
+
+#include "commands.h"
+#include "core/error.h"
+#include "core/file_io.h"
+#include "core/image.h"
+#include "io/mesh_io.h"
+#include "synth/ct.h"
+#include "volume/slice.h"
+#include "volume/volume_io.h"
+
+namespace anthesis::cli {
+namespace fs = std::filesystem;
+
+int run_synth_ct(const SynthCtArgs& a) {
+  const std::string ext = a.extension;
+  if (ext != "nrrd" && ext != "nii.gz" && ext != "nii" && ext != "mha" && ext != "tif") {
+    throw InputError("--volume-format = '" + ext + "' is not one of nrrd, nii.gz, nii, mha, tif");
+  }
+  if (fs::exists(a.output) && !fs::is_directory(a.output)) throw IoError(a.output + ": exists and is not a folder");
+  const fs::path parent = fs::path(a.output).parent_path();
+  if (!parent.empty() && !fs::is_directory(parent)) throw IoError(a.output + ": folder '" + parent.string() + "' does not exist");
+  const flower::Plant plant = plant_from(a.input, a.params, a.seed);
+  synth::CtOptions o;
+  o.voxel = a.voxel;
+  o.noise = a.noise;
+  o.psf_sigma = a.psf;
+  o.contact = a.contact;
+  o.head_only = !a.whole;
+  o.seed = a.seed;
+  const auto t0 = std::chrono::steady_clock::now();
+  const synth::CtScan scan = synth::simulate_ct(plant, o);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+  fs::create_directories(a.output);
+  const fs::path dir(a.output);
+  volume::write_volume(scan.ct, (dir / ("ct." + ext)).string());
+  volume::write_volume(scan.labels, (dir / ("labels." + ext)).string());
+  io::write_plant(scan.truth, (dir / "truth.glb").string());
+  core::write_file_atomic((dir / "session.json").string(), scan.session_json + "\n");
+
+  const volume::Grid& g = scan.ct.grid;
+  nlohmann::json organs = nlohmann::json::array();
+  for (const auto& t : scan.organs) {
+    organs.push_back({{"label", t.label}, {"name", t.name}, {"kind", std::string(flower::organ_kind_name(t.kind))},
+                      {"volume_mm3", t.volume_mm3}, {"labelled_voxels", t.voxels}, {"filled_voxels", t.filled},
+                      {"thickness_mm", t.thickness_mm}});
+  }
+  const nlohmann::json truth{{"format", "anthesis-ct-truth"},
+                             {"ct", "ct." + ext},
+                             {"labels", "labels." + ext},
+                             {"model", "truth.glb"},
+                             {"session", "session.json"},
+                             {"dims", {g.dims[0], g.dims[1], g.dims[2]}},
+                             {"voxel_mm", o.voxel},
+                             {"origin_mm", {g.origin[0], g.origin[1], g.origin[2]}},
+                             {"contact", o.contact},
+                             {"pressed_vertices", scan.pressed_vertices},
+                             {"noise", o.noise},
+                             {"psf_sigma_voxels", o.psf_sigma},
+                             {"seed", o.seed},
+                             {"organs", organs}};
+  core::write_file_atomic((dir / "truth.json").string(), truth.dump(1) + "\n");
+
+  // Previews of the two cross sections of the CT paper (Fig. 4f, g) at the receptacle.
+  const auto session = nlohmann::json::parse(scan.session_json);
+  auto vec = [](const nlohmann::json& j) { return core::Vec3(j[0].get<double>(), j[1].get<double>(), j[2].get<double>()); };
+  const core::Vec3 top = vec(session["frame"]["receptacle_top"]), b1 = vec(session["frame"]["b1"]), b2 = vec(session["frame"]["b2"]);
+  const volume::AnyVolume ct = scan.ct;
+  const double lo = o.air * o.full_scale, hi = o.stem * o.full_scale;
+  volume::PlaneSection plane;
+  plane.center = top + 2.0 * b1;
+  plane.right = b2;
+  plane.down = b1.cross(b2);
+  plane.pitch = o.voxel;
+  plane.width = static_cast<int>(std::max(g.dims[0], g.dims[2]));
+  plane.height = plane.width;
+  core::write_png(volume::to_image(volume::plane_section(ct, plane), lo, hi), (dir / "section_plane.png").string());
+  volume::EllipsoidSection ell;
+  ell.center = top;
+  ell.b1 = b1;
+  ell.b2 = b2;
+  const double r = 0.3 * std::max({g.dims[0], g.dims[1], g.dims[2]}) * o.voxel;
+  ell.radii = core::Vec3(r, r, r);
+  ell.width = 720;
+  ell.height = 240;
+  core::write_png(volume::to_image(volume::ellipsoid_section(ct, ell), lo, hi), (dir / "section_ellipsoid.png").string());
+  volume::PlaneSection side;
+  side.center = g.point_of(0.5 * core::Vec3(static_cast<double>(g.dims[0] - 1), static_cast<double>(g.dims[1] - 1),
+                                            static_cast<double>(g.dims[2] - 1)));
+  side.center.x() = top.x();
+  side.right = core::Vec3::UnitZ();
+  side.down = -b1;
+  side.pitch = o.voxel;
+  side.width = static_cast<int>(g.dims[2]);
+  side.height = static_cast<int>(g.dims[1]);
+  core::write_png(volume::to_image(volume::plane_section(ct, side), lo, hi), (dir / "section_side.png").string());
+
+  std::printf("wrote %s: CT %lld x %lld x %lld at %.3g mm, %zu organs labelled, session and truth (%.2f s)\n", a.output.c_str(),
+              static_cast<long long>(g.dims[0]), static_cast<long long>(g.dims[1]), static_cast<long long>(g.dims[2]), o.voxel,
+              scan.organs.size(), seconds);
+  if (o.contact) std::printf("  %d petal vertices pressed into contact\n", scan.pressed_vertices);
+  return 0;
+}
+
+}  // namespace anthesis::cli
