@@ -330,3 +330,26 @@ TEST(Cli, SynthCtWritesTheScanAndItsTruth) {
   EXPECT_NE(run("synth ct --preset tulip --voxel 0 -o " + dir.file("x")).status, 0);
   EXPECT_FALSE(std::filesystem::exists(dir.file("x")));
 }
+
+TEST(Cli, SynthPhotoWritesThePhotoMasksAndTruth) {
+  test::ScratchDir dir;
+  const std::string out = dir.file("photo");
+  const CliRun r = run("synth photo --preset tulip --width 200 --height 160 --elevation 70 --clutter -o " + out);
+  ASSERT_EQ(r.status, 0) << r.out;
+  const auto truth = nlohmann::json::parse(core::read_text_file(out + "/truth.json"));
+  EXPECT_EQ(truth["width"], 200);
+  EXPECT_EQ(truth["camera"]["projection"], "orthographic");
+  ASSERT_EQ(truth["petals"].size(), 6u);
+  for (const auto& p : truth["petals"]) {
+    const core::Image m = core::read_image(out + "/" + p["mask"].get<std::string>());
+    int white = 0;
+    for (int y = 0; y < m.height; ++y)
+      for (int x = 0; x < m.width; ++x) white += m.pixel(x, y)[0] == 255;
+    EXPECT_EQ(white, p["visible_pixels"].get<int>()) << p["name"];
+  }
+  const core::Image photo = core::read_image(out + "/photo.png");
+  EXPECT_EQ(photo.width, 200);
+  EXPECT_EQ(photo.height, 160);
+  EXPECT_NE(run("synth photo --preset tulip --elevation 95 -o " + dir.file("bad")).status, 0);
+  EXPECT_FALSE(std::filesystem::exists(dir.file("bad")));
+}

@@ -11,7 +11,9 @@
 #include "eval/distance.h"
 #include "procedural/assembly.h"
 #include "procedural/presets.h"
+#include "render/render.h"
 #include "synth/ct.h"
+#include "synth/photo.h"
 
 namespace anthesis::synth {
 namespace {
@@ -245,6 +247,160 @@ TEST(SynthCt, SameSeedSameScanAndBadOptionsAreNamed) {
   o = CtOptions{};
   o.noise = std::nan("");
   EXPECT_THROW(simulate_ct(p, o), InputError);
+}
+
+}  // namespace
+}  // namespace anthesis::synth
+
+namespace anthesis::synth {
+namespace {
+
+// The plant with every organ a flat colour of its own, exact in sRGB bytes: organ i is
+// (i + 1) * 7 in red, 200 in green, (i * 13) % 256 in blue.
+flower::Plant id_coloured(const flower::Plant& p) {
+  flower::Plant q = p;
+  for (size_t i = 0; i < q.organs.size(); ++i) {
+    auto& m = q.organs[i].material;
+    m.texture.reset();
+    m.base_color = core::Vec4(core::srgb_to_linear(((i + 1) * 7 % 256) / 255.0), core::srgb_to_linear(200 / 255.0),
+                              core::srgb_to_linear((i * 13 % 256) / 255.0), 1.0);
+    q.organs[i].mesh.colors.clear();
+  }
+  return q;
+}
+
+TEST(SynthPhoto, MasksAreExactlyTheRenderedPetals) {
+  const flower::Plant p = procedural::generate_flower(procedural::preset_params("default"), 3);
+  PhotoOptions o;
+  o.width = 240;
+  o.height = 200;
+  o.elevation = 60;
+  const Photo photo = simulate_photo(p, o);
+  // The second render: flat colours, one ray a pixel through its centre.
+  render::RenderOptions r;
+  r.width = o.width;
+  r.height = o.height;
+  r.azimuth = o.azimuth;
+  r.elevation = o.elevation;
+  r.projection = render::Projection::Orthographic;
+  r.frame_flowers = true;
+  r.flat = true;
+  r.antialias = 1;
+  r.jitter = false;
+  r.background = core::Vec4(0, 0, 0, 1);
+  const core::Image flat = render::render_plant(id_coloured(p), r);
+  int mismatches = 0, petal_pixels = 0;
+  for (int y = 0; y < o.height; ++y)
+    for (int x = 0; x < o.width; ++x) {
+      const uint8_t* c = flat.pixel(x, y);
+      int decoded = -1;
+      if (c[1] == 200) {
+        for (size_t i = 0; i < p.organs.size(); ++i)
+          if (c[0] == (i + 1) * 7 % 256 && c[2] == i * 13 % 256) decoded = static_cast<int>(i);
+      }
+      mismatches += decoded != photo.organ[static_cast<size_t>(y) * o.width + x] ? 1 : 0;
+    }
+  EXPECT_EQ(mismatches, 0);
+  // Each mask is white exactly where its petal is seen, and the visible counts add up.
+  for (size_t n = 0; n < photo.petals.size(); ++n) {
+    const core::Image m = photo.mask(n);
+    int white = 0;
+    for (int y = 0; y < o.height; ++y)
+      for (int x = 0; x < o.width; ++x) {
+        const bool on = m.pixel(x, y)[0] == 255;
+        white += on;
+        EXPECT_EQ(on, photo.organ[static_cast<size_t>(y) * o.width + x] == photo.petals[n].organ);
+      }
+    EXPECT_EQ(white, photo.petals[n].visible_pixels);
+    EXPECT_LE(photo.petals[n].visible_pixels, photo.petals[n].silhouette_pixels);
+    petal_pixels += white;
+  }
+  EXPECT_GT(petal_pixels, o.width * o.height / 20);
+}
+
+TEST(SynthPhoto, CentrePixelProjectsTheReceptacleTop) {
+  const flower::Plant p = procedural::generate_flower(procedural::preset_params("tulip"), 1);
+  for (bool ortho : {true, false}) {
+    PhotoOptions o;
+    o.width = 200;
+    o.height = 160;
+    o.orthographic = ortho;
+    o.elevation = 75;
+    o.azimuth = 20;
+    const Photo photo = simulate_photo(p, o);
+    // The ray through the centre pixel passes through the receptacle's top.
+    Vec3 origin, dir;
+    photo.camera.ray(photo.centre_pixel.x(), photo.centre_pixel.y(), origin, dir);
+    const Vec3 q = photo.centre_point - origin;
+    EXPECT_LT((q - q.dot(dir) * dir).norm(), 1e-9) << (ortho ? "orthographic" : "perspective");
+    EXPECT_GT(photo.centre_pixel.x(), 0);
+    EXPECT_LT(photo.centre_pixel.x(), o.width);
+    // What that pixel sees is the flower's centre: receptacle, pistil or stamen, not a petal.
+    const int seen = photo.organ[static_cast<size_t>(photo.centre_pixel.y()) * o.width + static_cast<size_t>(photo.centre_pixel.x())];
+    ASSERT_GE(seen, 0);
+    const auto k = p.organs[static_cast<size_t>(seen)].kind;
+    EXPECT_TRUE(k == OrganKind::Receptacle || k == OrganKind::Pistil || k == OrganKind::Stamen) << p.organ_name(seen);
+  }
+}
+
+TEST(SynthPhoto, OcclusionOrderAndVisibilityOfTwoPetals) {
+  // Seen from straight above, an upper petal covers the left half of a lower one.
+  flower::Plant p;
+  p.organs.push_back(organ(OrganKind::Receptacle, core::icosphere(0.001, 2, Vec3(0.03, 0, 0.03))));
+  p.organs.push_back(organ(OrganKind::Petal, sheet(0.02, Vec3(0, 0, 0), Vec3(0, 1, 0))));
+  p.organs.push_back(organ(OrganKind::Petal, sheet(0.02, Vec3(-0.01, 0.002, 0), Vec3(0, 1, 0))));
+  for (auto& o : p.organs) o.material.double_sided = true;
+  PhotoOptions o;
+  o.width = 300;
+  o.height = 300;
+  o.elevation = 90;
+  const Photo photo = simulate_photo(p, o);
+  ASSERT_EQ(photo.petals.size(), 2u);
+  const PetalTruth& lower = photo.petals[0];
+  const PetalTruth& upper = photo.petals[1];
+  EXPECT_EQ(upper.layer, 0);
+  EXPECT_TRUE(upper.occluded_by.empty());
+  EXPECT_EQ(lower.layer, 1);
+  ASSERT_EQ(lower.occluded_by.size(), 1u);
+  EXPECT_EQ(lower.occluded_by[0], 2);
+  EXPECT_NEAR(lower.visibility, 0.5, 0.02);
+  EXPECT_NEAR(upper.visibility, 1.0, 1e-12);
+  EXPECT_NEAR(lower.silhouette_pixels, upper.silhouette_pixels, 0.02 * upper.silhouette_pixels);
+  const auto j = nlohmann::json::parse(photo.truth_json());
+  EXPECT_EQ(j["petals"][0]["occluded_by"][0], "petal.1");
+}
+
+TEST(SynthPhoto, ClutterChangesOnlyTheBackground) {
+  const flower::Plant p = procedural::generate_flower(procedural::preset_params("poppy"), 1);
+  PhotoOptions o;
+  o.width = 160;
+  o.height = 160;
+  const Photo plain = simulate_photo(p, o);
+  o.clutter = true;
+  const Photo busy = simulate_photo(p, o);
+  EXPECT_EQ(plain.organ, busy.organ);
+  int same_inside = 0, inside = 0, background_changed = 0, background = 0;
+  for (int y = 1; y + 1 < o.height; ++y)
+    for (int x = 1; x + 1 < o.width; ++x) {
+      // Interior flower pixels (all neighbours flower too) are untouched by the background.
+      bool interior = true;
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) interior = interior && plain.organ[static_cast<size_t>(y + dy) * o.width + x + dx] >= 0;
+      const bool bg = plain.organ[static_cast<size_t>(y) * o.width + x] < 0;
+      const bool same = std::equal(plain.image.pixel(x, y), plain.image.pixel(x, y) + 3, busy.image.pixel(x, y));
+      if (interior) {
+        ++inside;
+        same_inside += same;
+      }
+      if (bg) {
+        ++background;
+        background_changed += !same;
+      }
+    }
+  ASSERT_GT(inside, 100);
+  EXPECT_GE(same_inside, inside * 99 / 100);
+  EXPECT_GT(background_changed, background * 9 / 10);
+  EXPECT_EQ(busy.image.pixel(0, 0)[3], 255);
 }
 
 }  // namespace

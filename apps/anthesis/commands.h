@@ -153,6 +153,21 @@ struct SynthCtArgs {
 };
 int run_synth_ct(const SynthCtArgs& a);
 
+struct SynthPhotoArgs {
+  std::string input;
+  ParamArgs params;
+  uint64_t seed = 1;
+  std::string output;       ///< folder
+  int width = 800;
+  int height = 800;
+  double azimuth = 0;
+  double elevation = 80;
+  bool perspective = false; ///< default: parallel projection (paper 001)
+  double fov = 30;
+  bool clutter = false;
+};
+int run_synth_photo(const SynthPhotoArgs& a);
+
 // Shared by the commands.
 /// The plant of a command: read from `input`, or generated from the parameters.
 flower::Plant plant_from(const std::string& input, const ParamArgs& params, uint64_t seed);

@@ -160,7 +160,7 @@ int main(int argc, char** argv) {
   vs->add_option("--size", vsl.size, "Plane or ellipsoid: W,H pixels");
   vs->add_option("--window", vsl.window, "Grey window LO,HI (default: the volume's range)");
 
-  auto* syn = app.add_subcommand("synth", "Simulate an instrument on a flower, with ground truth (ct)");
+  auto* syn = app.add_subcommand("synth", "Simulate an instrument on a flower, with ground truth (ct, photo)");
   syn->require_subcommand(1);
   cli::SynthCtArgs sct;
   auto* sc = syn->add_subcommand("ct", "Simulated X-ray CT: volume, label volume, organ volumes, the CT method's session");
@@ -174,6 +174,20 @@ int main(int argc, char** argv) {
   sc->add_flag("--contact", sct.contact, "Press neighbouring petals into contact (no air between them)");
   sc->add_flag("--whole", sct.whole, "Scan stems and leaves too, not only the flower head");
   sc->add_option("--volume-format", sct.extension, "Volume files: nrrd (default), nii.gz, nii, mha, tif");
+
+  cli::SynthPhotoArgs sph;
+  auto* sp = syn->add_subcommand("photo", "Simulated photo: image, a mask a petal, occlusion order, visibility, camera, centre pixel");
+  sp->add_option("input", sph.input, "Model or plant (.glb .gltf .obj .ply .stl .json); without it, a flower from --preset/--params");
+  add_params(sp, sph.params);
+  sp->add_option("--seed", sph.seed, "Random seed of a generated flower, the sampling and the clutter");
+  sp->add_option("-o,--output", sph.output, "Output folder")->required();
+  sp->add_option("--width", sph.width, "Pixels")->check(CLI::Range(16, 8192));
+  sp->add_option("--height", sph.height, "Pixels")->check(CLI::Range(16, 8192));
+  sp->add_option("--azimuth", sph.azimuth, "Degrees about the up axis");
+  sp->add_option("--elevation", sph.elevation, "Degrees above the horizon; 90 is a top view")->check(CLI::Range(-89.0, 90.0));
+  sp->add_flag("--perspective", sph.perspective, "Perspective instead of the parallel projection paper 001 assumes");
+  sp->add_option("--fov", sph.fov, "Perspective field of view, degrees")->check(CLI::Range(1.0, 120.0));
+  sp->add_flag("--clutter", sph.clutter, "A cluttered background instead of a plain one");
 
   try {
     app.parse(argc, argv);
@@ -196,6 +210,7 @@ int main(int argc, char** argv) {
     if (*vc) return cli::run_volume_convert(vconv);
     if (*vs) return cli::run_volume_slice(vsl);
     if (*sc) return cli::run_synth_ct(sct);
+    if (*sp) return cli::run_synth_photo(sph);
   } catch (const InputError& err) {
     return fail(err.what());
   } catch (const FormatError& err) {

@@ -12,20 +12,28 @@
 #include "core/image.h"
 #include "io/mesh_io.h"
 #include "synth/ct.h"
+#include "synth/photo.h"
 #include "volume/slice.h"
 #include "volume/volume_io.h"
 
 namespace anthesis::cli {
 namespace fs = std::filesystem;
 
+namespace {
+void check_output_dir(const std::string& out) {
+  if (fs::exists(out) && !fs::is_directory(out)) throw IoError(out + ": exists and is not a folder");
+  const fs::path parent = fs::path(out).parent_path();
+  if (!parent.empty() && !fs::is_directory(parent)) throw IoError(out + ": folder '" + parent.string() + "' does not exist");
+}
+}  // namespace
+
+
 int run_synth_ct(const SynthCtArgs& a) {
   const std::string ext = a.extension;
   if (ext != "nrrd" && ext != "nii.gz" && ext != "nii" && ext != "mha" && ext != "tif") {
     throw InputError("--volume-format = '" + ext + "' is not one of nrrd, nii.gz, nii, mha, tif");
   }
-  if (fs::exists(a.output) && !fs::is_directory(a.output)) throw IoError(a.output + ": exists and is not a folder");
-  const fs::path parent = fs::path(a.output).parent_path();
-  if (!parent.empty() && !fs::is_directory(parent)) throw IoError(a.output + ": folder '" + parent.string() + "' does not exist");
+  check_output_dir(a.output);
   const flower::Plant plant = plant_from(a.input, a.params, a.seed);
   synth::CtOptions o;
   o.voxel = a.voxel;
@@ -106,6 +114,35 @@ int run_synth_ct(const SynthCtArgs& a) {
               static_cast<long long>(g.dims[0]), static_cast<long long>(g.dims[1]), static_cast<long long>(g.dims[2]), o.voxel,
               scan.organs.size(), seconds);
   if (o.contact) std::printf("  %d petal vertices pressed into contact\n", scan.pressed_vertices);
+  return 0;
+}
+
+int run_synth_photo(const SynthPhotoArgs& a) {
+  check_output_dir(a.output);
+  const flower::Plant plant = plant_from(a.input, a.params, a.seed);
+  synth::PhotoOptions o;
+  o.width = a.width;
+  o.height = a.height;
+  o.azimuth = a.azimuth;
+  o.elevation = a.elevation;
+  o.orthographic = !a.perspective;
+  o.fov = a.fov;
+  o.clutter = a.clutter;
+  o.seed = a.seed;
+  const synth::Photo photo = synth::simulate_photo(plant, o);
+  fs::create_directories(a.output);
+  const fs::path dir(a.output);
+  core::write_png(photo.image, (dir / "photo.png").string());
+  for (size_t n = 0; n < photo.petals.size(); ++n) {
+    core::write_png(photo.mask(n), (dir / ("mask_" + std::to_string(n) + ".png")).string());
+  }
+  io::write_plant(plant, (dir / "truth.glb").string());
+  core::write_file_atomic((dir / "truth.json").string(), photo.truth_json() + "\n");
+  int hidden = 0;
+  for (const auto& t : photo.petals) hidden += t.layer > 0 ? 1 : 0;
+  std::printf("wrote %s: photo %d x %d (%s), %zu petal masks (%d partly hidden), centre at pixel (%.1f, %.1f)\n",
+              a.output.c_str(), o.width, o.height, o.orthographic ? "parallel projection" : "perspective", photo.petals.size(),
+              hidden, photo.centre_pixel.x(), photo.centre_pixel.y());
   return 0;
 }
 

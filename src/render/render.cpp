@@ -127,17 +127,50 @@ void check_options(const RenderOptions& o) {
   range("antialias", o.antialias, 1, 8);
   range("ao_samples", o.ao_samples, 0, 256);
   range("shadow_samples", o.shadow_samples, 1, 64);
+  range("id_layers", o.id_layers, 0, 16);
 }
 
 }  // namespace
 
-core::Image render_plant(const flower::Plant& plant, const RenderOptions& opt) {
+core::Vec2 Camera::project(const Vec3& p) const {
+  const double aspect = static_cast<double>(width) / height;
+  double fx = 0, fy = 0;
+  if (projection == Projection::Perspective) {
+    const Vec3 q = p - eye;
+    const double z = q.dot(forward);
+    fx = q.dot(right) / (z * half_height * aspect);
+    fy = q.dot(up) / (z * half_height);
+  } else {
+    const Vec3 q = p - eye;
+    fx = q.dot(right) / (half_height * aspect);
+    fy = q.dot(up) / half_height;
+  }
+  return core::Vec2((fx + 1.0) / 2.0 * width, (1.0 - fy) / 2.0 * height);
+}
+
+void Camera::ray(double x, double y, Vec3& origin, Vec3& direction) const {
+  const double aspect = static_cast<double>(width) / height;
+  const double fx = x / width * 2.0 - 1.0, fy = 1.0 - y / height * 2.0;
+  if (projection == Projection::Perspective) {
+    origin = eye;
+    direction = (forward + right * fx * half_height * aspect + up * fy * half_height).normalized();
+  } else {
+    origin = eye + right * fx * half_height * aspect + up * fy * half_height;
+    direction = forward;
+  }
+}
+
+core::Image render_plant(const flower::Plant& plant, const RenderOptions& opt) { return render_plant_output(plant, opt).image; }
+
+RenderOutput render_plant_output(const flower::Plant& plant, const RenderOptions& opt) {
   check_options(opt);
   plant.check();
   std::vector<Geometry> geoms;
+  std::vector<int> organ_of;  // geometry -> organ index
   core::Bounds bounds;
   for (int i = 0; i < static_cast<int>(plant.organs.size()); ++i) {
     if (plant.organs[i].mesh.empty()) continue;
+    organ_of.push_back(i);
     Geometry g{plant.world_mesh(i), &plant.organs[i]};
     if (!g.mesh.has_normals()) g.mesh.compute_normals();
     bounds.add(g.mesh.bounds());
@@ -188,7 +221,21 @@ core::Image render_plant(const flower::Plant& plant, const RenderOptions& opt) {
   const double ao_dist = 0.3 * scene_radius;
   const double eps = 1e-5 * scene_radius;
 
-  core::Image img(opt.width, opt.height);
+  RenderOutput out_all;
+  Camera& cam = out_all.camera;
+  cam.projection = opt.projection;
+  cam.eye = eye;
+  cam.forward = fwd;
+  cam.right = right;
+  cam.up = up;
+  cam.half_height = opt.projection == Projection::Perspective ? tan_half : half_h;
+  cam.width = opt.width;
+  cam.height = opt.height;
+  const size_t pixels = static_cast<size_t>(opt.width) * static_cast<size_t>(opt.height);
+  out_all.organ.assign(pixels, -1);
+  out_all.layers.assign(pixels * static_cast<size_t>(opt.id_layers), -1);
+  core::Image& img = out_all.image;
+  img = core::Image(opt.width, opt.height);
   const bool transparent = opt.background[3] <= 0.0;
   Vec3 bg_lin;
   for (int k = 0; k < 3; ++k) bg_lin[k] = core::srgb_to_linear(opt.background[k]);
@@ -197,20 +244,32 @@ core::Image render_plant(const flower::Plant& plant, const RenderOptions& opt) {
   tbb::parallel_for(0, opt.height, [&](int py) {
     for (int px = 0; px < opt.width; ++px) {
       core::Random rng(opt.seed, static_cast<uint64_t>(py) * opt.width + px);
+      // What the pixel's centre ray meets: the first organ, and every organ behind it.
+      {
+        Vec3 o, dir;
+        cam.ray(px + 0.5, py + 0.5, o, dir);
+        const size_t at = static_cast<size_t>(py) * opt.width + px;
+        RTCRayHit rh;
+        double t0 = 0.0;
+        int found = 0;
+        for (int guard = 0; guard < 64; ++guard) {
+          if (!scene.intersect(o + dir * t0, dir, tfar_primary, rh)) break;
+          const int organ = organ_of[rh.hit.geomID];
+          if (guard == 0) out_all.organ[at] = organ;
+          if (found >= opt.id_layers) break;
+          bool seen = false;
+          for (int l = 0; l < found; ++l) seen = seen || out_all.layers[at * opt.id_layers + l] == organ;
+          if (!seen) out_all.layers[at * static_cast<size_t>(opt.id_layers) + static_cast<size_t>(found++)] = organ;
+          t0 += rh.ray.tfar + eps;
+        }
+      }
       Vec3 sum = Vec3::Zero();
       double coverage = 0.0;
       for (int sy = 0; sy < aa; ++sy)
         for (int sx = 0; sx < aa; ++sx) {
-          const double fx = (px + (sx + rng.uniform()) / aa) / opt.width * 2.0 - 1.0;
-          const double fy = 1.0 - (py + (sy + rng.uniform()) / aa) / opt.height * 2.0;
+          const double jx = opt.jitter ? rng.uniform() : 0.5, jy = opt.jitter ? rng.uniform() : 0.5;
           Vec3 origin, dir;
-          if (opt.projection == Projection::Perspective) {
-            origin = eye;
-            dir = (fwd + right * fx * tan_half * aspect + up * fy * tan_half).normalized();
-          } else {
-            origin = eye + right * fx * half_h * aspect + up * fy * half_h;
-            dir = fwd;
-          }
+          cam.ray(px + (sx + jx) / aa, py + (sy + jy) / aa, origin, dir);
           RTCRayHit rh;
           if (!scene.intersect(origin, dir, tfar_primary, rh)) {
             if (!transparent) sum += bg_lin;
@@ -235,6 +294,10 @@ core::Image render_plant(const flower::Plant& plant, const RenderOptions& opt) {
             const core::Vec2 uv = bw * g.mesh.uvs[tri[0]] + bu * g.mesh.uvs[tri[1]] + bv * g.mesh.uvs[tri[2]];
             const Vec4 t = mat.texture->sample(uv.x(), uv.y());
             for (int k = 0; k < 3; ++k) base[k] *= core::srgb_to_linear(t[k]);
+          }
+          if (opt.flat) {
+            sum += base;
+            continue;
           }
           const Vec3 p = origin + dir * rh.ray.tfar + ng * eps;
           // Smooth normals on coarse facets light parts that the facets themselves shadow
@@ -289,7 +352,7 @@ core::Image render_plant(const flower::Plant& plant, const RenderOptions& opt) {
       img.set(px, py, out);
     }
   });
-  return img;
+  return out_all;
 }
 
 Vec4 parse_color(const std::string& text) {

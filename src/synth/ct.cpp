@@ -19,6 +19,7 @@
 #include "core/error.h"
 #include "core/mesh_edges.h"
 #include "core/random.h"
+#include "synth/photo.h"
 #include "volume/filters.h"
 
 namespace anthesis::synth {
@@ -272,28 +273,15 @@ std::string make_session(const flower::Plant& p, const std::vector<core::Triangl
   s["units"] = "mm";
   s["voxel_mm"] = o.voxel;
   // The receptacle's frame (paper 000 Fig. 4b): b1 along the receptacle axis, at its top.
-  Vec3 b1 = Vec3::UnitY(), top = Vec3::Zero();
+  Vec3 b1, top;
+  receptacle_top(p, top, b1);
+  top *= kMmPerMetre;
   int receptacle = -1;
   for (int i = 0; i < static_cast<int>(p.organs.size()); ++i) {
     if (p.organs[static_cast<size_t>(i)].kind == OrganKind::Receptacle && !meshes[static_cast<size_t>(i)].empty()) {
       receptacle = i;
       break;
     }
-  }
-  if (receptacle >= 0) {
-    const Vec3 y = (p.world_matrix(receptacle) * Vec3::UnitY().homogeneous().eval()).head<3>() -
-                   (p.world_matrix(receptacle) * Vec3::Zero().homogeneous().eval()).head<3>();
-    if (y.norm() > 1e-12) b1 = y.normalized();
-    double best = -1e300;
-    for (const Vec3& v : meshes[static_cast<size_t>(receptacle)].positions) {
-      if (v.dot(b1) > best) {
-        best = v.dot(b1);
-        top = v;
-      }
-    }
-  } else {
-    top = g.point_of(Vec3(0.5 * static_cast<double>(g.dims[0] - 1), 0.5 * static_cast<double>(g.dims[1] - 1),
-                          0.5 * static_cast<double>(g.dims[2] - 1)));
   }
   const Vec3 b2 = b1.unitOrthogonal(), b3 = b1.cross(b2);
   s["frame"] = {{"receptacle_top", point_json(top)}, {"b1", point_json(b1)}, {"b2", point_json(b2)}, {"b3", point_json(b3)}};
