@@ -1,4 +1,4 @@
 anthesis_module(render
-  SOURCES render.cpp
+  SOURCES render.cpp raycast.cpp
   PUBLIC anthesis::flower
   PRIVATE embree TBB::tbb)

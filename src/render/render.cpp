@@ -1,6 +1,5 @@
 #include "render/render.h"
 
-#include <embree3/rtcore.h>
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
@@ -11,6 +10,7 @@
 #include "core/error.h"
 #include "core/polyline.h"
 #include "core/random.h"
+#include "render/raycast.h"
 
 namespace anthesis::render {
 
@@ -22,75 +22,6 @@ namespace {
 struct Geometry {
   core::TriangleMesh mesh;  ///< world coordinates
   const flower::Organ* organ;
-};
-
-/// Owns the Embree device and scene.
-class Scene {
- public:
-  explicit Scene(const std::vector<Geometry>& geoms) {
-    device_ = rtcNewDevice("threads=0");
-    if (!device_) throw IoError("render: cannot create an Embree device");
-    scene_ = rtcNewScene(device_);
-    for (size_t i = 0; i < geoms.size(); ++i) {
-      const core::TriangleMesh& m = geoms[i].mesh;
-      RTCGeometry g = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_TRIANGLE);
-      auto* vb = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
-                                                             3 * sizeof(float), m.positions.size()));
-      auto* ib = static_cast<unsigned*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
-                                                                3 * sizeof(unsigned), m.triangles.size()));
-      for (size_t v = 0; v < m.positions.size(); ++v)
-        for (int k = 0; k < 3; ++k) vb[3 * v + k] = static_cast<float>(m.positions[v][k]);
-      for (size_t t = 0; t < m.triangles.size(); ++t)
-        for (int k = 0; k < 3; ++k) ib[3 * t + k] = static_cast<unsigned>(m.triangles[t][k]);
-      rtcCommitGeometry(g);
-      rtcAttachGeometryByID(scene_, g, static_cast<unsigned>(i));
-      rtcReleaseGeometry(g);
-    }
-    rtcCommitScene(scene_);
-  }
-  ~Scene() {
-    rtcReleaseScene(scene_);
-    rtcReleaseDevice(device_);
-  }
-  Scene(const Scene&) = delete;
-  Scene& operator=(const Scene&) = delete;
-
-  bool intersect(const Vec3& o, const Vec3& d, double tfar, RTCRayHit& rh) const {
-    RTCIntersectContext ctx;
-    rtcInitIntersectContext(&ctx);
-    set_ray(rh.ray, o, d, tfar);
-    rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-    rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-    rtcIntersect1(scene_, &ctx, &rh);
-    return rh.hit.geomID != RTC_INVALID_GEOMETRY_ID;
-  }
-  bool occluded(const Vec3& o, const Vec3& d, double tfar, double tnear = 0.0) const {
-    RTCIntersectContext ctx;
-    rtcInitIntersectContext(&ctx);
-    RTCRay r;
-    set_ray(r, o, d, tfar);
-    r.tnear = static_cast<float>(tnear);
-    rtcOccluded1(scene_, &ctx, &r);
-    return r.tfar < 0.0f;
-  }
-
- private:
-  static void set_ray(RTCRay& r, const Vec3& o, const Vec3& d, double tfar) {
-    r.org_x = static_cast<float>(o.x());
-    r.org_y = static_cast<float>(o.y());
-    r.org_z = static_cast<float>(o.z());
-    r.dir_x = static_cast<float>(d.x());
-    r.dir_y = static_cast<float>(d.y());
-    r.dir_z = static_cast<float>(d.z());
-    r.tnear = 0.0f;
-    r.tfar = static_cast<float>(tfar);
-    r.mask = 0xFFFFFFFFu;
-    r.flags = 0;
-    r.time = 0.0f;
-    r.id = 0;
-  }
-  RTCDevice device_;
-  RTCScene scene_;
 };
 
 /// Cosine-weighted direction about n.
@@ -177,7 +108,9 @@ RenderOutput render_plant_output(const flower::Plant& plant, const RenderOptions
     geoms.push_back(std::move(g));
   }
   if (geoms.empty()) throw InputError("render: the plant has no triangles to draw");
-  const Scene scene(geoms);
+  std::vector<core::TriangleMesh> meshes;
+  for (const Geometry& g : geoms) meshes.push_back(g.mesh);
+  const RayCaster scene(meshes);
 
   // Camera basis: d points from the plant toward the eye.
   const double az = core::deg_to_rad(opt.azimuth), el = core::deg_to_rad(opt.elevation);
@@ -249,18 +182,18 @@ RenderOutput render_plant_output(const flower::Plant& plant, const RenderOptions
         Vec3 o, dir;
         cam.ray(px + 0.5, py + 0.5, o, dir);
         const size_t at = static_cast<size_t>(py) * opt.width + px;
-        RTCRayHit rh;
         double t0 = 0.0;
         int found = 0;
         for (int guard = 0; guard < 64; ++guard) {
-          if (!scene.intersect(o + dir * t0, dir, tfar_primary, rh)) break;
-          const int organ = organ_of[rh.hit.geomID];
+          const RayHit rh = scene.intersect(o + dir * t0, dir, tfar_primary);
+          if (!rh.hit) break;
+          const int organ = organ_of[static_cast<size_t>(rh.mesh)];
           if (guard == 0) out_all.organ[at] = organ;
           if (found >= opt.id_layers) break;
           bool seen = false;
           for (int l = 0; l < found; ++l) seen = seen || out_all.layers[at * opt.id_layers + l] == organ;
           if (!seen) out_all.layers[at * static_cast<size_t>(opt.id_layers) + static_cast<size_t>(found++)] = organ;
-          t0 += rh.ray.tfar + eps;
+          t0 += rh.t + eps;
         }
       }
       Vec3 sum = Vec3::Zero();
@@ -270,18 +203,17 @@ RenderOutput render_plant_output(const flower::Plant& plant, const RenderOptions
           const double jx = opt.jitter ? rng.uniform() : 0.5, jy = opt.jitter ? rng.uniform() : 0.5;
           Vec3 origin, dir;
           cam.ray(px + (sx + jx) / aa, py + (sy + jy) / aa, origin, dir);
-          RTCRayHit rh;
-          if (!scene.intersect(origin, dir, tfar_primary, rh)) {
+          const RayHit rh = scene.intersect(origin, dir, tfar_primary);
+          if (!rh.hit) {
             if (!transparent) sum += bg_lin;
             continue;
           }
           coverage += 1.0;
-          const Geometry& g = geoms[rh.hit.geomID];
-          const core::Triangle& tri = g.mesh.triangles[rh.hit.primID];
-          const double bu = rh.hit.u, bv = rh.hit.v, bw = 1.0 - bu - bv;
+          const Geometry& g = geoms[static_cast<size_t>(rh.mesh)];
+          const core::Triangle& tri = g.mesh.triangles[static_cast<size_t>(rh.triangle)];
+          const double bu = rh.u, bv = rh.v, bw = 1.0 - bu - bv;
           Vec3 n = (bw * g.mesh.normals[tri[0]] + bu * g.mesh.normals[tri[1]] + bv * g.mesh.normals[tri[2]]);
-          Vec3 ng(rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z);
-          ng = ng.norm() > 0 ? Vec3(ng.normalized()) : n;
+          Vec3 ng = rh.normal.norm() > 0 ? rh.normal : n;
           if (n.norm() < 1e-12) n = ng;
           n.normalize();
           if (ng.dot(dir) > 0) ng = -ng;  // seen from this side
@@ -299,10 +231,10 @@ RenderOutput render_plant_output(const flower::Plant& plant, const RenderOptions
             sum += base;
             continue;
           }
-          const Vec3 p = origin + dir * rh.ray.tfar + ng * eps;
+          const Vec3 p = origin + dir * rh.t + ng * eps;
           // Smooth normals on coarse facets light parts that the facets themselves shadow
           // (the shadow terminator problem): secondary rays skip the first part of a facet's size.
-          const double bias = 0.4 * std::sqrt(g.mesh.triangle_area(static_cast<int>(rh.hit.primID)));
+          const double bias = 0.4 * std::sqrt(g.mesh.triangle_area(rh.triangle));
           // Key light with soft shadows.
           double vis = 0.0;
           const double ndl = n.dot(key);

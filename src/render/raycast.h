@@ -1,0 +1,43 @@
+#pragma once
+/// Rays against a plant's surfaces (Embree): the first hit, with the organ, triangle and
+/// geometric normal, and occlusion tests. Shared by the renderer and the simulated scanners.
+#include <memory>
+#include <vector>
+
+#include "core/mesh.h"
+#include "flower/plant.h"
+
+namespace anthesis::render {
+
+struct RayHit {
+  bool hit = false;
+  double t = 0;              ///< distance along the (unit) direction
+  int mesh = -1;             ///< index into the meshes the caster was built from
+  int triangle = -1;
+  double u = 0, v = 0;       ///< barycentric coordinates of the hit on the triangle
+  core::Vec3 normal = core::Vec3::Zero();  ///< geometric normal, unit, as the triangle winds
+};
+
+class RayCaster {
+ public:
+  /// Meshes in one frame; empty meshes are allowed and never hit.
+  explicit RayCaster(const std::vector<core::TriangleMesh>& meshes);
+  ~RayCaster();
+  RayCaster(const RayCaster&) = delete;
+  RayCaster& operator=(const RayCaster&) = delete;
+
+  /// The first surface along origin + t dir, tnear < t < tfar; `dir` need not be unit, t is
+  /// measured in units of |dir|.
+  RayHit intersect(const core::Vec3& origin, const core::Vec3& dir, double tfar = 1e30, double tnear = 0.0) const;
+  /// True when any surface lies along the ray between tnear and tfar.
+  bool occluded(const core::Vec3& origin, const core::Vec3& dir, double tfar, double tnear = 0.0) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// Every organ's mesh in plant coordinates (empty for organs without triangles), by index.
+std::vector<core::TriangleMesh> world_meshes(const flower::Plant& plant);
+
+}  // namespace anthesis::render
