@@ -353,3 +353,22 @@ TEST(Cli, SynthPhotoWritesThePhotoMasksAndTruth) {
   EXPECT_NE(run("synth photo --preset tulip --elevation 95 -o " + dir.file("bad")).status, 0);
   EXPECT_FALSE(std::filesystem::exists(dir.file("bad")));
 }
+
+TEST(Cli, SynthScanWritesPointCloudsAndPlacements) {
+  test::ScratchDir dir;
+  const std::string out = dir.file("scan");
+  const CliRun r = run("synth scan --preset tulip --spacing 1 -o " + out);
+  ASSERT_EQ(r.status, 0) << r.out;
+  const auto truth = nlohmann::json::parse(core::read_text_file(out + "/truth.json"));
+  ASSERT_EQ(truth["parts"].size(), 15u);
+  const core::TriangleMesh ref = io::read_ply(out + "/reference.ply");
+  EXPECT_EQ(ref.positions.size(), truth["reference"]["points"].get<size_t>());
+  EXPECT_EQ(ref.normals.size(), ref.positions.size());
+  EXPECT_TRUE(ref.triangles.empty());
+  for (const auto& p : truth["parts"]) {
+    const core::TriangleMesh pts = io::read_ply(out + "/" + p["scan"].get<std::string>());
+    EXPECT_EQ(pts.positions.size(), p["points"].get<size_t>()) << p["name"];
+    EXPECT_LE(p["placement_angle_deg"].get<double>(), 15.0);
+    EXPECT_LE(p["placement_offset_mm"].get<double>(), 8.0);
+  }
+}

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <unordered_map>
 
 #include <nlohmann/json.hpp>
 
@@ -401,6 +402,146 @@ TEST(SynthPhoto, ClutterChangesOnlyTheBackground) {
   EXPECT_GE(same_inside, inside * 99 / 100);
   EXPECT_GT(background_changed, background * 9 / 10);
   EXPECT_EQ(busy.image.pixel(0, 0)[3], 255);
+}
+
+}  // namespace
+}  // namespace anthesis::synth
+
+#include "synth/scan.h"
+
+namespace anthesis::synth {
+namespace {
+
+// The area fraction of a plant's surface that a reference scan sampled: triangles whose centre
+// has a scan point on the same organ within 1.5 spacings.
+double coverage(const flower::Plant& p, const PlantScan& s, double spacing) {
+  const double r = 1.5 * spacing;
+  std::unordered_map<int64_t, std::vector<Vec3>> grid;
+  auto key = [&](const Vec3& q, int organ, int dx, int dy, int dz) {
+    return ((static_cast<int64_t>(std::floor(q.x() / r)) + dx) * 73856093LL) ^ ((static_cast<int64_t>(std::floor(q.y() / r)) + dy) * 19349663LL) ^
+           ((static_cast<int64_t>(std::floor(q.z() / r)) + dz) * 83492791LL) ^ (static_cast<int64_t>(organ) * 2654435761LL);
+  };
+  for (size_t n = 0; n < s.reference.positions.size(); ++n) {
+    grid[key(s.reference.positions[n], s.reference_organ[n], 0, 0, 0)].push_back(s.reference.positions[n]);
+  }
+  double covered = 0, total = 0;
+  for (int i = 0; i < static_cast<int>(p.organs.size()); ++i) {
+    if (p.organs[static_cast<size_t>(i)].mesh.empty()) continue;
+    core::TriangleMesh m = p.world_mesh(i);
+    for (Vec3& v : m.positions) v *= 1000.0;
+    for (int t = 0; t < m.triangle_count(); ++t) {
+      const auto& tri = m.triangles[static_cast<size_t>(t)];
+      const Vec3 c = (m.positions[tri[0]] + m.positions[tri[1]] + m.positions[tri[2]]) / 3.0;
+      const double a = m.triangle_area(t);
+      total += a;
+      bool near = false;
+      for (int dx = -1; dx <= 1 && !near; ++dx)
+        for (int dy = -1; dy <= 1 && !near; ++dy)
+          for (int dz = -1; dz <= 1 && !near; ++dz) {
+            const auto it = grid.find(key(c, i, dx, dy, dz));
+            if (it == grid.end()) continue;
+            for (const Vec3& q : it->second) near = near || (q - c).norm() < r;
+          }
+      covered += near ? a : 0.0;
+    }
+  }
+  return covered / total;
+}
+
+TEST(SynthScan, ReferencePointsLieOnTheSurfaceAndMissWhatIsHidden) {
+  const flower::Plant p = procedural::generate_flower(procedural::preset_params("rose"), 1);
+  ScanOptions o;
+  o.spacing = 1.5;
+  const PlantScan s = simulate_scan(p, o);
+  core::TriangleMesh all;
+  for (int i = 0; i < static_cast<int>(p.organs.size()); ++i) {
+    if (p.organs[static_cast<size_t>(i)].mesh.empty()) continue;
+    core::TriangleMesh m = p.world_mesh(i);
+    for (Vec3& v : m.positions) v *= 1000.0;
+    all.append(m);
+  }
+  const eval::SurfaceDistance surface(all);
+  ASSERT_GT(s.reference.positions.size(), 2000u);
+  EXPECT_EQ(s.reference.positions.size(), s.reference.normals.size());
+  double worst = 0;
+  for (const Vec3& q : s.reference.positions) worst = std::max(worst, surface.distance(q));
+  EXPECT_LT(worst, 5 * o.noise);  // Gaussian noise: five standard deviations
+  // Self-occlusion and triangulation shadows leave holes (the undersides of inner petals, the
+  // sepals under the petals), and fewer views leave more.
+  const double c9 = coverage(p, s, o.spacing);
+  ScanOptions few = o;
+  few.views = 1;
+  const double c2 = coverage(p, simulate_scan(p, few), o.spacing);
+  std::printf("reference covers %.1f%% of the rose's surface from 9 views, %.1f%% from 2\n", 100 * c9, 100 * c2);
+  EXPECT_LT(c9, 0.98);
+  EXPECT_GT(c9, 0.8);
+  EXPECT_LT(c2, c9 - 0.15);
+}
+
+TEST(SynthScan, PartsAreBentScannedFromOneSideAndPlacedWithinBounds) {
+  const flower::Plant p = procedural::generate_flower(procedural::preset_params("tulip"), 1);
+  ScanOptions o;
+  o.spacing = 0.5;
+  const PlantScan s = simulate_scan(p, o);
+  // Every organ but the stem and receptacle is a part; the cut order is a permutation.
+  int expected = 0;
+  for (const auto& organ : p.organs) expected += organ.kind != OrganKind::Stem && organ.kind != OrganKind::Receptacle;
+  ASSERT_EQ(static_cast<int>(s.parts.size()), expected);
+  std::vector<int> order;
+  for (const PartScan& part : s.parts) order.push_back(part.cut_order);
+  std::sort(order.begin(), order.end());
+  for (int n = 0; n < expected; ++n) EXPECT_EQ(order[static_cast<size_t>(n)], n);
+  for (const PartScan& part : s.parts) {
+    ASSERT_GT(part.points.positions.size(), 10u) << part.name;
+    const eval::SurfaceDistance surface(part.deformed);
+    double worst = 0;
+    int facing_away = 0;
+    for (size_t n = 0; n < part.points.positions.size(); ++n) {
+      worst = std::max(worst, surface.distance(part.points.positions[n]));
+      facing_away += part.points.normals[n].z() <= 0;  // the scanner looks down -z
+    }
+    EXPECT_LT(worst, 5 * o.noise) << part.name;
+    EXPECT_EQ(facing_away, 0) << part.name;
+    // One side: the scan sees at most the area of the part's projection, so a sheet gets about
+    // its area's worth of samples and never both faces (twice the area).
+    if (flower::is_sheet(part.in_place.empty() ? OrganKind::Other : p.organs[static_cast<size_t>(part.organ)].kind)) {
+      const double per_area = static_cast<double>(part.points.positions.size()) * o.spacing * o.spacing / part.deformed.area();
+      EXPECT_LT(per_area, 1.05) << part.name;
+      EXPECT_GT(per_area, 0.4) << part.name;
+    }
+    // The bend moves the tip by about bend x length, the base not at all.
+    core::TriangleMesh straight = part.in_place;
+    const core::Mat4 to_table = part.pose.inverse();
+    double tip = 0;
+    for (size_t n = 0; n < straight.positions.size(); ++n) {
+      const Vec3 t = (to_table * straight.positions[n].homogeneous()).head<3>();
+      tip = std::max(tip, (t - part.deformed.positions[n]).norm());
+    }
+    EXPECT_NEAR(tip, o.bend * part.length_mm, 0.01 * part.length_mm + 1e-6) << part.name;
+    // The placement: a rotation within max_angle and a centre moved within max_offset.
+    const core::Mat3 dr = part.pose.block<3, 3>(0, 0).transpose() * part.initial.block<3, 3>(0, 0);
+    const double angle = core::rad_to_deg(Eigen::AngleAxisd(dr).angle());
+    EXPECT_LE(angle, o.max_angle + 1e-9) << part.name;
+    EXPECT_NEAR(angle, part.angle_deg, 1e-6) << part.name;
+    const Vec3 c0 = part.pose.block<3, 1>(0, 3), c1 = part.initial.block<3, 1>(0, 3);
+    EXPECT_LE((c1 - c0).norm(), o.max_offset + 1e-9) << part.name;
+  }
+  const auto j = nlohmann::json::parse(s.truth_json());
+  EXPECT_EQ(j["parts"].size(), s.parts.size());
+  EXPECT_EQ(j["units"], "mm");
+}
+
+TEST(SynthScan, BadOptionsAreNamed) {
+  const flower::Plant p = procedural::generate_flower(procedural::preset_params("tulip"), 1);
+  ScanOptions o;
+  o.spacing = 0;
+  try {
+    simulate_scan(p, o);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("scan.spacing"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(simulate_scan(flower::Plant{}, ScanOptions{}), InputError);
 }
 
 }  // namespace

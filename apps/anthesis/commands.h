@@ -168,6 +168,18 @@ struct SynthPhotoArgs {
 };
 int run_synth_photo(const SynthPhotoArgs& a);
 
+struct SynthScanArgs {
+  std::string input;
+  ParamArgs params;
+  uint64_t seed = 1;
+  std::string output;       ///< folder
+  double spacing = 1.0;
+  double noise = 0.1;
+  int views = 8;
+  double bend = 0.15;
+};
+int run_synth_scan(const SynthScanArgs& a);
+
 // Shared by the commands.
 /// The plant of a command: read from `input`, or generated from the parameters.
 flower::Plant plant_from(const std::string& input, const ParamArgs& params, uint64_t seed);

@@ -160,7 +160,7 @@ int main(int argc, char** argv) {
   vs->add_option("--size", vsl.size, "Plane or ellipsoid: W,H pixels");
   vs->add_option("--window", vsl.window, "Grey window LO,HI (default: the volume's range)");
 
-  auto* syn = app.add_subcommand("synth", "Simulate an instrument on a flower, with ground truth (ct, photo)");
+  auto* syn = app.add_subcommand("synth", "Simulate an instrument on a flower, with ground truth (ct, photo, scan)");
   syn->require_subcommand(1);
   cli::SynthCtArgs sct;
   auto* sc = syn->add_subcommand("ct", "Simulated X-ray CT: volume, label volume, organ volumes, the CT method's session");
@@ -189,6 +189,17 @@ int main(int argc, char** argv) {
   sp->add_option("--fov", sph.fov, "Perspective field of view, degrees")->check(CLI::Range(1.0, 120.0));
   sp->add_flag("--clutter", sph.clutter, "A cluttered background instead of a plain one");
 
+  cli::SynthScanArgs ssc;
+  auto* ss = syn->add_subcommand("scan", "Simulated part scans (paper 003): reference scan, parts cut, bent, scanned one-sided, placed");
+  ss->add_option("input", ssc.input, "Model or plant (.glb .gltf .obj .ply .stl .json); without it, a flower from --preset/--params");
+  add_params(ss, ssc.params);
+  ss->add_option("--seed", ssc.seed, "Random seed of a generated flower, the noise and the placements");
+  ss->add_option("-o,--output", ssc.output, "Output folder")->required();
+  ss->add_option("--spacing", ssc.spacing, "Sample spacing on the surface, mm")->check(CLI::Range(0.01, 100.0));
+  ss->add_option("--noise", ssc.noise, "Range noise, mm")->check(CLI::Range(0.0, 100.0));
+  ss->add_option("--views", ssc.views, "Reference views on a ring (plus one from above)")->check(CLI::Range(1, 64));
+  ss->add_option("--bend", ssc.bend, "Droop of a cut part's tip, fraction of its length")->check(CLI::Range(0.0, 2.0));
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& err) {
@@ -211,6 +222,7 @@ int main(int argc, char** argv) {
     if (*vs) return cli::run_volume_slice(vsl);
     if (*sc) return cli::run_synth_ct(sct);
     if (*sp) return cli::run_synth_photo(sph);
+    if (*ss) return cli::run_synth_scan(ssc);
   } catch (const InputError& err) {
     return fail(err.what());
   } catch (const FormatError& err) {

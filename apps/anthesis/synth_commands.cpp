@@ -13,6 +13,7 @@
 #include "io/mesh_io.h"
 #include "synth/ct.h"
 #include "synth/photo.h"
+#include "synth/scan.h"
 #include "volume/slice.h"
 #include "volume/volume_io.h"
 
@@ -143,6 +144,30 @@ int run_synth_photo(const SynthPhotoArgs& a) {
   std::printf("wrote %s: photo %d x %d (%s), %zu petal masks (%d partly hidden), centre at pixel (%.1f, %.1f)\n",
               a.output.c_str(), o.width, o.height, o.orthographic ? "parallel projection" : "perspective", photo.petals.size(),
               hidden, photo.centre_pixel.x(), photo.centre_pixel.y());
+  return 0;
+}
+
+int run_synth_scan(const SynthScanArgs& a) {
+  check_output_dir(a.output);
+  const flower::Plant plant = plant_from(a.input, a.params, a.seed);
+  synth::ScanOptions o;
+  o.spacing = a.spacing;
+  o.noise = a.noise;
+  o.views = a.views;
+  o.bend = a.bend;
+  o.seed = a.seed;
+  const synth::PlantScan scan = synth::simulate_scan(plant, o);
+  fs::create_directories(a.output);
+  const fs::path dir(a.output);
+  io::write_ply(scan.reference, (dir / "reference.ply").string());
+  for (const auto& part : scan.parts) {
+    io::write_ply(part.points, (dir / ("part_" + part.name + ".ply")).string());
+    io::write_ply(part.deformed, (dir / ("part_" + part.name + "_deformed.ply")).string());
+  }
+  io::write_plant(plant, (dir / "truth.glb").string());
+  core::write_file_atomic((dir / "truth.json").string(), scan.truth_json() + "\n");
+  std::printf("wrote %s: reference scan of %zu points from %d views, %zu parts scanned from one side\n", a.output.c_str(),
+              scan.reference.positions.size(), o.views + 1, scan.parts.size());
   return 0;
 }
 

@@ -1,0 +1,267 @@
+// Simulated intrusive acquisition (paper 003): rays from virtual scanners against the plant.
+#include "synth/scan.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <unordered_set>
+
+#include <Eigen/Eigenvalues>
+#include <nlohmann/json.hpp>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include "core/error.h"
+#include "core/random.h"
+#include "render/raycast.h"
+
+namespace anthesis::synth {
+namespace {
+
+using core::Mat3;
+using core::Mat4;
+using core::Vec3;
+using flower::OrganKind;
+
+constexpr double kMm = 1000.0;
+
+void check_range(double v, double lo, double hi, const char* name) {
+  if (!(v >= lo && v <= hi)) {
+    throw InputError(std::string("scan.") + name + " = " + std::to_string(v) + " is outside [" + std::to_string(lo) + ", " +
+                     std::to_string(hi) + "]");
+  }
+}
+
+bool is_part(OrganKind k) { return k != OrganKind::Stem && k != OrganKind::Receptacle; }
+
+struct Hit {
+  Vec3 p, n;
+  int mesh;
+};
+
+// Casts a grid of rays: `origin_of(a, b)` and `dir_of(a, b)` for a in [0, na), b in [0, nb);
+// keeps first hits facing the scanner no more obliquely than `grazing`, with range noise.
+// `projector`: where a structured-light scanner's projector sits; a point it cannot light is
+// not captured (a triangulation shadow), which is what leaves holes in concave places. Null
+// for none.
+template <typename O, typename D>
+std::vector<Hit> cast_grid(const render::RayCaster& caster, int na, int nb, O&& origin_of, D&& dir_of, double grazing,
+                           double noise, core::Random rng, const Vec3* projector = nullptr) {
+  std::vector<std::vector<Hit>> rows(static_cast<size_t>(nb));
+  tbb::parallel_for(0, nb, [&](int b) {
+    core::Random r = rng.fork(static_cast<uint64_t>(b));
+    for (int a = 0; a < na; ++a) {
+      const Vec3 o = origin_of(a, b);
+      const Vec3 d = dir_of(a, b);
+      const render::RayHit h = caster.intersect(o, d);
+      if (!h.hit) continue;
+      Vec3 n = h.normal;
+      if (n.dot(d) > 0) n = -n;  // a scanner sees the side facing it
+      if (-n.dot(d) < grazing) continue;
+      if (projector) {
+        const Vec3 p = o + d * h.t;
+        const Vec3 to = *projector - p;
+        const double len = to.norm();
+        if (to.dot(n) <= 0 || caster.occluded(p + n * 1e-4 * len, to / len, len, 0.0)) continue;
+      }
+      rows[static_cast<size_t>(b)].push_back({o + d * (h.t + noise * r.normal()), n, h.mesh});
+    }
+  });
+  std::vector<Hit> out;
+  for (auto& row : rows) out.insert(out.end(), row.begin(), row.end());
+  return out;
+}
+
+// The part's table frame: origin at its centroid, x along its longest extent, z across its
+// thinnest (the side a scanner on the table sees), from the principal axes of its vertices.
+Mat4 table_frame(const core::TriangleMesh& m, const Vec3& base, double& length) {
+  Vec3 c = Vec3::Zero();
+  for (const Vec3& v : m.positions) c += v;
+  c /= static_cast<double>(m.positions.size());
+  Mat3 cov = Mat3::Zero();
+  for (const Vec3& v : m.positions) cov += (v - c) * (v - c).transpose();
+  Eigen::SelfAdjointEigenSolver<Mat3> eig(cov);
+  Vec3 x = eig.eigenvectors().col(2), z = eig.eigenvectors().col(0);
+  if ((c - base).dot(x) < 0) x = -x;  // x from the base (where it was cut) to the tip
+  Vec3 y = z.cross(x);
+  double lo = 1e300, hi = -1e300;
+  for (const Vec3& v : m.positions) {
+    lo = std::min(lo, (v - c).dot(x));
+    hi = std::max(hi, (v - c).dot(x));
+  }
+  length = hi - lo;
+  Mat4 f = Mat4::Identity();  // table -> plant
+  f.block<3, 1>(0, 0) = x;
+  f.block<3, 1>(0, 1) = y.normalized();
+  f.block<3, 1>(0, 2) = x.cross(y.normalized());
+  f.block<3, 1>(0, 3) = c;
+  return f;
+}
+
+Vec3 apply(const Mat4& m, const Vec3& p) { return (m * p.homogeneous()).head<3>(); }
+
+}  // namespace
+
+PlantScan simulate_scan(const flower::Plant& plant, const ScanOptions& o) {
+  check_range(o.spacing, 0.01, 100, "spacing");
+  check_range(o.noise, 0, 100, "noise");
+  check_range(o.views, 1, 64, "views");
+  check_range(o.elevation, -89, 89, "elevation");
+  check_range(o.grazing, 0, 0.99, "grazing");
+  check_range(o.baseline, 0, 2, "baseline");
+  check_range(o.bend, 0, 2, "bend");
+  check_range(o.max_angle, 0, 180, "max_angle");
+  check_range(o.max_offset, 0, 1000, "max_offset");
+
+  std::vector<core::TriangleMesh> meshes = render::world_meshes(plant);
+  core::Bounds all;
+  for (auto& m : meshes) {
+    for (Vec3& v : m.positions) v *= kMm;
+    m.normals.clear();
+    all.add(m.bounds());
+  }
+  if (all.empty()) throw InputError("scan: the plant has no triangles");
+  const core::Random rng(o.seed);
+  PlantScan scan;
+
+  // The reference scan: perspective views on a ring and one from above, each at twice the
+  // plant's radius (the scanner's working range is what its field of view needs), rays spaced
+  // so neighbouring samples lie `spacing` apart at the plant's centre.
+  {
+    const render::RayCaster caster(meshes);
+    const Vec3 centre = all.center();
+    const double radius = std::max(0.5 * all.diagonal(), 1.0);
+    const double dist = 2.5 * radius;
+    const double half = std::asin(radius / dist);
+    const int n = std::clamp(static_cast<int>(std::ceil(2 * std::tan(half) * dist / o.spacing)), 8, 4000);
+    std::vector<Vec3> eyes;
+    for (int v = 0; v < o.views; ++v) {
+      const double az = 2 * core::kPi * v / o.views, el = core::deg_to_rad(o.elevation);
+      eyes.push_back(centre + dist * Vec3(std::cos(el) * std::sin(az), std::sin(el), std::cos(el) * std::cos(az)));
+    }
+    eyes.push_back(centre + dist * Vec3(0.01, 1, 0).normalized());
+    std::vector<Hit> hits;
+    for (size_t v = 0; v < eyes.size(); ++v) {
+      const Vec3 fwd = (centre - eyes[v]).normalized();
+      const Vec3 right = (std::abs(fwd.y()) > 0.999 ? fwd.cross(Vec3::UnitX()) : fwd.cross(Vec3::UnitY())).normalized(), up = right.cross(fwd);
+      const Vec3 projector = eyes[v] + o.baseline * dist * right;
+      const double step = 2 * std::tan(half) / n;
+      auto view_hits = cast_grid(
+          caster, n, n, [&](int, int) { return eyes[v]; },
+          [&](int a, int b) { return Vec3((fwd + right * ((a + 0.5) * step - std::tan(half)) + up * (std::tan(half) - (b + 0.5) * step)).normalized()); },
+          o.grazing, o.noise, rng.fork(1000 + v), &projector);
+      hits.insert(hits.end(), view_hits.begin(), view_hits.end());
+    }
+    // Registered views overlap: keep one point a cell of the sample spacing.
+    std::unordered_set<uint64_t> cells;
+    for (const Hit& h : hits) {
+      const Vec3 q = (h.p - all.min) / o.spacing;
+      const auto key = (static_cast<uint64_t>(std::max(0.0, q.x())) & 0x1FFFFF) | ((static_cast<uint64_t>(std::max(0.0, q.y())) & 0x1FFFFF) << 21) |
+                       ((static_cast<uint64_t>(std::max(0.0, q.z())) & 0x1FFFFF) << 42);
+      if (!cells.insert(key).second) continue;
+      scan.reference.positions.push_back(h.p);
+      scan.reference.normals.push_back(h.n);
+      scan.reference_organ.push_back(h.mesh);
+    }
+  }
+
+  // Parts, cut from the outside in: the part the reference scan saw best (points per area)
+  // goes first, as a person cuts what is in reach.
+  std::vector<int> seen(meshes.size(), 0);
+  for (int organ : scan.reference_organ) ++seen[static_cast<size_t>(organ)];
+  std::vector<int> part_organs;
+  for (int i = 0; i < static_cast<int>(meshes.size()); ++i) {
+    if (is_part(plant.organs[static_cast<size_t>(i)].kind) && !meshes[static_cast<size_t>(i)].empty()) part_organs.push_back(i);
+  }
+  std::vector<int> by_exposure = part_organs;
+  auto exposure = [&](int i) { return seen[static_cast<size_t>(i)] / std::max(1e-9, meshes[static_cast<size_t>(i)].area()); };
+  std::stable_sort(by_exposure.begin(), by_exposure.end(), [&](int a, int b) { return exposure(a) > exposure(b); });
+
+  for (int i : part_organs) {
+    PartScan part;
+    part.organ = i;
+    part.name = plant.organ_name(i);
+    part.cut_order = static_cast<int>(std::find(by_exposure.begin(), by_exposure.end(), i) - by_exposure.begin());
+    part.in_place = meshes[static_cast<size_t>(i)];
+    // Where it was cut: the organ's own origin, where it attaches to its parent.
+    const Vec3 base = apply(plant.world_matrix(i), Vec3::Zero()) * kMm;
+    part.pose = table_frame(part.in_place, base, part.length_mm);
+    const Mat4 to_table = part.pose.inverse();
+    // The bend: with its support gone the part droops along -z of the table frame, smoothly
+    // from its base to its tip (a cantilever's quadratic profile).
+    part.deformed = part.in_place;
+    double x0 = 1e300;
+    for (Vec3& v : part.deformed.positions) {
+      v = apply(to_table, v);
+      x0 = std::min(x0, v.x());
+    }
+    for (Vec3& v : part.deformed.positions) {
+      const double s = (v.x() - x0) / std::max(part.length_mm, 1e-9);
+      v.z() -= o.bend * part.length_mm * s * s;
+    }
+    // One-sided scan from above the table (+z), orthographic rays `spacing` apart.
+    {
+      std::vector<core::TriangleMesh> one{part.deformed};
+      const render::RayCaster caster(one);
+      const core::Bounds b = part.deformed.bounds();
+      const int na = std::clamp(static_cast<int>(std::ceil(b.extent().x() / o.spacing)) + 1, 1, 20000);
+      const int nb = std::clamp(static_cast<int>(std::ceil(b.extent().y() / o.spacing)) + 1, 1, 20000);
+      const double top = b.max.z() + 10.0;
+      const auto hits = cast_grid(
+          caster, na, nb, [&](int a, int bb) { return Vec3(b.min.x() + a * o.spacing, b.min.y() + bb * o.spacing, top); },
+          [&](int, int) { return Vec3(0, 0, -1); }, o.grazing, o.noise, rng.fork(5000 + static_cast<uint64_t>(i)));
+      for (const Hit& h : hits) {
+        part.points.positions.push_back(h.p);
+        part.points.normals.push_back(h.n);
+      }
+    }
+    // A casual placement: the true pose turned about the part's centre by a random axis and an
+    // angle up to max_angle, and moved up to max_offset.
+    core::Random r = rng.fork(9000 + static_cast<uint64_t>(i));
+    part.angle_deg = r.uniform(0.3, 1.0) * o.max_angle;
+    const Vec3 axis = r.unit_vector();
+    const Vec3 move = r.unit_vector() * r.uniform(0.3, 1.0) * o.max_offset;
+    part.offset_mm = move.norm();
+    Mat4 turn = Mat4::Identity();
+    turn.block<3, 3>(0, 0) = Eigen::AngleAxisd(core::deg_to_rad(part.angle_deg), axis).toRotationMatrix();
+    const Vec3 c = part.pose.block<3, 1>(0, 3);
+    Mat4 about = Mat4::Identity();
+    about.block<3, 1>(0, 3) = c + move;
+    Mat4 back = Mat4::Identity();
+    back.block<3, 1>(0, 3) = -c;
+    part.initial = about * turn * back * part.pose;
+    scan.parts.push_back(std::move(part));
+  }
+  return scan;
+}
+
+std::string PlantScan::truth_json(const std::string& part_prefix) const {
+  auto mat = [](const Mat4& m) {
+    nlohmann::json a = nlohmann::json::array();
+    for (int r = 0; r < 4; ++r)
+      for (int c = 0; c < 4; ++c) a.push_back(m(r, c));
+    return a;
+  };
+  nlohmann::json j;
+  j["format"] = "anthesis-scan-truth";
+  j["units"] = "mm";
+  j["reference"] = {{"file", "reference.ply"}, {"points", reference.positions.size()}};
+  j["parts"] = nlohmann::json::array();
+  for (const PartScan& p : parts) {
+    const std::string stem = part_prefix + p.name;
+    j["parts"].push_back({{"organ", p.organ},
+                          {"name", p.name},
+                          {"cut_order", p.cut_order},
+                          {"scan", stem + ".ply"},
+                          {"deformed", stem + "_deformed.ply"},
+                          {"points", p.points.positions.size()},
+                          {"length_mm", p.length_mm},
+                          {"pose", mat(p.pose)},
+                          {"initial_pose", mat(p.initial)},
+                          {"placement_angle_deg", p.angle_deg},
+                          {"placement_offset_mm", p.offset_mm}});
+  }
+  return j.dump(1);
+}
+
+}  // namespace anthesis::synth

@@ -1,0 +1,55 @@
+#pragma once
+/// Simulated 3D scans of a plant cut into parts, as paper 003 (Sec. 4.1 and 6) acquires them: a
+/// whole-plant reference scan from several views with self-occlusion and noise; parts cut from
+/// the outside in; each part bent as its changed support would bend it and scanned from one side
+/// only; a casual initial placement of each part near its place. Lengths in mm.
+#include <string>
+#include <vector>
+
+#include "core/mesh.h"
+#include "flower/plant.h"
+
+namespace anthesis::synth {
+
+struct ScanOptions {
+  double spacing = 1.0;         ///< sample spacing on the surface, mm (paper 003's scanner: about 1 mm)
+  double noise = 0.1;           ///< Gaussian range noise along each ray, mm
+  int views = 8;                ///< reference views on a ring about the plant, plus one from above
+  double elevation = 30;        ///< degrees of the ring above the horizon
+  double grazing = 0.15;        ///< hits whose surface turns further from the ray than this cosine are lost
+  double baseline = 0.3;        ///< projector-to-camera offset, fraction of the scanner's distance; points
+                                ///< the projector cannot light are lost (structured light)
+  double bend = 0.15;           ///< droop of a cut part's tip, fraction of its length (a smooth, gravity-like bend)
+  double max_angle = 15;        ///< initial placement: rotation bound, degrees
+  double max_offset = 8;        ///< initial placement: offset bound of the part's centre, mm
+  uint64_t seed = 1;
+};
+
+/// One cut part.
+struct PartScan {
+  int organ = -1;               ///< index into Plant::organs
+  std::string name;
+  int cut_order = 0;            ///< 0 was cut first (outermost)
+  core::TriangleMesh in_place;  ///< the part where it grew, plant frame, mm
+  core::TriangleMesh deformed;  ///< the cut part as scanned, bent, in its table frame, mm
+  core::TriangleMesh points;    ///< the one-sided scan of `deformed`: positions and normals, table frame
+  core::Mat4 pose = core::Mat4::Identity();     ///< table frame -> plant frame where it grew
+  core::Mat4 initial = core::Mat4::Identity();  ///< the casual placement: pose perturbed
+  double angle_deg = 0;         ///< the placement's rotation from `pose`
+  double offset_mm = 0;         ///< the placement's move of the part's centre
+  double length_mm = 0;         ///< the part's extent along its main axis
+};
+
+struct PlantScan {
+  core::TriangleMesh reference;        ///< the whole-plant scan: positions and normals, plant frame, mm
+  std::vector<int> reference_organ;    ///< organ each reference point lies on
+  std::vector<PartScan> parts;         ///< in plant order; cut_order says when each was cut
+  /// The truth as JSON: options, cut order, poses, placements, files.
+  std::string truth_json(const std::string& part_prefix = "part_") const;
+};
+
+/// Scans a plant. Every organ but stems and receptacles is a part. Throws InputError for bad
+/// options or a plant without triangles.
+PlantScan simulate_scan(const flower::Plant& plant, const ScanOptions& opt = {});
+
+}  // namespace anthesis::synth
