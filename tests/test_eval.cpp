@@ -7,6 +7,9 @@
 #include "eval/distance.h"
 #include "eval/topology.h"
 
+#include <algorithm>
+#include <nlohmann/json.hpp>
+
 using namespace anthesis;
 using core::Vec3;
 
@@ -205,3 +208,132 @@ TEST(Topology, TorusAndSeamWelding) {
   EXPECT_TRUE(eval::analyze_topology(soup).closed());
   EXPECT_FALSE(eval::analyze_topology(soup, {.weld = false}).closed());
 }
+
+// --- organ-by-organ evaluation ---------------------------------------------------------------
+
+#include "eval/organs.h"
+#include "procedural/assembly.h"
+#include "procedural/presets.h"
+
+namespace anthesis {
+namespace {
+
+using flower::OrganKind;
+
+// The plant with the organs of each kind in reverse order (so names no longer say which is
+// which) and every organ moved by `shift`.
+flower::Plant shuffled(const flower::Plant& p, const Vec3& shift) {
+  flower::Plant q;
+  q.name = p.name;
+  for (int i = 0; i < static_cast<int>(p.organs.size()); ++i) {
+    flower::Organ o = p.organs[static_cast<size_t>(i)];
+    o.mesh = p.world_mesh(i);
+    for (Vec3& v : o.mesh.positions) v += shift;
+    o.parent = -1;
+    o.local = core::Transform{};
+    o.morph_targets.clear();
+    o.morph_weights.clear();
+    q.organs.push_back(std::move(o));
+  }
+  std::stable_sort(q.organs.begin(), q.organs.end(), [](const flower::Organ& a, const flower::Organ& b) { return a.kind < b.kind; });
+  for (OrganKind k : flower::kAllOrganKinds) {
+    auto first = std::find_if(q.organs.begin(), q.organs.end(), [&](const flower::Organ& o) { return o.kind == k; });
+    auto last = std::find_if(first, q.organs.end(), [&](const flower::Organ& o) { return o.kind != k; });
+    std::reverse(first, last);
+  }
+  return q;
+}
+
+TEST(OrganEval, MatchingFindsEachOrganWhateverItsName) {
+  const flower::Plant p = procedural::generate_flower(procedural::preset_params("default"), 1);
+  const flower::Plant q = shuffled(p, Vec3(0.0001, 0, 0));
+  const auto matches = eval::match_organs(p, q);
+  int organs = 0;
+  for (const auto& o : p.organs) organs += !o.mesh.empty();
+  ASSERT_EQ(static_cast<int>(matches.size()), organs);
+  int renamed = 0;
+  for (const auto& m : matches) {
+    EXPECT_NEAR(m.centre_distance, 0.0001, 1e-9) << m.truth_name << " -> " << m.other_name;
+    EXPECT_EQ(p.organs[static_cast<size_t>(m.truth)].kind, q.organs[static_cast<size_t>(m.other)].kind);
+    renamed += !m.same_name;
+  }
+  EXPECT_GT(renamed, 10);  // the petals and stamens were renamed, and still found
+}
+
+TEST(OrganEval, PerOrganDistancesTopologyAndReport) {
+  const flower::Plant p = procedural::generate_flower(procedural::preset_params("tulip"), 1);
+  flower::Plant q = shuffled(p, Vec3::Zero());
+  // One petal moved 2 mm, one stamen lost.
+  int moved = -1;
+  for (size_t i = 0; i < q.organs.size(); ++i) {
+    if (q.organs[i].kind == OrganKind::Petal) {
+      for (Vec3& v : q.organs[i].mesh.positions) v.y() += 0.002;
+      moved = static_cast<int>(i);
+      break;
+    }
+  }
+  ASSERT_GE(moved, 0);
+  const auto stamen = std::find_if(q.organs.begin(), q.organs.end(), [](const flower::Organ& o) { return o.kind == OrganKind::Stamen; });
+  q.organs.erase(stamen);
+  eval::OrganEvalOptions opt;
+  opt.samples = 5000;
+  opt.whole_samples = 20000;
+  const eval::OrganEvaluation e = eval::evaluate_organs(p, q, opt);
+  ASSERT_EQ(e.missing.size(), 1u);
+  EXPECT_EQ(e.missing[0].rfind("stamen.", 0), 0u);
+  EXPECT_TRUE(e.extra.empty());
+  const double extent = e.extent;
+  int exact = 0;
+  for (const auto& s : e.organs) {
+    if (s.match.kind == OrganKind::Petal && s.hausdorff_unit > 1e-3) {
+      // The moved petal: 2 mm at most, in unit-cube terms.
+      EXPECT_NEAR(s.hausdorff_unit, 0.002 / extent, 0.0005 / extent);
+    } else {
+      EXPECT_LT(s.chamfer_unit, 1e-6) << s.match.truth_name;
+      ++exact;
+    }
+    // The procedural organs have the topology their kind should have.
+    EXPECT_TRUE(s.topology.ok) << s.match.truth_name << ": " << s.topology.components << " parts, " << s.topology.boundary_loops
+                               << " loops, chi " << s.topology.euler_characteristic;
+  }
+  EXPECT_EQ(exact, static_cast<int>(e.organs.size()) - 1);
+  const std::string md = e.to_markdown("tulip");
+  EXPECT_NE(md.find("| truth | reconstruction | kind | Chamfer | Hausdorff | topology | expected |"), std::string::npos);
+  size_t rows = 0;
+  for (size_t at = md.find("\n| "); at != std::string::npos; at = md.find("\n| ", at + 1)) ++rows;
+  EXPECT_EQ(rows, e.organs.size() + 1);  // the header and a row an organ
+  EXPECT_NE(md.find("Missing from the reconstruction: stamen."), std::string::npos) << md;
+  const auto j = nlohmann::json::parse(e.to_json());
+  EXPECT_EQ(j["organs"].size(), e.organs.size());
+}
+
+TEST(OrganEval, TopologyOfEachKind) {
+  // A petal in two pieces is not one sheet; a torus is no tube; a capped tube is.
+  core::TriangleMesh two = core::box(Vec3(0, 0, 0), Vec3(1, 1, 1));
+  two.triangles.resize(2);  // one square face: a disk
+  EXPECT_TRUE(eval::check_organ_topology(two, OrganKind::Petal).ok);
+  core::TriangleMesh pair = two;
+  core::TriangleMesh other = two;
+  for (Vec3& v : other.positions) v.x() += 3;
+  pair.append(other);
+  EXPECT_FALSE(eval::check_organ_topology(pair, OrganKind::Petal).ok);
+  EXPECT_TRUE(eval::check_organ_topology(core::icosphere(1.0, 2), OrganKind::Stamen).ok);
+  core::TriangleMesh t;
+  const int n = 16, m = 8;
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < m; ++j) {
+      const double a = 2 * core::kPi * i / n, b = 2 * core::kPi * j / m;
+      t.add_vertex(Vec3((2 + std::cos(b)) * std::cos(a), std::sin(b), (2 + std::cos(b)) * std::sin(a)));
+    }
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < m; ++j) {
+      const int a = i * m + j, b = ((i + 1) % n) * m + j, c = ((i + 1) % n) * m + (j + 1) % m, d = i * m + (j + 1) % m;
+      t.add_triangle(a, c, b);
+      t.add_triangle(a, d, c);
+    }
+  EXPECT_FALSE(eval::check_organ_topology(t, OrganKind::Stem).ok);
+  EXPECT_FALSE(eval::check_organ_topology(t, OrganKind::Petal).ok);
+}
+
+}  // namespace
+}  // namespace anthesis

@@ -132,3 +132,33 @@ TEST(PlantJson, MalformedInputIsRejectedWithItsPath) {
   for (size_t n = 0; n < good.size(); n += std::max<size_t>(1, good.size() / 97))
     EXPECT_THROW(plant_from_json(good.substr(0, n)), FormatError) << n;
 }
+
+TEST(OrganKind, NamesFromOtherToolsSuggestKinds) {
+  using anthesis::flower::OrganKind;
+  using anthesis::flower::organ_kind_guess;
+  EXPECT_EQ(organ_kind_guess("Leaf.003"), OrganKind::Leaf);
+  EXPECT_EQ(organ_kind_guess("stalk"), OrganKind::Stem);
+  EXPECT_EQ(organ_kind_guess("Tepal_2"), OrganKind::Petal);
+  EXPECT_EQ(organ_kind_guess("anther_left"), OrganKind::Stamen);
+  EXPECT_EQ(organ_kind_guess("STAMEN"), OrganKind::Stamen);  // not "stem"
+  EXPECT_EQ(organ_kind_guess("calyx"), OrganKind::Sepal);
+  EXPECT_EQ(organ_kind_guess("petiole.1"), OrganKind::Stem);
+  EXPECT_FALSE(organ_kind_guess("Pot"));
+  EXPECT_FALSE(organ_kind_guess("Flower.001_Plane.006"));
+}
+
+TEST(Plant, ScalesUniformlyThroughItsRoots) {
+  anthesis::flower::Plant p;
+  anthesis::flower::Organ root;
+  root.mesh = anthesis::core::icosphere(1.0, 1);
+  root.local.translation = anthesis::core::Vec3(10, 0, 0);
+  p.organs.push_back(root);
+  anthesis::flower::Organ child = root;
+  child.parent = 0;
+  child.local.translation = anthesis::core::Vec3(0, 5, 0);
+  p.organs.push_back(child);
+  p.scale_uniformly(0.01);
+  EXPECT_NEAR((p.world_mesh(1).bounds().center() - anthesis::core::Vec3(0.1, 0.05, 0)).norm(), 0, 1e-12);
+  EXPECT_NEAR(p.world_mesh(1).bounds().extent().x(), 0.02, 1e-12);
+  EXPECT_THROW(p.scale_uniformly(0), anthesis::InputError);
+}

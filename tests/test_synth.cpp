@@ -15,6 +15,7 @@
 #include "render/render.h"
 #include "synth/ct.h"
 #include "synth/photo.h"
+#include "test_util.h"
 
 namespace anthesis::synth {
 namespace {
@@ -542,6 +543,34 @@ TEST(SynthScan, BadOptionsAreNamed) {
     EXPECT_NE(std::string(e.what()).find("scan.spacing"), std::string::npos) << e.what();
   }
   EXPECT_THROW(simulate_scan(flower::Plant{}, ScanOptions{}), InputError);
+}
+
+}  // namespace
+}  // namespace anthesis::synth
+
+#include "io/mesh_io.h"
+
+namespace anthesis::synth {
+namespace {
+
+TEST(SynthCt, AFileFromElsewhereScansWithItsPartsNamed) {
+  const std::string data = test::shared_data();
+  if (data.empty()) GTEST_SKIP() << "the shared real data folder is absent";
+  flower::Plant p = io::read_plant(data + "/real/meshes/orchids/orchids.obj");
+  p.scale_uniformly(0.01);  // the model is in centimetres
+  EXPECT_EQ(p.count(OrganKind::Leaf), 4);  // "Leaf.00N"
+  EXPECT_EQ(p.count(OrganKind::Stem), 1);  // "stalk"
+  EXPECT_NEAR(p.bounds().max_extent(), 0.58, 0.02);
+  CtOptions o;
+  o.voxel = 1.0;
+  o.head_only = false;
+  o.noise = 0;
+  const CtScan s = simulate_ct(p, o);
+  for (const OrganTruth& t : s.organs) {
+    if (t.kind != OrganKind::Leaf) continue;
+    // Leaves 0.35 mm thick in 1 mm voxels: partial volume makes the count noisy, not biased.
+    EXPECT_NEAR(static_cast<double>(t.filled), t.volume_mm3, 0.08 * t.volume_mm3) << t.name;
+  }
 }
 
 }  // namespace

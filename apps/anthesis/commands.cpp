@@ -9,6 +9,7 @@
 #include "core/error.h"
 #include "core/file_io.h"
 #include "eval/distance.h"
+#include "eval/organs.h"
 #include "eval/topology.h"
 #include "flower/scene.h"
 #include "io/gltf.h"
@@ -68,8 +69,13 @@ std::string lod_path(const std::string& path, int level) {
 }
 }  // namespace
 
-flower::Plant plant_from(const std::string& input, const ParamArgs& params, uint64_t seed) {
-  return input.empty() ? procedural::generate_flower(load_params(params), seed) : read_model(input);
+flower::Plant plant_from(const std::string& input, const ParamArgs& params, uint64_t seed, const std::string& unit) {
+  const double metres = unit == "m" ? 1.0 : unit == "cm" ? 0.01 : unit == "mm" ? 0.001 : unit == "in" ? 0.0254 : 0.0;
+  if (metres == 0.0) throw InputError("--unit = '" + unit + "' is not one of m, cm, mm, in");
+  if (input.empty()) return procedural::generate_flower(load_params(params), seed);
+  flower::Plant p = read_model(input);
+  if (metres != 1.0) p.scale_uniformly(metres);
+  return p;
 }
 
 int run_generate(const GenerateArgs& a) {
@@ -173,12 +179,25 @@ int run_render(const RenderArgs& a) {
 }
 
 int run_eval(const EvalArgs& a) {
+  if (!a.report.empty()) check_output_folder(a.report);
+  if (!a.report_json.empty()) check_output_folder(a.report_json);
   const core::TriangleMesh truth = io::read_mesh(a.truth);
   const core::TriangleMesh other = io::read_mesh(a.other);
   eval::DistanceOptions o;
   o.samples = a.samples;
   o.seed = a.seed;
   std::cout << eval::distance_report_json(eval::compare_meshes(truth, other, o));
+  if (!a.report.empty() || !a.report_json.empty()) {
+    eval::OrganEvalOptions eo;
+    eo.whole_samples = a.samples;
+    eo.samples = std::max(1000, a.samples / 5);
+    eo.seed = a.seed;
+    const eval::OrganEvaluation e = eval::evaluate_organs(io::read_plant(a.truth), io::read_plant(a.other), eo);
+    const std::string title = std::filesystem::path(a.other).filename().string() + " against " +
+                              std::filesystem::path(a.truth).filename().string();
+    if (!a.report.empty()) core::write_file_atomic(a.report, e.to_markdown(title));
+    if (!a.report_json.empty()) core::write_file_atomic(a.report_json, e.to_json() + "\n");
+  }
   return 0;
 }
 

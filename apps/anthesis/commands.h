@@ -67,6 +67,8 @@ struct EvalArgs {
   std::string other;
   int samples = 100000;
   uint64_t seed = 1;
+  std::string report;       ///< organ-by-organ Markdown report
+  std::string report_json;  ///< the same as JSON
 };
 int run_eval(const EvalArgs& a);
 
@@ -140,7 +142,8 @@ struct VolumeSliceArgs {
 int run_volume_slice(const VolumeSliceArgs& a);
 
 struct SynthCtArgs {
-  std::string input;        ///< a model or plant file; empty: a flower from `params`
+  std::string input;
+  std::string unit = "m";   ///< length unit of a foreign input model: m, cm, mm, in        ///< a model or plant file; empty: a flower from `params`
   ParamArgs params;
   uint64_t seed = 1;        ///< of the generated flower and of the noise
   std::string output;       ///< folder
@@ -155,6 +158,7 @@ int run_synth_ct(const SynthCtArgs& a);
 
 struct SynthPhotoArgs {
   std::string input;
+  std::string unit = "m";   ///< length unit of a foreign input model: m, cm, mm, in
   ParamArgs params;
   uint64_t seed = 1;
   std::string output;       ///< folder
@@ -170,6 +174,7 @@ int run_synth_photo(const SynthPhotoArgs& a);
 
 struct SynthScanArgs {
   std::string input;
+  std::string unit = "m";   ///< length unit of a foreign input model: m, cm, mm, in
   ParamArgs params;
   uint64_t seed = 1;
   std::string output;       ///< folder
@@ -181,8 +186,9 @@ struct SynthScanArgs {
 int run_synth_scan(const SynthScanArgs& a);
 
 // Shared by the commands.
-/// The plant of a command: read from `input`, or generated from the parameters.
-flower::Plant plant_from(const std::string& input, const ParamArgs& params, uint64_t seed);
+/// The plant of a command: read from `input` (its lengths in `unit`: m, cm, mm or in), or
+/// generated from the parameters.
+flower::Plant plant_from(const std::string& input, const ParamArgs& params, uint64_t seed, const std::string& unit = "m");
 void check_output_folder(const std::string& path);
 /// A model, plant JSON or sketch document (JSON with "components").
 flower::Plant read_model(const std::string& path);

@@ -78,11 +78,14 @@ int main(int argc, char** argv) {
   r->add_flag("--frame-flowers", ren.options.frame_flowers, "Fit the view to the flowers, not the stems and leaves");
 
   cli::EvalArgs ev;
-  auto* e = app.add_subcommand("eval", "Chamfer and Hausdorff distances between two models, as JSON");
+  auto* e = app.add_subcommand("eval", "Chamfer and Hausdorff distances between two models (JSON), organ by organ with --report");
   e->add_option("truth", ev.truth, "Reference model")->required();
   e->add_option("other", ev.other, "Model to measure")->required();
   e->add_option("--samples", ev.samples, "Points sampled on each surface")->check(CLI::Range(1, 100000000));
   e->add_option("--seed", ev.seed, "Sampling seed");
+  e->add_option("--report", ev.report, "Also write an organ-by-organ Markdown report: matched organs, unit-cube Chamfer and "
+                                       "Hausdorff, topology against each kind");
+  e->add_option("--report-json", ev.report_json, "The organ-by-organ report as JSON");
 
   cli::ValidateArgs val;
   auto* v = app.add_subcommand("validate", "Topology report: closed, manifold, oriented, self-intersections");
@@ -166,6 +169,7 @@ int main(int argc, char** argv) {
   auto* sc = syn->add_subcommand("ct", "Simulated X-ray CT: volume, label volume, organ volumes, the CT method's session");
   sc->add_option("input", sct.input, "Model or plant (.glb .gltf .obj .ply .stl .json); without it, a flower from --preset/--params");
   add_params(sc, sct.params);
+  sc->add_option("--unit", sct.unit, "Length unit of the input model: m (default), cm, mm, in");
   sc->add_option("--seed", sct.seed, "Random seed of a generated flower and of the noise");
   sc->add_option("-o,--output", sct.output, "Output folder")->required();
   sc->add_option("--voxel", sct.voxel, "Voxel pitch, mm (CT paper Table 1: 0.14-0.27)")->check(CLI::Range(0.01, 10.0));
@@ -179,6 +183,7 @@ int main(int argc, char** argv) {
   auto* sp = syn->add_subcommand("photo", "Simulated photo: image, a mask a petal, occlusion order, visibility, camera, centre pixel");
   sp->add_option("input", sph.input, "Model or plant (.glb .gltf .obj .ply .stl .json); without it, a flower from --preset/--params");
   add_params(sp, sph.params);
+  sp->add_option("--unit", sph.unit, "Length unit of the input model: m (default), cm, mm, in");
   sp->add_option("--seed", sph.seed, "Random seed of a generated flower, the sampling and the clutter");
   sp->add_option("-o,--output", sph.output, "Output folder")->required();
   sp->add_option("--width", sph.width, "Pixels")->check(CLI::Range(16, 8192));
@@ -193,6 +198,7 @@ int main(int argc, char** argv) {
   auto* ss = syn->add_subcommand("scan", "Simulated part scans (paper 003): reference scan, parts cut, bent, scanned one-sided, placed");
   ss->add_option("input", ssc.input, "Model or plant (.glb .gltf .obj .ply .stl .json); without it, a flower from --preset/--params");
   add_params(ss, ssc.params);
+  ss->add_option("--unit", ssc.unit, "Length unit of the input model: m (default), cm, mm, in");
   ss->add_option("--seed", ssc.seed, "Random seed of a generated flower, the noise and the placements");
   ss->add_option("-o,--output", ssc.output, "Output folder")->required();
   ss->add_option("--spacing", ssc.spacing, "Sample spacing on the surface, mm")->check(CLI::Range(0.01, 100.0));

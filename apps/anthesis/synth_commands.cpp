@@ -35,7 +35,7 @@ int run_synth_ct(const SynthCtArgs& a) {
     throw InputError("--volume-format = '" + ext + "' is not one of nrrd, nii.gz, nii, mha, tif");
   }
   check_output_dir(a.output);
-  const flower::Plant plant = plant_from(a.input, a.params, a.seed);
+  const flower::Plant plant = plant_from(a.input, a.params, a.seed, a.unit);
   synth::CtOptions o;
   o.voxel = a.voxel;
   o.noise = a.noise;
@@ -120,7 +120,7 @@ int run_synth_ct(const SynthCtArgs& a) {
 
 int run_synth_photo(const SynthPhotoArgs& a) {
   check_output_dir(a.output);
-  const flower::Plant plant = plant_from(a.input, a.params, a.seed);
+  const flower::Plant plant = plant_from(a.input, a.params, a.seed, a.unit);
   synth::PhotoOptions o;
   o.width = a.width;
   o.height = a.height;
@@ -149,7 +149,7 @@ int run_synth_photo(const SynthPhotoArgs& a) {
 
 int run_synth_scan(const SynthScanArgs& a) {
   check_output_dir(a.output);
-  const flower::Plant plant = plant_from(a.input, a.params, a.seed);
+  const flower::Plant plant = plant_from(a.input, a.params, a.seed, a.unit);
   synth::ScanOptions o;
   o.spacing = a.spacing;
   o.noise = a.noise;

@@ -1,5 +1,9 @@
 #include "flower/organ.h"
 
+#include <cctype>
+#include <string>
+#include <utility>
+
 namespace anthesis::flower {
 
 std::string_view organ_kind_name(OrganKind kind) {
@@ -20,6 +24,27 @@ std::string_view organ_kind_name(OrganKind kind) {
 std::optional<OrganKind> organ_kind_from_name(std::string_view name) {
   for (OrganKind k : kAllOrganKinds)
     if (organ_kind_name(k) == name) return k;
+  return std::nullopt;
+}
+
+std::optional<OrganKind> organ_kind_guess(std::string_view name) {
+  std::string low(name);
+  for (char& c : low) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  // Longer and more specific words first, so "petiole" is a stem before "pet" could matter and
+  // "stamen" is not read as "stem".
+  static const std::pair<const char*, OrganKind> words[] = {
+      {"receptacle", OrganKind::Receptacle}, {"petiole", OrganKind::Stem},   {"peduncle", OrganKind::Stem},
+      {"pedicel", OrganKind::Stem},          {"stamen", OrganKind::Stamen},  {"anther", OrganKind::Stamen},
+      {"filament", OrganKind::Stamen},       {"pistil", OrganKind::Pistil},  {"stigma", OrganKind::Pistil},
+      {"carpel", OrganKind::Pistil},         {"ovary", OrganKind::Pistil},   {"style", OrganKind::Pistil},
+      {"petal", OrganKind::Petal},           {"tepal", OrganKind::Petal},    {"corolla", OrganKind::Petal},
+      {"sepal", OrganKind::Sepal},           {"calyx", OrganKind::Sepal},    {"bract", OrganKind::Bract},
+      {"spathe", OrganKind::Bract},          {"leaves", OrganKind::Leaf},    {"leaf", OrganKind::Leaf},
+      {"foliage", OrganKind::Leaf},          {"stalk", OrganKind::Stem},     {"branch", OrganKind::Stem},
+      {"stem", OrganKind::Stem}};
+  for (const auto& [word, kind] : words) {
+    if (low.find(word) != std::string::npos) return kind;
+  }
   return std::nullopt;
 }
 

@@ -29,6 +29,10 @@ inline constexpr OrganKind kAllOrganKinds[] = {OrganKind::Stem,  OrganKind::Rece
 std::string_view organ_kind_name(OrganKind kind);
 /// The kind named `name`; std::nullopt when it is none.
 std::optional<OrganKind> organ_kind_from_name(std::string_view name);
+/// The kind a part's name in a foreign file suggests, case-insensitively: a kind's name, or a
+/// botanical synonym in it ("Leaf.003", "stalk", "Tepal_2", "anther", "calyx"); std::nullopt
+/// when it suggests none ("Pot", "Flower.001").
+std::optional<OrganKind> organ_kind_guess(std::string_view name);
 /// Sheets (petal, sepal, leaf, bract) are open surfaces seen from both sides.
 bool is_sheet(OrganKind kind);
 

@@ -41,6 +41,22 @@ std::string Plant::organ_name(int index) const {
   return std::string(organ_kind_name(organs[index].kind)) + "." + std::to_string(rank);
 }
 
+void Plant::scale_uniformly(double factor) {
+  if (!(factor > 0) || !std::isfinite(factor)) throw InputError("plant scale = " + std::to_string(factor) + " must be positive");
+  for (Organ& o : organs) {
+    if (o.parent >= 0) continue;
+    o.local.translation *= factor;
+    o.local.scale *= factor;
+  }
+  for (Animation& a : animations) {
+    for (AnimationChannel& c : a.channels) {
+      const bool linear = c.path == AnimationChannel::Path::Translation || c.path == AnimationChannel::Path::Scale;
+      if (!linear || c.organ < 0 || organs[static_cast<size_t>(c.organ)].parent >= 0) continue;
+      for (double& v : c.values) v *= factor;
+    }
+  }
+}
+
 int Plant::count(OrganKind kind) const {
   int n = 0;
   for (const Organ& o : organs) n += o.kind == kind;

@@ -52,6 +52,10 @@ struct Plant {
   /// Index of each organ among those of its kind.
   std::vector<int> kind_indices() const;
   int count(OrganKind kind) const;
+  /// Scales the whole plant uniformly about the origin (through its root organs' transforms),
+  /// e.g. by 0.01 for a model made in centimetres. Root translation and scale keyframes scale
+  /// with it.
+  void scale_uniformly(double factor);
   /// Organ frame -> plant frame, as a 4x4 matrix.
   core::Mat4 world_matrix(int index) const;
   /// The organ's mesh in plant coordinates.

@@ -601,6 +601,7 @@ struct GltfImporter {
         const auto& ex = n.extras.Get("anthesis");
         if (ex.Has("kind") && ex.Get("kind").IsString()) kind = flower::organ_kind_from_name(ex.Get("kind").Get<std::string>());
       }
+      if (!kind) kind = flower::organ_kind_guess(n.name);  // a foreign file's "Leaf.003", "stalk"
       // One organ a primitive: the first takes the node, the others (other materials) are its
       // children with no transform of their own.
       flower::Attributes attrs;

@@ -154,9 +154,11 @@ flower::Plant read_obj(const std::string& path) {
         }
       }
     }
-    const auto kind = flower::organ_kind_from_name(shape.name.substr(0, shape.name.find('.')));
+    // `kind.index` as Anthesis writes it, else a kind a foreign name suggests ("Leaf.003").
+    const auto exact = flower::organ_kind_from_name(shape.name.substr(0, shape.name.find('.')));
+    const auto kind = exact ? exact : flower::organ_kind_guess(shape.name);
     o.kind = kind.value_or(flower::OrganKind::Other);
-    if (!kind && !shape.name.empty()) o.attributes["source_name"] = shape.name;
+    if (!exact && !shape.name.empty()) o.attributes["source_name"] = shape.name;
     o.material.double_sided = flower::is_sheet(o.kind);
     if (!o.mesh.positions.empty()) plant.add(std::move(o));
   }

@@ -428,7 +428,15 @@ CtScan simulate_ct(const flower::Plant& input, const CtOptions& o) {
     std::atomic<int64_t> filled{0};
     const auto label = static_cast<uint16_t>(truth.label);
     const float pitch = static_cast<float>(o.voxel);
-    if (flower::is_sheet(organ.kind)) {
+    // An organ whose mesh is open cannot be filled (a foreign file's petal modelled as a plane,
+    // a stalk as an uncapped tube): it is scanned as a sheet of the petal thickness.
+    bool sheet = flower::is_sheet(organ.kind);
+    if (!sheet) {
+      core::TriangleMesh welded = mesh;
+      welded.weld_exact();
+      sheet = !core::boundary_loops(welded).empty();
+    }
+    if (sheet) {
       // A sheet is a slab of its thickness about the mid-surface, brightest at the middle.
       const double t = thickness_of(organ.kind, o);
       truth.thickness_mm = t;
