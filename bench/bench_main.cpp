@@ -13,6 +13,8 @@
 #include "solid/solid.h"
 #include "structure/document.h"
 #include "synth/ct.h"
+#include "synth/photo.h"
+#include "synth/scan.h"
 #include "volume/filters.h"
 
 #include <tbb/global_control.h>
@@ -230,5 +232,23 @@ static void BM_SynthCt(benchmark::State& state, bool contact, double voxel) {
 BENCHMARK_CAPTURE(BM_SynthCt, default, false, 0.2)->Unit(benchmark::kMillisecond)->Iterations(2);
 BENCHMARK_CAPTURE(BM_SynthCt, default_contact, true, 0.2)->Unit(benchmark::kMillisecond)->Iterations(2);
 BENCHMARK_CAPTURE(BM_SynthCt, default_fine, false, 0.15)->Unit(benchmark::kMillisecond)->Iterations(2);
+
+// A simulated photo (800 x 800, 2 x 2 rays a pixel, every organ along each centre ray) and a
+// simulated part scan (9 reference views at 1 mm, every part scanned) of the rose (24 petals).
+static void BM_SynthPhoto(benchmark::State& state) {
+  const flower::Plant p = procedural::generate_flower(procedural::preset_params("rose"), 1);
+  synth::PhotoOptions o;
+  o.clutter = true;
+  for (auto _ : state) benchmark::DoNotOptimize(synth::simulate_photo(p, o).petals.size());
+}
+BENCHMARK(BM_SynthPhoto)->Unit(benchmark::kMillisecond)->Iterations(2);
+
+static void BM_SynthScan(benchmark::State& state) {
+  const flower::Plant p = procedural::generate_flower(procedural::preset_params("rose"), 1);
+  size_t points = 0;
+  for (auto _ : state) points = synth::simulate_scan(p).reference.positions.size();
+  state.counters["reference_points"] = static_cast<double>(points);
+}
+BENCHMARK(BM_SynthScan)->Unit(benchmark::kMillisecond)->Iterations(2);
 
 BENCHMARK_MAIN();
