@@ -21,6 +21,23 @@ double brute_distance(const Vec3& p, const core::TriangleMesh& m) {
     best = std::min(best, eval::point_triangle_distance(p, m.positions[t[0]], m.positions[t[1]], m.positions[t[2]]));
   return best;
 }
+
+/// A torus (radii 2 and 1) from a swept closed circle, n segments around and m across.
+core::TriangleMesh torus(int n, int m) {
+  core::TriangleMesh t;
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < m; ++j) {
+      const double a = 2 * core::kPi * i / n, b = 2 * core::kPi * j / m;
+      t.add_vertex(Vec3((2 + std::cos(b)) * std::cos(a), std::sin(b), (2 + std::cos(b)) * std::sin(a)));
+    }
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < m; ++j) {
+      const int a = i * m + j, b = ((i + 1) % n) * m + j, c = ((i + 1) % n) * m + (j + 1) % m, d = i * m + (j + 1) % m;
+      t.add_triangle(a, c, b);
+      t.add_triangle(a, d, c);
+    }
+  return t;
+}
 }  // namespace
 
 TEST(Distance, PointTriangleRegions) {
@@ -179,19 +196,7 @@ TEST(Topology, NonManifoldMisorientedAndSelfIntersecting) {
 
 TEST(Topology, TorusAndSeamWelding) {
   // A torus from a swept closed circle: Euler characteristic 0.
-  core::TriangleMesh t;
-  const int n = 24, m = 12;
-  for (int i = 0; i < n; ++i)
-    for (int j = 0; j < m; ++j) {
-      const double a = 2 * core::kPi * i / n, b = 2 * core::kPi * j / m;
-      t.add_vertex(Vec3((2 + std::cos(b)) * std::cos(a), std::sin(b), (2 + std::cos(b)) * std::sin(a)));
-    }
-  for (int i = 0; i < n; ++i)
-    for (int j = 0; j < m; ++j) {
-      const int a = i * m + j, b = ((i + 1) % n) * m + j, c = ((i + 1) % n) * m + (j + 1) % m, d = i * m + (j + 1) % m;
-      t.add_triangle(a, c, b);
-      t.add_triangle(a, d, c);
-    }
+  const core::TriangleMesh t = torus(24, 12);
   const auto r = eval::analyze_topology(t);
   EXPECT_EQ(r.euler_characteristic, 0);
   EXPECT_TRUE(r.closed());
@@ -318,19 +323,7 @@ TEST(OrganEval, TopologyOfEachKind) {
   pair.append(other);
   EXPECT_FALSE(eval::check_organ_topology(pair, OrganKind::Petal).ok);
   EXPECT_TRUE(eval::check_organ_topology(core::icosphere(1.0, 2), OrganKind::Stamen).ok);
-  core::TriangleMesh t;
-  const int n = 16, m = 8;
-  for (int i = 0; i < n; ++i)
-    for (int j = 0; j < m; ++j) {
-      const double a = 2 * core::kPi * i / n, b = 2 * core::kPi * j / m;
-      t.add_vertex(Vec3((2 + std::cos(b)) * std::cos(a), std::sin(b), (2 + std::cos(b)) * std::sin(a)));
-    }
-  for (int i = 0; i < n; ++i)
-    for (int j = 0; j < m; ++j) {
-      const int a = i * m + j, b = ((i + 1) % n) * m + j, c = ((i + 1) % n) * m + (j + 1) % m, d = i * m + (j + 1) % m;
-      t.add_triangle(a, c, b);
-      t.add_triangle(a, d, c);
-    }
+  const core::TriangleMesh t = torus(16, 8);
   EXPECT_FALSE(eval::check_organ_topology(t, OrganKind::Stem).ok);
   EXPECT_FALSE(eval::check_organ_topology(t, OrganKind::Petal).ok);
 }

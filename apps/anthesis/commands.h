@@ -141,11 +141,17 @@ struct VolumeSliceArgs {
 };
 int run_volume_slice(const VolumeSliceArgs& a);
 
-struct SynthCtArgs {
+/// Where a command's plant comes from: a model file (its lengths in `unit`: m, cm, mm or in),
+/// or a flower generated from the parameters and seed.
+struct PlantSource {
   std::string input;
-  std::string unit = "m";   ///< length unit of a foreign input model: m, cm, mm, in        ///< a model or plant file; empty: a flower from `params`
+  std::string unit = "m";
   ParamArgs params;
-  uint64_t seed = 1;        ///< of the generated flower and of the noise
+  uint64_t seed = 1;  ///< of a generated flower, and of the command's own randomness
+};
+
+struct SynthCtArgs {
+  PlantSource source;
   std::string output;       ///< folder
   double voxel = 0.2;
   double noise = 0.015;
@@ -157,10 +163,7 @@ struct SynthCtArgs {
 int run_synth_ct(const SynthCtArgs& a);
 
 struct SynthPhotoArgs {
-  std::string input;
-  std::string unit = "m";   ///< length unit of a foreign input model: m, cm, mm, in
-  ParamArgs params;
-  uint64_t seed = 1;
+  PlantSource source;
   std::string output;       ///< folder
   int width = 800;
   int height = 800;
@@ -173,10 +176,7 @@ struct SynthPhotoArgs {
 int run_synth_photo(const SynthPhotoArgs& a);
 
 struct SynthScanArgs {
-  std::string input;
-  std::string unit = "m";   ///< length unit of a foreign input model: m, cm, mm, in
-  ParamArgs params;
-  uint64_t seed = 1;
+  PlantSource source;
   std::string output;       ///< folder
   double spacing = 1.0;
   double noise = 0.1;
@@ -189,6 +189,7 @@ int run_synth_scan(const SynthScanArgs& a);
 /// The plant of a command: read from `input` (its lengths in `unit`: m, cm, mm or in), or
 /// generated from the parameters.
 flower::Plant plant_from(const std::string& input, const ParamArgs& params, uint64_t seed, const std::string& unit = "m");
+inline flower::Plant plant_from(const PlantSource& s) { return plant_from(s.input, s.params, s.seed, s.unit); }
 void check_output_folder(const std::string& path);
 /// A model, plant JSON or sketch document (JSON with "components").
 flower::Plant read_model(const std::string& path);

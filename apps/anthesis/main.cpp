@@ -163,14 +163,18 @@ int main(int argc, char** argv) {
   vs->add_option("--size", vsl.size, "Plane or ellipsoid: W,H pixels");
   vs->add_option("--window", vsl.window, "Grey window LO,HI (default: the volume's range)");
 
+  // A model file or a generated flower, for the commands that take either.
+  auto add_source = [&](CLI::App* c, cli::PlantSource& src, const std::string& seed_help) {
+    c->add_option("input", src.input, "Model or plant (.glb .gltf .obj .ply .stl .json); without it, a flower from --preset/--params");
+    add_params(c, src.params);
+    c->add_option("--unit", src.unit, "Length unit of the input model: m (default), cm, mm, in");
+    c->add_option("--seed", src.seed, seed_help);
+  };
   auto* syn = app.add_subcommand("synth", "Simulate an instrument on a flower, with ground truth (ct, photo, scan)");
   syn->require_subcommand(1);
   cli::SynthCtArgs sct;
   auto* sc = syn->add_subcommand("ct", "Simulated X-ray CT: volume, label volume, organ volumes, the CT method's session");
-  sc->add_option("input", sct.input, "Model or plant (.glb .gltf .obj .ply .stl .json); without it, a flower from --preset/--params");
-  add_params(sc, sct.params);
-  sc->add_option("--unit", sct.unit, "Length unit of the input model: m (default), cm, mm, in");
-  sc->add_option("--seed", sct.seed, "Random seed of a generated flower and of the noise");
+  add_source(sc, sct.source, "Random seed of a generated flower and of the noise");
   sc->add_option("-o,--output", sct.output, "Output folder")->required();
   sc->add_option("--voxel", sct.voxel, "Voxel pitch, mm (CT paper Table 1: 0.14-0.27)")->check(CLI::Range(0.01, 10.0));
   sc->add_option("--noise", sct.noise, "Detector noise, fraction of full scale")->check(CLI::Range(0.0, 1.0));
@@ -181,10 +185,7 @@ int main(int argc, char** argv) {
 
   cli::SynthPhotoArgs sph;
   auto* sp = syn->add_subcommand("photo", "Simulated photo: image, a mask a petal, occlusion order, visibility, camera, centre pixel");
-  sp->add_option("input", sph.input, "Model or plant (.glb .gltf .obj .ply .stl .json); without it, a flower from --preset/--params");
-  add_params(sp, sph.params);
-  sp->add_option("--unit", sph.unit, "Length unit of the input model: m (default), cm, mm, in");
-  sp->add_option("--seed", sph.seed, "Random seed of a generated flower, the sampling and the clutter");
+  add_source(sp, sph.source, "Random seed of a generated flower, the sampling and the clutter");
   sp->add_option("-o,--output", sph.output, "Output folder")->required();
   sp->add_option("--width", sph.width, "Pixels")->check(CLI::Range(16, 8192));
   sp->add_option("--height", sph.height, "Pixels")->check(CLI::Range(16, 8192));
@@ -196,10 +197,7 @@ int main(int argc, char** argv) {
 
   cli::SynthScanArgs ssc;
   auto* ss = syn->add_subcommand("scan", "Simulated part scans (paper 003): reference scan, parts cut, bent, scanned one-sided, placed");
-  ss->add_option("input", ssc.input, "Model or plant (.glb .gltf .obj .ply .stl .json); without it, a flower from --preset/--params");
-  add_params(ss, ssc.params);
-  ss->add_option("--unit", ssc.unit, "Length unit of the input model: m (default), cm, mm, in");
-  ss->add_option("--seed", ssc.seed, "Random seed of a generated flower, the noise and the placements");
+  add_source(ss, ssc.source, "Random seed of a generated flower, the noise and the placements");
   ss->add_option("-o,--output", ssc.output, "Output folder")->required();
   ss->add_option("--spacing", ssc.spacing, "Sample spacing on the surface, mm")->check(CLI::Range(0.01, 100.0));
   ss->add_option("--noise", ssc.noise, "Range noise, mm")->check(CLI::Range(0.0, 100.0));

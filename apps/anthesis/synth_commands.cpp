@@ -35,14 +35,14 @@ int run_synth_ct(const SynthCtArgs& a) {
     throw InputError("--volume-format = '" + ext + "' is not one of nrrd, nii.gz, nii, mha, tif");
   }
   check_output_dir(a.output);
-  const flower::Plant plant = plant_from(a.input, a.params, a.seed, a.unit);
+  const flower::Plant plant = plant_from(a.source);
   synth::CtOptions o;
   o.voxel = a.voxel;
   o.noise = a.noise;
   o.psf_sigma = a.psf;
   o.contact = a.contact;
   o.head_only = !a.whole;
-  o.seed = a.seed;
+  o.seed = a.source.seed;
   const auto t0 = std::chrono::steady_clock::now();
   const synth::CtScan scan = synth::simulate_ct(plant, o);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -120,7 +120,7 @@ int run_synth_ct(const SynthCtArgs& a) {
 
 int run_synth_photo(const SynthPhotoArgs& a) {
   check_output_dir(a.output);
-  const flower::Plant plant = plant_from(a.input, a.params, a.seed, a.unit);
+  const flower::Plant plant = plant_from(a.source);
   synth::PhotoOptions o;
   o.width = a.width;
   o.height = a.height;
@@ -129,7 +129,7 @@ int run_synth_photo(const SynthPhotoArgs& a) {
   o.orthographic = !a.perspective;
   o.fov = a.fov;
   o.clutter = a.clutter;
-  o.seed = a.seed;
+  o.seed = a.source.seed;
   const synth::Photo photo = synth::simulate_photo(plant, o);
   fs::create_directories(a.output);
   const fs::path dir(a.output);
@@ -149,13 +149,13 @@ int run_synth_photo(const SynthPhotoArgs& a) {
 
 int run_synth_scan(const SynthScanArgs& a) {
   check_output_dir(a.output);
-  const flower::Plant plant = plant_from(a.input, a.params, a.seed, a.unit);
+  const flower::Plant plant = plant_from(a.source);
   synth::ScanOptions o;
   o.spacing = a.spacing;
   o.noise = a.noise;
   o.views = a.views;
   o.bend = a.bend;
-  o.seed = a.seed;
+  o.seed = a.source.seed;
   const synth::PlantScan scan = synth::simulate_scan(plant, o);
   fs::create_directories(a.output);
   const fs::path dir(a.output);

@@ -5,10 +5,10 @@
 
 #include <algorithm>
 #include <cmath>
-#include <nanoflann.hpp>
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
+#include "core/kd_tree.h"
 
 namespace anthesis::eval {
 
@@ -78,16 +78,8 @@ double point_triangle_distance(const Vec3& p, const Vec3& a, const Vec3& b, cons
 }
 
 namespace {
-struct PointCloud {
-  std::vector<Vec3> pts;
-  size_t kdtree_get_point_count() const { return pts.size(); }
-  double kdtree_get_pt(size_t i, size_t d) const { return pts[i][static_cast<int>(d)]; }
-  template <class B>
-  bool kdtree_get_bbox(B&) const {
-    return false;
-  }
-};
-using KdTree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, PointCloud>, PointCloud, 3, unsigned>;
+using PointCloud = core::PointCloudAdaptor;
+using KdTree = core::PointKdTree;
 constexpr int kCandidates = 8;
 constexpr int kMaxSubdivision = 32;  ///< a triangle gets at most 32^2 representatives
 }  // namespace

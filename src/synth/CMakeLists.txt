@@ -4,4 +4,4 @@ find_package(OpenVDB REQUIRED)
 anthesis_module(synth
   SOURCES ct.cpp contact.cpp photo.cpp scan.cpp
   PUBLIC anthesis::flower anthesis::volume anthesis::render
-  PRIVATE OpenVDB::openvdb TBB::tbb nlohmann_json::nlohmann_json nanoflann::nanoflann)
+  PRIVATE OpenVDB::openvdb TBB::tbb nlohmann_json::nlohmann_json)

@@ -3,9 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
-#include <nanoflann.hpp>
-
 #include "core/error.h"
+#include "core/kd_tree.h"
 #include "synth/ct.h"
 
 namespace anthesis::synth {
@@ -13,16 +12,8 @@ namespace {
 
 using core::Vec3;
 
-struct Cloud {
-  std::vector<Vec3> pts;
-  size_t kdtree_get_point_count() const { return pts.size(); }
-  double kdtree_get_pt(size_t i, size_t d) const { return pts[i][static_cast<int>(d)]; }
-  template <class B>
-  bool kdtree_get_bbox(B&) const {
-    return false;
-  }
-};
-using KdTree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, Cloud>, Cloud, 3, unsigned>;
+using Cloud = core::PointCloudAdaptor;
+using KdTree = core::PointKdTree;
 
 bool pressable(flower::OrganKind k) {
   return k == flower::OrganKind::Petal || k == flower::OrganKind::Sepal || k == flower::OrganKind::Bract;

@@ -16,6 +16,7 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
+#include "core/check.h"
 #include "core/error.h"
 #include "core/mesh_edges.h"
 #include "core/random.h"
@@ -30,12 +31,7 @@ using flower::OrganKind;
 
 constexpr double kMmPerMetre = 1000.0;
 
-void check_range(double v, double lo, double hi, const char* name) {
-  if (!(v >= lo && v <= hi)) {
-    throw InputError(std::string("ct.") + name + " = " + std::to_string(v) + " is outside [" + std::to_string(lo) + ", " +
-                     std::to_string(hi) + "]");
-  }
-}
+void check_range(double v, double lo, double hi, const char* name) { core::require_range(std::string("ct.") + name, v, lo, hi); }
 
 void check(const CtOptions& o) {
   check_range(o.voxel, 0.01, 10.0, "voxel");

@@ -11,6 +11,7 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
+#include "core/check.h"
 #include "core/error.h"
 #include "core/random.h"
 #include "render/raycast.h"
@@ -25,12 +26,7 @@ using flower::OrganKind;
 
 constexpr double kMm = 1000.0;
 
-void check_range(double v, double lo, double hi, const char* name) {
-  if (!(v >= lo && v <= hi)) {
-    throw InputError(std::string("scan.") + name + " = " + std::to_string(v) + " is outside [" + std::to_string(lo) + ", " +
-                     std::to_string(hi) + "]");
-  }
-}
+void check_range(double v, double lo, double hi, const char* name) { core::require_range(std::string("scan.") + name, v, lo, hi); }
 
 bool is_part(OrganKind k) { return k != OrganKind::Stem && k != OrganKind::Receptacle; }
 
