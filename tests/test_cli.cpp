@@ -329,6 +329,14 @@ TEST(Cli, SynthCtWritesTheScanAndItsTruth) {
   EXPECT_NE(bad.out.find("not a folder"), std::string::npos) << bad.out;
   EXPECT_NE(run("synth ct --preset tulip --voxel 0 -o " + dir.file("x")).status, 0);
   EXPECT_FALSE(std::filesystem::exists(dir.file("x")));
+  // A scan that fails (a grid too fine) leaves no folder, and an earlier run's stays whole.
+  const CliRun fine = run("synth ct --preset tulip --voxel 0.01 -o " + out);
+  EXPECT_NE(fine.status, 0);
+  EXPECT_NE(fine.out.find("max_dim"), std::string::npos) << fine.out;
+  EXPECT_TRUE(std::filesystem::exists(out + "/ct.nrrd"));
+  for (const auto& e : std::filesystem::directory_iterator(dir.path())) {
+    EXPECT_EQ(e.path().filename().string().find(".tmp-"), std::string::npos) << e.path();
+  }
 }
 
 TEST(Cli, SynthPhotoWritesThePhotoMasksAndTruth) {

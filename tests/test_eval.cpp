@@ -323,6 +323,14 @@ TEST(OrganEval, TopologyOfEachKind) {
   pair.append(other);
   EXPECT_FALSE(eval::check_organ_topology(pair, OrganKind::Petal).ok);
   EXPECT_TRUE(eval::check_organ_topology(core::icosphere(1.0, 2), OrganKind::Stamen).ok);
+  core::Polyline axis;
+  axis.points = {Vec3(0, 0, 0), Vec3(0, 1, 0), Vec3(0.2, 2, 0)};
+  EXPECT_TRUE(eval::check_organ_topology(core::sweep_tube(axis, {0.1}), OrganKind::Stem).ok);  // capped
+  core::SweepOptions open;
+  open.cap_start = open.cap_end = false;
+  const auto tube = eval::check_organ_topology(core::sweep_tube(axis, {0.1}, open), OrganKind::Pistil);
+  EXPECT_TRUE(tube.ok);
+  EXPECT_EQ(tube.boundary_loops, 2);
   const core::TriangleMesh t = torus(16, 8);
   EXPECT_FALSE(eval::check_organ_topology(t, OrganKind::Stem).ok);
   EXPECT_FALSE(eval::check_organ_topology(t, OrganKind::Petal).ok);

@@ -289,7 +289,6 @@ TEST(VolumeIo, EveryFormatRoundTripsValuesSpacingOriginAndDirection) {
       if (t == VoxelType::f32 && !f.floats) continue;
       Grid gg = g;
       if (f.direction) gg.direction = rotation();
-      const std::string sub = to_string(t) + "_" + (f.name.back() == '/' ? f.name.substr(0, f.name.size() - 1) : f.name);
       fs::create_directories(dir.path() / to_string(t));
       const std::string path = (dir.path() / to_string(t) / f.name).string();
       const VolumeFormat fmt = f.name == "dicom/" ? VolumeFormat::dicom_series : format_of_path(path, false);
@@ -323,7 +322,6 @@ TEST(VolumeIo, EveryFormatRoundTripsValuesSpacingOriginAndDirection) {
       for (const auto& e : fs::directory_iterator(dir.path() / to_string(t))) {
         EXPECT_EQ(e.path().filename().string().find(".tmp-"), std::string::npos) << e.path();
       }
-      (void)sub;
     }
   }
 }
@@ -341,6 +339,19 @@ TEST(VolumeIo, RefusesWhatAFormatCannotHold) {
   EXPECT_THROW(write_volume(Volume<uint8_t>(small_grid(4, 4, 4)), dir.file("full"), VolumeFormat::tiff_slices), IoError);
   EXPECT_TRUE(fs::exists(dir.file("full/keep.txt")));
   EXPECT_THROW(write_volume(Volume<uint8_t>(small_grid(4, 4, 4)), dir.file("no/such/folder/v.nrrd")), IoError);
+  // A write that fails at the last step (the target is a folder with files in it) leaves
+  // nothing of its own behind.
+  fs::create_directories(dir.path() / "busy.nrrd" / "inside");
+  EXPECT_THROW(write_volume(Volume<uint8_t>(small_grid(4, 4, 4)), dir.file("busy.nrrd")), IoError);
+  for (const auto& e : fs::directory_iterator(dir.path())) {
+    EXPECT_EQ(e.path().filename().string().find(".tmp-"), std::string::npos) << e.path();
+  }
+  EXPECT_TRUE(fs::exists(dir.path() / "busy.nrrd" / "inside"));
+  // A JSON file that is not a raw sidecar is not overwritten by a raw write.
+  core::write_file_atomic(dir.file("plant.json"), std::string(R"({"format":"anthesis.plant"})"));
+  EXPECT_THROW(write_volume(Volume<uint8_t>(small_grid(4, 4, 4)), dir.file("plant.json")), IoError);
+  EXPECT_EQ(core::read_text_file(dir.file("plant.json")), R"({"format":"anthesis.plant"})");
+  EXPECT_FALSE(fs::exists(dir.file("plant.raw")));
 }
 
 TEST(VolumeIo, MalformedFilesGetNamedErrors) {

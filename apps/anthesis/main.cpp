@@ -67,7 +67,7 @@ int main(int argc, char** argv) {
   r->add_option("--width", ren.options.width, "Image width in pixels")->check(CLI::Range(16, 8192));
   r->add_option("--height", ren.options.height, "Image height in pixels")->check(CLI::Range(16, 8192));
   r->add_option("--azimuth", ren.options.azimuth, "Camera azimuth about +Y, degrees");
-  r->add_option("--elevation", ren.options.elevation, "Camera elevation, degrees")->check(CLI::Range(-89.0, 89.0));
+  r->add_option("--elevation", ren.options.elevation, "Camera elevation, degrees")->check(CLI::Range(-90.0, 90.0));
   r->add_option("--projection", ren.projection, "perspective or orthographic")
       ->check(CLI::IsMember({"perspective", "orthographic"}));
   r->add_option("--fov", ren.options.fov, "Vertical field of view, degrees")->check(CLI::Range(1.0, 120.0));
@@ -190,7 +190,7 @@ int main(int argc, char** argv) {
   sp->add_option("--width", sph.width, "Pixels")->check(CLI::Range(16, 8192));
   sp->add_option("--height", sph.height, "Pixels")->check(CLI::Range(16, 8192));
   sp->add_option("--azimuth", sph.azimuth, "Degrees about the up axis");
-  sp->add_option("--elevation", sph.elevation, "Degrees above the horizon; 90 is a top view")->check(CLI::Range(-89.0, 90.0));
+  sp->add_option("--elevation", sph.elevation, "Degrees above the horizon; 90 is a top view")->check(CLI::Range(-90.0, 90.0));
   sp->add_flag("--perspective", sph.perspective, "Perspective instead of the parallel projection paper 001 assumes");
   sp->add_option("--fov", sph.fov, "Perspective field of view, degrees")->check(CLI::Range(1.0, 120.0));
   sp->add_flag("--clutter", sph.clutter, "A cluttered background instead of a plain one");

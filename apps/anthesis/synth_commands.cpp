@@ -4,6 +4,8 @@
 #include <cstdio>
 #include <filesystem>
 
+#include <unistd.h>
+
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
@@ -26,6 +28,32 @@ void check_output_dir(const std::string& out) {
   const fs::path parent = fs::path(out).parent_path();
   if (!parent.empty() && !fs::is_directory(parent)) throw IoError(out + ": folder '" + parent.string() + "' does not exist");
 }
+
+// Writes a command's output folder whole or not at all: everything goes into a hidden folder
+// beside it, which then replaces the folder (an earlier run's is removed after the swap).
+template <typename F>
+void staged_output(const std::string& out, F&& write) {
+  check_output_dir(out);
+  fs::path target(out);
+  if (target.filename().empty()) target = target.parent_path();
+  const fs::path parent = target.parent_path().empty() ? fs::path(".") : target.parent_path();
+  const std::string tag = std::to_string(::getpid());
+  const fs::path staging = parent / ("." + target.filename().string() + ".tmp-" + tag);
+  const fs::path old = parent / ("." + target.filename().string() + ".old-" + tag);
+  std::error_code ec;
+  fs::remove_all(staging, ec);
+  fs::create_directories(staging);
+  try {
+    write(staging);
+    if (fs::exists(target)) fs::rename(target, old);
+    fs::rename(staging, target);
+    fs::remove_all(old, ec);
+  } catch (...) {
+    fs::remove_all(staging, ec);
+    if (!fs::exists(target) && fs::exists(old)) fs::rename(old, target, ec);
+    throw;
+  }
+}
 }  // namespace
 
 
@@ -47,70 +75,70 @@ int run_synth_ct(const SynthCtArgs& a) {
   const synth::CtScan scan = synth::simulate_ct(plant, o);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
-  fs::create_directories(a.output);
-  const fs::path dir(a.output);
-  volume::write_volume(scan.ct, (dir / ("ct." + ext)).string());
-  volume::write_volume(scan.labels, (dir / ("labels." + ext)).string());
-  io::write_plant(scan.truth, (dir / "truth.glb").string());
-  core::write_file_atomic((dir / "session.json").string(), scan.session_json + "\n");
+  staged_output(a.output, [&](const fs::path& dir) {
+    volume::write_volume(scan.ct, (dir / ("ct." + ext)).string());
+    volume::write_volume(scan.labels, (dir / ("labels." + ext)).string());
+    io::write_plant(scan.truth, (dir / "truth.glb").string());
+    core::write_file_atomic((dir / "session.json").string(), scan.session_json + "\n");
 
+    const volume::Grid& g = scan.ct.grid;
+    nlohmann::json organs = nlohmann::json::array();
+    for (const auto& t : scan.organs) {
+      organs.push_back({{"label", t.label}, {"name", t.name}, {"kind", std::string(flower::organ_kind_name(t.kind))},
+                        {"volume_mm3", t.volume_mm3}, {"labelled_voxels", t.voxels}, {"filled_voxels", t.filled},
+                        {"thickness_mm", t.thickness_mm}});
+    }
+    const nlohmann::json truth{{"format", "anthesis-ct-truth"},
+                               {"ct", "ct." + ext},
+                               {"labels", "labels." + ext},
+                               {"model", "truth.glb"},
+                               {"session", "session.json"},
+                               {"dims", {g.dims[0], g.dims[1], g.dims[2]}},
+                               {"voxel_mm", o.voxel},
+                               {"origin_mm", {g.origin[0], g.origin[1], g.origin[2]}},
+                               {"contact", o.contact},
+                               {"pressed_vertices", scan.pressed_vertices},
+                               {"noise", o.noise},
+                               {"psf_sigma_voxels", o.psf_sigma},
+                               {"seed", o.seed},
+                               {"organs", organs}};
+    core::write_file_atomic((dir / "truth.json").string(), truth.dump(1) + "\n");
+
+    // Previews of the two cross sections of the CT paper (Fig. 4f, g) at the receptacle.
+    const auto session = nlohmann::json::parse(scan.session_json);
+    auto vec = [](const nlohmann::json& j) { return core::Vec3(j[0].get<double>(), j[1].get<double>(), j[2].get<double>()); };
+    const core::Vec3 top = vec(session["frame"]["receptacle_top"]), b1 = vec(session["frame"]["b1"]), b2 = vec(session["frame"]["b2"]);
+    const volume::AnyVolume ct = scan.ct;
+    const double lo = o.air * o.full_scale, hi = o.stem * o.full_scale;
+    volume::PlaneSection plane;
+    plane.center = top + 2.0 * b1;
+    plane.right = b2;
+    plane.down = b1.cross(b2);
+    plane.pitch = o.voxel;
+    plane.width = static_cast<int>(std::max(g.dims[0], g.dims[2]));
+    plane.height = plane.width;
+    core::write_png(volume::to_image(volume::plane_section(ct, plane), lo, hi), (dir / "section_plane.png").string());
+    volume::EllipsoidSection ell;
+    ell.center = top;
+    ell.b1 = b1;
+    ell.b2 = b2;
+    const double r = 0.3 * std::max({g.dims[0], g.dims[1], g.dims[2]}) * o.voxel;
+    ell.radii = core::Vec3(r, r, r);
+    ell.width = 720;
+    ell.height = 240;
+    core::write_png(volume::to_image(volume::ellipsoid_section(ct, ell), lo, hi), (dir / "section_ellipsoid.png").string());
+    volume::PlaneSection side;
+    side.center = g.point_of(0.5 * core::Vec3(static_cast<double>(g.dims[0] - 1), static_cast<double>(g.dims[1] - 1),
+                                              static_cast<double>(g.dims[2] - 1)));
+    side.center = top + (side.center - top).dot(b1) * b1;  // through the axis
+    side.right = b1.cross(b2);  // b3: across the flower, whatever way its axis points
+    side.down = -b1;
+    side.pitch = o.voxel;
+    side.width = static_cast<int>(std::max({g.dims[0], g.dims[1], g.dims[2]}));
+    side.height = side.width;
+    core::write_png(volume::to_image(volume::plane_section(ct, side), lo, hi), (dir / "section_side.png").string());
+  });
   const volume::Grid& g = scan.ct.grid;
-  nlohmann::json organs = nlohmann::json::array();
-  for (const auto& t : scan.organs) {
-    organs.push_back({{"label", t.label}, {"name", t.name}, {"kind", std::string(flower::organ_kind_name(t.kind))},
-                      {"volume_mm3", t.volume_mm3}, {"labelled_voxels", t.voxels}, {"filled_voxels", t.filled},
-                      {"thickness_mm", t.thickness_mm}});
-  }
-  const nlohmann::json truth{{"format", "anthesis-ct-truth"},
-                             {"ct", "ct." + ext},
-                             {"labels", "labels." + ext},
-                             {"model", "truth.glb"},
-                             {"session", "session.json"},
-                             {"dims", {g.dims[0], g.dims[1], g.dims[2]}},
-                             {"voxel_mm", o.voxel},
-                             {"origin_mm", {g.origin[0], g.origin[1], g.origin[2]}},
-                             {"contact", o.contact},
-                             {"pressed_vertices", scan.pressed_vertices},
-                             {"noise", o.noise},
-                             {"psf_sigma_voxels", o.psf_sigma},
-                             {"seed", o.seed},
-                             {"organs", organs}};
-  core::write_file_atomic((dir / "truth.json").string(), truth.dump(1) + "\n");
-
-  // Previews of the two cross sections of the CT paper (Fig. 4f, g) at the receptacle.
-  const auto session = nlohmann::json::parse(scan.session_json);
-  auto vec = [](const nlohmann::json& j) { return core::Vec3(j[0].get<double>(), j[1].get<double>(), j[2].get<double>()); };
-  const core::Vec3 top = vec(session["frame"]["receptacle_top"]), b1 = vec(session["frame"]["b1"]), b2 = vec(session["frame"]["b2"]);
-  const volume::AnyVolume ct = scan.ct;
-  const double lo = o.air * o.full_scale, hi = o.stem * o.full_scale;
-  volume::PlaneSection plane;
-  plane.center = top + 2.0 * b1;
-  plane.right = b2;
-  plane.down = b1.cross(b2);
-  plane.pitch = o.voxel;
-  plane.width = static_cast<int>(std::max(g.dims[0], g.dims[2]));
-  plane.height = plane.width;
-  core::write_png(volume::to_image(volume::plane_section(ct, plane), lo, hi), (dir / "section_plane.png").string());
-  volume::EllipsoidSection ell;
-  ell.center = top;
-  ell.b1 = b1;
-  ell.b2 = b2;
-  const double r = 0.3 * std::max({g.dims[0], g.dims[1], g.dims[2]}) * o.voxel;
-  ell.radii = core::Vec3(r, r, r);
-  ell.width = 720;
-  ell.height = 240;
-  core::write_png(volume::to_image(volume::ellipsoid_section(ct, ell), lo, hi), (dir / "section_ellipsoid.png").string());
-  volume::PlaneSection side;
-  side.center = g.point_of(0.5 * core::Vec3(static_cast<double>(g.dims[0] - 1), static_cast<double>(g.dims[1] - 1),
-                                            static_cast<double>(g.dims[2] - 1)));
-  side.center.x() = top.x();
-  side.right = core::Vec3::UnitZ();
-  side.down = -b1;
-  side.pitch = o.voxel;
-  side.width = static_cast<int>(g.dims[2]);
-  side.height = static_cast<int>(g.dims[1]);
-  core::write_png(volume::to_image(volume::plane_section(ct, side), lo, hi), (dir / "section_side.png").string());
-
   std::printf("wrote %s: CT %lld x %lld x %lld at %.3g mm, %zu organs labelled, session and truth (%.2f s)\n", a.output.c_str(),
               static_cast<long long>(g.dims[0]), static_cast<long long>(g.dims[1]), static_cast<long long>(g.dims[2]), o.voxel,
               scan.organs.size(), seconds);
@@ -131,14 +159,14 @@ int run_synth_photo(const SynthPhotoArgs& a) {
   o.clutter = a.clutter;
   o.seed = a.source.seed;
   const synth::Photo photo = synth::simulate_photo(plant, o);
-  fs::create_directories(a.output);
-  const fs::path dir(a.output);
-  core::write_png(photo.image, (dir / "photo.png").string());
-  for (size_t n = 0; n < photo.petals.size(); ++n) {
-    core::write_png(photo.mask(n), (dir / ("mask_" + std::to_string(n) + ".png")).string());
-  }
-  io::write_plant(plant, (dir / "truth.glb").string());
-  core::write_file_atomic((dir / "truth.json").string(), photo.truth_json() + "\n");
+  staged_output(a.output, [&](const fs::path& dir) {
+    core::write_png(photo.image, (dir / "photo.png").string());
+    for (size_t n = 0; n < photo.petals.size(); ++n) {
+      core::write_png(photo.mask(n), (dir / ("mask_" + std::to_string(n) + ".png")).string());
+    }
+    io::write_plant(plant, (dir / "truth.glb").string());
+    core::write_file_atomic((dir / "truth.json").string(), photo.truth_json() + "\n");
+  });
   int hidden = 0;
   for (const auto& t : photo.petals) hidden += t.layer > 0 ? 1 : 0;
   std::printf("wrote %s: photo %d x %d (%s), %zu petal masks (%d partly hidden), centre at pixel (%.1f, %.1f)\n",
@@ -157,15 +185,15 @@ int run_synth_scan(const SynthScanArgs& a) {
   o.bend = a.bend;
   o.seed = a.source.seed;
   const synth::PlantScan scan = synth::simulate_scan(plant, o);
-  fs::create_directories(a.output);
-  const fs::path dir(a.output);
-  io::write_ply(scan.reference, (dir / "reference.ply").string());
-  for (const auto& part : scan.parts) {
-    io::write_ply(part.points, (dir / ("part_" + part.name + ".ply")).string());
-    io::write_ply(part.deformed, (dir / ("part_" + part.name + "_deformed.ply")).string());
-  }
-  io::write_plant(plant, (dir / "truth.glb").string());
-  core::write_file_atomic((dir / "truth.json").string(), scan.truth_json() + "\n");
+  staged_output(a.output, [&](const fs::path& dir) {
+    io::write_ply(scan.reference, (dir / "reference.ply").string());
+    for (const auto& part : scan.parts) {
+      io::write_ply(part.points, (dir / ("part_" + part.name + ".ply")).string());
+      io::write_ply(part.deformed, (dir / ("part_" + part.name + "_deformed.ply")).string());
+    }
+    io::write_plant(plant, (dir / "truth.glb").string());
+    core::write_file_atomic((dir / "truth.json").string(), scan.truth_json() + "\n");
+  });
   std::printf("wrote %s: reference scan of %zu points from %d views, %zu parts scanned from one side\n", a.output.c_str(),
               scan.reference.positions.size(), o.views + 1, scan.parts.size());
   return 0;

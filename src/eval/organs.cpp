@@ -115,13 +115,12 @@ std::vector<OrganMatch> match_organs(const flower::Plant& truth, const flower::P
     const bool rows_truth = t_rest.size() <= o_left.size();
     const std::vector<int>& rows = rows_truth ? t_rest : o_left;
     const std::vector<int>& cols = rows_truth ? o_left : t_rest;
+    std::vector<Vec3> row_centre, col_centre;
+    for (int i : rows) row_centre.push_back(area_centroid(rows_truth ? wt[static_cast<size_t>(i)] : wo[static_cast<size_t>(i)]));
+    for (int i : cols) col_centre.push_back(area_centroid(rows_truth ? wo[static_cast<size_t>(i)] : wt[static_cast<size_t>(i)]));
     std::vector<std::vector<double>> cost(rows.size(), std::vector<double>(cols.size()));
     for (size_t r = 0; r < rows.size(); ++r)
-      for (size_t c = 0; c < cols.size(); ++c) {
-        const Vec3 a = area_centroid(rows_truth ? wt[static_cast<size_t>(rows[r])] : wo[static_cast<size_t>(rows[r])]);
-        const Vec3 b = area_centroid(rows_truth ? wo[static_cast<size_t>(cols[c])] : wt[static_cast<size_t>(cols[c])]);
-        cost[r][c] = (a - b).norm();
-      }
+      for (size_t c = 0; c < cols.size(); ++c) cost[r][c] = (row_centre[r] - col_centre[c]).norm();
     const std::vector<int> col = assign(cost);
     for (size_t r = 0; r < rows.size(); ++r) {
       const int ti = rows_truth ? rows[r] : cols[static_cast<size_t>(col[r])];

@@ -51,7 +51,7 @@ void check_options(const RenderOptions& o) {
   auto range = [](const char* name, double v, double lo, double hi) { core::require_range(std::string("render: ") + name, v, lo, hi); };
   range("width", o.width, 16, 8192);
   range("height", o.height, 16, 8192);
-  range("elevation", o.elevation, -89, 89);
+  range("elevation", o.elevation, -90, 90);
   range("azimuth", o.azimuth, -3600, 3600);
   range("fov", o.fov, 1, 120);
   range("margin", o.margin, 1, 10);
@@ -116,7 +116,8 @@ RenderOutput render_plant_output(const flower::Plant& plant, const RenderOptions
   const double az = core::deg_to_rad(opt.azimuth), el = core::deg_to_rad(opt.elevation);
   const Vec3 d(std::cos(el) * std::sin(az), std::sin(el), std::cos(el) * std::cos(az));
   const Vec3 fwd = -d;
-  const Vec3 right = fwd.cross(Vec3::UnitY()).normalized();
+  // Straight down (or up) the azimuth still says which way is right.
+  const Vec3 right = std::abs(std::sin(el)) > 0.9999 ? Vec3(std::cos(az), 0.0, -std::sin(az)) : Vec3(fwd.cross(Vec3::UnitY()).normalized());
   const Vec3 up = right.cross(fwd);
   // Tight fit: project every vertex onto the image plane.
   double x0 = 1e300, x1 = -1e300, y0 = 1e300, y1 = -1e300, z1 = -1e300;

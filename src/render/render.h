@@ -16,7 +16,7 @@ struct RenderOptions {
   int width = 800;                   ///< pixels, [16, 8192]
   int height = 800;                  ///< pixels, [16, 8192]
   double azimuth = 30.0;             ///< degrees about +Y; 0 looks from +Z toward -Z
-  double elevation = 25.0;           ///< degrees above the horizon, [-89, 89]
+  double elevation = 25.0;           ///< degrees above the horizon, [-90, 90]
   Projection projection = Projection::Perspective;
   double fov = 30.0;                 ///< vertical field of view, degrees (perspective)
   double margin = 1.06;              ///< frame size over the tight fit of the plant

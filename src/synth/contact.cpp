@@ -29,7 +29,7 @@ int press_into_contact(flower::Plant& plant, double reach_mm, double thickness_m
   Cloud cloud;
   std::vector<int> organ_of;
   std::vector<int> vertex_of;
-  std::vector<core::Mat4> world(plant.organs.size());
+  std::vector<core::Mat4> world(plant.organs.size(), core::Mat4::Identity());
   for (int i = 0; i < static_cast<int>(plant.organs.size()); ++i) {
     if (!pressable(plant.organs[static_cast<size_t>(i)].kind)) continue;
     world[static_cast<size_t>(i)] = plant.world_matrix(i);
@@ -69,8 +69,10 @@ int press_into_contact(flower::Plant& plant, double reach_mm, double thickness_m
     }
   }
   // Back into each organ's frame.
-  std::vector<core::Mat4> inverse(world.size());
-  for (size_t i = 0; i < world.size(); ++i) inverse[i] = world[i].inverse();
+  std::vector<core::Mat4> inverse(world.size(), core::Mat4::Identity());
+  for (size_t i = 0; i < world.size(); ++i) {
+    if (pressable(plant.organs[i].kind)) inverse[i] = world[i].inverse();
+  }
   for (size_t n = 0; n < cloud.pts.size(); ++n) {
     const auto i = static_cast<size_t>(organ_of[n]);
     plant.organs[i].mesh.positions[static_cast<size_t>(vertex_of[n])] = (inverse[i] * (moved[n] / mm_per_unit).homogeneous()).head<3>();

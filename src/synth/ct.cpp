@@ -367,6 +367,10 @@ std::string make_session(const flower::Plant& p, const std::vector<core::Triangl
 
 CtScan simulate_ct(const flower::Plant& input, const CtOptions& o) {
   check(o);
+  input.check();
+  if (input.organs.size() > 65535) {
+    throw InputError("ct: " + std::to_string(input.organs.size()) + " organs; the uint16 label volume holds 65535");
+  }
   CtScan scan;
   scan.truth = input;
   if (o.contact) scan.pressed_vertices = press_into_contact(scan.truth, o.contact_reach, o.petal_thickness);

@@ -65,9 +65,11 @@ struct CtScan {
 /// or a grid over max_dim.
 CtScan simulate_ct(const flower::Plant& plant, const CtOptions& opt = {});
 
-/// Presses neighbouring sheets (petals, sepals) into contact: vertices whose nearest point on
-/// another sheet is closer than `reach` (mm) move towards it until the sheets' mid-surfaces are
-/// 0.9 `thickness` apart: the faces touch and press a little into each other. Returns the number of vertices moved. Works in the plant's units scaled by
+/// Presses neighbouring petals, sepals and bracts into contact: a vertex whose nearest vertex on
+/// another such organ (among its 24 nearest) is closer than `reach` (mm) moves half the gap
+/// beyond 0.9 `thickness` towards it; as both sides move, the mid-surfaces end about 0.9
+/// thickness apart, faces touching and pressed a little into each other. Meshes finer than the
+/// gap press evenly; coarse ones less exactly. Returns the number of vertices moved. Works in the plant's units scaled by
 /// `mm_per_unit`.
 int press_into_contact(flower::Plant& plant, double reach_mm, double thickness_mm, double mm_per_unit = 1000.0);
 

@@ -19,7 +19,7 @@ using core::Vec2;
 using core::Vec3;
 using flower::OrganKind;
 
-constexpr int kLayers = 8;
+constexpr int kLayers = 16;  // organs followed along a pixel's centre ray, the renderer's most
 
 bool is_petal(OrganKind k) { return k == OrganKind::Petal || k == OrganKind::Sepal; }
 
@@ -98,9 +98,9 @@ Photo simulate_photo(const flower::Plant& plant, const PhotoOptions& o) {
   r.width = o.width;
   r.height = o.height;
   r.azimuth = o.azimuth;
-  r.elevation = std::min(o.elevation, 89.0);
-  if (!(o.elevation >= -89 && o.elevation <= 90)) {
-    throw InputError("photo.elevation = " + std::to_string(o.elevation) + " is outside [-89, 90]");
+  r.elevation = o.elevation;
+  if (!(o.elevation >= -90 && o.elevation <= 90)) {
+    throw InputError("photo.elevation = " + std::to_string(o.elevation) + " is outside [-90, 90]");
   }
   r.projection = o.orthographic ? render::Projection::Orthographic : render::Projection::Perspective;
   r.fov = o.fov;

@@ -29,10 +29,10 @@ struct PetalTruth {
   int organ = -1;              ///< index into Plant::organs
   std::string name;
   int visible_pixels = 0;      ///< pixels whose centre ray meets this petal first
-  int silhouette_pixels = 0;   ///< pixels whose centre ray meets it at all
+  int silhouette_pixels = 0;   ///< pixels whose centre ray meets it at all (among the first 16 organs on the ray)
   double visibility = 0;       ///< visible / silhouette
   std::vector<int> occluded_by;  ///< organs (petals or others) in front of it somewhere, by pixels hidden
-  int layer = 0;               ///< 0: nothing in front of it; else 1 + the highest layer of a petal hiding it
+  int layer = 0;               ///< 0: no petal in front of it; else 1 + the highest layer of a petal hiding it
 };
 
 struct Photo {

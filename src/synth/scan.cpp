@@ -109,6 +109,7 @@ PlantScan simulate_scan(const flower::Plant& plant, const ScanOptions& o) {
   check_range(o.max_angle, 0, 180, "max_angle");
   check_range(o.max_offset, 0, 1000, "max_offset");
 
+  plant.check();
   std::vector<core::TriangleMesh> meshes = render::world_meshes(plant);
   core::Bounds all;
   for (auto& m : meshes) {

@@ -172,8 +172,11 @@ Volume<float> gaussian_smooth(const Volume<float>& v, const GaussianOptions& opt
   Volume<float> a = Volume<float>::uninitialized(v.grid), b = Volume<float>::uninitialized(v.grid);
   const Volume<float>* src = &v;
   for (int axis = 0; axis < 3; ++axis) {
-    const double s = opt.sigma / v.grid.spacing[axis];
-    if (v.grid.dims[axis] < 2 || std::ceil(opt.truncate * s) < 1) continue;
+    // A kernel under one voxel wide leaves the axis as it is; one wider than the axis is cut to
+    // the axis (beyond it the repeated border adds nothing new).
+    double s = opt.sigma / v.grid.spacing[axis];
+    if (v.grid.dims[axis] < 2 || opt.truncate * s < 0.5) continue;
+    s = std::min(s, static_cast<double>(v.grid.dims[axis]) / opt.truncate);
     Volume<float>& dst = src == &a ? b : a;
     convolve_axis(*src, dst, axis, gaussian_kernel(s, opt.truncate));
     src = &dst;

@@ -1,5 +1,6 @@
 // NRRD, NIfTI, MetaImage and DICOM through ITK. ITK stays inside this file.
 #include <algorithm>
+#include <atomic>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -202,19 +203,28 @@ AnyVolume read_itk(const std::string& path, VolumeFileInfo& info) {
       std::string note;
       const std::string header = repaired_nrrd_header(path, note);
       if (!header.empty()) {
+        // A unique temporary header, removed however the read ends.
+        static std::atomic<int> counter{0};
         const auto tmp = std::filesystem::temp_directory_path() /
-                         ("anthesis-" + std::to_string(::getpid()) + "-" + std::filesystem::path(path).stem().string() + ".nhdr");
+                         ("anthesis-" + std::to_string(::getpid()) + "-" + std::to_string(counter++) + "-repaired.nhdr");
+        struct Remove {
+          std::filesystem::path p;
+          ~Remove() {
+            std::error_code ec;
+            std::filesystem::remove(p, ec);
+          }
+        } guard{tmp};
         {
           std::ofstream out(tmp);
           out << header;
+          if (!out) throw IoError(tmp.string() + ": cannot write the repaired NRRD header for " + path);
         }
         try {
           AnyVolume v = read_itk_file(tmp.string(), path, info);
-          std::filesystem::remove(tmp);
           info.note = note;
           return v;
         } catch (const itk::ExceptionObject&) {
-          std::filesystem::remove(tmp);
+          // the repair did not help: report the original error
         }
       }
     }
@@ -267,6 +277,11 @@ AnyVolume read_dicom_series(const std::string& folder, VolumeFileInfo& info) {
     check_header(*io, folder);
     info.stored_type = type_name(io->GetComponentType());
     info.files = static_cast<int64_t>(files.size());
+    const auto slice = static_cast<int64_t>(io->GetDimensions(0)) * static_cast<int64_t>(io->GetDimensions(1));
+    if (slice > 0 && static_cast<int64_t>(files.size()) > kMaxVoxels / slice) {
+      throw InputError(folder + ": " + std::to_string(files.size()) + " slices of " + std::to_string(slice) +
+                       " voxels are more than the 2^31 Anthesis accepts");
+    }
     // CT slices often carry a rescale slope and intercept; ITK applies them, which turns the
     // stored integers into float values unless the rescale is the identity.
     switch (read_type(io->GetComponentType())) {

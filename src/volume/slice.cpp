@@ -63,6 +63,8 @@ Section axis_slice(const AnyVolume& v, int axis, int64_t index) {
   }
   const int a = axis == 0 ? 1 : 0;  // the image's right
   const int b = axis == 2 ? 1 : 2;  // the image's down
+  if (g.dims[a] > (1 << 20) || g.dims[b] > (1 << 20)) throw InputError("slice: the volume is too large for one image");
+  check_size(static_cast<int>(g.dims[a]), static_cast<int>(g.dims[b]), "axis slice");
   Section s;
   s.width = static_cast<int>(g.dims[a]);
   s.height = static_cast<int>(g.dims[b]);
@@ -128,7 +130,8 @@ core::Image to_image(const Section& s, double lo, double hi) {
   core::Image img(s.width, s.height);
   for (int y = 0; y < s.height; ++y) {
     for (int x = 0; x < s.width; ++x) {
-      const double t = std::clamp((s.value(x, y) - lo) / (hi - lo), 0.0, 1.0);
+      const double v = s.value(x, y);
+      const double t = std::isfinite(v) ? std::clamp((v - lo) / (hi - lo), 0.0, 1.0) : 0.0;  // NaN backgrounds are black
       const auto c = static_cast<uint8_t>(std::lround(255 * t));
       uint8_t* px = img.pixel(x, y);
       px[0] = px[1] = px[2] = c;

@@ -271,7 +271,7 @@ void write_page(TIFF* t, const Volume<T>& v, int64_t k, const std::string& descr
   TIFFSetField(t, TIFFTAG_XRESOLUTION, static_cast<float>(1.0 / v.grid.spacing[0]));
   TIFFSetField(t, TIFFTAG_YRESOLUTION, static_cast<float>(1.0 / v.grid.spacing[1]));
   TIFFSetField(t, TIFFTAG_RESOLUTIONUNIT, uint16_t{RESUNIT_NONE});
-  TIFFSetField(t, TIFFTAG_ROWSPERSTRIP, std::max<uint32_t>(1, 65536 / static_cast<uint32_t>(w * sizeof(T))));
+  TIFFSetField(t, TIFFTAG_ROWSPERSTRIP, static_cast<uint32_t>(std::max<size_t>(1, size_t{65536} / (size_t{w} * sizeof(T)))));
   if (pages > 1) {
     TIFFSetField(t, TIFFTAG_SUBFILETYPE, uint32_t{FILETYPE_PAGE});
     TIFFSetField(t, TIFFTAG_PAGENUMBER, static_cast<uint16_t>(page), static_cast<uint16_t>(std::min<int64_t>(pages, 65535)));

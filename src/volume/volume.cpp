@@ -99,6 +99,7 @@ T Volume<T>::clamped(int64_t i, int64_t j, int64_t k) const {
 
 template <typename T>
 double Volume<T>::sample(const Vec3& index) const {
+  if (!index.allFinite()) return std::numeric_limits<double>::quiet_NaN();
   double c[3];
   int64_t i0[3];
   double f[3];

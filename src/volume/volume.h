@@ -98,7 +98,8 @@ struct Volume {
   const T& at(int64_t i, int64_t j, int64_t k) const { return data[static_cast<size_t>(index(i, j, k))]; }
   /// The value at the voxel nearest (i, j, k) clamped into the volume.
   T clamped(int64_t i, int64_t j, int64_t k) const;
-  /// Trilinear interpolation at a continuous voxel index; clamps to the border outside.
+  /// Trilinear interpolation at a continuous voxel index; clamps to the border outside; NaN for
+  /// a non-finite index.
   double sample(const Vec3& index) const;
   /// Trilinear interpolation at a physical point (mm).
   double sample_at(const Vec3& point) const { return sample(grid.index_of(point)); }

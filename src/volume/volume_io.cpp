@@ -200,7 +200,11 @@ void staged_files(const fs::path& target, F&& write) {
     std::vector<fs::path> files;
     for (const auto& e : fs::directory_iterator(dir)) files.push_back(e.path());
     std::stable_partition(files.begin(), files.end(), [&](const fs::path& p) { return p.filename() != target.filename(); });
-    for (const fs::path& f : files) fs::rename(f, target.parent_path() / f.filename());
+    try {
+      for (const fs::path& f : files) fs::rename(f, target.parent_path() / f.filename());
+    } catch (const fs::filesystem_error& e) {
+      throw IoError(target.string() + ": cannot move the written file into place (" + e.code().message() + ")");
+    }
     fs::remove(dir);
   } catch (...) {
     std::error_code ec;
@@ -289,7 +293,7 @@ AnyVolume read_volume(const std::string& path, VolumeFileInfo* info) {
     case VolumeFormat::dicom_series:
       // One .dcm file names its series: the folder it is in.
       return fs::is_directory(path) ? detail::read_dicom_series(path, out)
-                                    : detail::read_dicom_series(fs::path(path).parent_path().string(), out);
+                                    : detail::read_dicom_series(fs::absolute(path).parent_path().string(), out);
     case VolumeFormat::raw: return read_raw(path, out);
   }
   throw FormatError(path + ": unreadable");
@@ -321,7 +325,19 @@ void write_volume(const AnyVolume& v, const std::string& path, VolumeFormat form
       }
       staged_folder(target, [&](const std::string& dir) { detail::write_dicom_series(v, dir); });
       return;
-    case VolumeFormat::raw: write_raw(v, path); return;
+    case VolumeFormat::raw: {
+      // Both files are staged together, and a JSON file that is not a raw sidecar is not
+      // overwritten (`volume convert x.nrrd plant.json` must not destroy a plant).
+      const fs::path sidecar = raw_pair(path).second;
+      if (fs::exists(sidecar)) {
+        const auto j = nlohmann::json::parse(core::read_text_file(sidecar.string()), nullptr, false);
+        if (!j.is_object() || j.value("format", "") != kRawFormat) {
+          throw IoError(sidecar.string() + ": exists and is not a raw-volume sidecar; it is not overwritten");
+        }
+      }
+      staged_files(sidecar, [&](const std::string& p) { write_raw(v, p); });
+      return;
+    }
   }
 }
 
