@@ -4,8 +4,6 @@
 #include <cstdio>
 #include <filesystem>
 
-#include <unistd.h>
-
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
@@ -29,30 +27,11 @@ void check_output_dir(const std::string& out) {
   if (!parent.empty() && !fs::is_directory(parent)) throw IoError(out + ": folder '" + parent.string() + "' does not exist");
 }
 
-// Writes a command's output folder whole or not at all: everything goes into a hidden folder
-// beside it, which then replaces the folder (an earlier run's is removed after the swap).
+// The output folder is written whole or not at all; an earlier run's is replaced.
 template <typename F>
 void staged_output(const std::string& out, F&& write) {
   check_output_dir(out);
-  fs::path target(out);
-  if (target.filename().empty()) target = target.parent_path();
-  const fs::path parent = target.parent_path().empty() ? fs::path(".") : target.parent_path();
-  const std::string tag = std::to_string(::getpid());
-  const fs::path staging = parent / ("." + target.filename().string() + ".tmp-" + tag);
-  const fs::path old = parent / ("." + target.filename().string() + ".old-" + tag);
-  std::error_code ec;
-  fs::remove_all(staging, ec);
-  fs::create_directories(staging);
-  try {
-    write(staging);
-    if (fs::exists(target)) fs::rename(target, old);
-    fs::rename(staging, target);
-    fs::remove_all(old, ec);
-  } catch (...) {
-    fs::remove_all(staging, ec);
-    if (!fs::exists(target) && fs::exists(old)) fs::rename(old, target, ec);
-    throw;
-  }
+  core::write_folder_atomic(out, [&](const std::string& dir) { write(fs::path(dir)); }, true);
 }
 }  // namespace
 

@@ -66,4 +66,30 @@ std::string file_extension(const std::string& path) {
   return ext;
 }
 
+void write_folder_atomic(const std::string& path, const std::function<void(const std::string&)>& write, bool replace) {
+  namespace fs = std::filesystem;
+  fs::path target(path);
+  if (target.filename().empty()) target = target.parent_path();  // "out/" names the folder "out"
+  if (fs::exists(target) && !fs::is_directory(target)) throw IoError(path + ": exists and is not a folder");
+  if (!replace && fs::exists(target) && !fs::is_empty(target)) throw IoError(path + ": the output folder exists and is not empty");
+  const fs::path parent = target.parent_path().empty() ? fs::path(".") : target.parent_path();
+  if (!fs::is_directory(parent)) throw IoError(path + ": folder '" + parent.string() + "' does not exist");
+  static int counter = 0;
+  const std::string tag = std::to_string(::getpid()) + "-" + std::to_string(counter++);
+  const fs::path staging = parent / ("." + target.filename().string() + ".tmp-" + tag);
+  const fs::path old = parent / ("." + target.filename().string() + ".old-" + tag);
+  std::error_code ec;
+  if (!fs::create_directory(staging, ec)) throw IoError(path + ": cannot write in " + parent.string());
+  try {
+    write(staging.string());
+    if (fs::exists(target)) fs::rename(target, old);
+    fs::rename(staging, target);
+  } catch (...) {
+    fs::remove_all(staging, ec);
+    if (!fs::exists(target) && fs::exists(old)) fs::rename(old, target, ec);
+    throw;
+  }
+  fs::remove_all(old, ec);
+}
+
 }  // namespace anthesis::core

@@ -20,7 +20,7 @@ using core::Vec4;
 namespace {
 
 struct Geometry {
-  core::TriangleMesh mesh;  ///< world coordinates
+  const core::TriangleMesh& mesh;  ///< world coordinates, held by the ray caster's list
   const flower::Organ* organ;
 };
 
@@ -96,20 +96,20 @@ core::Image render_plant(const flower::Plant& plant, const RenderOptions& opt) {
 RenderOutput render_plant_output(const flower::Plant& plant, const RenderOptions& opt) {
   check_options(opt);
   plant.check();
-  std::vector<Geometry> geoms;
+  // One world mesh an organ with triangles, shared by the ray caster and the shading.
+  std::vector<core::TriangleMesh> meshes;
   std::vector<int> organ_of;  // geometry -> organ index
   core::Bounds bounds;
   for (int i = 0; i < static_cast<int>(plant.organs.size()); ++i) {
     if (plant.organs[i].mesh.empty()) continue;
     organ_of.push_back(i);
-    Geometry g{plant.world_mesh(i), &plant.organs[i]};
-    if (!g.mesh.has_normals()) g.mesh.compute_normals();
-    bounds.add(g.mesh.bounds());
-    geoms.push_back(std::move(g));
+    meshes.push_back(plant.world_mesh(i));
+    if (!meshes.back().has_normals()) meshes.back().compute_normals();
+    bounds.add(meshes.back().bounds());
   }
-  if (geoms.empty()) throw InputError("render: the plant has no triangles to draw");
-  std::vector<core::TriangleMesh> meshes;
-  for (const Geometry& g : geoms) meshes.push_back(g.mesh);
+  if (meshes.empty()) throw InputError("render: the plant has no triangles to draw");
+  std::vector<Geometry> geoms;
+  for (size_t n = 0; n < meshes.size(); ++n) geoms.push_back({meshes[n], &plant.organs[static_cast<size_t>(organ_of[n])]});
   const RayCaster scene(meshes);
 
   // Camera basis: d points from the plant toward the eye.

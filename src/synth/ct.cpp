@@ -20,6 +20,7 @@
 #include "core/error.h"
 #include "core/mesh_edges.h"
 #include "core/random.h"
+#include "render/raycast.h"
 #include "synth/photo.h"
 #include "volume/filters.h"
 
@@ -67,13 +68,10 @@ double thickness_of(OrganKind k, const CtOptions& o) { return k == OrganKind::Le
 bool scanned(OrganKind k, bool head_only) { return !head_only || (k != OrganKind::Stem && k != OrganKind::Leaf); }
 
 std::vector<core::TriangleMesh> world_meshes_mm(const flower::Plant& p) {
-  std::vector<core::TriangleMesh> out;
-  out.reserve(p.organs.size());
-  for (int i = 0; i < static_cast<int>(p.organs.size()); ++i) {
-    core::TriangleMesh m = p.world_mesh(i);
+  std::vector<core::TriangleMesh> out = render::world_meshes(p);
+  for (core::TriangleMesh& m : out) {
     for (Vec3& v : m.positions) v *= kMmPerMetre;
     m.normals.clear();
-    out.push_back(std::move(m));
   }
   return out;
 }
@@ -430,22 +428,18 @@ CtScan simulate_ct(const flower::Plant& input, const CtOptions& o) {
     const float pitch = static_cast<float>(o.voxel);
     // An organ whose mesh is open cannot be filled (a foreign file's petal modelled as a plane,
     // a stalk as an uncapped tube): it is scanned as a sheet of the petal thickness.
-    bool sheet = flower::is_sheet(organ.kind);
-    if (!sheet) {
-      core::TriangleMesh welded = mesh;
-      welded.weld_exact();
-      sheet = !core::boundary_loops(welded).empty();
-    }
+    core::TriangleMesh welded = mesh;  // UV seams are not edges: for boundaries and volumes
+    welded.weld_exact();
+    const std::vector<std::vector<int>> loops = core::boundary_loops(welded);
+    const bool sheet = flower::is_sheet(organ.kind) || !loops.empty();
     if (sheet) {
       // A sheet is a slab of its thickness about the mid-surface, brightest at the middle.
       const double t = thickness_of(organ.kind, o);
       truth.thickness_mm = t;
       // The slab is every point within t/2 of the sheet (Steiner's formula): area x t, plus the
       // half-round rim along the boundary, pi/8 t^2 a unit of boundary length.
-      core::TriangleMesh welded = mesh;
-      welded.weld_exact();
       double rim = 0;
-      for (const auto& loop : core::boundary_loops(welded)) {
+      for (const auto& loop : loops) {
         for (size_t n = 0; n < loop.size(); ++n) {
           rim += (welded.positions[static_cast<size_t>(loop[n])] - welded.positions[static_cast<size_t>(loop[(n + 1) % loop.size()])]).norm();
         }
@@ -470,8 +464,6 @@ CtScan simulate_ct(const flower::Plant& input, const CtOptions& o) {
       });
     } else {
       // A closed organ: the signed distance, negative inside; interior tiles hold -background.
-      core::TriangleMesh welded = mesh;
-      welded.weld_exact();
       truth.volume_mm3 = union_volume(welded, 0.25 * o.voxel);
       auto sdf = openvdb::tools::meshToLevelSet<openvdb::FloatGrid>(*xform, pts, tris, 3.0f);
       const float a_kind = static_cast<float>(attenuation_of(organ.kind, o));

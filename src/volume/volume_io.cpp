@@ -213,26 +213,6 @@ void staged_files(const fs::path& target, F&& write) {
   }
 }
 
-template <typename F>
-void staged_folder(const fs::path& target, F&& write) {
-  if (fs::exists(target) && !(fs::is_directory(target) && fs::is_empty(target))) {
-    throw IoError(target.string() + ": the output folder exists and is not empty");
-  }
-  fs::path clean = target;
-  if (clean.filename().empty()) clean = clean.parent_path();  // "out/" names the folder "out"
-  const fs::path dir = staging_folder(clean);
-  try {
-    write(dir.string());
-    std::error_code ec;
-    fs::remove(clean, ec);  // the empty folder, if there was one
-    fs::rename(dir, clean);
-  } catch (...) {
-    std::error_code ec;
-    fs::remove_all(dir, ec);
-    throw;
-  }
-}
-
 }  // namespace
 
 std::string to_string(VolumeFormat f) {
@@ -317,13 +297,13 @@ void write_volume(const AnyVolume& v, const std::string& path, VolumeFormat form
       staged_files(target, [&](const std::string& p) { detail::write_tiff(v, p, opt.compress); });
       return;
     case VolumeFormat::tiff_slices:
-      staged_folder(target, [&](const std::string& dir) { detail::write_tiff_slices(v, dir, opt.compress); });
+      core::write_folder_atomic(path, [&](const std::string& dir) { detail::write_tiff_slices(v, dir, opt.compress); }, false);
       return;
     case VolumeFormat::dicom_series:
       if (type_of(v) == VoxelType::f32) {
         throw InputError("DICOM holds integer voxels; convert the float volume to uint8 or uint16 first");
       }
-      staged_folder(target, [&](const std::string& dir) { detail::write_dicom_series(v, dir); });
+      core::write_folder_atomic(path, [&](const std::string& dir) { detail::write_dicom_series(v, dir); }, false);
       return;
     case VolumeFormat::raw: {
       // Both files are staged together, and a JSON file that is not a raw sidecar is not
