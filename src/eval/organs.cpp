@@ -85,18 +85,12 @@ bool is_shaft(OrganKind k) {
   return k == OrganKind::Stem || k == OrganKind::Pistil || k == OrganKind::Stamen || k == OrganKind::Receptacle;
 }
 
-std::vector<core::TriangleMesh> world(const flower::Plant& p) {
-  std::vector<core::TriangleMesh> out;
-  for (int i = 0; i < static_cast<int>(p.organs.size()); ++i) {
-    out.push_back(p.organs[static_cast<size_t>(i)].mesh.empty() ? core::TriangleMesh{} : p.world_mesh(i));
-  }
-  return out;
-}
 
 }  // namespace
 
-std::vector<OrganMatch> match_organs(const flower::Plant& truth, const flower::Plant& other) {
-  const auto wt = world(truth), wo = world(other);
+namespace {
+std::vector<OrganMatch> match_world(const flower::Plant& truth, const flower::Plant& other, const std::vector<core::TriangleMesh>& wt,
+                                    const std::vector<core::TriangleMesh>& wo) {
   std::vector<OrganMatch> out;
   for (OrganKind kind : flower::kAllOrganKinds) {
     std::vector<int> t, o;
@@ -132,6 +126,11 @@ std::vector<OrganMatch> match_organs(const flower::Plant& truth, const flower::P
   std::sort(out.begin(), out.end(), [](const OrganMatch& a, const OrganMatch& b) { return a.truth < b.truth; });
   return out;
 }
+}  // namespace
+
+std::vector<OrganMatch> match_organs(const flower::Plant& truth, const flower::Plant& other) {
+  return match_world(truth, other, truth.world_meshes(), other.world_meshes());
+}
 
 TopologyCheck check_organ_topology(const core::TriangleMesh& mesh, OrganKind kind) {
   TopologyCheck c;
@@ -165,7 +164,7 @@ TopologyCheck check_organ_topology(const core::TriangleMesh& mesh, OrganKind kin
 }
 
 OrganEvaluation evaluate_organs(const flower::Plant& truth, const flower::Plant& other, const OrganEvalOptions& opt) {
-  const auto wt = world(truth), wo = world(other);
+  const auto wt = truth.world_meshes(), wo = other.world_meshes();
   core::TriangleMesh all_t, all_o;
   for (const auto& m : wt) all_t.append(m);
   for (const auto& m : wo) all_o.append(m);
@@ -174,7 +173,7 @@ OrganEvaluation evaluate_organs(const flower::Plant& truth, const flower::Plant&
   OrganEvaluation e;
   e.extent = all_t.bounds().max_extent();
   e.whole = compare_meshes(all_t, all_o, {opt.whole_samples, opt.seed});
-  const auto matches = match_organs(truth, other);
+  const auto matches = match_world(truth, other, wt, wo);
   std::vector<bool> t_used(truth.organs.size(), false), o_used(other.organs.size(), false);
   for (const OrganMatch& m : matches) {
     OrganScore s;

@@ -57,6 +57,15 @@ void Plant::scale_uniformly(double factor) {
   }
 }
 
+std::vector<core::TriangleMesh> Plant::world_meshes() const {
+  std::vector<core::TriangleMesh> out;
+  out.reserve(organs.size());
+  for (int i = 0; i < static_cast<int>(organs.size()); ++i) {
+    out.push_back(organs[static_cast<size_t>(i)].mesh.empty() ? core::TriangleMesh{} : world_mesh(i));
+  }
+  return out;
+}
+
 int Plant::count(OrganKind kind) const {
   int n = 0;
   for (const Organ& o : organs) n += o.kind == kind;

@@ -60,6 +60,8 @@ struct Plant {
   core::Mat4 world_matrix(int index) const;
   /// The organ's mesh in plant coordinates.
   core::TriangleMesh world_mesh(int index) const;
+  /// Every organ's mesh in plant coordinates, by index (empty for organs without triangles).
+  std::vector<core::TriangleMesh> world_meshes() const;
   /// All organs in plant coordinates as one mesh (vertex colours from the base colours when
   /// `with_colors`).
   core::TriangleMesh merged_mesh(bool with_colors = false) const;

@@ -88,12 +88,5 @@ bool RayCaster::occluded(const Vec3& origin, const Vec3& dir, double tfar, doubl
   return r.tfar < 0.0f;
 }
 
-std::vector<core::TriangleMesh> world_meshes(const flower::Plant& plant) {
-  std::vector<core::TriangleMesh> out;
-  for (int i = 0; i < static_cast<int>(plant.organs.size()); ++i) {
-    out.push_back(plant.organs[static_cast<size_t>(i)].mesh.empty() ? core::TriangleMesh{} : plant.world_mesh(i));
-  }
-  return out;
-}
 
 }  // namespace anthesis::render

@@ -5,7 +5,6 @@
 #include <vector>
 
 #include "core/mesh.h"
-#include "flower/plant.h"
 
 namespace anthesis::render {
 
@@ -36,8 +35,5 @@ class RayCaster {
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
-
-/// Every organ's mesh in plant coordinates (empty for organs without triangles), by index.
-std::vector<core::TriangleMesh> world_meshes(const flower::Plant& plant);
 
 }  // namespace anthesis::render

@@ -20,7 +20,6 @@
 #include "core/error.h"
 #include "core/mesh_edges.h"
 #include "core/random.h"
-#include "render/raycast.h"
 #include "synth/photo.h"
 #include "volume/filters.h"
 
@@ -68,7 +67,7 @@ double thickness_of(OrganKind k, const CtOptions& o) { return k == OrganKind::Le
 bool scanned(OrganKind k, bool head_only) { return !head_only || (k != OrganKind::Stem && k != OrganKind::Leaf); }
 
 std::vector<core::TriangleMesh> world_meshes_mm(const flower::Plant& p) {
-  std::vector<core::TriangleMesh> out = render::world_meshes(p);
+  std::vector<core::TriangleMesh> out = p.world_meshes();
   for (core::TriangleMesh& m : out) {
     for (Vec3& v : m.positions) v *= kMmPerMetre;
     m.normals.clear();

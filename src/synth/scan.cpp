@@ -110,7 +110,7 @@ PlantScan simulate_scan(const flower::Plant& plant, const ScanOptions& o) {
   check_range(o.max_offset, 0, 1000, "max_offset");
 
   plant.check();
-  std::vector<core::TriangleMesh> meshes = render::world_meshes(plant);
+  std::vector<core::TriangleMesh> meshes = plant.world_meshes();
   core::Bounds all;
   for (auto& m : meshes) {
     for (Vec3& v : m.positions) v *= kMm;
