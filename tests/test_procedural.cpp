@@ -6,6 +6,7 @@
 
 #include "core/error.h"
 #include "core/mesh_edges.h"
+#include "core/self_intersection.h"
 #include "eval/topology.h"
 #include "flower/scene.h"
 #include "io/gltf.h"
@@ -360,7 +361,8 @@ TEST(Flower, PetalsOfALayerShareOneMeshInTheGlb) {
 }
 
 TEST(Bloom, FirstAndLastFramesAreTheClosedAndOpenFlowers) {
-  const ParamSet params = preset_params("tulip");
+  ParamSet params = preset_params("tulip");
+  params.set("sepals.num", {3});
   const flower::Plant bloom = generate_bloom(params, 5);
   ASSERT_EQ(bloom.animations.size(), 1u);
   const flower::Animation& a = bloom.animations[0];
@@ -374,20 +376,26 @@ TEST(Bloom, FirstAndLastFramesAreTheClosedAndOpenFlowers) {
   for (const flower::AnimationChannel& c : a.channels) {
     if (c.path != flower::AnimationChannel::Path::Rotation) continue;
     const int i = c.organ;
-    ASSERT_EQ(bloom.organs[i].kind, OrganKind::Petal);
-    const auto& morph = bloom.organs[i].morph_targets.at(0);
+    const bool petal = bloom.organs[i].kind == OrganKind::Petal;
+    ASSERT_TRUE(petal || bloom.organs[i].kind == OrganKind::Sepal);
+    // Petals change shape by a morph target; sepals only turn.
+    ASSERT_EQ(bloom.organs[i].morph_targets.size(), petal ? 1u : 0u);
     for (int frame : {0, static_cast<int>(a.times.size()) - 1}) {
       const double w = frame == 0 ? 0.0 : 1.0;
       flower::Plant at = bloom;  // apply the frame: rotation key and morph weight
       at.organs[i].local.rotation = core::Quat(c.values[4 * frame + 3], c.values[4 * frame], c.values[4 * frame + 1], c.values[4 * frame + 2]);
-      for (size_t v = 0; v < morph.positions.size(); ++v) at.organs[i].mesh.positions[v] += w * morph.positions[v];
+      if (petal) {
+        const auto& morph = bloom.organs[i].morph_targets[0];
+        for (size_t v = 0; v < morph.positions.size(); ++v) at.organs[i].mesh.positions[v] += w * morph.positions[v];
+      }
       const core::TriangleMesh got = at.world_mesh(i), want = (frame == 0 ? closed : open).world_mesh(i);
       ASSERT_EQ(got.vertex_count(), want.vertex_count());
       for (int v = 0; v < got.vertex_count(); ++v) ASSERT_LT((got.positions[v] - want.positions[v]).norm(), 1e-5) << frame;
       ++checked;
     }
   }
-  EXPECT_EQ(checked, 2 * closed.count(OrganKind::Petal));
+  EXPECT_EQ(checked, 2 * (closed.count(OrganKind::Petal) + closed.count(OrganKind::Sepal)));
+  EXPECT_GT(closed.count(OrganKind::Sepal), 0);
   // Stamens grow from stamen_growth of their size to their size, with the petals' schedule.
   int stamens = 0;
   const double g = params.num("animation.stamen_growth");
@@ -412,6 +420,35 @@ TEST(Bloom, FirstAndLastFramesAreTheClosedAndOpenFlowers) {
   EXPECT_LT(xs[1] - xs[0], xs[25] - xs[24]);
   const auto lin = bloom_schedule(11, 0.0);
   EXPECT_NEAR(lin[5], 0.5, 1e-12);
+}
+
+TEST(Bloom, SepalsClaspTheBudAndOpenWithTheFlower) {
+  // In the bud the sepals lie along the closed petals, clear of them; open, they turn out to
+  // sepals.open_angle. The angle between a sepal's chord and the axis follows x.
+  for (const Preset& pr : presets()) {
+    const ParamSet params = preset_params(pr.name);
+    if (params.integer("sepals.num") == 0) continue;
+    for (double x : {0.0, 0.5, 1.0}) {
+      FlowerOptions opt;
+      opt.open = x;
+      const flower::Plant p = generate_flower(params, 2, opt);
+      core::TriangleMesh petals;
+      for (size_t i = 0; i < p.organs.size(); ++i)
+        if (p.organs[i].kind == OrganKind::Petal) petals.append(p.world_mesh(static_cast<int>(i)));
+      for (size_t i = 0; i < p.organs.size(); ++i) {
+        if (p.organs[i].kind != OrganKind::Sepal) continue;
+        const double close = std::get<double>(p.organs[i].attributes.at("close_angle"));
+        const double open = std::get<double>(p.organs[i].attributes.at("open_angle"));
+        EXPECT_NEAR(open, params.num("sepals.open_angle"), 3.0) << pr.name;  // the angles' jitter: 0.05 rad
+        EXPECT_GE(close, params.num("sepals.close_angle") - 3.0) << pr.name;
+        EXPECT_LE(close, open + 1e-9) << pr.name;
+        const core::Vec3 chord = (p.organs[i].local.rotation * core::Vec3::UnitX()).normalized();
+        const double angle = core::rad_to_deg(std::acos(std::clamp(chord.y(), -1.0, 1.0)));
+        EXPECT_NEAR(angle, (1.0 - x) * close + x * open, 1e-6) << pr.name << " x " << x;
+        EXPECT_FALSE(core::meshes_intersect(p.world_mesh(static_cast<int>(i)), petals)) << pr.name << " x " << x << " sepal " << i;
+      }
+    }
+  }
 }
 
 TEST(Lod, LevelsKeepTheOrgansWithFewerTriangles) {

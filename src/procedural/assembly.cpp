@@ -132,6 +132,7 @@ struct Builder {
   flower::Plant plant;
   std::vector<PetalLayer> layers;
   std::vector<PetalPlacement> petals;
+  std::vector<PetalPlacement> sepals;  ///< layer unused
   int stem = -1, receptacle = -1;
   core::Polyline stem_axis;
   std::vector<double> stem_radii;
@@ -268,7 +269,9 @@ struct Builder {
                                                               std::max(rc.z(), 0.05) * 3.0, 1.0)).cwiseMin(1.0);
   }
 
-  void build_sepals() {
+  /// Sepals on a ring under the petals. Like the petals they turn from their closed angle,
+  /// clasping the bud, to their open angle as the flower opens (same x_t, same Eq. 3-4).
+  void build_sepals(double x) {
     const int n = P.integer("sepals.num");
     if (n == 0) return;
     core::Random r = root.fork(4);
@@ -295,8 +298,16 @@ struct Builder {
       so.material = material(col, 0.6, true);
       so.parent = receptacle;
       so.local.translation = Vec3(0.8 * wmax * std::cos(az), 0.35 * P.num("receptacle.height") * u, 0.8 * wmax * std::sin(az));
-      so.local.rotation = ring_orientation(az, core::deg_to_rad(P.num("sepals.open_angle")) + r.jitter(0.05));
-      plant.add(std::move(so));
+      const double jitter = r.jitter(0.05);
+      PetalPlacement pl;
+      pl.azimuth = az;
+      pl.close = core::deg_to_rad(P.num("sepals.close_angle")) + jitter;
+      pl.open = core::deg_to_rad(P.num("sepals.open_angle")) + jitter;
+      so.local.rotation = ring_rotation(pl, x);
+      so.attributes["open_angle"] = core::rad_to_deg(pl.open);
+      so.attributes["close_angle"] = core::rad_to_deg(pl.close);
+      pl.organ = plant.add(std::move(so));
+      sepals.push_back(pl);
     }
   }
 
@@ -528,7 +539,7 @@ struct Builder {
       for (int j = 0; j < n; ++j) {
         const PetalPlacement& pl = petals[first + j];
         core::Transform t = plant.organs[pl.organ].local;
-        t.rotation = petal_rotation(pl, x);
+        t.rotation = ring_rotation(pl, x);
         world[j] = shape;
         world[j].transform(t.matrix());
       }
@@ -548,11 +559,62 @@ struct Builder {
       for (size_t i = 0; i < o.mesh.positions.size(); ++i) o.mesh.positions[i] = (1.0 - x) * L.closed.positions[i] + x * L.open.positions[i];
       o.mesh.compute_normals();
       o.skeleton = x >= 0.5 ? L.open_vein : L.closed_vein;
-      o.local.rotation = petal_rotation(pl, x);
+      o.local.rotation = ring_rotation(pl, x);
     }
   }
 
-  static Quat petal_rotation(const PetalPlacement& pl, double x) {
+  /// Opens the sepals' closed angle from sepals.close_angle until, in the bud and on the way
+  /// to the open flower, no sepal crosses a petal: a sepal clasps the bud from outside, and
+  /// the bud's outer petals bulge by an amount only their posed meshes know. Steps of 4
+  /// degrees, up to the open angle; bloom states 0, 1/4, 1/2 and 3/4 are checked, where the
+  /// petals' own angles and shapes are blended by Eq. 2-4 as the sepals' are.
+  void fit_sepals(double x) {
+    if (sepals.empty() || petals.empty() || x >= 1.0) return;
+    const double open_angle = core::deg_to_rad(P.num("sepals.open_angle"));
+    const double first = core::deg_to_rad(P.num("sepals.close_angle"));
+    if (first >= open_angle) return;
+    struct State {
+      double x;
+      core::TriangleMesh petals;
+      core::Bounds box;
+    };
+    std::vector<State> states;
+    for (double xs : {0.0, 0.25, 0.5, 0.75}) {
+      pose_petals(xs);
+      State st{xs, {}, {}};
+      for (const PetalPlacement& pl : petals) st.petals.append(plant.world_mesh(pl.organ));
+      st.box = st.petals.bounds();
+      states.push_back(std::move(st));
+    }
+    const double step = core::deg_to_rad(4.0);
+    double lift = 0.0;  // added to every sepal's closed angle
+    for (; first + lift < open_angle; lift += step) {
+      bool clear = true;
+      for (const State& st : states) {
+        for (const PetalPlacement& pl : sepals) {
+          PetalPlacement trial = pl;
+          trial.close = std::min(pl.close + lift, pl.open);
+          plant.organs[pl.organ].local.rotation = ring_rotation(trial, st.x);
+          const core::TriangleMesh w = plant.world_mesh(pl.organ);
+          const core::Bounds b = w.bounds();
+          const bool apart = (b.max.array() < st.box.min.array()).any() || (b.min.array() > st.box.max.array()).any();
+          if (!apart && core::meshes_intersect(w, st.petals)) {
+            clear = false;
+            break;
+          }
+        }
+        if (!clear) break;
+      }
+      if (clear) break;
+    }
+    for (PetalPlacement& pl : sepals) {
+      pl.close = std::min(pl.close + lift, pl.open);
+      plant.organs[pl.organ].local.rotation = ring_rotation(pl, x);
+      plant.organs[pl.organ].attributes["close_angle"] = core::rad_to_deg(pl.close);
+    }
+  }
+
+  static Quat ring_rotation(const PetalPlacement& pl, double x) {
     // Eq. 3-4: slerp of the unit direction d from the closed to the open angle; the rotation
     // that turns +X onto d_t about the petal's azimuthal axis. Both directions lie in the
     // petal's axial plane, so the slerp is the linear blend of the two angles; written so, it
@@ -723,11 +785,12 @@ struct Builder {
   void build(double x) {
     build_stem();
     build_receptacle();
-    build_sepals();
+    build_sepals(x);
     build_petals(x);
     build_stamens();
     build_pistil();
     build_leaves();
+    fit_sepals(x);
     pose_petals(x);
     plant.name = "flower";
     plant.check();
@@ -787,12 +850,20 @@ flower::Plant generate_bloom(const ParamSet& params, uint64_t seed, const BloomO
     flower::AnimationChannel rot{pl.organ, flower::AnimationChannel::Path::Rotation, {}};
     flower::AnimationChannel w{pl.organ, flower::AnimationChannel::Path::Weights, {}};
     for (double x : xs) {
-      const Quat q = Builder::petal_rotation(pl, x);
+      const Quat q = Builder::ring_rotation(pl, x);
       rot.values.insert(rot.values.end(), {q.x(), q.y(), q.z(), q.w()});
       w.values.push_back(x);
     }
     anim.channels.push_back(std::move(rot));
     anim.channels.push_back(std::move(w));
+  }
+  for (const PetalPlacement& pl : b.sepals) {
+    flower::AnimationChannel rot{pl.organ, flower::AnimationChannel::Path::Rotation, {}};
+    for (double x : xs) {
+      const Quat q = Builder::ring_rotation(pl, x);
+      rot.values.insert(rot.values.end(), {q.x(), q.y(), q.z(), q.w()});
+    }
+    anim.channels.push_back(std::move(rot));
   }
   // Filaments lengthen as the flower opens: each stamen grows from stamen_growth of its size,
   // in step with the petals (a scale channel about its base).

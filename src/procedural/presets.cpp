@@ -33,7 +33,7 @@ const std::vector<Preset>& presets() {
                       "open_angle": 40, "layer_open_step": 13, "central_curve": 0.62, "weight": 16, "radius": 0.02,
                       "delta_radius": 0.008, "delta_center": -0.012, "delta_angle": 0.7, "bud_radius": 0.08},
            "petal_texture": {"color": [0.55, 0.01, 0.05], "root_mix": 0.15, "contour_weight": 1.15, "streak_num": 6},
-           "stamens": {"num": 0}, "pistil": {"length": 0},
+           "stamens": {"num": 0}, "pistil": {"length": 0}, "sepals": {"open_angle": 145},
            "leaf": {"serrate_mode": true, "sawt_num": 14, "saw_height": 0.06, "width": 0.22, "length": 0.35, "widest_at": 0.45},
            "leaves": {"layer_num": 2, "layer_x_num": [2, 1], "rotate_angle": 50}})"},
       {"daisy", "daisy: a yellow capitulum of disc florets and two rings of white ray petals",
