@@ -373,11 +373,32 @@ struct Builder {
       if (share >= 2) {
         out.clamp([&](double x) { return 0.92 * std::sin(core::kPi / share) * (rk + x * std::sin(openk)); });
       }
-      // The bud's maximum circle grows when the layer's petals would not fit round it.
+      // The bud's maximum circle grows when the layer's petals would not fit round it, but only
+      // as far as the petal can climb: the vein of Fig. 10 must rise to the circle and turn in
+      // above it, and a circle wider than (0.7 L + base radius) / 1.88 leaves no length to rise
+      // (the closed petal would lie flat).
       double bud_rk = bud_r + k * P.num("petals.delta_radius") * u;
       if (share >= 2) bud_rk = std::max(bud_rk, 0.5 * out.max_width() / (0.92 * core::kPi / share));
-      std::vector<Vec2> prof = bud_profile(op.length, rk, close0, bud_rk, bud_pos);
-      if (share >= 2) out.clamp([&](double x) { return 0.92 * (core::kPi / share) * profile_radius(prof, x); });
+      bud_rk = std::min(bud_rk, std::max((0.7 * op.length + rk) / 1.88, rk + 1e-6));
+      // Closed, a petal wraps the bud rolled about its vein with curvature 0.95 / R, and is
+      // gathered across (its closed shape narrower than its open one, x by x) where it is wider
+      // than its share of the circle: petals wide near the tip (a camellia's, a rose's) cannot
+      // otherwise meet over the axis without overlapping, which the collision intervals forbid.
+      // Eq. 2 blends the two shapes vertex by vertex, so the open petal keeps its full outline
+      // and the gathering eases out as the flower opens.
+      const double closed_curl = 0.95 / std::max(bud_rk, 1e-9);
+      double tip_frac = 0.12;  // the closed tips' distance from the axis, over R
+      std::vector<Vec2> prof = bud_profile(op.length, rk, close0, bud_rk, bud_pos, tip_frac);
+      std::vector<double> gather(out.x.size(), 1.0);  // closed half-width over open, a station
+      auto fit_gather = [&] {
+        if (share < 2) return;
+        for (size_t i = 0; i < out.x.size(); ++i) {
+          const double room = 0.92 * (core::kPi / share) * profile_radius(prof, out.x[i]);
+          const double h = std::max(out.right[i], out.left[i]);
+          gather[i] = std::min(gather[i], h > room ? room / h : 1.0);
+        }
+      };
+      fit_gather();
       // Azimuths of this layer's petals, and the narrowest gap to a neighbour in the layer.
       std::vector<double> az(n);
       for (int j = 0; j < n; ++j) {
@@ -399,7 +420,6 @@ struct Builder {
       PoseParams po, pc;
       double chord_angle = 0.0;
       double bend = P.num("petals.central_curve") - 0.5;  // softened if the vein would cross the axis
-      double tip_frac = 0.12;                             // the closed tips' distance from the axis, over R
       bool in_wedges = n < 2;  // every petal proved inside its own wedge
       for (int attempt = 0; attempt < 14; ++attempt) {
         flat = mesh_sheet(out, op, P.num("petal.mesh_size") * op.length);
@@ -410,15 +430,23 @@ struct Builder {
         po.wave_phase = r.fork(attempt).uniform(0.0, 2.0 * core::kPi);
         open = pose_sheet(flat, rig, open_vein(op.length, 0.5 + bend), po);
         pc = po;
-        pc.curl = std::max(po.curl, 0.95 / std::max(bud_rk, 1e-9));  // closed petals wrap the bud
+        pc.curl = std::max(po.curl, closed_curl);  // closed petals wrap the bud
         pc.wave = 0.3 * po.wave;
-        closed = pose_sheet(flat, rig, bud_vein(prof, chord_angle), pc);
+        FlatSheet gathered = flat;
+        for (Vec2& q : gathered.points) {
+          const double fx = std::clamp(q.x() / op.length, 0.0, 1.0) * static_cast<double>(gather.size() - 1);
+          const size_t b0 = std::min(static_cast<size_t>(fx), gather.size() - 1), b1 = std::min(b0 + 1, gather.size() - 1);
+          const double t = fx - static_cast<double>(b0);
+          q.y() *= (1.0 - t) * gather[b0] + t * gather[b1];
+        }
+        closed = pose_sheet(gathered, rig, bud_vein(prof, chord_angle), pc);
         if (n < 2) break;
         // Collision interval within the layer: every vertex of a petal, open or closed, at the
-        // largest random size, must stay inside its wedge; where it does not, narrow the outline
-        // there and mesh again.
-        std::vector<double> excess(out.x.size(), 0.0);
-        bool ok = true, vein_crosses = false, open_crosses = false, state_open = false;
+        // largest random size, must stay inside its wedge; where it does not, gather the closed
+        // shape there (when the petal leaves its wedge in the first half of the bloom) or
+        // narrow the outline (in the second half), and mesh again.
+        std::vector<double> excess(out.x.size(), 0.0), excess_closed(out.x.size(), 0.0);
+        bool ok = true, vein_crosses = false, open_crosses = false, state_open = false, closing = false;
         auto check = [&](const core::TriangleMesh& m, double angle) {
           const Quat q = ring_orientation(0.0, angle);
           for (size_t i = 0; i < 2 * m.positions.size(); ++i) {
@@ -438,7 +466,8 @@ struct Builder {
             }
             const double fx = std::clamp(flat.points[v].x() / op.length, 0.0, 1.0);
             const size_t bin = static_cast<size_t>(std::lround(fx * (out.x.size() - 1)));
-            excess[bin] = std::max(excess[bin], a / sector);
+            double& e = closing ? excess_closed[bin] : excess[bin];
+            e = std::max(e, a / sector);
           }
         };
         const double jitter = core::deg_to_rad(P.num("petals.open_random"));
@@ -448,6 +477,7 @@ struct Builder {
         core::TriangleMesh mid = open.mesh;
         for (double x : {0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0, state}) {
           state_open = x == 1.0;
+          closing = x < 0.5;
           for (size_t i = 0; i < mid.positions.size(); ++i) mid.positions[i] = (1.0 - x) * closed.mesh.positions[i] + x * open.mesh.positions[i];
           for (double c : {0.0, cj})
             for (double o : {-jitter, jitter}) check(mid, (1.0 - x) * (chord_angle + c) + x * std::max(0.0, openk + o));
@@ -461,26 +491,31 @@ struct Builder {
           else {                          // closing or closed: keep the bud's tips further out
             tip_frac = std::min(0.9, tip_frac * 1.8);
             prof = bud_profile(op.length, rk, close0, bud_rk, bud_pos, tip_frac);
+            fit_gather();
           }
           continue;
         }
-        // Spread each bin's excess to its neighbours, then narrow; after several tries narrow
-        // the whole petal by the worst excess.
-        std::vector<double> f(out.x.size(), 1.0);
-        if (attempt >= 7) {
-          const double worst = *std::max_element(excess.begin(), excess.end());
-          std::fill(f.begin(), f.end(), 0.9 / std::max(worst, 1.0));
-        }
-        for (size_t b = 0; b < excess.size(); ++b) {
-          if (excess[b] <= 0.0) continue;
-          for (int d = -4; d <= 4; ++d) {
-            const long c = static_cast<long>(b) + d;
-            if (c >= 0 && c < static_cast<long>(f.size())) f[c] = std::min(f[c], 0.95 / excess[b]);
+        // Spread each bin's excess to its neighbours, then narrow (or gather); after several
+        // tries by the worst excess over the whole petal.
+        auto factors = [&](const std::vector<double>& ex) {
+          std::vector<double> f(out.x.size(), 1.0);
+          const double worst = *std::max_element(ex.begin(), ex.end());
+          if (worst <= 0.0) return f;
+          if (attempt >= 7) std::fill(f.begin(), f.end(), 0.9 / std::max(worst, 1.0));
+          for (size_t b = 0; b < ex.size(); ++b) {
+            if (ex[b] <= 0.0) continue;
+            for (int d = -4; d <= 4; ++d) {
+              const long c = static_cast<long>(b) + d;
+              if (c >= 0 && c < static_cast<long>(f.size())) f[c] = std::min(f[c], 0.95 / ex[b]);
+            }
           }
-        }
-        for (size_t b = 0; b < f.size(); ++b) {
-          out.right[b] *= f[b];
-          out.left[b] *= f[b];
+          return f;
+        };
+        const std::vector<double> narrow_by = factors(excess), gather_by = factors(excess_closed);
+        for (size_t b = 0; b < narrow_by.size(); ++b) {
+          out.right[b] *= narrow_by[b];
+          out.left[b] *= narrow_by[b];
+          gather[b] *= gather_by[b];
         }
       }
       PetalLayer layer;
