@@ -18,6 +18,7 @@
 #include "volume/filters.h"
 
 #include <tbb/global_control.h>
+#include <tbb/parallel_for.h>
 
 #include <cstring>
 
@@ -182,15 +183,27 @@ static const volume::Volume<float>& eustoma_sized() {
 }
 
 // The yardstick of the volume filters' goal (3x a plain copy a pass): one copy of the volume.
+// Arg: threads (each copies its share, as the filters split their passes). Arg 2 of the second
+// form copies into a volume allocated once, whose pages are already mapped.
 static void BM_VolumeCopy(benchmark::State& state) {
+  const auto threads = static_cast<size_t>(state.range(0));
+  const bool warm = state.range(1) != 0;
+  tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
   const auto& v = eustoma_sized();
+  auto reused = volume::Volume<float>::uninitialized(v.grid);
+  std::memset(reused.data.data(), 0, reused.data.size() * sizeof(float));
   for (auto _ : state) {
-    auto copy = volume::Volume<float>::uninitialized(v.grid);
-    std::memcpy(copy.data.data(), v.data.data(), v.data.size() * sizeof(float));
-    benchmark::DoNotOptimize(copy.data.data());
+    auto fresh = warm ? volume::Volume<float>{} : volume::Volume<float>::uninitialized(v.grid);
+    float* dst = warm ? reused.data.data() : fresh.data.data();
+    const size_t total = v.data.size(), chunk = (total + threads - 1) / threads;
+    tbb::parallel_for(size_t{0}, threads, [&](size_t t) {
+      const size_t a = std::min(total, t * chunk), b = std::min(total, a + chunk);
+      std::memcpy(dst + a, v.data.data() + a, (b - a) * sizeof(float));
+    });
+    benchmark::DoNotOptimize(dst);
   }
 }
-BENCHMARK(BM_VolumeCopy)->Unit(benchmark::kMillisecond)->Iterations(4);
+BENCHMARK(BM_VolumeCopy)->Args({1, 0})->Args({2, 0})->Args({1, 1})->Args({2, 1})->Unit(benchmark::kMillisecond)->Iterations(4);
 
 static void BM_VolumeGaussian(benchmark::State& state) {
   tbb::global_control threads(tbb::global_control::max_allowed_parallelism, static_cast<size_t>(state.range(0)));

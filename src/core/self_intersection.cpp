@@ -109,12 +109,40 @@ bool meshes_intersect(const TriangleMesh& a, const TriangleMesh& b) {
   if (a.empty() || b.empty()) return false;
   const Bounds ba = a.bounds(), bb = b.bounds();
   if ((ba.max.array() < bb.min.array()).any() || (bb.max.array() < ba.min.array()).any()) return false;
-  TriangleMesh both = a;
-  const int na = a.triangle_count();
-  both.append(b);
-  for (const auto& [x, y] : self_intersecting_pairs(both))
-    if ((x < na) != (y < na)) return true;
-  return false;
+  // Triangles of a against triangles of b only (their own pairs are not asked), stopping at
+  // the first crossing.
+  struct Side {
+    std::vector<Tri> tris;
+    std::vector<int> ids;
+    std::vector<Box> boxes;
+  };
+  auto side = [](const TriangleMesh& m, Side& s) {
+    s.tris.reserve(m.triangles.size());
+    for (const auto& f : m.triangles) {
+      const auto& p0 = m.positions[static_cast<size_t>(f[0])];
+      const auto& p1 = m.positions[static_cast<size_t>(f[1])];
+      const auto& p2 = m.positions[static_cast<size_t>(f[2])];
+      s.tris.emplace_back(Point(p0.x(), p0.y(), p0.z()), Point(p1.x(), p1.y(), p1.z()), Point(p2.x(), p2.y(), p2.z()));
+    }
+    s.ids.resize(s.tris.size());
+    for (size_t t = 0; t < s.tris.size(); ++t) s.ids[t] = static_cast<int>(t);
+    for (size_t t = 0; t < s.tris.size(); ++t)
+      if (!s.tris[t].is_degenerate()) s.boxes.emplace_back(s.tris[t].bbox(), &s.ids[t]);
+  };
+  Side sa, sb;
+  side(a, sa);
+  side(b, sb);
+  bool hit = false;
+  try {
+    CGAL::box_intersection_d(sa.boxes.begin(), sa.boxes.end(), sb.boxes.begin(), sb.boxes.end(), [&](const Box& x, const Box& y) {
+      if (CGAL::do_intersect(sa.tris[static_cast<size_t>(*x.handle())], sb.tris[static_cast<size_t>(*y.handle())])) {
+        hit = true;
+        throw Finished{};
+      }
+    });
+  } catch (const Finished&) {
+  }
+  return hit;
 }
 
 }  // namespace anthesis::core

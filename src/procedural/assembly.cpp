@@ -600,8 +600,8 @@ struct Builder {
 
   /// Opens the sepals' closed angle from sepals.close_angle until, in the bud and on the way
   /// to the open flower, no sepal crosses a petal: a sepal clasps the bud from outside, and
-  /// the bud's outer petals bulge by an amount only their posed meshes know. Steps of 4
-  /// degrees, up to the open angle; bloom states 0, 1/4, 1/2 and 3/4 are checked, where the
+  /// the bud's outer petals bulge by an amount only their posed meshes know. To 4 degrees,
+  /// up to the open angle; bloom states 0, 1/4, 1/2 and 3/4 are checked, where the
   /// petals' own angles and shapes are blended by Eq. 2-4 as the sepals' are.
   void fit_sepals(double x) {
     if (sepals.empty() || petals.empty() || x >= 1.0) return;
@@ -611,36 +611,54 @@ struct Builder {
     struct State {
       double x;
       core::TriangleMesh petals;
-      core::Bounds box;
+      std::vector<core::Bounds> boxes;  // a triangle's
     };
     std::vector<State> states;
     for (double xs : {0.0, 0.25, 0.5, 0.75}) {
       pose_petals(xs);
       State st{xs, {}, {}};
       for (const PetalPlacement& pl : petals) st.petals.append(plant.world_mesh(pl.organ));
-      st.box = st.petals.bounds();
+      for (const core::Triangle& t : st.petals.triangles) {
+        core::Bounds b;
+        for (int c : t) b.add(st.petals.positions[static_cast<size_t>(c)]);
+        st.boxes.push_back(b);
+      }
       states.push_back(std::move(st));
     }
-    const double step = core::deg_to_rad(4.0);
-    double lift = 0.0;  // added to every sepal's closed angle
-    for (; first + lift < open_angle; lift += step) {
-      bool clear = true;
-      for (const State& st : states) {
+    // Only the petal triangles whose boxes meet the sepal's go to the exact test.
+    auto crosses = [](const State& st, const core::TriangleMesh& sepal) {
+      const core::Bounds b = sepal.bounds();
+      core::TriangleMesh near;
+      for (size_t t = 0; t < st.boxes.size(); ++t) {
+        const core::Bounds& q = st.boxes[t];
+        if ((q.max.array() < b.min.array()).any() || (q.min.array() > b.max.array()).any()) continue;
+        const int base = near.vertex_count();
+        for (int c : st.petals.triangles[t]) near.positions.push_back(st.petals.positions[static_cast<size_t>(c)]);
+        near.triangles.push_back({base, base + 1, base + 2});
+      }
+      return !near.triangles.empty() && core::meshes_intersect(sepal, near);
+    };
+    auto clear_at = [&](double lift) {
+      for (const State& st : states)
         for (const PetalPlacement& pl : sepals) {
           PetalPlacement trial = pl;
           trial.close = std::min(pl.close + lift, pl.open);
           plant.organs[pl.organ].local.rotation = ring_rotation(trial, st.x);
-          const core::TriangleMesh w = plant.world_mesh(pl.organ);
-          const core::Bounds b = w.bounds();
-          const bool apart = (b.max.array() < st.box.min.array()).any() || (b.min.array() > st.box.max.array()).any();
-          if (!apart && core::meshes_intersect(w, st.petals)) {
-            clear = false;
-            break;
-          }
+          if (crosses(st, plant.world_mesh(pl.organ))) return false;
         }
-        if (!clear) break;
+      return true;
+    };
+    // The first clear lift in steps of 12 degrees, then the least clear one of 4 degree steps
+    // below it; only lifts found clear are taken.
+    const double coarse = core::deg_to_rad(12.0), fine = core::deg_to_rad(4.0);
+    double lift = 0.0;  // added to every sepal's closed angle
+    while (first + lift < open_angle && !clear_at(lift)) lift += coarse;
+    if (first + lift >= open_angle) lift = open_angle - first;
+    for (double below = lift - 2.0 * fine; lift > 0.0 && below < lift; below += fine) {
+      if (below > 0.0 && clear_at(below)) {
+        lift = below;
+        break;
       }
-      if (clear) break;
     }
     for (PetalPlacement& pl : sepals) {
       pl.close = std::min(pl.close + lift, pl.open);
