@@ -422,6 +422,25 @@ TEST(Bloom, FirstAndLastFramesAreTheClosedAndOpenFlowers) {
   EXPECT_NEAR(lin[5], 0.5, 1e-12);
 }
 
+TEST(Bloom, EveryPresetClosesIntoABud) {
+  // Closed, every petal's base-to-tip chord points up or in over the axis (a flat petal, 90
+  // degrees, is what a bud circle too wide for the petal to climb used to give); open, the
+  // petals are the same whether or not the bud was made again, gathered.
+  for (const Preset& pr : presets()) {
+    const ParamSet params = preset_params(pr.name);
+    FlowerOptions closed_opt, open_opt;
+    closed_opt.open = 0.0;
+    open_opt.open = 1.0;
+    const flower::Plant closed = generate_flower(params, 4, closed_opt), open = generate_flower(params, 4, open_opt);
+    ASSERT_EQ(closed.organs.size(), open.organs.size()) << pr.name;
+    for (size_t i = 0; i < closed.organs.size(); ++i) {
+      if (closed.organs[i].kind != OrganKind::Petal) continue;
+      EXPECT_LT(std::get<double>(closed.organs[i].attributes.at("close_angle")), 45.0) << pr.name << " petal " << i;
+      EXPECT_EQ(std::get<double>(closed.organs[i].attributes.at("open_angle")), std::get<double>(open.organs[i].attributes.at("open_angle")));
+    }
+  }
+}
+
 TEST(Bloom, SepalsClaspTheBudAndOpenWithTheFlower) {
   // In the bud the sepals lie along the closed petals, clear of them; open, they turn out to
   // sepals.open_angle. The angle between a sepal's chord and the axis follows x.

@@ -3,6 +3,7 @@
 // hand-written NRRD parser in Python) and on the real CT samples.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -12,6 +13,7 @@
 
 #include "core/error.h"
 #include "core/file_io.h"
+#include "core/random.h"
 #include "test_util.h"
 #include "volume/filters.h"
 #include "volume/slice.h"
@@ -140,6 +142,46 @@ TEST(Filters, GaussianKeepsMassAndHasTheAskedVariance) {
   EXPECT_NEAR(stats(c).max, 5.0, 1e-4);
   EXPECT_THROW(gaussian_smooth(delta, {-1.0, 3.0}), InputError);
   EXPECT_THROW(gaussian_smooth(delta, {std::nan(""), 3.0}), InputError);
+}
+
+TEST(Filters, GaussianEqualsTheDirectSumWithRepeatedBorders) {
+  // Noise on a grid whose rows are not a multiple of the 16 lanes summed at a time; the third
+  // case leaves the j axis alone (its kernel under a voxel wide), the fourth i and j.
+  core::Random rng(7);
+  for (const Vec3& spacing : {Vec3(0.5, 0.4, 0.7), Vec3(0.3, 0.3, 0.3), Vec3(0.5, 20.0, 0.6), Vec3(20.0, 20.0, 0.5)}) {
+    const Grid g = small_grid(37, 23, 19, spacing);
+    Volume<float> v(g, 0.0f);
+    for (float& x : v.data) x = static_cast<float>(rng.uniform(-1.0, 1.0));
+    const double sigma = 0.9;
+    const Volume<float> s = gaussian_smooth(v, {sigma, 3.0});
+    // The sampled kernel of each axis, normalised, or none where it is under a voxel wide.
+    std::array<std::vector<double>, 3> w;
+    for (int a = 0; a < 3; ++a) {
+      const double sv = sigma / spacing[a];
+      if (3.0 * sv < 0.5) continue;
+      const int r = static_cast<int>(std::ceil(3.0 * sv));
+      double sum = 0;
+      for (int t = -r; t <= r; ++t) sum += std::exp(-0.5 * t * t / (sv * sv));
+      for (int t = -r; t <= r; ++t) w[a].push_back(std::exp(-0.5 * t * t / (sv * sv)) / sum);
+    }
+    auto tap = [&](int a, int64_t c, int64_t n, auto&& f) {
+      if (w[a].empty()) return f(c);
+      const int r = static_cast<int>(w[a].size() / 2);
+      double acc = 0;
+      for (int t = -r; t <= r; ++t) acc += w[a][static_cast<size_t>(t + r)] * f(std::clamp<int64_t>(c + t, 0, n - 1));
+      return acc;
+    };
+    double worst = 0;
+    for (int64_t k = 0; k < 19; k += 3)
+      for (int64_t j = 0; j < 23; j += 2)
+        for (int64_t i = 0; i < 37; ++i) {
+          const double want = tap(2, k, 19, [&](int64_t kk) {
+            return tap(1, j, 23, [&](int64_t jj) { return tap(0, i, 37, [&](int64_t ii) { return static_cast<double>(v.at(ii, jj, kk)); }); });
+          });
+          worst = std::max(worst, std::abs(want - s.at(i, j, k)));
+        }
+    EXPECT_LT(worst, 1e-5) << "spacing " << spacing.transpose();
+  }
 }
 
 TEST(Filters, GradientOfALinearFieldIsItsSlopeEverywhere) {

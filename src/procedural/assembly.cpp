@@ -351,7 +351,11 @@ struct Builder {
      // A layer is built, checked with exact intersection tests, and built again narrower if
      // neighbouring petals still cross (the wedge test below is a fast first answer).
      const core::Random rl_saved = rl;
-     for (double narrow = 1.0;; narrow *= 0.85) {
+     // The bud of wide petals is made again (below) only where a closed state is shown: a bud,
+     // a flower part open, a bloom. It never changes the outline, so the open flower is the
+     // same either way.
+     bool regather = state < 1.0;
+     for (double narrow = 1.0;;) {
       rl = rl_saved;
       const int n = static_cast<int>(counts[k]);
       const double rk = r0 + k * P.num("petals.delta_radius") * u;
@@ -373,32 +377,12 @@ struct Builder {
       if (share >= 2) {
         out.clamp([&](double x) { return 0.92 * std::sin(core::kPi / share) * (rk + x * std::sin(openk)); });
       }
-      // The bud's maximum circle grows when the layer's petals would not fit round it, but only
-      // as far as the petal can climb: the vein of Fig. 10 must rise to the circle and turn in
-      // above it, and a circle wider than (0.7 L + base radius) / 1.88 leaves no length to rise
-      // (the closed petal would lie flat).
+      // The bud's maximum circle grows when the layer's petals would not fit round it.
       double bud_rk = bud_r + k * P.num("petals.delta_radius") * u;
       if (share >= 2) bud_rk = std::max(bud_rk, 0.5 * out.max_width() / (0.92 * core::kPi / share));
-      bud_rk = std::min(bud_rk, std::max((0.7 * op.length + rk) / 1.88, rk + 1e-6));
-      // Closed, a petal wraps the bud rolled about its vein with curvature 0.95 / R, and is
-      // gathered across (its closed shape narrower than its open one, x by x) where it is wider
-      // than its share of the circle: petals wide near the tip (a camellia's, a rose's) cannot
-      // otherwise meet over the axis without overlapping, which the collision intervals forbid.
-      // Eq. 2 blends the two shapes vertex by vertex, so the open petal keeps its full outline
-      // and the gathering eases out as the flower opens.
-      const double closed_curl = 0.95 / std::max(bud_rk, 1e-9);
       double tip_frac = 0.12;  // the closed tips' distance from the axis, over R
       std::vector<Vec2> prof = bud_profile(op.length, rk, close0, bud_rk, bud_pos, tip_frac);
-      std::vector<double> gather(out.x.size(), 1.0);  // closed half-width over open, a station
-      auto fit_gather = [&] {
-        if (share < 2) return;
-        for (size_t i = 0; i < out.x.size(); ++i) {
-          const double room = 0.92 * (core::kPi / share) * profile_radius(prof, out.x[i]);
-          const double h = std::max(out.right[i], out.left[i]);
-          gather[i] = std::min(gather[i], h > room ? room / h : 1.0);
-        }
-      };
-      fit_gather();
+      if (share >= 2) out.clamp([&](double x) { return 0.92 * (core::kPi / share) * profile_radius(prof, x); });
       // Azimuths of this layer's petals, and the narrowest gap to a neighbour in the layer.
       std::vector<double> az(n);
       for (int j = 0; j < n; ++j) {
@@ -421,32 +405,17 @@ struct Builder {
       double chord_angle = 0.0;
       double bend = P.num("petals.central_curve") - 0.5;  // softened if the vein would cross the axis
       bool in_wedges = n < 2;  // every petal proved inside its own wedge
-      for (int attempt = 0; attempt < 14; ++attempt) {
-        flat = mesh_sheet(out, op, P.num("petal.mesh_size") * op.length);
-        rig = rigging_weights(flat, omega);
-        po = PoseParams{};
-        po.curl = curl_from_weight(omega, 0.5 * flat.width);
-        po.wave = P.num("petal.wave");
-        po.wave_phase = r.fork(attempt).uniform(0.0, 2.0 * core::kPi);
-        open = pose_sheet(flat, rig, open_vein(op.length, 0.5 + bend), po);
-        pc = po;
-        pc.curl = std::max(po.curl, closed_curl);  // closed petals wrap the bud
-        pc.wave = 0.3 * po.wave;
-        FlatSheet gathered = flat;
-        for (Vec2& q : gathered.points) {
-          const double fx = std::clamp(q.x() / op.length, 0.0, 1.0) * static_cast<double>(gather.size() - 1);
-          const size_t b0 = std::min(static_cast<size_t>(fx), gather.size() - 1), b1 = std::min(b0 + 1, gather.size() - 1);
-          const double t = fx - static_cast<double>(b0);
-          q.y() *= (1.0 - t) * gather[b0] + t * gather[b1];
-        }
-        closed = pose_sheet(gathered, rig, bud_vein(prof, chord_angle), pc);
-        if (n < 2) break;
-        // Collision interval within the layer: every vertex of a petal, open or closed, at the
-        // largest random size, must stay inside its wedge; where it does not, gather the closed
-        // shape there (when the petal leaves its wedge in the first half of the bloom) or
-        // narrow the outline (in the second half), and mesh again.
-        std::vector<double> excess(out.x.size(), 0.0), excess_closed(out.x.size(), 0.0);
-        bool ok = true, vein_crosses = false, open_crosses = false, state_open = false, closing = false;
+      // Collision interval within the layer: every vertex of a petal, open or closed, at the
+      // largest random size, must stay inside its wedge, in every bloom state. Where it does
+      // not, `excess` says by how much, a station of the outline.
+      struct Wedges {
+        bool ok = true, vein_crosses = false, open_crosses = false;
+        std::vector<double> excess;
+      };
+      auto wedges = [&](const core::TriangleMesh& open_mesh, const core::TriangleMesh& closed_mesh, double chord) {
+        Wedges res;
+        res.excess.assign(out.x.size(), 0.0);
+        bool state_open = false;
         auto check = [&](const core::TriangleMesh& m, double angle) {
           const Quat q = ring_orientation(0.0, angle);
           for (size_t i = 0; i < 2 * m.positions.size(); ++i) {
@@ -459,63 +428,125 @@ struct Builder {
             if (w.x() >= 0.0 && w.x() * w.x() >= cos2_sector * (w.x() * w.x() + w.z() * w.z())) continue;
             const double a = std::abs(std::atan2(w.z(), w.x()));
             if (a <= sector) continue;
-            ok = false;
+            res.ok = false;
             if (std::abs(flat.points[v].y()) < 1e-12 * op.length) {  // the vein reaches over the axis
-              vein_crosses = true;
-              open_crosses = open_crosses || state_open;
+              res.vein_crosses = true;
+              res.open_crosses = res.open_crosses || state_open;
             }
             const double fx = std::clamp(flat.points[v].x() / op.length, 0.0, 1.0);
             const size_t bin = static_cast<size_t>(std::lround(fx * (out.x.size() - 1)));
-            double& e = closing ? excess_closed[bin] : excess[bin];
-            e = std::max(e, a / sector);
+            res.excess[bin] = std::max(res.excess[bin], a / sector);
           }
         };
         const double jitter = core::deg_to_rad(P.num("petals.open_random"));
         // Every bloom state, not just the two ends: Eq. 2 moves the vertices on straight lines
         // and Eq. 3 turns the petal, so states in between can reach further.
         const double cj = core::deg_to_rad(P.num("petals.close_random"));
-        core::TriangleMesh mid = open.mesh;
+        core::TriangleMesh mid = open_mesh;
         for (double x : {0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0, state}) {
           state_open = x == 1.0;
-          closing = x < 0.5;
-          for (size_t i = 0; i < mid.positions.size(); ++i) mid.positions[i] = (1.0 - x) * closed.mesh.positions[i] + x * open.mesh.positions[i];
+          for (size_t i = 0; i < mid.positions.size(); ++i) mid.positions[i] = (1.0 - x) * closed_mesh.positions[i] + x * open_mesh.positions[i];
           for (double c : {0.0, cj})
-            for (double o : {-jitter, jitter}) check(mid, (1.0 - x) * (chord_angle + c) + x * std::max(0.0, openk + o));
+            for (double o : {-jitter, jitter}) check(mid, (1.0 - x) * (chord + c) + x * std::max(0.0, openk + o));
         }
-        if (ok) {
+        return res;
+      };
+      // Spread each station's excess to its neighbours as factors below 1; after several tries
+      // one factor for the whole petal, by the worst excess.
+      auto factors = [&](const std::vector<double>& ex, int attempt) {
+        std::vector<double> f(out.x.size(), 1.0);
+        if (attempt >= 7) {
+          const double worst = *std::max_element(ex.begin(), ex.end());
+          std::fill(f.begin(), f.end(), 0.9 / std::max(worst, 1.0));
+        }
+        for (size_t b = 0; b < ex.size(); ++b) {
+          if (ex[b] <= 0.0) continue;
+          for (int d = -4; d <= 4; ++d) {
+            const long c = static_cast<long>(b) + d;
+            if (c >= 0 && c < static_cast<long>(f.size())) f[c] = std::min(f[c], 0.95 / ex[b]);
+          }
+        }
+        return f;
+      };
+      for (int attempt = 0; attempt < 14; ++attempt) {
+        flat = mesh_sheet(out, op, P.num("petal.mesh_size") * op.length);
+        rig = rigging_weights(flat, omega);
+        po = PoseParams{};
+        po.curl = curl_from_weight(omega, 0.5 * flat.width);
+        po.wave = P.num("petal.wave");
+        po.wave_phase = r.fork(attempt).uniform(0.0, 2.0 * core::kPi);
+        open = pose_sheet(flat, rig, open_vein(op.length, 0.5 + bend), po);
+        pc = po;
+        pc.curl = std::max(po.curl, 0.95 / std::max(bud_rk, 1e-9));  // closed petals wrap the bud
+        pc.wave = 0.3 * po.wave;
+        closed = pose_sheet(flat, rig, bud_vein(prof, chord_angle), pc);
+        if (n < 2) break;
+        const Wedges wd = wedges(open.mesh, closed.mesh, chord_angle);
+        if (wd.ok) {
           in_wedges = true;
           break;
         }
-        if (vein_crosses) {  // no width fits: the vein itself reaches over the centre
-          if (open_crosses) bend *= 0.6;  // open: curl the tip in less
-          else {                          // closing or closed: keep the bud's tips further out
+        if (wd.vein_crosses) {  // no width fits: the vein itself reaches over the centre
+          if (wd.open_crosses) bend *= 0.6;  // open: curl the tip in less
+          else {                             // closing or closed: keep the bud's tips further out
             tip_frac = std::min(0.9, tip_frac * 1.8);
             prof = bud_profile(op.length, rk, close0, bud_rk, bud_pos, tip_frac);
-            fit_gather();
           }
           continue;
         }
-        // Spread each bin's excess to its neighbours, then narrow (or gather); after several
-        // tries by the worst excess over the whole petal.
-        auto factors = [&](const std::vector<double>& ex) {
-          std::vector<double> f(out.x.size(), 1.0);
-          const double worst = *std::max_element(ex.begin(), ex.end());
-          if (worst <= 0.0) return f;
-          if (attempt >= 7) std::fill(f.begin(), f.end(), 0.9 / std::max(worst, 1.0));
-          for (size_t b = 0; b < ex.size(); ++b) {
-            if (ex[b] <= 0.0) continue;
-            for (int d = -4; d <= 4; ++d) {
-              const long c = static_cast<long>(b) + d;
-              if (c >= 0 && c < static_cast<long>(f.size())) f[c] = std::min(f[c], 0.95 / ex[b]);
-            }
+        const std::vector<double> f = factors(wd.excess, attempt);
+        for (size_t b = 0; b < f.size(); ++b) {
+          out.right[b] *= f[b];
+          out.left[b] *= f[b];
+        }
+      }
+      // Beyond the paper: a circle wider than (0.7 L + base radius) / 1.88 leaves the petal no
+      // length to rise to it (Fig. 10's vein must climb to the circle and turn in above it), and
+      // the closed petal lies flat; this happens where wide petals (a camellia's, a rose's)
+      // grew the circle to fit round it. The outline and the open petal stay as they are; the
+      // bud is made again on the circle the petal can climb, each petal gathered across (its
+      // closed shape narrower than its open one, station by station) to its share of that
+      // circle and further where it leaves its wedge. Eq. 2 blends the gathered closed shape
+      // into the full open one. If no gathering keeps every bloom state in its wedge, or the
+      // regathered layer fails the exact test below, the flat bud stays.
+      const double climbable = std::max((0.7 * op.length + rk) / 1.88, rk + 1e-6);
+      bool regathered = false;
+      if (regather && n >= 2 && in_wedges && bud_rk > climbable) {
+        double tf = 0.12;
+        std::vector<Vec2> prof2 = bud_profile(op.length, rk, close0, climbable, bud_pos, tf);
+        std::vector<double> gather(out.x.size(), 1.0);
+        for (size_t i = 0; i < out.x.size(); ++i) {
+          const double room = 0.92 * (core::kPi / share) * profile_radius(prof2, out.x[i]);
+          const double h = std::max(out.right[i], out.left[i]);
+          if (h > room) gather[i] = room / h;
+        }
+        PoseParams pc2 = pc;
+        pc2.curl = std::max(po.curl, 0.95 / climbable);
+        for (int attempt = 0; attempt < 10; ++attempt) {
+          FlatSheet gathered = flat;
+          for (Vec2& q : gathered.points) {
+            const double fx = std::clamp(q.x() / op.length, 0.0, 1.0) * static_cast<double>(gather.size() - 1);
+            const size_t b0 = std::min(static_cast<size_t>(fx), gather.size() - 1), b1 = std::min(b0 + 1, gather.size() - 1);
+            const double t = fx - static_cast<double>(b0);
+            q.y() *= (1.0 - t) * gather[b0] + t * gather[b1];
           }
-          return f;
-        };
-        const std::vector<double> narrow_by = factors(excess), gather_by = factors(excess_closed);
-        for (size_t b = 0; b < narrow_by.size(); ++b) {
-          out.right[b] *= narrow_by[b];
-          out.left[b] *= narrow_by[b];
-          gather[b] *= gather_by[b];
+          double chord2 = 0.0;
+          Sheet closed2 = pose_sheet(gathered, rig, bud_vein(prof2, chord2), pc2);
+          const Wedges wd = wedges(open.mesh, closed2.mesh, chord2);
+          if (wd.ok) {
+            closed = std::move(closed2);
+            chord_angle = chord2;
+            regathered = true;
+            break;
+          }
+          if (wd.vein_crosses) {
+            if (wd.open_crosses) break;
+            tf = std::min(0.9, tf * 1.8);
+            prof2 = bud_profile(op.length, rk, close0, climbable, bud_pos, tf);
+            continue;
+          }
+          const std::vector<double> f = factors(wd.excess, attempt);
+          for (size_t b = 0; b < f.size(); ++b) gather[b] *= f[b];
         }
       }
       PetalLayer layer;
@@ -557,6 +588,11 @@ struct Builder {
       plant.organs.resize(plant.organs.size() - n);
       petals.resize(petals.size() - n);
       layers.pop_back();
+      if (regathered) {  // the regathered bud crosses: the same outline again with the paper's bud
+        regather = false;
+        continue;
+      }
+      narrow *= 0.85;
      }
     }
     if (petals.empty()) throw InputError("petals.layer_x_num: the petal layers hold no petals");

@@ -172,8 +172,11 @@ core::Image petal_texture(const FlatSheet& s, const PetalTextureParams& p, core:
   const int N = p.size;
   const double L = s.length, W = s.width;
   auto to_px = [&](const Vec2& q) { return Vec2((q.y() / W + 0.5) * N, (1.0 - q.x() / L) * N); };
-  // Smooth fields per vertex, rasterised; texels outside the sheet keep density 1.
-  std::vector<double> dens(static_cast<size_t>(N) * N, 1.0);
+  // Smooth fields per vertex, rasterised; texels outside the sheet keep density 1. The two
+  // fields live on between calls: allocated and freed each time, their 128 KiB each made the
+  // allocator hand the heap's top back to the kernel and fault it in again, flower after flower.
+  thread_local std::vector<double> dens, streak;
+  dens.assign(static_cast<size_t>(N) * N, 1.0);
   std::vector<Vec2> uv(s.points.size());
   for (size_t i = 0; i < s.points.size(); ++i) uv[i] = to_px(s.points[i]);
   for (const auto& t : s.triangles) {
@@ -199,7 +202,7 @@ core::Image petal_texture(const FlatSheet& s, const PetalTextureParams& p, core:
   // Streaks drawn along their paths (Eq. 6-7): the density goes from tau_s = MaxWeight at the
   // root to tau_e = MinWeight at the streak's end, by the distance from the root in the
   // sheet's plane over the root-to-end distance; across the streak it falls off smoothly.
-  std::vector<double> streak(static_cast<size_t>(N) * N, 0.0);
+  streak.assign(static_cast<size_t>(N) * N, 0.0);
   const GaussTable gauss;
   for (const auto& path : streak_paths(s, p, rng)) {
     const Vec2 ps = path.front(), pe = path.back();

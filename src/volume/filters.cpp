@@ -1,6 +1,7 @@
 #include "volume/filters.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 
@@ -27,52 +28,37 @@ std::vector<float> gaussian_kernel(double sigma_voxels, double truncate) {
   return w;
 }
 
-// One pass of a 1D convolution along `axis`, border repeated. Every inner loop runs over i,
-// which is contiguous, and loops are ordered so each input row is read from memory once: along
-// i a padded copy of the line, along j and k a sliding window of rows that stays in cache
-// (the k pass runs over k innermost for each j, not slice after slice).
-void convolve_axis(const Volume<float>& in, Volume<float>& out, int axis, const std::vector<float>& w) {
-  const int64_t nx = in.grid.dims[0], ny = in.grid.dims[1], nz = in.grid.dims[2];
-  const int radius = static_cast<int>(w.size() / 2);
-  const int64_t outer = axis == 2 ? ny : nz;  // parallel over slices k, or over rows j for the k pass
-  tbb::parallel_for(tbb::blocked_range<int64_t>(0, outer), [&](const tbb::blocked_range<int64_t>& r) {
-    std::vector<float> line(static_cast<size_t>(nx + 2 * radius));
-    for (int64_t o = r.begin(); o != r.end(); ++o) {
-      const int64_t n = axis == 0 ? ny : axis == 1 ? ny : nz;
-      for (int64_t c = 0; c < n; ++c) {
-        const int64_t j = axis == 2 ? o : c, k = axis == 2 ? c : o;
-        float* __restrict dst = &out.data[static_cast<size_t>(in.index(0, j, k))];
-        if (axis == 0) {
-          const float* src = &in.data[static_cast<size_t>(in.index(0, j, k))];
-          for (int t = 0; t < radius; ++t) {
-            line[static_cast<size_t>(t)] = src[0];
-            line[static_cast<size_t>(nx + radius + t)] = src[nx - 1];
-          }
-          std::copy(src, src + nx, line.begin() + radius);
-          const float* l = line.data();
-          const float w0 = w[0];
-          for (int64_t i = 0; i < nx; ++i) dst[i] = w0 * l[i];
-          for (size_t t = 1; t < w.size(); ++t) {
-            const float wt = w[t];
-            const float* lt = l + t;
-            for (int64_t i = 0; i < nx; ++i) dst[i] += wt * lt[i];
-          }
-        } else {
-          const int64_t len = axis == 1 ? ny : nz;
-          for (int t = -radius; t <= radius; ++t) {
-            const int64_t q = std::clamp<int64_t>(c + t, 0, len - 1);
-            const float* __restrict src = &in.data[static_cast<size_t>(axis == 1 ? in.index(0, q, k) : in.index(0, j, q))];
-            const float wt = w[static_cast<size_t>(t + radius)];
-            if (t == -radius) {
-              for (int64_t i = 0; i < nx; ++i) dst[i] = wt * src[i];
-            } else {
-              for (int64_t i = 0; i < nx; ++i) dst[i] += wt * src[i];
-            }
-          }
-        }
-      }
+// GCC's vector extension: 8 floats, at any float's alignment, read through float pointers.
+using Lanes8 = float __attribute__((vector_size(32), aligned(4), may_alias));
+
+// dst[i] = sum over taps t of w[t] * rows[t][i], for a symmetric kernel of 2 r + 1 taps: the
+// mirrored rows are added before they are weighed, and 16 outputs at a time are summed in
+// registers and stored once. Built twice, for AVX2 and for the baseline, and chosen when the
+// program loads (GCC's target_clones), so one binary runs everywhere and uses the wide lanes
+// where the processor has them.
+__attribute__((target_clones("arch=x86-64-v3", "default")))
+void weigh_rows(const float* const* __restrict rows, const float* __restrict w, int radius, float* __restrict dst, int64_t n) {
+  const float* mid = rows[radius];
+  const float wm = w[radius];
+  int64_t i = 0;
+  for (; i + 16 <= n; i += 16) {
+    using In = const Lanes8*;
+    Lanes8 a0 = wm * *In(mid + i), a1 = wm * *In(mid + i + 8);
+    for (int t = 0; t < radius; ++t) {
+      const float* lo = rows[t] + i;
+      const float* hi = rows[2 * radius - t] + i;
+      const float wt = w[t];
+      a0 += wt * (*In(lo) + *In(hi));
+      a1 += wt * (*In(lo + 8) + *In(hi + 8));
     }
-  });
+    *reinterpret_cast<Lanes8*>(dst + i) = a0;
+    *reinterpret_cast<Lanes8*>(dst + i + 8) = a1;
+  }
+  for (; i < n; ++i) {
+    float acc = wm * mid[i];
+    for (int t = 0; t < radius; ++t) acc += w[t] * (rows[t][i] + rows[2 * radius - t][i]);
+    dst[i] = acc;
+  }
 }
 
 // Felzenszwalb-Huttenlocher lower envelope of parabolas along one line of squared distances
@@ -168,21 +154,72 @@ Volume<float> gaussian_smooth(const Volume<float>& v, const GaussianOptions& opt
     throw InputError("gaussian truncate = " + std::to_string(opt.truncate) + "; it must be in (0, 10]");
   }
   if (v.data.empty()) return v;
-  // Ping-pong between two buffers; the first pass reads the input itself.
-  Volume<float> a = Volume<float>::uninitialized(v.grid), b = Volume<float>::uninitialized(v.grid);
-  const Volume<float>* src = &v;
+  // A kernel under one voxel wide leaves the axis as it is (no kernel); one wider than the axis
+  // is cut to the axis (beyond it the repeated border adds nothing new).
+  std::array<std::vector<float>, 3> kernel;
+  size_t taps = 1;
   for (int axis = 0; axis < 3; ++axis) {
-    // A kernel under one voxel wide leaves the axis as it is; one wider than the axis is cut to
-    // the axis (beyond it the repeated border adds nothing new).
     double s = opt.sigma / v.grid.spacing[axis];
     if (v.grid.dims[axis] < 2 || opt.truncate * s < 0.5) continue;
     s = std::min(s, static_cast<double>(v.grid.dims[axis]) / opt.truncate);
-    Volume<float>& dst = src == &a ? b : a;
-    convolve_axis(*src, dst, axis, gaussian_kernel(s, opt.truncate));
-    src = &dst;
+    kernel[static_cast<size_t>(axis)] = gaussian_kernel(s, opt.truncate);
+    taps = std::max(taps, kernel[static_cast<size_t>(axis)].size());
   }
-  if (src == &v) return v;
-  return src == &a ? std::move(a) : std::move(b);
+  if (kernel[0].empty() && kernel[1].empty() && kernel[2].empty()) return v;
+  const int64_t nx = v.grid.dims[0], ny = v.grid.dims[1], nz = v.grid.dims[2];
+  const int ri = static_cast<int>(kernel[0].size() / 2), rj = static_cast<int>(kernel[1].size() / 2),
+            rk = static_cast<int>(kernel[2].size() / 2);
+  // The output is the only volume written: the filters' cost beside a copy is mostly the pages
+  // the kernel must clear for a new volume, so no intermediate volume is made. Along i and j a
+  // slice at a time: its rows along i into a slice buffer, then along j into the output (every
+  // inner loop over contiguous i). Then along k in place, a plane of constant j at a time.
+  Volume<float> out = Volume<float>::uninitialized(v.grid);
+  tbb::parallel_for(tbb::blocked_range<int64_t>(0, nz), [&](const tbb::blocked_range<int64_t>& r) {
+    std::vector<float> slice(static_cast<size_t>(nx * ny)), line(static_cast<size_t>(nx + 2 * ri));
+    std::vector<const float*> rows(taps);
+    for (int64_t k = r.begin(); k != r.end(); ++k) {
+      const float* src = &v.data[static_cast<size_t>(v.index(0, 0, k))];
+      float* dst = &out.data[static_cast<size_t>(out.index(0, 0, k))];
+      if (!kernel[0].empty()) {
+        float* rows_out = kernel[1].empty() ? dst : slice.data();  // the j pass reads the slice
+        for (int64_t j = 0; j < ny; ++j) {
+          const float* row = src + j * nx;
+          for (int t = 0; t < ri; ++t) {
+            line[static_cast<size_t>(t)] = row[0];
+            line[static_cast<size_t>(nx + ri + t)] = row[nx - 1];
+          }
+          std::copy(row, row + nx, line.begin() + ri);
+          for (size_t t = 0; t < kernel[0].size(); ++t) rows[t] = line.data() + t;
+          weigh_rows(rows.data(), kernel[0].data(), ri, rows_out + j * nx, nx);
+        }
+        src = slice.data();
+      }
+      if (kernel[1].empty()) {
+        if (kernel[0].empty()) std::copy(src, src + nx * ny, dst);
+        continue;
+      }
+      for (int64_t j = 0; j < ny; ++j) {
+        for (int t = -rj; t <= rj; ++t) rows[static_cast<size_t>(t + rj)] = src + std::clamp<int64_t>(j + t, 0, ny - 1) * nx;
+        weigh_rows(rows.data(), kernel[1].data(), rj, dst + j * nx, nx);
+      }
+    }
+  });
+  if (kernel[2].empty()) return out;
+  tbb::parallel_for(tbb::blocked_range<int64_t>(0, ny), [&](const tbb::blocked_range<int64_t>& r) {
+    std::vector<float> plane(static_cast<size_t>(nx * nz));
+    std::vector<const float*> rows(taps);
+    for (int64_t j = r.begin(); j != r.end(); ++j) {
+      for (int64_t k = 0; k < nz; ++k) {
+        const float* row = &out.data[static_cast<size_t>(out.index(0, j, k))];
+        std::copy(row, row + nx, plane.begin() + k * nx);
+      }
+      for (int64_t k = 0; k < nz; ++k) {
+        for (int t = -rk; t <= rk; ++t) rows[static_cast<size_t>(t + rk)] = plane.data() + std::clamp<int64_t>(k + t, 0, nz - 1) * nx;
+        weigh_rows(rows.data(), kernel[2].data(), rk, &out.data[static_cast<size_t>(out.index(0, j, k))], nx);
+      }
+    }
+  });
+  return out;
 }
 
 Gradient gradient(const Volume<float>& v) {
