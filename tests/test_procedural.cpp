@@ -424,19 +424,28 @@ TEST(Bloom, FirstAndLastFramesAreTheClosedAndOpenFlowers) {
 
 TEST(Bloom, EveryPresetClosesIntoABud) {
   // Closed, every petal's base-to-tip chord points up or in over the axis (a flat petal, 90
-  // degrees, is what a bud circle too wide for the petal to climb used to give); open, the
-  // petals are the same whether or not the bud was made again, gathered.
+  // degrees, is what a bud circle too wide for the petal to climb used to give). Open, the
+  // petals are the same whether or not the bud was made again, gathered: the bloom's petal
+  // (its closed mesh plus its "open" morph target) is the open flower's petal, vertex by vertex.
   for (const Preset& pr : presets()) {
     const ParamSet params = preset_params(pr.name);
     FlowerOptions closed_opt, open_opt;
     closed_opt.open = 0.0;
     open_opt.open = 1.0;
     const flower::Plant closed = generate_flower(params, 4, closed_opt), open = generate_flower(params, 4, open_opt);
+    const flower::Plant bloom = generate_bloom(params, 4, {.frames = 3});
     ASSERT_EQ(closed.organs.size(), open.organs.size()) << pr.name;
+    ASSERT_EQ(bloom.organs.size(), open.organs.size()) << pr.name;
     for (size_t i = 0; i < closed.organs.size(); ++i) {
       if (closed.organs[i].kind != OrganKind::Petal) continue;
       EXPECT_LT(std::get<double>(closed.organs[i].attributes.at("close_angle")), 45.0) << pr.name << " petal " << i;
-      EXPECT_EQ(std::get<double>(closed.organs[i].attributes.at("open_angle")), std::get<double>(open.organs[i].attributes.at("open_angle")));
+      const core::TriangleMesh& want = open.organs[i].mesh;
+      const flower::Organ& b = bloom.organs[i];
+      ASSERT_EQ(b.mesh.vertex_count(), want.vertex_count()) << pr.name << " petal " << i;
+      double worst = 0.0;
+      for (int v = 0; v < want.vertex_count(); ++v)
+        worst = std::max(worst, (b.mesh.positions[v] + b.morph_targets.at(0).positions[v] - want.positions[v]).norm());
+      EXPECT_LT(worst, 1e-12) << pr.name << " petal " << i;
     }
   }
 }

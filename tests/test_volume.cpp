@@ -145,11 +145,21 @@ TEST(Filters, GaussianKeepsMassAndHasTheAskedVariance) {
 }
 
 TEST(Filters, GaussianEqualsTheDirectSumWithRepeatedBorders) {
-  // Noise on a grid whose rows are not a multiple of the 16 lanes summed at a time; the third
-  // case leaves the j axis alone (its kernel under a voxel wide), the fourth i and j.
+  // Noise on grids whose rows are not a multiple of the 16 lanes summed at a time (and one
+  // shorter than 16), with every combination of axes left alone (a kernel under a voxel wide)
+  // and axes one voxel long.
   core::Random rng(7);
-  for (const Vec3& spacing : {Vec3(0.5, 0.4, 0.7), Vec3(0.3, 0.3, 0.3), Vec3(0.5, 20.0, 0.6), Vec3(20.0, 20.0, 0.5)}) {
-    const Grid g = small_grid(37, 23, 19, spacing);
+  struct Case {
+    int64_t nx, ny, nz;
+    Vec3 spacing;
+  };
+  for (const Case& cs : {Case{37, 23, 19, Vec3(0.5, 0.4, 0.7)}, Case{37, 23, 19, Vec3(0.3, 0.3, 0.3)},
+                         Case{37, 23, 19, Vec3(0.5, 20.0, 0.6)}, Case{37, 23, 19, Vec3(20.0, 20.0, 0.5)},
+                         Case{37, 23, 19, Vec3(20.0, 0.4, 0.7)}, Case{37, 23, 19, Vec3(0.5, 0.4, 50.0)},
+                         Case{7, 1, 5, Vec3(0.4, 0.4, 0.4)}, Case{5, 9, 1, Vec3(0.4, 0.4, 0.4)}}) {
+    const int64_t nx = cs.nx, ny = cs.ny, nz = cs.nz;
+    const Vec3 spacing = cs.spacing;
+    const Grid g = small_grid(nx, ny, nz, spacing);
     Volume<float> v(g, 0.0f);
     for (float& x : v.data) x = static_cast<float>(rng.uniform(-1.0, 1.0));
     const double sigma = 0.9;
@@ -157,8 +167,9 @@ TEST(Filters, GaussianEqualsTheDirectSumWithRepeatedBorders) {
     // The sampled kernel of each axis, normalised, or none where it is under a voxel wide.
     std::array<std::vector<double>, 3> w;
     for (int a = 0; a < 3; ++a) {
-      const double sv = sigma / spacing[a];
-      if (3.0 * sv < 0.5) continue;
+      double sv = sigma / spacing[a];
+      if (g.dims[a] < 2 || 3.0 * sv < 0.5) continue;
+      sv = std::min(sv, static_cast<double>(g.dims[a]) / 3.0);  // cut to the axis, as documented
       const int r = static_cast<int>(std::ceil(3.0 * sv));
       double sum = 0;
       for (int t = -r; t <= r; ++t) sum += std::exp(-0.5 * t * t / (sv * sv));
@@ -172,15 +183,15 @@ TEST(Filters, GaussianEqualsTheDirectSumWithRepeatedBorders) {
       return acc;
     };
     double worst = 0;
-    for (int64_t k = 0; k < 19; k += 3)
-      for (int64_t j = 0; j < 23; j += 2)
-        for (int64_t i = 0; i < 37; ++i) {
-          const double want = tap(2, k, 19, [&](int64_t kk) {
-            return tap(1, j, 23, [&](int64_t jj) { return tap(0, i, 37, [&](int64_t ii) { return static_cast<double>(v.at(ii, jj, kk)); }); });
+    for (int64_t k = 0; k < nz; k += 3)
+      for (int64_t j = 0; j < ny; j += 2)
+        for (int64_t i = 0; i < nx; ++i) {
+          const double want = tap(2, k, nz, [&](int64_t kk) {
+            return tap(1, j, ny, [&](int64_t jj) { return tap(0, i, nx, [&](int64_t ii) { return static_cast<double>(v.at(ii, jj, kk)); }); });
           });
           worst = std::max(worst, std::abs(want - s.at(i, j, k)));
         }
-    EXPECT_LT(worst, 1e-5) << "spacing " << spacing.transpose();
+    EXPECT_LT(worst, 1e-5) << nx << "x" << ny << "x" << nz << " spacing " << spacing.transpose();
   }
 }
 

@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <memory>
+#include <optional>
 #include <string>
+#include <utility>
 
 #include "core/bspline.h"
 #include "core/error.h"
@@ -351,11 +353,7 @@ struct Builder {
      // A layer is built, checked with exact intersection tests, and built again narrower if
      // neighbouring petals still cross (the wedge test below is a fast first answer).
      const core::Random rl_saved = rl;
-     // The bud of wide petals is made again (below) only where a closed state is shown: a bud,
-     // a flower part open, a bloom. It never changes the outline, so the open flower is the
-     // same either way.
-     bool regather = state < 1.0;
-     for (double narrow = 1.0;;) {
+     for (double narrow = 1.0;; narrow *= 0.85) {
       rl = rl_saved;
       const int n = static_cast<int>(counts[k]);
       const double rk = r0 + k * P.num("petals.delta_radius") * u;
@@ -508,10 +506,13 @@ struct Builder {
       // closed shape narrower than its open one, station by station) to its share of that
       // circle and further where it leaves its wedge. Eq. 2 blends the gathered closed shape
       // into the full open one. If no gathering keeps every bloom state in its wedge, or the
-      // regathered layer fails the exact test below, the flat bud stays.
+      // regathered layer fails the exact test below, the flat bud stays. The layer's outline
+      // is settled with the paper's bud first and the regathered one only swapped in after, and
+      // only where a closed state is shown (a bud, a flower part open, a bloom), so the open
+      // flower is the same either way.
       const double climbable = std::max((0.7 * op.length + rk) / 1.88, rk + 1e-6);
-      bool regathered = false;
-      if (regather && n >= 2 && in_wedges && bud_rk > climbable) {
+      std::optional<std::pair<Sheet, double>> regathered;  // the closed petal and its chord angle
+      if (state < 1.0 && n >= 2 && in_wedges && bud_rk > climbable) {
         double tf = 0.12;
         std::vector<Vec2> prof2 = bud_profile(op.length, rk, close0, climbable, bud_pos, tf);
         std::vector<double> gather(out.x.size(), 1.0);
@@ -534,9 +535,7 @@ struct Builder {
           Sheet closed2 = pose_sheet(gathered, rig, bud_vein(prof2, chord2), pc2);
           const Wedges wd = wedges(open.mesh, closed2.mesh, chord2);
           if (wd.ok) {
-            closed = std::move(closed2);
-            chord_angle = chord2;
-            regathered = true;
+            regathered.emplace(std::move(closed2), chord2);
             break;
           }
           if (wd.vein_crosses) {
@@ -584,18 +583,38 @@ struct Builder {
       // Petals inside disjoint convex wedges about the axis cannot cross, so the exact test is
       // needed only where the wedge test gave up, or where the petals of a golden spiral sit
       // at radii other than the one the wedge test used.
-      if (narrow < 0.3 || (in_wedges && !golden) || layer_is_clear(k, n, state)) break;
+      if (narrow < 0.3 || (in_wedges && !golden) || layer_is_clear(k, n, state)) {
+        if (regathered) {
+          std::vector<double> paper;  // the closed angles with the paper's bud
+          for (size_t j = petals.size() - static_cast<size_t>(n); j < petals.size(); ++j) paper.push_back(petals[j].close);
+          const double turn = regathered->second - chord_angle;
+          if (!use_closed(k, n, regathered->first, [&](size_t j) { return paper[j] + turn; }, golden, state))
+            use_closed(k, n, closed, [&](size_t j) { return paper[j]; }, false, state);
+        }
+        break;
+      }
       plant.organs.resize(plant.organs.size() - n);
       petals.resize(petals.size() - n);
       layers.pop_back();
-      if (regathered) {  // the regathered bud crosses: the same outline again with the paper's bud
-        regather = false;
-        continue;
-      }
-      narrow *= 0.85;
      }
     }
     if (petals.empty()) throw InputError("petals.layer_x_num: the petal layers hold no petals");
+  }
+
+  /// Gives the layer just added (layer k, its last n petals) another closed shape, the j-th of
+  /// its petals the closed angle angle(j); true unless `check` asks for the exact test and it
+  /// fails.
+  template <class Angle>
+  bool use_closed(int k, int n, const Sheet& closed, Angle angle, bool check, double state) {
+    PetalLayer& L = layers[static_cast<size_t>(k)];
+    L.closed = closed.mesh;
+    L.closed_vein = closed.vein;
+    const size_t first = petals.size() - static_cast<size_t>(n);
+    for (size_t j = first; j < petals.size(); ++j) {
+      petals[j].close = angle(j - first);
+      plant.organs[static_cast<size_t>(petals[j].organ)].attributes["close_angle"] = core::rad_to_deg(petals[j].close);
+    }
+    return !check || layer_is_clear(k, n, state);
   }
 
   /// True when no two petals of the layer just added cross, closed, half open or open.
@@ -637,8 +656,9 @@ struct Builder {
   /// Opens the sepals' closed angle from sepals.close_angle until, in the bud and on the way
   /// to the open flower, no sepal crosses a petal: a sepal clasps the bud from outside, and
   /// the bud's outer petals bulge by an amount only their posed meshes know. To 4 degrees,
-  /// up to the open angle; bloom states 0, 1/4, 1/2 and 3/4 are checked, where the
-  /// petals' own angles and shapes are blended by Eq. 2-4 as the sepals' are.
+  /// up to the open angle; bloom states 0, 1/4, 1/2 and 3/4 are checked (a sample: states
+  /// between them are not proved clear), where the petals' own angles and shapes are blended
+  /// by Eq. 2-4 as the sepals' are.
   void fit_sepals(double x) {
     if (sepals.empty() || petals.empty() || x >= 1.0) return;
     const double open_angle = core::deg_to_rad(P.num("sepals.open_angle"));
@@ -650,6 +670,8 @@ struct Builder {
       std::vector<core::Bounds> boxes;  // a triangle's
     };
     std::vector<State> states;
+    // The same states whatever x is, so a flower part open and the bloom's frame at its state
+    // have the same sepals.
     for (double xs : {0.0, 0.25, 0.5, 0.75}) {
       pose_petals(xs);
       State st{xs, {}, {}};
@@ -685,7 +707,7 @@ struct Builder {
       return true;
     };
     // The first clear lift in steps of 12 degrees, then the least clear one of 4 degree steps
-    // below it; only lifts found clear are taken.
+    // below it. Where none is clear below the open angle, the sepals close no further than it.
     const double coarse = core::deg_to_rad(12.0), fine = core::deg_to_rad(4.0);
     double lift = 0.0;  // added to every sepal's closed angle
     while (first + lift < open_angle && !clear_at(lift)) lift += coarse;

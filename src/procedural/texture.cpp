@@ -173,8 +173,9 @@ core::Image petal_texture(const FlatSheet& s, const PetalTextureParams& p, core:
   const double L = s.length, W = s.width;
   auto to_px = [&](const Vec2& q) { return Vec2((q.y() / W + 0.5) * N, (1.0 - q.x() / L) * N); };
   // Smooth fields per vertex, rasterised; texels outside the sheet keep density 1. The two
-  // fields live on between calls: allocated and freed each time, their 128 KiB each made the
-  // allocator hand the heap's top back to the kernel and fault it in again, flower after flower.
+  // fields live on between calls (one pair a thread): allocated and freed each time, their
+  // 128 KiB each sat at the allocator's mmap threshold, and each flower paid the kernel to map,
+  // clear and unmap them. Fields of textures above 256 x 256 are let go after the call.
   thread_local std::vector<double> dens, streak;
   dens.assign(static_cast<size_t>(N) * N, 1.0);
   std::vector<Vec2> uv(s.points.size());
@@ -248,6 +249,10 @@ core::Image petal_texture(const FlatSheet& s, const PetalTextureParams& p, core:
       c = (1.0 - r) * c + r * p.root_color;
       img.set_linear(x, y, c);
     }
+  if (dens.size() > 256u * 256u) {
+    dens = {};
+    streak = {};
+  }
   return img;
 }
 

@@ -8,3 +8,6 @@ anthesis_module(volume
   PUBLIC anthesis::core
   PRIVATE ${ITK_LIBRARIES} TIFF::TIFF TBB::tbb nlohmann_json::nlohmann_json)
 target_include_directories(anthesis_volume SYSTEM PRIVATE ${ITK_INCLUDE_DIRS})
+# weigh_rows is built for AVX2 and for the baseline (target_clones): without contraction both
+# round alike, so a volume smooths to the same bits on every processor.
+set_source_files_properties(filters.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)

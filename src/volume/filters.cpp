@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <memory>
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -175,13 +176,16 @@ Volume<float> gaussian_smooth(const Volume<float>& v, const GaussianOptions& opt
   // inner loop over contiguous i). Then along k in place, a plane of constant j at a time.
   Volume<float> out = Volume<float>::uninitialized(v.grid);
   tbb::parallel_for(tbb::blocked_range<int64_t>(0, nz), [&](const tbb::blocked_range<int64_t>& r) {
-    std::vector<float> slice(static_cast<size_t>(nx * ny)), line(static_cast<size_t>(nx + 2 * ri));
+    // The slice buffer is needed only between an i and a j pass, and is written before it is read.
+    const bool both = !kernel[0].empty() && !kernel[1].empty();
+    const auto slice = std::make_unique_for_overwrite<float[]>(both ? static_cast<size_t>(nx * ny) : 0);
+    std::vector<float> line(static_cast<size_t>(nx + 2 * ri));
     std::vector<const float*> rows(taps);
     for (int64_t k = r.begin(); k != r.end(); ++k) {
       const float* src = &v.data[static_cast<size_t>(v.index(0, 0, k))];
       float* dst = &out.data[static_cast<size_t>(out.index(0, 0, k))];
       if (!kernel[0].empty()) {
-        float* rows_out = kernel[1].empty() ? dst : slice.data();  // the j pass reads the slice
+        float* rows_out = both ? slice.get() : dst;  // the j pass reads the slice
         for (int64_t j = 0; j < ny; ++j) {
           const float* row = src + j * nx;
           for (int t = 0; t < ri; ++t) {
@@ -192,7 +196,7 @@ Volume<float> gaussian_smooth(const Volume<float>& v, const GaussianOptions& opt
           for (size_t t = 0; t < kernel[0].size(); ++t) rows[t] = line.data() + t;
           weigh_rows(rows.data(), kernel[0].data(), ri, rows_out + j * nx, nx);
         }
-        src = slice.data();
+        src = slice.get();
       }
       if (kernel[1].empty()) {
         if (kernel[0].empty()) std::copy(src, src + nx * ny, dst);
