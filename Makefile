@@ -36,7 +36,7 @@ demo: build
 	  $(ANTHESIS) render out/gallery/$$p.glb -o out/gallery/$$p.png --frame-flowers --elevation 40 \
 	    --width 480 --height 480 --background "#cfd6cf" || exit 1; \
 	done
-	$(ANTHESIS) bloom --preset tulip -o out/bloom.glb
+	$(ANTHESIS) bloom --preset rose -o out/bloom.glb
 	$(ANTHESIS) garden --count 120 -o out/garden.glb
 	$(ANTHESIS) render out/garden.glb -o out/garden.png --elevation 35 --width 960 --height 600 --background "#cfd6cf"
 	$(ANTHESIS) solid out/flower.glb -o out/flower_solid.3mf
