@@ -196,10 +196,10 @@ Volume<float> gaussian_smooth(const Volume<float>& v, const GaussianOptions& opt
           for (size_t t = 0; t < kernel[0].size(); ++t) rows[t] = line.data() + t;
           weigh_rows(rows.data(), kernel[0].data(), ri, rows_out + j * nx, nx);
         }
+        if (!both) continue;  // the i pass wrote the output itself
         src = slice.get();
-      }
-      if (kernel[1].empty()) {
-        if (kernel[0].empty()) std::copy(src, src + nx * ny, dst);
+      } else if (kernel[1].empty()) {
+        std::copy(src, src + nx * ny, dst);  // only the k pass smooths
         continue;
       }
       for (int64_t j = 0; j < ny; ++j) {
