@@ -9,6 +9,8 @@
 #include "procedural/assembly.h"
 #include "procedural/garden.h"
 #include "procedural/presets.h"
+#include "procedural/sheet.h"
+#include "procedural/texture.h"
 #include "render/render.h"
 #include "solid/solid.h"
 #include "structure/document.h"
@@ -65,6 +67,31 @@ static void BM_Table2Flower(benchmark::State& state) {
 // Table 2 rows: Fig. 20a, c, d, e, f, g, h (#petals, #stamens, #leaves).
 BENCHMARK(BM_Table2Flower)->Args({8, 21, 2})->Args({12, 11, 2})->Args({13, 50, 2})->Args({21, 22, 2})->Args({8, 56, 4})
     ->Args({55, 35, 0})->Args({7, 6, 2})->Unit(benchmark::kMillisecond);
+
+static void BM_MeshSheet(benchmark::State& state) {
+  // One petal sheet of the default flower, meshed by the constrained Delaunay mesher.
+  procedural::OutlineParams o;
+  core::Random r(1);
+  const procedural::SheetOutline out = procedural::sheet_outline(o, r);
+  size_t points = 0;
+  for (auto _ : state) points = procedural::mesh_sheet(out, o, 0.08 * o.length).points.size();
+  state.counters["vertices"] = static_cast<double>(points);
+}
+BENCHMARK(BM_MeshSheet)->Unit(benchmark::kMicrosecond);
+
+static void BM_PetalTexture(benchmark::State& state) {
+  // The default petal's 128 x 128 texture: density raster, 9 streaks, colour.
+  procedural::OutlineParams o;
+  core::Random r(1);
+  const procedural::SheetOutline out = procedural::sheet_outline(o, r);
+  const procedural::FlatSheet flat = procedural::mesh_sheet(out, o, 0.08 * o.length);
+  const procedural::PetalTextureParams tp;
+  for (auto _ : state) {
+    core::Random rt(2);
+    benchmark::DoNotOptimize(procedural::petal_texture(flat, tp, rt).rgba.data());
+  }
+}
+BENCHMARK(BM_PetalTexture)->Unit(benchmark::kMicrosecond);
 
 static void BM_Preset(benchmark::State& state, const char* name) {
   const procedural::ParamSet p = procedural::preset_params(name);

@@ -1,6 +1,7 @@
 #include "core/bspline.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <string>
 
@@ -42,11 +43,13 @@ int find_span(const std::vector<double>& knots, int n, int p, double u) {
   return mid;
 }
 
-/// Basis functions and their derivatives up to `nd` at u (Piegl & Tiller A2.3).
-std::vector<std::vector<double>> basis_derivs(const std::vector<double>& U, int span, int p, double u,
-                                              int nd) {
-  std::vector<std::vector<double>> ndu(p + 1, std::vector<double>(p + 1));
-  std::vector<double> left(p + 1), right(p + 1);
+/// Basis functions and their derivatives up to `nd` (at most 2) at u (Piegl & Tiller A2.3),
+/// in arrays on the stack: degrees go up to 7, and curves are sampled point by point.
+constexpr int kMaxDegree = 7;
+using BasisRow = std::array<double, kMaxDegree + 1>;
+std::array<BasisRow, 3> basis_derivs(const std::vector<double>& U, int span, int p, double u, int nd) {
+  std::array<BasisRow, kMaxDegree + 1> ndu{};
+  BasisRow left{}, right{};
   ndu[0][0] = 1.0;
   for (int j = 1; j <= p; ++j) {
     left[j] = u - U[span + 1 - j];
@@ -60,9 +63,9 @@ std::vector<std::vector<double>> basis_derivs(const std::vector<double>& U, int 
     }
     ndu[j][j] = saved;
   }
-  std::vector<std::vector<double>> ders(nd + 1, std::vector<double>(p + 1, 0.0));
+  std::array<BasisRow, 3> ders{};
   for (int j = 0; j <= p; ++j) ders[0][j] = ndu[j][p];
-  std::vector<std::vector<double>> a(2, std::vector<double>(p + 1));
+  std::array<BasisRow, 2> a{};
   for (int r = 0; r <= p; ++r) {
     int s1 = 0, s2 = 1;
     a[0][0] = 1.0;
@@ -107,7 +110,7 @@ int min_points(KnotType type, int degree) { return type == KnotType::Closed ? de
 
 BSplineCurve::BSplineCurve(std::vector<Vec3> control, KnotType type, int degree)
     : type_(type), degree_(degree) {
-  if (degree < 1 || degree > 7) throw InputError("bspline: degree = " + std::to_string(degree) + " is outside [1, 7]");
+  if (degree < 1 || degree > kMaxDegree) throw InputError("bspline: degree = " + std::to_string(degree) + " is outside [1, 7]");
   if (static_cast<int>(control.size()) < min_points(type, degree))
     throw InputError("bspline: " + std::to_string(control.size()) + " control points are too few for degree " +
                      std::to_string(degree));
@@ -136,7 +139,15 @@ std::vector<Vec3> BSplineCurve::evaluate_all(double t, int max_order) const {
   return out;
 }
 
-Vec3 BSplineCurve::evaluate(double t) const { return evaluate_all(t, 0)[0]; }
+Vec3 BSplineCurve::evaluate(double t) const {
+  const int n = static_cast<int>(control_.size());
+  const double u = u0_ + std::clamp(t, 0.0, 1.0) * (u1_ - u0_);
+  const int span = find_span(knots_, n, degree_, u);
+  const auto d = basis_derivs(knots_, span, degree_, u, 0);
+  Vec3 out = Vec3::Zero();
+  for (int j = 0; j <= degree_; ++j) out += d[0][j] * control_[span - degree_ + j];
+  return out;
+}
 
 Vec3 BSplineCurve::derivative(double t, int order) const {
   if (order < 1 || order > 2) throw InputError("bspline: derivative order = " + std::to_string(order) + " is outside [1, 2]");
@@ -165,6 +176,8 @@ BSplineSurface::BSplineSurface(std::vector<Vec3> control, int nu, int nv, KnotTy
   if (nu < 1 || nv < 1 || static_cast<int>(control.size()) != nu * nv)
     throw InputError("bspline surface: control net has " + std::to_string(control.size()) + " points, expected " +
                      std::to_string(nu) + " x " + std::to_string(nv));
+  for (const int d : {degree_u, degree_v})
+    if (d < 1 || d > kMaxDegree) throw InputError("bspline surface: degree = " + std::to_string(d) + " is outside [1, 7]");
   if (nu < min_points(type_u, degree_u) || nv < min_points(type_v, degree_v))
     throw InputError("bspline surface: control net " + std::to_string(nu) + " x " + std::to_string(nv) +
                      " is too small for its degrees");
@@ -187,8 +200,8 @@ BSplineSurface::Basis BSplineSurface::basis(const Dir& d, double t) const {
   Basis b;
   b.span = find_span(d.knots, d.count, d.degree, u);
   auto ders = basis_derivs(d.knots, b.span, d.degree, u, 1);
-  b.n[0] = ders[0];
-  b.n[1] = ders[1];
+  b.n[0].assign(ders[0].begin(), ders[0].begin() + d.degree + 1);
+  b.n[1].assign(ders[1].begin(), ders[1].begin() + d.degree + 1);
   for (double& x : b.n[1]) x *= (d.u1 - d.u0);
   return b;
 }

@@ -25,31 +25,16 @@ void Image::set(int x, int y, const Vec4& c) {
   for (int k = 0; k < 4; ++k) p[k] = static_cast<uint8_t>(std::clamp(c[k], 0.0, 1.0) * 255.0 + 0.5);  // round half up
 }
 
-namespace {
-/// 8-bit sRGB of linear values at 16384 steps: a step moves the result by at most 0.1 of a
-/// byte, so the table's byte is the exactly rounded one except within 0.1 of a half.
-struct Srgb8Table {
-  static constexpr int kSteps = 16383;
-  std::vector<uint8_t> v = std::vector<uint8_t>(kSteps + 1);
-  Srgb8Table() {
-    for (int i = 0; i <= kSteps; ++i) {
-      const double x = static_cast<double>(i) / kSteps;
-      const double f = x <= 0.0031308 ? 12.92 * x : 1.055 * std::pow(x, 1.0 / 2.4) - 0.055;
-      v[i] = static_cast<uint8_t>(std::clamp(f, 0.0, 1.0) * 255.0 + 0.5);
-    }
+namespace detail {
+Srgb8Table::Srgb8Table() {
+  for (int i = 0; i <= kSteps; ++i) {
+    const double x = static_cast<double>(i) / kSteps;
+    const double f = x <= 0.0031308 ? 12.92 * x : 1.055 * std::pow(x, 1.0 / 2.4) - 0.055;
+    v[i] = static_cast<uint8_t>(std::clamp(f, 0.0, 1.0) * 255.0 + 0.5);
   }
-};
-const Srgb8Table kSrgb8;
-}  // namespace
-
-void Image::set_linear(int x, int y, const Vec3& c) {
-  uint8_t* p = pixel(x, y);
-  for (int k = 0; k < 3; ++k) {
-    const double v = c[k] > 0.0 ? std::min(c[k], 1.0) : 0.0;  // NaN goes to 0
-    p[k] = kSrgb8.v[static_cast<int>(v * Srgb8Table::kSteps + 0.5)];
-  }
-  p[3] = 255;
 }
+const Srgb8Table kSrgb8;
+}  // namespace detail
 
 Vec4 Image::sample(double u, double v) const {
   if (empty()) return Vec4::Ones();

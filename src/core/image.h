@@ -1,5 +1,7 @@
 #pragma once
 /// 8-bit RGBA images (textures, previews) and their PNG/JPEG encoding.
+#include <algorithm>
+#include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -7,6 +9,17 @@
 #include "core/types.h"
 
 namespace anthesis::core {
+
+namespace detail {
+/// 8-bit sRGB of linear values at 16384 steps: a step moves the result by at most 0.1 of a
+/// byte, so the table's byte is the exactly rounded one except within 0.1 of a half.
+struct Srgb8Table {
+  static constexpr int kSteps = 16383;
+  std::array<uint8_t, kSteps + 1> v{};
+  Srgb8Table();
+};
+extern const Srgb8Table kSrgb8;
+}  // namespace detail
 
 /// Row-major, top row first, 4 bytes a pixel (sRGB colour, linear alpha).
 struct Image {
@@ -21,7 +34,14 @@ struct Image {
   const uint8_t* pixel(int x, int y) const { return &rgba[(static_cast<size_t>(y) * width + x) * 4]; }
   void set(int x, int y, const Vec4& srgba);  ///< components in [0,1], clamped
   /// An opaque pixel from linear RGB in [0,1] (clamped), encoded to sRGB by a table.
-  void set_linear(int x, int y, const Vec3& linear_rgb);
+  void set_linear(int x, int y, const Vec3& linear_rgb) {
+    uint8_t* p = pixel(x, y);
+    for (int k = 0; k < 3; ++k) {
+      const double v = linear_rgb[k] > 0.0 ? std::min(linear_rgb[k], 1.0) : 0.0;  // NaN goes to 0
+      p[k] = detail::kSrgb8.v[static_cast<size_t>(v * detail::Srgb8Table::kSteps + 0.5)];
+    }
+    p[3] = 255;
+  }
   /// Bilinear sample with wrap-around at texture coordinates (u right, v down), returned as
   /// sRGB in [0,1].
   Vec4 sample(double u, double v) const;

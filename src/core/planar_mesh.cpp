@@ -7,10 +7,10 @@
 #include <CGAL/Delaunay_mesh_vertex_base_2.h>
 #include <CGAL/Delaunay_mesher_2.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Triangulation_vertex_base_with_info_2.h>
 
 #include <algorithm>
 #include <cmath>
-#include <map>
 #include <string>
 
 #include "core/error.h"
@@ -19,7 +19,7 @@ namespace anthesis::core {
 
 namespace {
 using K = CGAL::Exact_predicates_inexact_constructions_kernel;
-using Vb = CGAL::Delaunay_mesh_vertex_base_2<K>;
+using Vb = CGAL::Triangulation_vertex_base_with_info_2<int, K, CGAL::Delaunay_mesh_vertex_base_2<K>>;
 using Fb = CGAL::Delaunay_mesh_face_base_2<K>;
 using Tds = CGAL::Triangulation_data_structure_2<Vb, Fb>;
 using CDT = CGAL::Constrained_Delaunay_triangulation_2<K, Tds>;
@@ -37,7 +37,9 @@ PlanarMesh mesh_polygon(const std::vector<Vec2>& outline, const std::vector<std:
     std::vector<CDT::Vertex_handle> vh;
     for (const Vec2& p : pts) {
       if (!p.allFinite()) throw InputError("mesh_polygon: a constraint has a non-finite point");
-      vh.push_back(cdt.insert(K::Point_2(p.x(), p.y())));
+      // A chain's next point is near its last: the point location starts there.
+      const K::Point_2 q(p.x(), p.y());
+      vh.push_back(vh.empty() ? cdt.insert(q) : cdt.insert(q, vh.back()->face()));
     }
     const size_t n = vh.size();
     for (size_t i = 0; i + (closed ? 0 : 1) < n; ++i) {
@@ -115,15 +117,20 @@ PlanarMesh mesh_polygon(const std::vector<Vec2>& outline, const std::vector<std:
   mesher.init();
   for (long step = 0; step < limit && !mesher.is_refinement_done(); ++step) mesher.step_by_step_refine_mesh();
   PlanarMesh out;
-  std::map<CDT::Vertex_handle, int> index;
+  // Vertices numbered in the order the domain's faces first use them, through the index each
+  // vertex carries.
+  for (auto v = cdt.finite_vertices_begin(); v != cdt.finite_vertices_end(); ++v) v->info() = -1;
+  out.triangles.reserve(cdt.number_of_faces());
   for (auto f = cdt.finite_faces_begin(); f != cdt.finite_faces_end(); ++f) {
     if (!f->is_in_domain()) continue;
     Triangle t;
     for (int k = 0; k < 3; ++k) {
       const auto v = f->vertex(k);
-      auto [it, inserted] = index.try_emplace(v, static_cast<int>(out.points.size()));
-      if (inserted) out.points.emplace_back(v->point().x(), v->point().y());
-      t[k] = it->second;
+      if (v->info() < 0) {
+        v->info() = static_cast<int>(out.points.size());
+        out.points.emplace_back(v->point().x(), v->point().y());
+      }
+      t[k] = v->info();
     }
     out.triangles.push_back(t);
   }

@@ -415,25 +415,29 @@ struct Builder {
         res.excess.assign(out.x.size(), 0.0);
         bool state_open = false;
         auto check = [&](const core::TriangleMesh& m, double angle) {
-          const Quat q = ring_orientation(0.0, angle);
-          for (size_t i = 0; i < 2 * m.positions.size(); ++i) {
+          // Only the world x and z of a vertex matter: two rows of the rotation, applied once
+          // for both sizes.
+          const Eigen::Matrix3d rot = ring_orientation(0.0, angle).toRotationMatrix();
+          const Vec3 row_x = rot.row(0).transpose(), row_z = rot.row(2).transpose();
+          for (size_t v = 0; v < m.positions.size(); ++v) {
+            const double px = row_x.dot(m.positions[v]), pz = row_z.dot(m.positions[v]);
             // Both ends of the random size: a smaller petal can reach further round the axis.
-            const size_t v = i / 2;
-            const double size = i % 2 ? size_hi : 2.0 - size_hi;
-            const Vec3 w = Vec3(rk, 0, 0) + q * (size * m.positions[v]);
-            // Inside the wedge when the angle from +X is at most `sector` (< 90 degrees):
-            // x >= rho cos(sector), compared squared to spare the root and the arc tangent.
-            if (w.x() >= 0.0 && w.x() * w.x() >= cos2_sector * (w.x() * w.x() + w.z() * w.z())) continue;
-            const double a = std::abs(std::atan2(w.z(), w.x()));
-            if (a <= sector) continue;
-            res.ok = false;
-            if (std::abs(flat.points[v].y()) < 1e-12 * op.length) {  // the vein reaches over the axis
-              res.vein_crosses = true;
-              res.open_crosses = res.open_crosses || state_open;
+            for (const double size : {2.0 - size_hi, size_hi}) {
+              const double wx = rk + size * px, wz = size * pz;
+              // Inside the wedge when the angle from +X is at most `sector` (< 90 degrees):
+              // x >= rho cos(sector), compared squared to spare the root and the arc tangent.
+              if (wx >= 0.0 && wx * wx >= cos2_sector * (wx * wx + wz * wz)) continue;
+              const double a = std::abs(std::atan2(wz, wx));
+              if (a <= sector) continue;
+              res.ok = false;
+              if (std::abs(flat.points[v].y()) < 1e-12 * op.length) {  // the vein reaches over the axis
+                res.vein_crosses = true;
+                res.open_crosses = res.open_crosses || state_open;
+              }
+              const double fx = std::clamp(flat.points[v].x() / op.length, 0.0, 1.0);
+              const size_t bin = static_cast<size_t>(std::lround(fx * (out.x.size() - 1)));
+              res.excess[bin] = std::max(res.excess[bin], a / sector);
             }
-            const double fx = std::clamp(flat.points[v].x() / op.length, 0.0, 1.0);
-            const size_t bin = static_cast<size_t>(std::lround(fx * (out.x.size() - 1)));
-            res.excess[bin] = std::max(res.excess[bin], a / sector);
           }
         };
         const double jitter = core::deg_to_rad(P.num("petals.open_random"));
@@ -466,8 +470,27 @@ struct Builder {
         }
         return f;
       };
+      // The outline is searched on the sheet's outline and vein points alone (sheet_probe),
+      // and meshed once it fits; the mesh is tested again, and if it still leaves its wedge the
+      // search goes on with meshes. A petal narrowed by a try is then its meshed sheet narrowed
+      // across (the same outline to within the blend between stations) while no station has
+      // lost more than half its width; beyond that it is meshed again, as the triangles would
+      // grow too thin.
+      const double mesh_size = P.num("petal.mesh_size") * op.length;
+      bool probing = n >= 2;
+      FlatSheet meshed;
+      std::vector<double> since_meshed;  // the narrowing since, a station
       for (int attempt = 0; attempt < 14; ++attempt) {
-        flat = mesh_sheet(out, op, P.num("petal.mesh_size") * op.length);
+        if (attempt == 13) probing = false;  // the last try is a mesh, whatever it shows
+        if (probing) {
+          flat = sheet_probe(out, op, mesh_size);
+        } else if (since_meshed.empty() || *std::min_element(since_meshed.begin(), since_meshed.end()) < 0.5) {
+          meshed = mesh_sheet(out, op, mesh_size);
+          since_meshed.assign(out.x.size(), 1.0);
+          flat = meshed;
+        } else {
+          flat = narrowed(meshed, out.x, since_meshed);
+        }
         rig = rigging_weights(flat, omega);
         po = PoseParams{};
         po.curl = curl_from_weight(omega, 0.5 * flat.width);
@@ -480,6 +503,11 @@ struct Builder {
         closed = pose_sheet(flat, rig, bud_vein(prof, chord_angle), pc);
         if (n < 2) break;
         const Wedges wd = wedges(open.mesh, closed.mesh, chord_angle);
+        if (wd.ok && probing) {  // the outline fits: the same try again, on its mesh
+          probing = false;
+          --attempt;
+          continue;
+        }
         if (wd.ok) {
           in_wedges = true;
           break;
@@ -496,6 +524,7 @@ struct Builder {
         for (size_t b = 0; b < f.size(); ++b) {
           out.right[b] *= f[b];
           out.left[b] *= f[b];
+          if (!probing) since_meshed[b] *= f[b];
         }
       }
       // Beyond the paper: a circle wider than (0.7 L + base radius) / 1.88 leaves the petal no
@@ -524,13 +553,7 @@ struct Builder {
         PoseParams pc2 = pc;
         pc2.curl = std::max(po.curl, 0.95 / climbable);
         for (int attempt = 0; attempt < 10; ++attempt) {
-          FlatSheet gathered = flat;
-          for (Vec2& q : gathered.points) {
-            const double fx = std::clamp(q.x() / op.length, 0.0, 1.0) * static_cast<double>(gather.size() - 1);
-            const size_t b0 = std::min(static_cast<size_t>(fx), gather.size() - 1), b1 = std::min(b0 + 1, gather.size() - 1);
-            const double t = fx - static_cast<double>(b0);
-            q.y() *= (1.0 - t) * gather[b0] + t * gather[b1];
-          }
+          const FlatSheet gathered = narrowed(flat, out.x, gather);
           double chord2 = 0.0;
           Sheet closed2 = pose_sheet(gathered, rig, bud_vein(prof2, chord2), pc2);
           const Wedges wd = wedges(open.mesh, closed2.mesh, chord2);

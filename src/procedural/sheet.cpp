@@ -129,7 +129,14 @@ SheetOutline sheet_outline(const OutlineParams& p, core::Random& rng) {
   return o;
 }
 
-FlatSheet mesh_sheet(const SheetOutline& o, const OutlineParams& p, double max_edge) {
+namespace {
+/// The sheet's outline polygon (base, right side, tip, left side) and its vein chain, the
+/// input of the mesher.
+struct SheetPolygon {
+  std::vector<Vec2> outline, vein;
+};
+
+SheetPolygon sheet_polygon(const SheetOutline& o, const OutlineParams& p, double max_edge) {
   const double L = o.length;
   if (!(max_edge > 0.0)) throw InputError("sheet: mesh size must be positive");
   // Boundary samples: dense enough for the teeth and for the curvature near the tip.
@@ -173,20 +180,56 @@ FlatSheet mesh_sheet(const SheetOutline& o, const OutlineParams& p, double max_e
   const double vein_end = std::max(0.5 * L, L - 1.2 * max_edge);
   const int nv = std::max(2, static_cast<int>(std::ceil(vein_end / max_edge)) + 1);
   for (int i = 0; i < nv; ++i) vein.emplace_back(vein_end * i / (nv - 1), 0.0);
+  return {std::move(poly), std::move(vein)};
+}
+
+/// The vertices on the vein (Z = 0, within the length), by increasing x.
+std::vector<int> vein_vertices(const std::vector<Vec2>& points, double L) {
+  std::vector<int> vein;
+  for (int i = 0; i < static_cast<int>(points.size()); ++i)
+    if (std::abs(points[i].y()) <= 1e-12 * L && points[i].x() >= -1e-12 && points[i].x() <= L * (1 + 1e-12)) vein.push_back(i);
+  std::sort(vein.begin(), vein.end(), [&](int a, int b) { return points[a].x() < points[b].x(); });
+  return vein;
+}
+}  // namespace
+
+FlatSheet mesh_sheet(const SheetOutline& o, const OutlineParams& p, double max_edge) {
+  const SheetPolygon sp = sheet_polygon(o, p, max_edge);
   core::PlanarMeshOptions mo;
   mo.max_edge = max_edge;
-  const core::PlanarMesh pm = core::mesh_polygon(poly, {vein}, mo);
+  const core::PlanarMesh pm = core::mesh_polygon(sp.outline, {sp.vein}, mo);
   FlatSheet f;
-  f.length = L;
+  f.length = o.length;
   f.width = std::max(o.max_width(), 1e-12);
   f.points = pm.points;
   f.triangles = pm.triangles;
   for (auto& t : f.triangles) std::swap(t[1], t[2]);  // counter-clockwise in (x, z) faces -Y: flip
-  for (int i = 0; i < static_cast<int>(f.points.size()); ++i)
-    if (std::abs(f.points[i].y()) <= 1e-12 * L && f.points[i].x() >= -1e-12 && f.points[i].x() <= L * (1 + 1e-12)) f.vein.push_back(i);
-  std::sort(f.vein.begin(), f.vein.end(), [&](int a, int b) { return f.points[a].x() < f.points[b].x(); });
+  f.vein = vein_vertices(f.points, f.length);
   f.on_boundary = core::boundary_vertices(f.triangles, f.points.size());
   return f;
+}
+
+FlatSheet sheet_probe(const SheetOutline& o, const OutlineParams& p, double max_edge) {
+  const SheetPolygon sp = sheet_polygon(o, p, max_edge);
+  FlatSheet f;
+  f.length = o.length;
+  f.width = std::max(o.max_width(), 1e-12);
+  f.points = sp.outline;
+  f.on_boundary.assign(f.points.size(), true);
+  for (size_t i = 1; i < sp.vein.size(); ++i) {  // the vein's first point is the outline's
+    f.points.push_back(sp.vein[i]);
+    f.on_boundary.push_back(false);
+  }
+  f.vein = vein_vertices(f.points, f.length);
+  return f;
+}
+
+FlatSheet narrowed(const FlatSheet& sheet, const std::vector<double>& x, const std::vector<double>& factor) {
+  if (x.empty() || x.size() != factor.size()) throw InputError("sheet: narrowing needs one factor a station");
+  FlatSheet s = sheet;
+  for (Vec2& q : s.points) q.y() *= interp(x, factor, q.x());
+  s.width *= std::max(*std::max_element(factor.begin(), factor.end()), 1e-12);
+  return s;
 }
 
 Rigging rigging_weights(const FlatSheet& s, double omega) {

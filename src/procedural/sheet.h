@@ -60,6 +60,16 @@ struct FlatSheet {
 
 /// Polygon of the outline (with teeth when asked), meshed with the vein as a constraint.
 FlatSheet mesh_sheet(const SheetOutline& outline, const OutlineParams& p, double max_edge);
+/// The points mesh_sheet starts from (the outline polygon and the vein), without triangles:
+/// posed like a sheet, it shows where the sheet's edge and vein go at a fraction of the cost
+/// of meshing, for searches that end with a real mesh.
+FlatSheet sheet_probe(const SheetOutline& outline, const OutlineParams& p, double max_edge);
+
+/// The sheet narrowed across its vein without meshing it again: each point's z times the
+/// factor at its x, factors given at the outline's stations `x` (linear between, constant
+/// beyond). The vein, the triangles and the boundary stay; the UV width is scaled by the
+/// largest factor.
+FlatSheet narrowed(const FlatSheet& sheet, const std::vector<double>& x, const std::vector<double>& factor);
 
 /// Algorithm 1 of paper 004: for each vertex the three nearest vein vertices and the weights
 /// Distance_i / sum(Distance) * omega (vein vertices get their own index with weight omega).

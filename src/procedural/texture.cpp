@@ -32,10 +32,14 @@ class ValueNoise {
     const double x = u * n_, y = v * n_;
     const int x0 = static_cast<int>(std::floor(x)), y0 = static_cast<int>(std::floor(y));
     const double fx = x - x0, fy = y - y0;
-    auto at = [&](int i, int j) { return v_[static_cast<size_t>(((j % n_) + n_) % n_) * n_ + ((i % n_) + n_) % n_]; };
+    // The lattice wraps around: cells in [0, n) (the usual case) need no division.
+    auto wrap = [&](int i) { return i >= 0 && i < n_ ? i : ((i % n_) + n_) % n_; };
+    const int i0 = wrap(x0), j0 = wrap(y0);
+    const int i1 = i0 + 1 == n_ ? 0 : i0 + 1, j1 = j0 + 1 == n_ ? 0 : j0 + 1;
+    auto at = [&](int i, int j) { return v_[static_cast<size_t>(j) * n_ + i]; };
     const double sx = fx * fx * (3 - 2 * fx), sy = fy * fy * (3 - 2 * fy);
-    const double a = at(x0, y0) + sx * (at(x0 + 1, y0) - at(x0, y0));
-    const double b = at(x0, y0 + 1) + sx * (at(x0 + 1, y0 + 1) - at(x0, y0 + 1));
+    const double a = at(i0, j0) + sx * (at(i1, j0) - at(i0, j0));
+    const double b = at(i0, j1) + sx * (at(i1, j1) - at(i0, j1));
     return a + sy * (b - a);
   }
 
@@ -105,14 +109,6 @@ Pigment::Pigment(const Vec3& color) : c_(color.cwiseMax(0.0).cwiseMin(1.0)) {
 
 Vec3 Pigment::exact_deep(double tau) const {
   return Vec3(std::exp(tau * log_c_[0]), std::exp(tau * log_c_[1]), std::exp(tau * log_c_[2]));
-}
-
-Vec3 Pigment::operator()(double tau) const {
-  if (tau <= 1.0) return (Vec3::Ones() - (Vec3::Ones() - c_) * std::max(tau, 0.0)).cwiseMax(0.0);
-  if (!(tau < kTableEnd)) return exact_deep(tau);  // deeper: c^tau
-  const double f = (tau - 1.0) * (kTableSteps / (kTableEnd - 1.0));
-  const int i = std::min(static_cast<int>(f), kTableSteps - 1);
-  return deep_[i] + (f - i) * (deep_[i + 1] - deep_[i]);
 }
 
 /// Streak paths: shortest paths on the mesh from the root to points spread along the outer
@@ -189,16 +185,34 @@ core::Image petal_texture(const FlatSheet& s, const PetalTextureParams& p, core:
     const double area = (b - a).x() * (c - a).y() - (b - a).y() * (c - a).x();
     if (std::abs(area) < 1e-12) continue;
     const double inv = 1.0 / area;
-    for (int y = y0; y <= y1; ++y)
-      for (int x = x0; x <= x1; ++x) {
-        const Vec2 q(x + 0.5, y + 0.5);
+    const double eps = -0.5 / N;  // a thin overlap closes cracks between triangles
+    // Each barycentric weight is linear along a row, w = c0 + c1 * qx, so the texels of a row
+    // where all three are at least eps form one run; it is found first (a texel wider, for
+    // rounding), and the weights are tested as before only there.
+    const double d1 = (c - a).y() * inv, d2 = -(b - a).y() * inv;
+    const std::array<double, 3> slope{-d1 - d2, d1, d2};
+    for (int y = y0; y <= y1; ++y) {
+      const double qy = y + 0.5;
+      const double e1 = (-a.x() * (c - a).y() - (qy - a.y()) * (c - a).x()) * inv;
+      const double e2 = ((b - a).x() * (qy - a.y()) + a.x() * (b - a).y()) * inv;
+      const std::array<double, 3> at0{1.0 - e1 - e2, e1, e2};  // the weights at qx = 0
+      double lo = x0 + 0.5, hi = x1 + 0.5;
+      for (int k = 0; k < 3; ++k) {
+        if (slope[k] > 0.0) lo = std::max(lo, (eps - at0[k]) / slope[k]);
+        else if (slope[k] < 0.0) hi = std::min(hi, (eps - at0[k]) / slope[k]);
+        else if (at0[k] < eps) hi = lo - 1.0;
+      }
+      if (!(hi >= lo)) continue;
+      const int xa = std::max(x0, static_cast<int>(std::floor(lo - 0.5)) - 1), xb = std::min(x1, static_cast<int>(std::ceil(hi - 0.5)) + 1);
+      for (int x = xa; x <= xb; ++x) {
+        const Vec2 q(x + 0.5, qy);
         const double w1 = ((q - a).x() * (c - a).y() - (q - a).y() * (c - a).x()) * inv;
         const double w2 = ((b - a).x() * (q - a).y() - (b - a).y() * (q - a).x()) * inv;
         const double w0 = 1.0 - w1 - w2;
-        const double eps = -0.5 / N;  // a thin overlap closes cracks between triangles
         if (w0 < eps || w1 < eps || w2 < eps) continue;
         dens[static_cast<size_t>(y) * N + x] = w0 * tau[t[0]] + w1 * tau[t[1]] + w2 * tau[t[2]];
       }
+    }
   }
   // Streaks drawn along their paths (Eq. 6-7): the density goes from tau_s = MaxWeight at the
   // root to tau_e = MinWeight at the streak's end, by the distance from the root in the
@@ -216,19 +230,62 @@ core::Image petal_texture(const FlatSheet& s, const PetalTextureParams& p, core:
     std::vector<Vec2> px(path.size());
     for (size_t j = 0; j < path.size(); ++j) px[j] = to_px(path[j]);
     const std::vector<size_t> kept = simplify_path(px, 0.2);
+    // Segments are short beside the streak's reach, so a texel is near several. At a joint
+    // that bends by less than 90 degrees the bisector splits the texels between the two
+    // segments: on the inner side each texel is nearer the segment on its side, on the outer
+    // side both reach it at the joint, so each texel is drawn once with the same profile
+    // (within reach of a path that bends less sharply than the reach). Sharper joints leave
+    // both segments their caps.
+    std::vector<Vec2> bisector(kept.size(), Vec2::Zero());  // zero: no split at this joint
+    for (size_t j = 1; j + 1 < kept.size(); ++j) {
+      const Vec2 in = px[kept[j]] - px[kept[j - 1]], out_dir = px[kept[j + 1]] - px[kept[j]];
+      if (in.norm() < 1e-12 || out_dir.norm() < 1e-12) continue;
+      const Vec2 u_in = in.normalized(), u_out = out_dir.normalized();
+      if (u_in.dot(u_out) > 0.0) bisector[j] = u_in + u_out;
+    }
+    // Keeps the texels of row qy with (q - p0) . m >= 0, a texel wider for rounding; false if
+    // none. The exact test is made texel by texel.
+    auto ahead = [](const Vec2& p0, const Vec2& m, double qy, int& lo, int& hi) {
+      const double along = (qy - p0.y()) * m.y();
+      if (std::abs(m.x()) > 1e-12) {
+        const double edge = std::clamp(p0.x() - along / m.x() - 0.5, lo - 1.0, hi + 1.0);
+        if (m.x() > 0.0) lo = std::max(lo, static_cast<int>(std::floor(edge)));
+        else hi = std::min(hi, static_cast<int>(std::ceil(edge)));
+        return lo <= hi;
+      }
+      return along >= 0.0;
+    };
     for (size_t j = 1; j < kept.size(); ++j) {
       const size_t i0 = kept[j - 1], i1 = kept[j];
       const Vec2 a = px[i0], b = px[i1], ab = b - a;
-      const double ab2 = std::max(ab.squaredNorm(), 1e-300);
+      const Vec2 ma = bisector[j - 1], mb = bisector[j];
+      const bool split_a = ma.x() != 0.0 || ma.y() != 0.0, split_b = mb.x() != 0.0 || mb.y() != 0.0;
+      const double inv_ab2 = 1.0 / std::max(ab.squaredNorm(), 1e-300);
       const double ta = std::min(1.0, (path[i0] - ps).norm() / span), tb = std::min(1.0, (path[i1] - ps).norm() / span);
       const int x0 = std::max(0, static_cast<int>(std::floor(std::min(a.x(), b.x()) - reach)));
       const int x1 = std::min(N - 1, static_cast<int>(std::ceil(std::max(a.x(), b.x()) + reach)));
       const int y0 = std::max(0, static_cast<int>(std::floor(std::min(a.y(), b.y()) - reach)));
       const int y1 = std::min(N - 1, static_cast<int>(std::ceil(std::max(a.y(), b.y()) + reach)));
-      for (int y = y0; y <= y1; ++y)
-        for (int x = x0; x <= x1; ++x) {
-          const Vec2 q(x + 0.5, y + 0.5);
-          const double f = std::clamp((q - a).dot(ab) / ab2, 0.0, 1.0);
+      for (int y = y0; y <= y1; ++y) {
+        // Only texels within reach of the part of the segment within reach of the row.
+        const double qy = y + 0.5;
+        double t0 = 0.0, t1 = 1.0;
+        if (std::abs(ab.y()) > 1e-12) {
+          const double s0 = (qy - reach - a.y()) / ab.y(), s1 = (qy + reach - a.y()) / ab.y();
+          t0 = std::max(0.0, std::min(s0, s1));
+          t1 = std::min(1.0, std::max(s0, s1));
+          if (t0 > t1) continue;
+        }
+        const double xa = a.x() + t0 * ab.x(), xb = a.x() + t1 * ab.x();
+        int lo = std::max(x0, static_cast<int>(std::floor(std::min(xa, xb) - reach)) - 1);
+        int hi = std::min(x1, static_cast<int>(std::ceil(std::max(xa, xb) + reach)) + 1);
+        if (split_a && !ahead(a, ma, qy, lo, hi)) continue;
+        if (split_b && !ahead(b, -mb, qy, lo, hi)) continue;
+        for (int x = lo; x <= hi; ++x) {
+          const Vec2 q(x + 0.5, qy);
+          if (split_a && (q - a).dot(ma) < 0.0) continue;   // the segment before draws it
+          if (split_b && (q - b).dot(mb) >= 0.0) continue;  // the segment after draws it
+          const double f = std::clamp((q - a).dot(ab) * inv_ab2, 0.0, 1.0);
           const double d2 = (q - (a + f * ab)).squaredNorm() * inv_s2;
           if (d2 >= GaussTable::kRange) continue;
           const double t = p.max_weight + (ta + f * (tb - ta)) * (p.min_weight - p.max_weight) - 1.0;
@@ -236,19 +293,21 @@ core::Image petal_texture(const FlatSheet& s, const PetalTextureParams& p, core:
           double& cell = streak[static_cast<size_t>(y) * N + x];
           if (std::abs(v) > std::abs(cell)) cell = v;
         }
+      }
     }
   }
   core::Image img(N, N);
   const Pigment pig(p.color);
-  for (int y = 0; y < N; ++y)
+  for (int y = 0; y < N; ++y) {
+    const double x01 = 1.0 - (y + 0.5) / N;
+    const double r = p.root_mix * (1.0 - smoothstep(0.3 * p.root_width, p.root_width, x01));
     for (int x = 0; x < N; ++x) {
       const size_t i = static_cast<size_t>(y) * N + x;
-      const double x01 = 1.0 - (y + 0.5) / N;
       Vec3 c = pig(dens[i] * (1.0 + streak[i]));
-      const double r = p.root_mix * (1.0 - smoothstep(0.3 * p.root_width, p.root_width, x01));
       c = (1.0 - r) * c + r * p.root_color;
       img.set_linear(x, y, c);
     }
+  }
   if (dens.size() > 256u * 256u) {
     dens = {};
     streak = {};
@@ -266,35 +325,57 @@ core::Image leaf_texture(const SheetOutline& o, const LeafTextureParams& p, core
   std::vector<double> starts;
   for (int i = 0; i < p.vein_num; ++i) starts.push_back((0.08 + 0.8 * (i + 0.5) / p.vein_num) * L);
   const double slope = std::tan(core::deg_to_rad(50.0)), sin_slope = std::sin(core::deg_to_rad(50.0));
+  const double vw = p.vein_width * half;
+  // What depends on the row alone is worked out once a row: the edges, the colour-change
+  // curves, and where each side vein crosses the row and how wide it is there, a side each.
+  struct SideVein {
+    double expect;      // the vein's distance from the midrib on this row
+    double inv_w[2];    // 1 / its half-profile width, right and left
+    bool within[2];     // inside the outline on that side
+  };
+  std::vector<SideVein> veins;
   for (int y = 0; y < N; ++y) {
     const double x = (1.0 - (y + 0.5) / N) * L;
     const double wr = o.right_at(x), wl = o.left_at(x);
+    double curves = 1.0;
+    for (int c = 0; c < p.curve_num; ++c) {
+      const double at = (c + 1.0) / (p.curve_num + 1.0) * L;
+      const double e = (x - at) / (0.12 * L);
+      curves *= 1.0 + (p.curve_weight - 1.0) * std::exp(-e * e);
+    }
+    const double inv_mid = 1.0 / (vw * (1.2 - 0.7 * x / L));  // the midrib tapers to the tip
+    // Side veins: z = (x - x0) / slope ... in the leaf's plane, curving toward the edge; the
+    // ones that have not left the midrib yet (x < x0) are not on this row.
+    veins.clear();
+    for (double x0 : starts) {
+      const double along = x - x0;
+      if (along < 0) continue;
+      SideVein sv;
+      sv.expect = along / slope * (1.0 + 0.6 * along / L);
+      for (int side = 0; side < 2; ++side) {
+        const double w = side == 0 ? wr : wl;
+        sv.within[side] = sv.expect <= w;
+        sv.inv_w[side] = sin_slope / (0.6 * vw * (1.0 - 0.7 * sv.expect / std::max(w, 1e-12)));
+      }
+      veins.push_back(sv);
+    }
     for (int px = 0; px < N; ++px) {
       const double z = ((px + 0.5) / N - 0.5) * W;
-      const double w = z >= 0 ? wr : wl;
+      const int side = z >= 0 ? 0 : 1;
+      const double w = side == 0 ? wr : wl;
       const double az = std::abs(z);
-      const double vw = p.vein_width * half;
-      // Midrib, tapering to the tip.
-      const double mz = az / (vw * (1.2 - 0.7 * x / L));
+      const double mz = az * inv_mid;
       double vein = mz < 4.0 ? std::exp(-mz * mz) : 0.0;
-      for (double x0 : starts) {
-        if (az > w) break;  // beyond the edge no texel is seen
-        // Side vein: z = (x - x0) * slope ... in the leaf's plane, curving toward the edge.
-        const double along = x - x0;
-        if (along < 0) continue;
-        const double expect = along / slope * (1.0 + 0.6 * along / L);
-        if (expect > w) continue;
-        const double d = std::abs(az - expect) * sin_slope / (0.6 * vw * (1.0 - 0.7 * expect / std::max(w, 1e-12)));
-        if (d < 4.0) vein = std::max(vein, 0.8 * std::exp(-d * d));
-      }
+      if (az <= w)  // beyond the edge no texel is seen
+        for (const SideVein& sv : veins) {
+          if (!sv.within[side]) continue;
+          const double d = std::abs(az - sv.expect) * sv.inv_w[side];
+          if (d < 4.0) vein = std::max(vein, 0.8 * std::exp(-d * d));
+        }
       double tau = 1.0 + (p.vein_weight - 1.0) * vein;
       const double to_edge = std::max(0.0, w - az);
       tau *= 1.0 + (p.contour_weight - 1.0) * (1.0 - smoothstep(0.0, std::max(1e-9, p.contour_width * half), to_edge));
-      for (int c = 0; c < p.curve_num; ++c) {
-        const double at = (c + 1.0) / (p.curve_num + 1.0) * L;
-        const double e = (x - at) / (0.12 * L);
-        tau *= 1.0 + (p.curve_weight - 1.0) * std::exp(-e * e);
-      }
+      tau *= curves;
       tau *= 1.0 + p.weight_random * noise((px + 0.5) / N, (y + 0.5) / N);
       img.set_linear(px, y, pig(tau));
     }

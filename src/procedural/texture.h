@@ -3,6 +3,7 @@
 /// petal (streaks along shortest paths from the root, Eq. 6-7; contour, root and colour-change
 /// curves; randomness), leaf veins (Fig. 14), and disturbed plain colours for the receptacle
 /// and stamens; each baked into a PNG-ready image mapped by the organ's UVs.
+#include <algorithm>
 #include <vector>
 
 #include "core/image.h"
@@ -42,7 +43,13 @@ struct LeafTextureParams {  ///< paper 004 Table 8
 class Pigment {
  public:
   explicit Pigment(const core::Vec3& color);
-  core::Vec3 operator()(double tau) const;
+  core::Vec3 operator()(double tau) const {
+    if (tau <= 1.0) return (core::Vec3::Ones() - (core::Vec3::Ones() - c_) * std::max(tau, 0.0)).cwiseMax(0.0);
+    if (!(tau < kTableEnd)) return exact_deep(tau);  // deeper: c^tau
+    const double f = (tau - 1.0) * (kTableSteps / (kTableEnd - 1.0));
+    const int i = std::min(static_cast<int>(f), kTableSteps - 1);
+    return deep_[i] + (f - i) * (deep_[i + 1] - deep_[i]);
+  }
 
  private:
   static constexpr int kTableSteps = 1024;
