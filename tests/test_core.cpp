@@ -201,6 +201,14 @@ TEST(BSpline, SurfaceEvaluatesPlaneAndTessellates) {
   // Mesh winding agrees with the surface normal.
   EXPECT_GT(m.triangle_normal(0).dot(s.normal(0.05, 0.05)), 0.99);
   EXPECT_TRUE(m.uvs.back().isApprox(Vec2(1, 1)));
+  // Degrees are 1-7 in both directions, as for curves.
+  std::vector<Vec3> big(81, Vec3::Zero());
+  EXPECT_THROW(BSplineSurface(big, 9, 9, KnotType::Clamped, KnotType::Clamped, 8, 3), InputError);
+  EXPECT_THROW(BSplineSurface(big, 9, 9, KnotType::Clamped, KnotType::Clamped, 3, 0), InputError);
+  EXPECT_NO_THROW(BSplineSurface(big, 9, 9, KnotType::Clamped, KnotType::Clamped, 7, 7));
+  // A degree-7 curve: the basis sums to one (a curve of one repeated point is that point).
+  const BSplineCurve seventh(std::vector<Vec3>(10, Vec3(1, -2, 3)), KnotType::Clamped, 7);
+  for (double t : {0.0, 0.21, 0.5, 0.93, 1.0}) EXPECT_LT((seventh.evaluate(t) - Vec3(1, -2, 3)).norm(), 1e-12) << t;
 }
 
 TEST(BSpline, SurfaceClosedInOneDirectionIsATube) {

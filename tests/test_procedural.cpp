@@ -105,6 +105,85 @@ TEST(Texture, PigmentPalesBelowOneAndDeepensAsAPowerAbove) {
   }
 }
 
+TEST(Texture, StreaksDeepenTheColourAllAlongTheirPaths) {
+  // The same texture twice, the streaks weighed 1.1-1.2 and then 1 (no effect): every texel a
+  // path crosses must be deeper in the first, so no stretch of a streak is left undrawn (the
+  // segments of a path share its texels at their joints).
+  const OutlineParams op = petal_outline();
+  core::Random r(5);
+  const SheetOutline o = sheet_outline(op, r);
+  const FlatSheet f = mesh_sheet(o, op, 0.08 * op.length);
+  PetalTextureParams with;
+  with.max_weight = 1.2;
+  with.min_weight = 1.1;
+  with.streak_num = 9;
+  with.size = 256;
+  PetalTextureParams without = with;
+  without.max_weight = without.min_weight = 1.0;
+  core::Random ra(9), rb(9), rp(9);
+  const core::Image a = petal_texture(f, with, ra), b = petal_texture(f, without, rb);
+  petal_density(f, with, rp);  // the paths come next from the same draws
+  const auto paths = streak_paths(f, with, rp);
+  ASSERT_EQ(paths.size(), 9u);
+  const int N = with.size;
+  int checked = 0;
+  for (const auto& path : paths)
+    for (size_t j = 1; j < path.size(); ++j)
+      for (double t = 0.0; t < 1.0; t += 0.05) {
+        const core::Vec2 q = (1.0 - t) * path[j - 1] + t * path[j];
+        const int x = static_cast<int>((q.y() / f.width + 0.5) * N), y = static_cast<int>((1.0 - q.x() / f.length) * N);
+        if (x < 0 || y < 0 || x >= N || y >= N) continue;
+        const uint8_t *pa = a.pixel(x, y), *pb = b.pixel(x, y);
+        // The pigment's green and blue fall as the density rises above 1.
+        EXPECT_LT(pa[1] + pa[2], pb[1] + pb[2]) << "texel " << x << ", " << y;
+        ++checked;
+      }
+  EXPECT_GT(checked, 2000);
+}
+
+TEST(Sheet, NarrowedSheetKeepsItsMeshAndScalesAcrossTheVein) {
+  const OutlineParams op = petal_outline();
+  core::Random r(3);
+  const SheetOutline o = sheet_outline(op, r);
+  const FlatSheet f = mesh_sheet(o, op, 0.08 * op.length);
+  std::vector<double> factor(o.x.size());
+  for (size_t i = 0; i < factor.size(); ++i) factor[i] = 0.6 + 0.4 * o.x[i] / op.length;  // 0.6 at the base, 1 at the tip
+  const FlatSheet n = narrowed(f, o.x, factor);
+  ASSERT_EQ(n.points.size(), f.points.size());
+  EXPECT_EQ(n.triangles, f.triangles);
+  EXPECT_EQ(n.vein, f.vein);
+  for (size_t i = 0; i < f.points.size(); ++i) {
+    EXPECT_EQ(n.points[i].x(), f.points[i].x());
+    EXPECT_NEAR(n.points[i].y(), f.points[i].y() * (0.6 + 0.4 * std::clamp(f.points[i].x() / op.length, 0.0, 1.0)), 1e-12 * op.length);
+  }
+  EXPECT_NEAR(n.width, f.width, 1e-15);  // the largest factor is 1
+  EXPECT_THROW(narrowed(f, o.x, {1.0}), InputError);
+}
+
+TEST(Sheet, ProbeIsTheOutlineAndVeinTheMeshStartsFrom) {
+  const OutlineParams op = petal_outline();
+  core::Random r(4);
+  const SheetOutline o = sheet_outline(op, r);
+  const double h = 0.08 * op.length;
+  const FlatSheet f = mesh_sheet(o, op, h), probe = sheet_probe(o, op, h);
+  EXPECT_TRUE(probe.triangles.empty());
+  EXPECT_LT(probe.points.size(), f.points.size());
+  // Every probe point is a vertex of the mesh; its boundary points are the mesh's boundary.
+  for (size_t i = 0; i < probe.points.size(); ++i) {
+    double nearest = 1e9;
+    size_t at = 0;
+    for (size_t j = 0; j < f.points.size(); ++j)
+      if ((f.points[j] - probe.points[i]).norm() < nearest) nearest = (f.points[j] - probe.points[i]).norm(), at = j;
+    EXPECT_LT(nearest, 1e-12 * op.length) << i;
+    if (probe.on_boundary[i]) EXPECT_TRUE(f.on_boundary[at]) << i;
+  }
+  // The vein from base to tip.
+  ASSERT_GE(probe.vein.size(), 3u);
+  EXPECT_NEAR(probe.points[probe.vein.front()].x(), 0.0, 1e-15);
+  EXPECT_NEAR(probe.points[probe.vein.back()].x(), op.length, 1e-12);
+  for (size_t j = 1; j < probe.vein.size(); ++j) EXPECT_GT(probe.points[probe.vein[j]].x(), probe.points[probe.vein[j - 1]].x());
+}
+
 TEST(Sheet, SerratedLeafHasTeethOnItsOutline) {
   OutlineParams p = petal_outline();
   core::Random r1(3), r2(3);

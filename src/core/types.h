@@ -24,6 +24,17 @@ inline double smoothstep(double e0, double e1, double x) {
   return t * t * (3 - 2 * t);
 }
 
+/// Floor and ceiling as int, inline: built for the baseline x86-64, std::floor is a call into
+/// the maths library, which costs more than the rest of a texel's work. For |x| below 2^31.
+inline int floor_int(double x) {
+  const int i = static_cast<int>(x);
+  return i > x ? i - 1 : i;
+}
+inline int ceil_int(double x) {
+  const int i = static_cast<int>(x);
+  return i < x ? i + 1 : i;
+}
+
 /// True when every component is finite (no NaN, no infinity).
 template <typename Derived>
 bool all_finite(const Eigen::MatrixBase<Derived>& v) {

@@ -2,3 +2,8 @@ anthesis_module(procedural
   SOURCES params.cpp presets.cpp sheet.cpp shaft.cpp texture.cpp assembly.cpp garden.cpp
   PUBLIC anthesis::flower
   PRIVATE nlohmann_json::nlohmann_json TBB::tbb)
+# draw_streak_row is built for AVX2 and for the baseline (target_clones): without contraction
+# both round alike, so a seed gives the same texture bytes on every processor. Without trapping
+# maths (no code here reads floating-point exceptions) its selects run on whole vectors; the
+# values are the same.
+set_source_files_properties(texture.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off;-fno-trapping-math")

@@ -30,7 +30,7 @@ class ValueNoise {
   }
   double operator()(double u, double v) const {
     const double x = u * n_, y = v * n_;
-    const int x0 = static_cast<int>(std::floor(x)), y0 = static_cast<int>(std::floor(y));
+    const int x0 = core::floor_int(x), y0 = core::floor_int(y);
     const double fx = x - x0, fy = y - y0;
     // The lattice wraps around: cells in [0, n) (the usual case) need no division.
     auto wrap = [&](int i) { return i >= 0 && i < n_ ? i : ((i % n_) + n_) % n_; };
@@ -82,20 +82,79 @@ std::vector<size_t> simplify_path(const std::vector<Vec2>& p, double tol) {
 class GaussTable {
  public:
   static constexpr double kRange = 6.25;  // (2.5 sigma)^2
+  static constexpr int kSize = 256;
   GaussTable() {
     for (int i = 0; i <= kSize; ++i) v_[i] = std::exp(-0.5 * kRange * i / kSize);
   }
-  double operator()(double x) const {
-    const double f = x * (kSize / kRange);
-    const int i = std::min(static_cast<int>(f), kSize - 1);
-    return v_[i] + (f - i) * (v_[i + 1] - v_[i]);
-  }
+  const double* data() const { return v_.data(); }
 
  private:
-  static constexpr int kSize = 256;
   std::array<double, kSize + 1> v_{};
 };
 
+/// What one row of one streak segment needs, every term linear in the texel's x.
+struct StreakRow {
+  double ax, qy_ay;            // a.x and the row's height over a
+  double abx, aby, inv_ab2;    // the segment a -> b
+  double own_a0, own_ax;       // texel drawn when own_a0 + own_ax qx >= 0 (the joint at a)
+  double own_b0, own_bx;       // and own_b0 + own_bx qx < 0 (the joint at b)
+  double t0, dt;               // the profile at the nearest point f: t0 + f dt
+  double inv_s2;
+};
+
+// Texels lo..hi of a row: each takes, where the segment owns it and is within reach, the
+// profile times the Gaussian of its distance, if that is stronger than what the row holds.
+// Built for AVX2 and for the baseline (target_clones), four texels a step where the
+// processor allows; texture.cpp is compiled without contraction, so both give the same bits.
+__attribute__((target_clones("arch=x86-64-v3", "default")))
+void draw_streak_row(double* __restrict row, int lo, int hi, const StreakRow& r, const double* __restrict gauss) {
+  constexpr double kRange = GaussTable::kRange;
+  constexpr int kSize = GaussTable::kSize;
+  for (int x = lo; x <= hi; ++x) {
+    const double qx = x + 0.5, px = qx - r.ax;
+    const double own_a = r.own_a0 + r.own_ax * qx, own_b = r.own_b0 + r.own_bx * qx;
+    const double f = std::min(std::max((px * r.abx + r.qy_ay * r.aby) * r.inv_ab2, 0.0), 1.0);
+    const double dx = px - f * r.abx, dy = r.qy_ay - f * r.aby;
+    const double d2 = (dx * dx + dy * dy) * r.inv_s2;
+    const double gi = std::min(d2, kRange) * (kSize / kRange);
+    const int i = std::min(static_cast<int>(gi), kSize - 1);
+    const double g = gauss[i] + (gi - i) * (gauss[i + 1] - gauss[i]);
+    const bool drawn = (own_a >= 0.0) & (own_b < 0.0) & (d2 < kRange);
+    const double v = (r.t0 + f * r.dt) * g * (drawn ? 1.0 : 0.0);
+    const double held = row[x];
+    row[x] = std::abs(v) > std::abs(held) ? v : held;
+  }
+}
+
+
+/// The sRGB bytes of a pigment at 2048 densities spread over [lo, hi], for textures whose
+/// texels all take the pigment's colour as it is: a texel's colour is then one lookup. The
+/// nearest of the densities is within (hi - lo) / 4096 of the texel's, which moves a byte by
+/// well under a tenth for densities spread over less than 1; NaN and densities outside the
+/// range take the exact colour.
+class PigmentBytes {
+ public:
+  PigmentBytes(const Pigment& pig, double lo, double hi) : pig_(pig), lo_(lo), hi_(hi) {
+    scale_ = hi > lo ? (kSize - 1) / (hi - lo) : 0.0;
+    core::Image row(kSize, 1);
+    for (int i = 0; i < kSize; ++i) row.set_linear(i, 0, pig(lo + (hi > lo ? (hi - lo) * i / (kSize - 1) : 0.0)));
+    bytes_ = std::move(row.rgba);
+  }
+  void put(core::Image& img, int x, int y, double tau) const {
+    if (!(tau >= lo_ && tau <= hi_)) {
+      img.set_linear(x, y, pig_(tau));
+      return;
+    }
+    const uint8_t* b = &bytes_[static_cast<size_t>((tau - lo_) * scale_ + 0.5) * 4];
+    std::copy(b, b + 4, img.pixel(x, y));
+  }
+
+ private:
+  static constexpr int kSize = 2048;
+  const Pigment& pig_;
+  double lo_, hi_, scale_;
+  std::vector<uint8_t> bytes_;
+};
 
 }  // namespace
 
@@ -178,19 +237,22 @@ core::Image petal_texture(const FlatSheet& s, const PetalTextureParams& p, core:
   for (size_t i = 0; i < s.points.size(); ++i) uv[i] = to_px(s.points[i]);
   for (const auto& t : s.triangles) {
     const Vec2 &a = uv[t[0]], &b = uv[t[1]], &c = uv[t[2]];
-    const int x0 = std::max(0, static_cast<int>(std::floor(std::min({a.x(), b.x(), c.x()}))));
-    const int x1 = std::min(N - 1, static_cast<int>(std::ceil(std::max({a.x(), b.x(), c.x()}))));
-    const int y0 = std::max(0, static_cast<int>(std::floor(std::min({a.y(), b.y(), c.y()}))));
-    const int y1 = std::min(N - 1, static_cast<int>(std::ceil(std::max({a.y(), b.y(), c.y()}))));
+    const int x0 = std::max(0, core::floor_int(std::min({a.x(), b.x(), c.x()})));
+    const int x1 = std::min(N - 1, core::ceil_int(std::max({a.x(), b.x(), c.x()})));
+    const int y0 = std::max(0, core::floor_int(std::min({a.y(), b.y(), c.y()})));
+    const int y1 = std::min(N - 1, core::ceil_int(std::max({a.y(), b.y(), c.y()})));
     const double area = (b - a).x() * (c - a).y() - (b - a).y() * (c - a).x();
     if (std::abs(area) < 1e-12) continue;
     const double inv = 1.0 / area;
     const double eps = -0.5 / N;  // a thin overlap closes cracks between triangles
     // Each barycentric weight is linear along a row, w = c0 + c1 * qx, so the texels of a row
-    // where all three are at least eps form one run; it is found first (a texel wider, for
-    // rounding), and the weights are tested as before only there.
+    // where all three are at least eps form one run, found from the three bounds; along it
+    // the density is linear too.
     const double d1 = (c - a).y() * inv, d2 = -(b - a).y() * inv;
     const std::array<double, 3> slope{-d1 - d2, d1, d2};
+    std::array<double, 3> inv_slope{};
+    for (int k = 0; k < 3; ++k) inv_slope[k] = slope[k] != 0.0 ? 1.0 / slope[k] : 0.0;
+    const double t0 = tau[t[0]], dt1 = tau[t[1]] - t0, dt2 = tau[t[2]] - t0;
     for (int y = y0; y <= y1; ++y) {
       const double qy = y + 0.5;
       const double e1 = (-a.x() * (c - a).y() - (qy - a.y()) * (c - a).x()) * inv;
@@ -198,19 +260,16 @@ core::Image petal_texture(const FlatSheet& s, const PetalTextureParams& p, core:
       const std::array<double, 3> at0{1.0 - e1 - e2, e1, e2};  // the weights at qx = 0
       double lo = x0 + 0.5, hi = x1 + 0.5;
       for (int k = 0; k < 3; ++k) {
-        if (slope[k] > 0.0) lo = std::max(lo, (eps - at0[k]) / slope[k]);
-        else if (slope[k] < 0.0) hi = std::min(hi, (eps - at0[k]) / slope[k]);
+        if (slope[k] > 0.0) lo = std::max(lo, (eps - at0[k]) * inv_slope[k]);
+        else if (slope[k] < 0.0) hi = std::min(hi, (eps - at0[k]) * inv_slope[k]);
         else if (at0[k] < eps) hi = lo - 1.0;
       }
       if (!(hi >= lo)) continue;
-      const int xa = std::max(x0, static_cast<int>(std::floor(lo - 0.5)) - 1), xb = std::min(x1, static_cast<int>(std::ceil(hi - 0.5)) + 1);
+      const int xa = std::max(x0, core::ceil_int(lo - 0.5)), xb = std::min(x1, core::floor_int(hi - 0.5));
+      double* row = &dens[static_cast<size_t>(y) * N];
       for (int x = xa; x <= xb; ++x) {
-        const Vec2 q(x + 0.5, qy);
-        const double w1 = ((q - a).x() * (c - a).y() - (q - a).y() * (c - a).x()) * inv;
-        const double w2 = ((b - a).x() * (q - a).y() - (b - a).y() * (q - a).x()) * inv;
-        const double w0 = 1.0 - w1 - w2;
-        if (w0 < eps || w1 < eps || w2 < eps) continue;
-        dens[static_cast<size_t>(y) * N + x] = w0 * tau[t[0]] + w1 * tau[t[1]] + w2 * tau[t[2]];
+        const double qx = x + 0.5;
+        row[x] = t0 + (e1 + d1 * qx) * dt1 + (e2 + d2 * qx) * dt2;
       }
     }
   }
@@ -249,8 +308,8 @@ core::Image petal_texture(const FlatSheet& s, const PetalTextureParams& p, core:
       const double along = (qy - p0.y()) * m.y();
       if (std::abs(m.x()) > 1e-12) {
         const double edge = std::clamp(p0.x() - along / m.x() - 0.5, lo - 1.0, hi + 1.0);
-        if (m.x() > 0.0) lo = std::max(lo, static_cast<int>(std::floor(edge)));
-        else hi = std::min(hi, static_cast<int>(std::ceil(edge)));
+        if (m.x() > 0.0) lo = std::max(lo, core::floor_int(edge));
+        else hi = std::min(hi, core::ceil_int(edge));
         return lo <= hi;
       }
       return along >= 0.0;
@@ -262,10 +321,10 @@ core::Image petal_texture(const FlatSheet& s, const PetalTextureParams& p, core:
       const bool split_a = ma.x() != 0.0 || ma.y() != 0.0, split_b = mb.x() != 0.0 || mb.y() != 0.0;
       const double inv_ab2 = 1.0 / std::max(ab.squaredNorm(), 1e-300);
       const double ta = std::min(1.0, (path[i0] - ps).norm() / span), tb = std::min(1.0, (path[i1] - ps).norm() / span);
-      const int x0 = std::max(0, static_cast<int>(std::floor(std::min(a.x(), b.x()) - reach)));
-      const int x1 = std::min(N - 1, static_cast<int>(std::ceil(std::max(a.x(), b.x()) + reach)));
-      const int y0 = std::max(0, static_cast<int>(std::floor(std::min(a.y(), b.y()) - reach)));
-      const int y1 = std::min(N - 1, static_cast<int>(std::ceil(std::max(a.y(), b.y()) + reach)));
+      const int x0 = std::max(0, core::floor_int(std::min(a.x(), b.x()) - reach));
+      const int x1 = std::min(N - 1, core::ceil_int(std::max(a.x(), b.x()) + reach));
+      const int y0 = std::max(0, core::floor_int(std::min(a.y(), b.y()) - reach));
+      const int y1 = std::min(N - 1, core::ceil_int(std::max(a.y(), b.y()) + reach));
       for (int y = y0; y <= y1; ++y) {
         // Only texels within reach of the part of the segment within reach of the row.
         const double qy = y + 0.5;
@@ -277,36 +336,49 @@ core::Image petal_texture(const FlatSheet& s, const PetalTextureParams& p, core:
           if (t0 > t1) continue;
         }
         const double xa = a.x() + t0 * ab.x(), xb = a.x() + t1 * ab.x();
-        int lo = std::max(x0, static_cast<int>(std::floor(std::min(xa, xb) - reach)) - 1);
-        int hi = std::min(x1, static_cast<int>(std::ceil(std::max(xa, xb) + reach)) + 1);
+        int lo = std::max(x0, core::floor_int(std::min(xa, xb) - reach) - 1);
+        int hi = std::min(x1, core::ceil_int(std::max(xa, xb) + reach) + 1);
         if (split_a && !ahead(a, ma, qy, lo, hi)) continue;
         if (split_b && !ahead(b, -mb, qy, lo, hi)) continue;
-        for (int x = lo; x <= hi; ++x) {
-          const Vec2 q(x + 0.5, qy);
-          if (split_a && (q - a).dot(ma) < 0.0) continue;   // the segment before draws it
-          if (split_b && (q - b).dot(mb) >= 0.0) continue;  // the segment after draws it
-          const double f = std::clamp((q - a).dot(ab) * inv_ab2, 0.0, 1.0);
-          const double d2 = (q - (a + f * ab)).squaredNorm() * inv_s2;
-          if (d2 >= GaussTable::kRange) continue;
-          const double t = p.max_weight + (ta + f * (tb - ta)) * (p.min_weight - p.max_weight) - 1.0;
-          const double v = t * gauss(d2);
-          double& cell = streak[static_cast<size_t>(y) * N + x];
-          if (std::abs(v) > std::abs(cell)) cell = v;
-        }
+        StreakRow sr;
+        sr.ax = a.x();
+        sr.qy_ay = qy - a.y();
+        sr.abx = ab.x();
+        sr.aby = ab.y();
+        sr.inv_ab2 = inv_ab2;
+        // (q - a) . ma and (q - b) . mb as c0 + c1 qx; the segment after computes its own
+        // (q - b) . mb the same way, so each texel goes to exactly one of the two.
+        sr.own_a0 = split_a ? -a.x() * ma.x() + (qy - a.y()) * ma.y() : 1.0;
+        sr.own_ax = split_a ? ma.x() : 0.0;
+        sr.own_b0 = split_b ? -b.x() * mb.x() + (qy - b.y()) * mb.y() : -1.0;
+        sr.own_bx = split_b ? mb.x() : 0.0;
+        sr.t0 = p.max_weight + ta * (p.min_weight - p.max_weight) - 1.0;
+        sr.dt = (tb - ta) * (p.min_weight - p.max_weight);
+        sr.inv_s2 = inv_s2;
+        draw_streak_row(&streak[static_cast<size_t>(y) * N], lo, hi, sr, gauss.data());
       }
     }
   }
   core::Image img(N, N);
   const Pigment pig(p.color);
+  // Rows clear of the root take the pigment's colour as it is (a lookup); rows near the root
+  // blend it with the root colour.
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (size_t i = 0; i < dens.size(); ++i) {
+    dens[i] *= 1.0 + streak[i];
+    lo = std::min(lo, dens[i]);
+    hi = std::max(hi, dens[i]);
+  }
+  const PigmentBytes bytes(pig, lo, std::min(hi, lo + 1.0));
   for (int y = 0; y < N; ++y) {
     const double x01 = 1.0 - (y + 0.5) / N;
     const double r = p.root_mix * (1.0 - smoothstep(0.3 * p.root_width, p.root_width, x01));
-    for (int x = 0; x < N; ++x) {
-      const size_t i = static_cast<size_t>(y) * N + x;
-      Vec3 c = pig(dens[i] * (1.0 + streak[i]));
-      c = (1.0 - r) * c + r * p.root_color;
-      img.set_linear(x, y, c);
+    const double* tau_row = &dens[static_cast<size_t>(y) * N];
+    if (r == 0.0) {
+      for (int x = 0; x < N; ++x) bytes.put(img, x, y, tau_row[x]);
+      continue;
     }
+    for (int x = 0; x < N; ++x) img.set_linear(x, y, (1.0 - r) * pig(tau_row[x]) + r * p.root_color);
   }
   if (dens.size() > 256u * 256u) {
     dens = {};
@@ -334,6 +406,8 @@ core::Image leaf_texture(const SheetOutline& o, const LeafTextureParams& p, core
     bool within[2];     // inside the outline on that side
   };
   std::vector<SideVein> veins;
+  thread_local std::vector<double> taus;  // kept between calls, as the petal's fields
+  taus.resize(static_cast<size_t>(N) * N);
   for (int y = 0; y < N; ++y) {
     const double x = (1.0 - (y + 0.5) / N) * L;
     const double wr = o.right_at(x), wl = o.left_at(x);
@@ -377,9 +451,14 @@ core::Image leaf_texture(const SheetOutline& o, const LeafTextureParams& p, core
       tau *= 1.0 + (p.contour_weight - 1.0) * (1.0 - smoothstep(0.0, std::max(1e-9, p.contour_width * half), to_edge));
       tau *= curves;
       tau *= 1.0 + p.weight_random * noise((px + 0.5) / N, (y + 0.5) / N);
-      img.set_linear(px, y, pig(tau));
+      taus[static_cast<size_t>(y) * N + px] = tau;
     }
   }
+  const auto [lo, hi] = std::minmax_element(taus.begin(), taus.end());
+  const PigmentBytes bytes(pig, *lo, std::min(*hi, *lo + 1.0));
+  for (int y = 0; y < N; ++y)
+    for (int x = 0; x < N; ++x) bytes.put(img, x, y, taus[static_cast<size_t>(y) * N + x]);
+  if (taus.size() > 256u * 256u) taus = {};
   return img;
 }
 

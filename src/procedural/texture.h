@@ -61,6 +61,10 @@ class Pigment {
 
 /// The density of every vertex of the flat petal (the mask of Section 4.1).
 std::vector<double> petal_density(const FlatSheet& sheet, const PetalTextureParams& p, core::Random& rng);
+/// The streaks' paths in the flat sheet: shortest paths on the mesh from the root to points
+/// spread along the outer outline, smoothed (Section 4.1). Draws from rng as petal_texture does
+/// after petal_density.
+std::vector<std::vector<core::Vec2>> streak_paths(const FlatSheet& sheet, const PetalTextureParams& p, core::Random& rng);
 /// The petal texture: densities rasterised in the sheet's UV layout (u across, v from tip).
 core::Image petal_texture(const FlatSheet& sheet, const PetalTextureParams& p, core::Random& rng);
 core::Image leaf_texture(const SheetOutline& outline, const LeafTextureParams& p, core::Random& rng);
