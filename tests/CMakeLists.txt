@@ -5,12 +5,15 @@ add_library(anthesis_test_main STATIC test_main.cpp)
 target_link_libraries(anthesis_test_main PUBLIC GTest::gtest anthesis::core)
 target_include_directories(anthesis_test_main PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 
+# A test that runs longer than its timeout fails; ANTHESIS_TEST_TIMEOUT (seconds) is read when
+# a suite is added.
+set(ANTHESIS_TEST_TIMEOUT 300)
 function(anthesis_test name)
   add_executable(${name} ${name}.cpp)
   target_link_libraries(${name} PRIVATE anthesis_warnings anthesis_test_main ${ARGN})
   target_compile_definitions(${name} PRIVATE ANTHESIS_BIN="$<TARGET_FILE:anthesis>"
                              ANTHESIS_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT ${ANTHESIS_TEST_TIMEOUT})
 endfunction()
 
 anthesis_test(test_core anthesis::core)
@@ -32,7 +35,11 @@ if(NODE_EXE)
                    ${PROJECT_SOURCE_DIR}/tools/gltf-validate.mjs ${CMAKE_CURRENT_BINARY_DIR}/gltf_validator)
   set_tests_properties(gltf_validator_flower PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120)
 endif()
+# A shard of random solids holds one wavy rose whose exact union takes 150 s alone and near
+# 230 s beside another shard on two cores.
+set(ANTHESIS_TEST_TIMEOUT 600)
 anthesis_test(test_solid anthesis::solid anthesis::procedural anthesis::structure anthesis::eval anthesis::io)
+set(ANTHESIS_TEST_TIMEOUT 300)
 anthesis_test(test_structure anthesis::structure anthesis::eval)
 anthesis_test(test_volume anthesis::volume)
 anthesis_test(test_synth anthesis::synth anthesis::procedural anthesis::eval anthesis::io)

@@ -156,7 +156,8 @@ TEST(Sheet, NarrowedSheetKeepsItsMeshAndScalesAcrossTheVein) {
     EXPECT_EQ(n.points[i].x(), f.points[i].x());
     EXPECT_NEAR(n.points[i].y(), f.points[i].y() * (0.6 + 0.4 * std::clamp(f.points[i].x() / op.length, 0.0, 1.0)), 1e-12 * op.length);
   }
-  EXPECT_NEAR(n.width, f.width, 1e-15);  // the largest factor is 1
+  EXPECT_EQ(n.width, f.width);  // the UV width is the caller's to set
+  EXPECT_EQ(narrowed(f, o.x, std::vector<double>(o.x.size(), 0.5)).width, f.width);
   EXPECT_THROW(narrowed(f, o.x, {1.0}), InputError);
 }
 

@@ -490,6 +490,7 @@ struct Builder {
           flat = meshed;
         } else {
           flat = narrowed(meshed, out.x, since_meshed);
+          flat.width = std::max(out.max_width(), 1e-12);  // as mesh_sheet gives the outline
         }
         rig = rigging_weights(flat, omega);
         po = PoseParams{};

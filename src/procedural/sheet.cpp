@@ -228,7 +228,6 @@ FlatSheet narrowed(const FlatSheet& sheet, const std::vector<double>& x, const s
   if (x.empty() || x.size() != factor.size()) throw InputError("sheet: narrowing needs one factor a station");
   FlatSheet s = sheet;
   for (Vec2& q : s.points) q.y() *= interp(x, factor, q.x());
-  s.width *= std::max(*std::max_element(factor.begin(), factor.end()), 1e-12);
   return s;
 }
 

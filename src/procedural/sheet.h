@@ -67,8 +67,8 @@ FlatSheet sheet_probe(const SheetOutline& outline, const OutlineParams& p, doubl
 
 /// The sheet narrowed across its vein without meshing it again: each point's z times the
 /// factor at its x, factors given at the outline's stations `x` (linear between, constant
-/// beyond). The vein, the triangles and the boundary stay; the UV width is scaled by the
-/// largest factor.
+/// beyond). The vein, the triangles, the boundary and the UV width stay (a caller whose outline
+/// narrowed with the sheet sets the width of that outline, as mesh_sheet would).
 FlatSheet narrowed(const FlatSheet& sheet, const std::vector<double>& x, const std::vector<double>& factor);
 
 /// Algorithm 1 of paper 004: for each vertex the three nearest vein vertices and the weights

@@ -129,9 +129,10 @@ void draw_streak_row(double* __restrict row, int lo, int hi, const StreakRow& r,
 
 /// The sRGB bytes of a pigment at 2048 densities spread over [lo, hi], for textures whose
 /// texels all take the pigment's colour as it is: a texel's colour is then one lookup. The
-/// nearest of the densities is within (hi - lo) / 4096 of the texel's, which moves a byte by
-/// well under a tenth for densities spread over less than 1; NaN and densities outside the
-/// range take the exact colour.
+/// nearest of the densities is within (hi - lo) / 4094 of the texel's; for densities spread
+/// over under 1 that moves a byte by under 0.1 except in channels near black, where sRGB is
+/// steepest (up to 0.4 for a channel of 0.01, 0.8 for one of 0): there about 2% of texels are
+/// one byte from the exact colour. NaN and densities outside the range take the exact colour.
 class PigmentBytes {
  public:
   PigmentBytes(const Pigment& pig, double lo, double hi) : pig_(pig), lo_(lo), hi_(hi) {
@@ -338,6 +339,7 @@ core::Image petal_texture(const FlatSheet& s, const PetalTextureParams& p, core:
         const double xa = a.x() + t0 * ab.x(), xb = a.x() + t1 * ab.x();
         int lo = std::max(x0, core::floor_int(std::min(xa, xb) - reach) - 1);
         int hi = std::min(x1, core::ceil_int(std::max(xa, xb) + reach) + 1);
+        if (lo > hi) continue;  // the segment's reach on this row is off the texture
         if (split_a && !ahead(a, ma, qy, lo, hi)) continue;
         if (split_b && !ahead(b, -mb, qy, lo, hi)) continue;
         StreakRow sr;
