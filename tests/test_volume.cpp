@@ -235,6 +235,29 @@ TEST(Filters, DistanceTransformEqualsBruteForce) {
         }
     EXPECT_LT(worst, 1e-4) << "seed " << seed;
   }
+  // Lines longer than the windowed solver's reach (32 samples), features far apart: blocks of
+  // lines go to the lower envelope, others not, and both agree with brute force.
+  {
+    const Grid big = small_grid(21, 75, 66, Vec3(0.2, 0.3, 0.25));
+    Volume<uint8_t> mask(big, 0);
+    const std::vector<std::array<int64_t, 3>> features = {{{3, 2, 4}}, {{18, 70, 60}}, {{10, 40, 5}}, {{0, 74, 0}}};
+    for (const auto& f : features) mask.at(f[0], f[1], f[2]) = 1;
+    for (int64_t j = 0; j < 75; j += 2) mask.at(20, j, 33) = 1;  // a dense row: short distances near it
+    const Volume<float> d = distance_transform(mask);
+    double worst = 0;
+    for (int64_t k = 0; k < 66; ++k)
+      for (int64_t j = 0; j < 75; ++j)
+        for (int64_t i = 0; i < 21; ++i) {
+          double best = 1e30;
+          auto near = [&](int64_t fi, int64_t fj, int64_t fk) {
+            best = std::min(best, Vec3((i - fi) * 0.2, (j - fj) * 0.3, (k - fk) * 0.25).norm());
+          };
+          for (const auto& f : features) near(f[0], f[1], f[2]);
+          for (int64_t fj = 0; fj < 75; fj += 2) near(20, fj, 33);
+          worst = std::max(worst, std::abs(best - d.at(i, j, k)) / std::max(1.0, best));
+        }
+    EXPECT_LT(worst, 1e-5);
+  }
   // An empty mask is infinitely far; a full one is zero.
   EXPECT_TRUE(std::isinf(distance_transform(Volume<uint8_t>(g, 0)).at(3, 3, 3)));
   EXPECT_EQ(stats(distance_transform(Volume<uint8_t>(g, 1))).max, 0.0);

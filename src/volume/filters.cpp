@@ -109,18 +109,66 @@ void edt_line(const double* f, double* d, int64_t n, double h, const std::vector
   }
 }
 
+constexpr int64_t kBlock = 16;  // lines solved together
+
+// The lines of a block side by side, position-major (f[c * kBlock + t], lane t): for every
+// position the best of f(c') + ((c' - c) h)^2 over samples ever farther away, all lanes at once,
+// until the next sample's (k h)^2 alone reaches every lane's best (none farther can do better)
+// or the line ends: the exact answer, found without the envelope's unpredictable branches, in
+// about as many steps as the distance in samples. False, with d left unfinished, as soon as the
+// block has taken `budget` steps (its voxels far from every feature): the block then goes to
+// the lower envelope. kk[k] is (k h)^2. Built for AVX2 and for the baseline (target_clones);
+// filters.cpp is compiled without contraction, so both give the same bits.
+__attribute__((target_clones("arch=x86-64-v3", "default")))
+bool edt_block_window(const float* __restrict f, float* __restrict d, int64_t n, const float* __restrict kk, int64_t budget) {
+  static_assert(kBlock == 16, "two vectors of eight lanes");
+  using In = const Lanes8*;
+  using Mask8 = int __attribute__((vector_size(32)));
+  for (int64_t c = 0; c < n; ++c) {
+    Lanes8 best0 = *In(f + c * kBlock), best1 = *In(f + c * kBlock + 8);
+    const int64_t reach = std::max(c, n - 1 - c);
+    for (int64_t k = 1; k <= reach; ++k) {
+      const float step = kk[k];
+      const Mask8 open = (best0 > step) | (best1 > step);  // lanes a farther sample could still improve
+      int any = 0;
+      for (int t = 0; t < 8; ++t) any |= open[t];
+      if (!any) break;
+      if (--budget < 0) return false;
+      if (c - k >= 0) {
+        const Lanes8 a0 = *In(f + (c - k) * kBlock) + step, a1 = *In(f + (c - k) * kBlock + 8) + step;
+        best0 = a0 < best0 ? a0 : best0;
+        best1 = a1 < best1 ? a1 : best1;
+      }
+      if (c + k < n) {
+        const Lanes8 a0 = *In(f + (c + k) * kBlock) + step, a1 = *In(f + (c + k) * kBlock + 8) + step;
+        best0 = a0 < best0 ? a0 : best0;
+        best1 = a1 < best1 ? a1 : best1;
+      }
+    }
+    *reinterpret_cast<Lanes8*>(d + c * kBlock) = best0;
+    *reinterpret_cast<Lanes8*>(d + c * kBlock + 8) = best1;
+  }
+  return true;
+}
+
 // The squared-distance pass along axis 1 or 2: lines are gathered, solved and scattered a
 // block of i at a time, so every cache line of the strided reads and writes serves the whole
-// block instead of one line.
+// block instead of one line. A block is solved by widening windows (edt_block_window) where
+// its voxels are near features along the axis, else by the lower envelope.
 void edt_axis(Volume<float>& sq, int axis, bool take_sqrt) {
   const int64_t nx = sq.grid.dims[0], ny = sq.grid.dims[1], nz = sq.grid.dims[2];
   const int64_t n = axis == 1 ? ny : nz;
   const int64_t outer = axis == 1 ? nz : ny;
   const double h = sq.grid.spacing[axis];
-  constexpr int64_t kBlock = 16;
+  // The windows may take 24 steps a sample on average over a block, about half what the
+  // envelope costs; a block that needs more is handed to the envelope.
+  const int64_t budget = 24 * n;
   std::vector<double> inv(static_cast<size_t>(n) + 1, 0.0);
   for (int64_t dq = 1; dq <= n; ++dq) inv[static_cast<size_t>(dq)] = 1.0 / (2.0 * h * static_cast<double>(dq));
+  std::vector<float> kk(static_cast<size_t>(n) + 1);
+  for (int64_t k = 0; k <= n; ++k) kk[static_cast<size_t>(k)] = static_cast<float>((static_cast<double>(k) * h) * (static_cast<double>(k) * h));
   tbb::parallel_for(tbb::blocked_range<int64_t>(0, outer), [&](const tbb::blocked_range<int64_t>& r) {
+    std::vector<float> fw(static_cast<size_t>(n * kBlock)), dw(static_cast<size_t>(n * kBlock));
     std::vector<double> f(static_cast<size_t>(n * kBlock)), d(static_cast<size_t>(n * kBlock));
     EnvelopeScratch scratch;
     for (int64_t o = r.begin(); o != r.end(); ++o) {
@@ -128,17 +176,21 @@ void edt_axis(Volume<float>& sq, int axis, bool take_sqrt) {
         const int64_t b = std::min(kBlock, nx - i0);
         for (int64_t c = 0; c < n; ++c) {
           const float* src = &sq.data[static_cast<size_t>(axis == 1 ? sq.index(i0, c, o) : sq.index(i0, o, c))];
-          for (int64_t t = 0; t < b; ++t) f[static_cast<size_t>(t * n + c)] = src[t];
+          float* row = &fw[static_cast<size_t>(c * kBlock)];
+          for (int64_t t = 0; t < b; ++t) row[t] = src[t];
+          for (int64_t t = b; t < kBlock; ++t) row[t] = 0.0f;  // lanes past the volume's edge: settled at once
         }
-        for (int64_t t = 0; t < b; ++t) {
-          edt_line(&f[static_cast<size_t>(t * n)], &d[static_cast<size_t>(t * n)], n, h, inv, scratch);
+        if (!edt_block_window(fw.data(), dw.data(), n, kk.data(), budget)) {
+          for (int64_t t = 0; t < b; ++t) {
+            for (int64_t c = 0; c < n; ++c) f[static_cast<size_t>(t * n + c)] = fw[static_cast<size_t>(c * kBlock + t)];
+            edt_line(&f[static_cast<size_t>(t * n)], &d[static_cast<size_t>(t * n)], n, h, inv, scratch);
+            for (int64_t c = 0; c < n; ++c) dw[static_cast<size_t>(c * kBlock + t)] = static_cast<float>(d[static_cast<size_t>(t * n + c)]);
+          }
         }
         for (int64_t c = 0; c < n; ++c) {
           float* dst = &sq.data[static_cast<size_t>(axis == 1 ? sq.index(i0, c, o) : sq.index(i0, o, c))];
-          for (int64_t t = 0; t < b; ++t) {
-            const double dd = d[static_cast<size_t>(t * n + c)];
-            dst[t] = static_cast<float>(take_sqrt ? std::sqrt(dd) : dd);
-          }
+          const float* row = &dw[static_cast<size_t>(c * kBlock)];
+          for (int64_t t = 0; t < b; ++t) dst[t] = take_sqrt ? std::sqrt(row[t]) : row[t];
         }
       }
     }
