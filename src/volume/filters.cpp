@@ -129,11 +129,14 @@ bool edt_block_window(const float* __restrict f, float* __restrict d, int64_t n,
     const int64_t reach = std::max(c, n - 1 - c);
     for (int64_t k = 1; k <= reach; ++k) {
       const float step = kk[k];
-      const Mask8 open = (best0 > step) | (best1 > step);  // lanes a farther sample could still improve
-      int any = 0;
-      for (int t = 0; t < 8; ++t) any |= open[t];
-      if (!any) break;
-      if (--budget < 0) return false;
+      if (k & 1) {  // every other step: one step too many does no harm, the test costs as much as a step
+        const Mask8 open = (best0 > step) | (best1 > step);  // lanes a farther sample could still improve
+        int any = 0;
+        for (int t = 0; t < 8; ++t) any |= open[t];
+        if (!any) break;
+        budget -= 2;
+        if (budget < 0) return false;
+      }
       if (c - k >= 0) {
         const Lanes8 a0 = *In(f + (c - k) * kBlock) + step, a1 = *In(f + (c - k) * kBlock + 8) + step;
         best0 = a0 < best0 ? a0 : best0;
@@ -340,22 +343,27 @@ Volume<float> distance_transform(const Volume<uint8_t>& mask) {
   if (mask.data.empty()) return sq;
   const int64_t nx = mask.grid.dims[0], ny = mask.grid.dims[1], nz = mask.grid.dims[2];
   const double h = mask.grid.spacing[0];
-  // Along i: the squared distance to the nearest feature of the same line, by two scans.
+  // Along i: the squared distance to the nearest feature of the same line, by two scans, in
+  // whole samples; the squares come from a table (its last entry, for no feature on the line,
+  // infinity) and are the same floats as c * c * h * h in double would give.
+  std::vector<float> square(static_cast<size_t>(nx) + 2);
+  for (int64_t c = 0; c <= nx; ++c) square[static_cast<size_t>(c)] = static_cast<float>(static_cast<double>(c) * static_cast<double>(c) * h * h);
+  square[static_cast<size_t>(nx) + 1] = kInf;
+  const int64_t none = nx + 1;  // farther than any feature on the line can be
   tbb::parallel_for(tbb::blocked_range<int64_t>(0, ny * nz), [&](const tbb::blocked_range<int64_t>& r) {
-    std::vector<double> run(static_cast<size_t>(nx));
+    std::vector<int64_t> run(static_cast<size_t>(nx));
     for (int64_t line = r.begin(); line != r.end(); ++line) {
-      const int64_t base = line * nx;
-      double last = -std::numeric_limits<double>::infinity();
+      const uint8_t* m = &mask.data[static_cast<size_t>(line * nx)];
+      float* out = &sq.data[static_cast<size_t>(line * nx)];
+      int64_t last = -none;  // the nearest feature before i, as a position
       for (int64_t i = 0; i < nx; ++i) {
-        if (mask.data[static_cast<size_t>(base + i)]) last = static_cast<double>(i);
-        run[static_cast<size_t>(i)] = static_cast<double>(i) - last;
+        last = m[i] ? i : last;
+        run[static_cast<size_t>(i)] = std::min(i - last, none);
       }
-      last = std::numeric_limits<double>::infinity();
+      last = nx + none;  // after i
       for (int64_t i = nx - 1; i >= 0; --i) {
-        if (mask.data[static_cast<size_t>(base + i)]) last = static_cast<double>(i);
-        const double cells = std::min(run[static_cast<size_t>(i)], last - static_cast<double>(i));
-        sq.data[static_cast<size_t>(base + i)] =
-            std::isfinite(cells) ? static_cast<float>(cells * cells * h * h) : kInf;
+        last = m[i] ? i : last;
+        out[i] = square[static_cast<size_t>(std::min({run[static_cast<size_t>(i)], last - i, none}))];
       }
     }
   });
