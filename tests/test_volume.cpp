@@ -210,53 +210,41 @@ TEST(Filters, GradientOfALinearFieldIsItsSlopeEverywhere) {
   }
 }
 
+namespace {
+/// The distance transform of a mask of the given features against the brute-force nearest
+/// feature: the largest error, relative beyond 1 mm.
+double distance_error_against_brute_force(const Grid& g, const std::vector<std::array<int64_t, 3>>& features) {
+  Volume<uint8_t> mask(g, 0);
+  for (const auto& f : features) mask.at(f[0], f[1], f[2]) = 1;
+  const Volume<float> d = distance_transform(mask);
+  const Vec3 h = g.spacing;
+  double worst = 0;
+  for (int64_t k = 0; k < g.dims[2]; ++k)
+    for (int64_t j = 0; j < g.dims[1]; ++j)
+      for (int64_t i = 0; i < g.dims[0]; ++i) {
+        double best = 1e30;
+        for (const auto& f : features) best = std::min(best, Vec3((i - f[0]) * h[0], (j - f[1]) * h[1], (k - f[2]) * h[2]).norm());
+        worst = std::max(worst, std::abs(best - d.at(i, j, k)) / std::max(1.0, best));
+      }
+  return worst;
+}
+}  // namespace
+
 TEST(Filters, DistanceTransformEqualsBruteForce) {
   const Grid g = small_grid(23, 17, 13, Vec3(0.3, 0.5, 0.9));
   for (uint32_t seed : {1u, 2u, 3u}) {
-    Volume<uint8_t> mask(g, 0);
     std::mt19937 rng(seed);
     std::vector<std::array<int64_t, 3>> features;
-    for (int n = 0; n < 6 + 10 * static_cast<int>(seed); ++n) {
-      std::array<int64_t, 3> f{static_cast<int64_t>(rng() % 23), static_cast<int64_t>(rng() % 17), static_cast<int64_t>(rng() % 13)};
-      mask.at(f[0], f[1], f[2]) = 1;
-      features.push_back(f);
-    }
-    const Volume<float> d = distance_transform(mask);
-    double worst = 0;
-    for (int64_t k = 0; k < 13; ++k)
-      for (int64_t j = 0; j < 17; ++j)
-        for (int64_t i = 0; i < 23; ++i) {
-          double best = 1e30;
-          for (const auto& f : features) {
-            const Vec3 p((i - f[0]) * 0.3, (j - f[1]) * 0.5, (k - f[2]) * 0.9);
-            best = std::min(best, p.norm());
-          }
-          worst = std::max(worst, std::abs(best - d.at(i, j, k)));
-        }
-    EXPECT_LT(worst, 1e-4) << "seed " << seed;
+    for (int n = 0; n < 6 + 10 * static_cast<int>(seed); ++n)
+      features.push_back({static_cast<int64_t>(rng() % 23), static_cast<int64_t>(rng() % 17), static_cast<int64_t>(rng() % 13)});
+    EXPECT_LT(distance_error_against_brute_force(g, features), 1e-4) << "seed " << seed;
   }
-  // Lines longer than the windowed solver's reach (32 samples), features far apart: blocks of
-  // lines go to the lower envelope, others not, and both agree with brute force.
+  // Long lines and features far apart: some blocks of lines take more steps than the windowed
+  // solver allows and go to the lower envelope, others not, and both agree with brute force.
   {
-    const Grid big = small_grid(21, 75, 66, Vec3(0.2, 0.3, 0.25));
-    Volume<uint8_t> mask(big, 0);
-    const std::vector<std::array<int64_t, 3>> features = {{{3, 2, 4}}, {{18, 70, 60}}, {{10, 40, 5}}, {{0, 74, 0}}};
-    for (const auto& f : features) mask.at(f[0], f[1], f[2]) = 1;
-    for (int64_t j = 0; j < 75; j += 2) mask.at(20, j, 33) = 1;  // a dense row: short distances near it
-    const Volume<float> d = distance_transform(mask);
-    double worst = 0;
-    for (int64_t k = 0; k < 66; ++k)
-      for (int64_t j = 0; j < 75; ++j)
-        for (int64_t i = 0; i < 21; ++i) {
-          double best = 1e30;
-          auto near = [&](int64_t fi, int64_t fj, int64_t fk) {
-            best = std::min(best, Vec3((i - fi) * 0.2, (j - fj) * 0.3, (k - fk) * 0.25).norm());
-          };
-          for (const auto& f : features) near(f[0], f[1], f[2]);
-          for (int64_t fj = 0; fj < 75; fj += 2) near(20, fj, 33);
-          worst = std::max(worst, std::abs(best - d.at(i, j, k)) / std::max(1.0, best));
-        }
-    EXPECT_LT(worst, 1e-5);
+    std::vector<std::array<int64_t, 3>> features = {{{3, 2, 4}}, {{18, 70, 60}}, {{10, 40, 5}}, {{0, 74, 0}}};
+    for (int64_t j = 0; j < 75; j += 2) features.push_back({20, j, 33});  // a dense row: short distances near it
+    EXPECT_LT(distance_error_against_brute_force(small_grid(21, 75, 66, Vec3(0.2, 0.3, 0.25)), features), 1e-5);
   }
   // An empty mask is infinitely far; a full one is zero.
   EXPECT_TRUE(std::isinf(distance_transform(Volume<uint8_t>(g, 0)).at(3, 3, 3)));
