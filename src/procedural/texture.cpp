@@ -135,10 +135,19 @@ void draw_streak_row(double* __restrict row, int lo, int hi, const StreakRow& r,
 /// one byte from the exact colour. NaN and densities outside the range take the exact colour.
 class PigmentBytes {
  public:
-  PigmentBytes(const Pigment& pig, double lo, double hi) : pig_(pig), lo_(lo), hi_(hi) {
-    scale_ = hi > lo ? (kSize - 1) / (hi - lo) : 0.0;
+  /// For the densities `taus`: the range runs from the least (NaN aside) to the greatest, at
+  /// most 1 above it.
+  PigmentBytes(const Pigment& pig, const std::vector<double>& taus) : pig_(pig) {
+    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+    for (const double t : taus) {
+      lo = std::min(lo, t);
+      hi = std::max(hi, t);
+    }
+    lo_ = lo;
+    hi_ = std::min(hi, lo + 1.0);
+    scale_ = hi_ > lo_ ? (kSize - 1) / (hi_ - lo_) : 0.0;
     core::Image row(kSize, 1);
-    for (int i = 0; i < kSize; ++i) row.set_linear(i, 0, pig(lo + (hi > lo ? (hi - lo) * i / (kSize - 1) : 0.0)));
+    for (int i = 0; i < kSize; ++i) row.set_linear(i, 0, pig(lo_ + (hi_ > lo_ ? (hi_ - lo_) * i / (kSize - 1) : 0.0)));
     bytes_ = std::move(row.rgba);
   }
   void put(core::Image& img, int x, int y, double tau) const {
@@ -365,13 +374,8 @@ core::Image petal_texture(const FlatSheet& s, const PetalTextureParams& p, core:
   const Pigment pig(p.color);
   // Rows clear of the root take the pigment's colour as it is (a lookup); rows near the root
   // blend it with the root colour.
-  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
-  for (size_t i = 0; i < dens.size(); ++i) {
-    dens[i] *= 1.0 + streak[i];
-    lo = std::min(lo, dens[i]);
-    hi = std::max(hi, dens[i]);
-  }
-  const PigmentBytes bytes(pig, lo, std::min(hi, lo + 1.0));
+  for (size_t i = 0; i < dens.size(); ++i) dens[i] *= 1.0 + streak[i];
+  const PigmentBytes bytes(pig, dens);
   for (int y = 0; y < N; ++y) {
     const double x01 = 1.0 - (y + 0.5) / N;
     const double r = p.root_mix * (1.0 - smoothstep(0.3 * p.root_width, p.root_width, x01));
@@ -456,8 +460,7 @@ core::Image leaf_texture(const SheetOutline& o, const LeafTextureParams& p, core
       taus[static_cast<size_t>(y) * N + px] = tau;
     }
   }
-  const auto [lo, hi] = std::minmax_element(taus.begin(), taus.end());
-  const PigmentBytes bytes(pig, *lo, std::min(*hi, *lo + 1.0));
+  const PigmentBytes bytes(pig, taus);
   for (int y = 0; y < N; ++y)
     for (int x = 0; x < N; ++x) bytes.put(img, x, y, taus[static_cast<size_t>(y) * N + x]);
   if (taus.size() > 256u * 256u) taus = {};
