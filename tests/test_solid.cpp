@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
@@ -100,6 +102,44 @@ TEST(Solid, CapHolesClosesATube) {
   EXPECT_EQ(core::boundary_loops(tube).size(), 2u);
   const TriangleMesh c = solid::cap_holes(tube);
   expect_clean_solid(c, "capped tube");
+}
+
+/// The exact volume of a union of axis-aligned boxes, by cutting space at every box face.
+double union_volume_of_boxes(const std::vector<std::pair<Vec3, Vec3>>& boxes) {
+  std::array<std::vector<double>, 3> cuts;
+  for (const auto& [lo, hi] : boxes)
+    for (int a = 0; a < 3; ++a) cuts[a].insert(cuts[a].end(), {lo[a], hi[a]});
+  for (auto& c : cuts) std::sort(c.begin(), c.end());
+  double v = 0.0;
+  for (size_t i = 0; i + 1 < cuts[0].size(); ++i)
+    for (size_t j = 0; j + 1 < cuts[1].size(); ++j)
+      for (size_t k = 0; k + 1 < cuts[2].size(); ++k) {
+        const Vec3 mid(0.5 * (cuts[0][i] + cuts[0][i + 1]), 0.5 * (cuts[1][j] + cuts[1][j + 1]), 0.5 * (cuts[2][k] + cuts[2][k + 1]));
+        const bool inside = std::any_of(boxes.begin(), boxes.end(), [&](const auto& b) {
+          return (b.first.array() < mid.array()).all() && (mid.array() < b.second.array()).all();
+        });
+        if (inside) v += (cuts[0][i + 1] - cuts[0][i]) * (cuts[1][j + 1] - cuts[1][j]) * (cuts[2][k + 1] - cuts[2][k]);
+      }
+  return v;
+}
+
+TEST(Boolean, OrgansFoldIntoTheirHubLayerByLayer) {
+  // A receptacle (the hub) crossed by a row of "petals" that each overlap the next, so that
+  // they fall into two layers; one part lies wholly inside the hub, one far from all.
+  std::vector<std::pair<Vec3, Vec3>> boxes = {{Vec3(0, 0, 0), Vec3(10, 10, 10)}};
+  for (int k = 0; k < 8; ++k)
+    boxes.push_back({Vec3(0.5 + 1.1 * k + 0.01 * k, 2.1 + 0.03 * k, 9.5 + 0.02 * k), Vec3(1.9 + 1.1 * k + 0.013 * k, 3.3 + 0.05 * k, 11.2 + 0.03 * k)});
+  boxes.push_back({Vec3(4.1, 4.3, 4.05), Vec3(5.2, 5.4, 5.15)});    // inside the hub
+  boxes.push_back({Vec3(20.1, 0.2, 0.3), Vec3(21.3, 1.4, 1.6)});    // far from all
+  std::vector<TriangleMesh> parts;
+  for (const auto& [lo, hi] : boxes) parts.push_back(core::box(lo, hi));
+  const auto u = solid::exact_union_all(parts);
+  ASSERT_TRUE(u.has_value());
+  const eval::TopologyReport r = eval::analyze_topology(*u);
+  EXPECT_TRUE(r.is_solid()) << r.to_text();
+  EXPECT_EQ(r.components, 2);  // the far box stays apart; the inner one is swallowed
+  EXPECT_NEAR(u->volume(), union_volume_of_boxes(boxes), 1e-9);
+  EXPECT_GT(union_volume_of_boxes(boxes), 1000.0 + 8 * 1.4 * 1.2 * 0.5);  // the petals stand out of the hub
 }
 
 TEST(Boolean, UnionOfTwoBoxesHasTheExactVolume) {

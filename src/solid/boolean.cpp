@@ -29,6 +29,8 @@
 #endif
 #include <map>
 
+#include "core/self_intersection.h"
+
 namespace anthesis::solid {
 
 namespace {
@@ -74,7 +76,7 @@ bool boxes_overlap(const core::Bounds& a, const core::Bounds& b) {
   return (a.min.array() <= b.max.array()).all() && (b.min.array() <= a.max.array()).all();
 }
 
-/// An exact mesh with its box (in doubles, grown by a hair so rounding cannot hide a touch).
+/// An exact mesh with its box (in doubles, grown by a hair).
 struct Node {
   ExactMesh mesh;
   core::Bounds box;
@@ -111,13 +113,19 @@ std::optional<core::TriangleMesh> exact_union(const core::TriangleMesh& a, const
 
 namespace {
 
+/// The part's box grown by a hair, so that rounding cannot hide a touch.
+core::Bounds padded_bounds(const core::TriangleMesh& part) {
+  core::Bounds b = part.bounds();
+  const double hair = 1e-9 * std::max(1.0, b.diagonal());
+  b.min.array() -= hair;
+  b.max.array() += hair;
+  return b;
+}
+
 std::optional<Node> to_node(const core::TriangleMesh& part) {
   Node n;
   if (!to_surface_mesh(part, n.mesh) || !CGAL::is_closed(n.mesh)) return std::nullopt;
-  n.box = part.bounds();
-  const double hair = 1e-9 * std::max(1.0, n.box.diagonal());
-  n.box.min.array() -= hair;
-  n.box.max.array() += hair;
+  n.box = padded_bounds(part);
   return n;
 }
 
@@ -146,6 +154,106 @@ std::optional<Node> union_nodes(std::vector<Node> nodes) {
   return std::move(nodes.front());
 }
 
+bool contains(const core::Bounds& outer, const core::Bounds& inner) {
+  return (outer.min.array() <= inner.min.array()).all() && (inner.max.array() <= outer.max.array()).all();
+}
+
+bool is_closed_manifold(const core::TriangleMesh& part) {
+  Mesh sm;
+  return to_surface_mesh(part, sm) && CGAL::is_closed(sm);
+}
+
+/// For each part, the parts it cannot share a layer with: their surfaces meet, or one's box
+/// holds the other's (it may lie inside without a crossing).
+std::vector<std::vector<int>> conflicts(const std::vector<core::TriangleMesh>& parts, const std::vector<core::Bounds>& box) {
+  const size_t n = parts.size();
+  std::vector<std::vector<int>> later(n);  // j > i only; made symmetric below
+  tbb::parallel_for(size_t{0}, n, [&](size_t i) {
+    for (size_t j = i + 1; j < n; ++j)
+      if (boxes_overlap(box[i], box[j]) &&
+          (contains(box[i], box[j]) || contains(box[j], box[i]) || core::meshes_intersect(parts[i], parts[j])))
+        later[i].push_back(static_cast<int>(j));
+  });
+  std::vector<std::vector<int>> with(n);
+  for (size_t i = 0; i < n; ++i)
+    for (int j : later[i]) {
+      with[i].push_back(j);
+      with[static_cast<size_t>(j)].push_back(static_cast<int>(i));
+    }
+  return with;
+}
+
+/// The union of closed parts folded into the one that meets most others (a flower's
+/// receptacle): the others are sorted into layers of parts that do not meet each other, each
+/// layer concatenated and united with the growing result in place. Against a balanced tree,
+/// an organ's base inside the receptacle is never intersected with another organ's, since the
+/// receptacle has already removed it, and the large result is corefined once a layer instead
+/// of once a level. When a layer's union fails, the whole set is united again as a tree.
+std::optional<Node> union_layered(const std::vector<core::TriangleMesh>& parts) {
+  auto tree = [&]() -> std::optional<Node> {
+    std::vector<Node> nodes;
+    for (const auto& p : parts) {
+      std::optional<Node> node = to_node(p);
+      if (!node) return std::nullopt;
+      nodes.push_back(std::move(*node));
+    }
+    return union_nodes(std::move(nodes));
+  };
+  const size_t n = parts.size();
+  if (n < 3) return tree();
+  std::vector<core::Bounds> box(n);
+  for (size_t i = 0; i < n; ++i) box[i] = padded_bounds(parts[i]);
+  const std::vector<std::vector<int>> with = conflicts(parts, box);
+  size_t hub = 0;
+  for (size_t i = 1; i < n; ++i)
+    if (with[i].size() > with[hub].size()) hub = i;
+  std::vector<size_t> order;
+  for (size_t i = 0; i < n; ++i)
+    if (i != hub) order.push_back(i);
+  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return with[a].size() > with[b].size(); });
+  std::vector<int> layer_of(n, -1);
+  layer_of[hub] = 0;
+  int layers = 1;
+  for (size_t i : order) {  // greedy colouring, most conflicted first
+    std::vector<char> taken(static_cast<size_t>(layers) + 1, 0);
+    for (int j : with[i])
+      if (layer_of[static_cast<size_t>(j)] > 0) taken[static_cast<size_t>(layer_of[static_cast<size_t>(j)])] = 1;
+    int c = 1;
+    while (taken[static_cast<size_t>(c)]) ++c;
+    layer_of[i] = c;
+    layers = std::max(layers, c + 1);
+  }
+  // The first colour holds most parts, and they meet mostly the hub: it is united first,
+  // while the result is small. The other layers meet earlier ones' organs; each union costs
+  // more as the result grows, so they follow smallest first. (Against the colours in order, this
+  // took 4% less time over the default, tulip, rose and sketched lily.)
+  std::vector<size_t> layer_faces(static_cast<size_t>(layers), 0);
+  for (size_t i = 0; i < n; ++i) layer_faces[static_cast<size_t>(layer_of[i])] += parts[i].triangles.size();
+  std::vector<int> fold;
+  for (int c = 2; c < layers; ++c) fold.push_back(c);
+  std::stable_sort(fold.begin(), fold.end(), [&](int a, int b) { return layer_faces[static_cast<size_t>(a)] < layer_faces[static_cast<size_t>(b)]; });
+  if (layers > 1) fold.insert(fold.begin(), 1);
+  std::optional<Node> result = to_node(parts[hub]);
+  if (!result) return tree();
+  for (int c : fold) {
+    Node layer;
+    for (size_t i = 0; i < n; ++i)
+      if (layer_of[i] == c) {
+        std::optional<Node> node = to_node(parts[i]);
+        if (!node) return tree();
+        layer.mesh += node->mesh;
+        layer.box.add(node->box);
+      }
+    if (!boxes_overlap(result->box, layer.box)) {
+      result->mesh += layer.mesh;  // disjoint: the union is both
+    } else if (!exact_union_into(result->mesh, layer.mesh, result->mesh)) {
+      return tree();
+    }
+    result->box.add(layer.box);
+  }
+  return result;
+}
+
 }  // namespace
 
 std::optional<core::TriangleMesh> exact_union_all(std::vector<core::TriangleMesh> parts) {
@@ -155,23 +263,27 @@ std::optional<core::TriangleMesh> exact_union_all(std::vector<core::TriangleMesh
 std::optional<core::TriangleMesh> exact_union_grouped(std::vector<core::TriangleMesh> parts, const std::vector<int>& groups) {
   std::vector<int> g = groups;
   g.resize(parts.size(), -1);
-  std::map<int, std::vector<Node>> grouped;
-  std::vector<Node> rest;
+  // One flower: its stem and struts unite with it, all into the receptacle.
+  std::vector<int> ids;
+  for (int id : g)
+    if (id >= 0 && std::find(ids.begin(), ids.end(), id) == ids.end()) ids.push_back(id);
+  if (ids.size() == 1) std::fill(g.begin(), g.end(), ids.front());
+  std::map<int, std::vector<core::TriangleMesh>> grouped;
+  std::vector<core::TriangleMesh> rest;
   for (size_t i = 0; i < parts.size(); ++i) {
     if (parts[i].empty()) continue;
-    std::optional<Node> n = to_node(parts[i]);
-    if (!n) return std::nullopt;
-    (g[i] >= 0 ? grouped[g[i]] : rest).push_back(std::move(*n));
+    if (!is_closed_manifold(parts[i])) return std::nullopt;
+    (g[i] >= 0 ? grouped[g[i]] : rest).push_back(std::move(parts[i]));
   }
   parts.clear();
   if (grouped.empty() && rest.empty()) return core::TriangleMesh{};
   // Each group (a flower) on its own: small unions, near each other.
   // Groups are independent meshes: united in parallel (CGAL's lazy exact kernel is thread
   // safe with CGAL_HAS_THREADS; no mesh is shared between tasks).
-  std::vector<std::vector<Node>*> work;
-  for (auto& [id, nodes] : grouped) work.push_back(&nodes);
+  std::vector<std::vector<core::TriangleMesh>*> work;
+  for (auto& [id, members] : grouped) work.push_back(&members);
   std::vector<std::optional<Node>> results(work.size());
-  tbb::parallel_for(size_t{0}, work.size(), [&](size_t k) { results[k] = union_nodes(std::move(*work[k])); });
+  tbb::parallel_for(size_t{0}, work.size(), [&](size_t k) { results[k] = union_layered(*work[k]); });
   std::vector<Node> united;
   for (auto& u : results) {
     if (!u) return std::nullopt;
@@ -193,7 +305,7 @@ std::optional<core::TriangleMesh> exact_union_grouped(std::vector<core::Triangle
   }
   std::vector<Node> top;
   if (!rest.empty()) {
-    std::optional<Node> r = union_nodes(std::move(rest));
+    std::optional<Node> r = union_layered(rest);
     if (!r) return std::nullopt;
     top.push_back(std::move(*r));
   }
