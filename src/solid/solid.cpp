@@ -2,9 +2,13 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <string>
+
+#include <tbb/parallel_for.h>
 
 #include "core/error.h"
 #include "core/mesh_edges.h"
@@ -189,21 +193,50 @@ TriangleMesh printable(const TriangleMesh& m, double diag) {
   return out;
 }
 
+/// How far triangle `a` reaches through the plane of triangle `b`: the lesser of its corners'
+/// greatest distances on either side (zero when it does not straddle the plane).
+double straddle(const TriangleMesh& m, int a, int b) {
+  const core::Triangle& ta = m.triangles[static_cast<size_t>(a)];
+  const core::Triangle& tb = m.triangles[static_cast<size_t>(b)];
+  const Vec3& q = m.positions[static_cast<size_t>(tb[0])];
+  const Vec3 n = (m.positions[static_cast<size_t>(tb[1])] - q).cross(m.positions[static_cast<size_t>(tb[2])] - q);
+  if (n.norm() <= 0.0) return 0.0;
+  double above = 0.0, below = 0.0;
+  for (int v : ta) {
+    const double d = (m.positions[static_cast<size_t>(v)] - q).dot(n) / n.norm();
+    above = std::max(above, d);
+    below = std::max(below, -d);
+  }
+  return std::min(above, below);
+}
+
 /// Moves the corners of crossing triangles inward along their normals by a few float32 steps
-/// at the model's size, rounds again, and repeats; true when no crossing is left.
-bool nudge_apart(TriangleMesh& m, double diag) {
+/// at the model's size, rounds again, and repeats; true when no crossing is left. Crossings
+/// deeper than all the rounds can move (a triangle through another, not two surfaces a
+/// rounding apart) are left at once: false. `crossing`, when given, is every crossing pair of
+/// `m` (a check has just found them), so the first round need not look for them again.
+bool nudge_apart(TriangleMesh& m, double diag, const std::vector<std::pair<int, int>>* crossing = nullptr) {
+  constexpr int kRounds = 6;
+  auto step_of = [&](int round) { return 4e-7 * diag * (round + 1); };
+  double reach = 0.0;  // how far both triangles of a pair move apart over all the rounds
+  for (int round = 0; round < kRounds; ++round) reach += 2.0 * step_of(round);
   // Only triangles at moved corners can cross anew: after the first full test, the rounds test
   // those against all.
   const std::vector<std::vector<int>> faces_at = core::vertex_faces(m);
   std::vector<int> suspects;
   bool full = true;  // a first scan that hit its limit leaves crossings unseen: scan all again
-  for (int round = 0; round < 6; ++round) {
-    const auto pairs = full ? core::self_intersecting_pairs(m, 10000) : core::self_intersecting_pairs_of(m, suspects, 10000);
+  for (int round = 0; round < kRounds; ++round) {
+    const auto pairs = round == 0 && crossing ? *crossing
+                       : full                 ? core::self_intersecting_pairs(m, 10000)
+                                              : core::self_intersecting_pairs_of(m, suspects, 10000);
     if (pairs.empty()) return true;
-    full = pairs.size() >= 10000;
+    if (round == 0)
+      for (const auto& [a, b] : pairs)
+        if (std::min(straddle(m, a, b), straddle(m, b, a)) > 2.0 * reach) return false;  // twice: float rounding moves corners too
+    full = pairs.size() >= 10000 && !(round == 0 && crossing);
     m.compute_normals();
     std::vector<char> moved(m.positions.size(), 0);
-    const double step = 4e-7 * diag * (round + 1);
+    const double step = step_of(round);
     suspects.clear();
     for (const auto& [a, b] : pairs)
       for (int t : {a, b})
@@ -240,11 +273,19 @@ TriangleMesh drop_crumbs(const TriangleMesh& m, double min_volume, int& dropped)
 struct Check {
   bool ok = false;
   std::string why;
+  std::vector<std::pair<int, int>> crossing;  ///< every pair of crossing triangles
 };
 
 Check check_solid(const TriangleMesh& m) {
-  const eval::TopologyReport r = eval::analyze_topology(m);
+  // The crossing pairs are kept for nudge_apart: the self-intersection test is the slow part.
+  TriangleMesh welded;
+  welded.positions = m.positions;
+  welded.triangles = m.triangles;
+  welded.weld_exact();  // as analyze_topology judges it; the triangles keep their order
   Check c;
+  c.crossing = core::self_intersecting_pairs(welded);
+  eval::TopologyReport r = eval::analyze_topology(welded, {.weld = false, .self_intersections = false});
+  r.self_intersections = static_cast<int>(c.crossing.size());
   std::vector<std::string> p = r.problems(true);
   if (r.components != 1) p.push_back(std::to_string(r.components) + " components");
   c.ok = p.empty();
@@ -269,9 +310,11 @@ SolidResult make_solid(const flower::Plant& plant, const SolidOptions& opt) {
   const size_t n = plant.organs.size();
   std::vector<std::vector<TriangleMesh>> pieces(n);
   SolidResult res;
-  for (size_t i = 0; i < n; ++i) {
+  std::atomic<int> volumetric_organs{0};
+  // Organs are independent here: built in parallel.
+  tbb::parallel_for(size_t{0}, n, [&](size_t i) {
     const flower::Organ& o = plant.organs[i];
-    if (o.mesh.empty()) continue;
+    if (o.mesh.empty()) return;
     const core::Mat4 w = to_mm * plant.world_matrix(static_cast<int>(i));
     TriangleMesh m = positions_only(o.mesh);
     m.transform(w);
@@ -308,9 +351,10 @@ SolidResult make_solid(const flower::Plant& plant, const SolidOptions& opt) {
       pieces[i] = core::split_components(u);
       // Shells facing inward are voids the pieces enclose: filled, as a print wants them.
       std::erase_if(pieces[i], [](const TriangleMesh& c) { return c.volume() <= 0.0; });
-      res.volumetric_organs += 1;
+      volumetric_organs += 1;
     }
-  }
+  });
+  res.volumetric_organs = volumetric_organs.load();
 
   // Every organ must reach its parent; where it does not, a strut joins them.
   std::vector<TriangleMesh> struts;
@@ -320,15 +364,20 @@ SolidResult make_solid(const flower::Plant& plant, const SolidOptions& opt) {
     for (const auto& p : pieces[i]) all.append(p);
     joined[i] = std::move(all);
   }
-  for (size_t i = 0; i < n; ++i) {
+  std::vector<std::optional<TriangleMesh>> strut_of(n);
+  tbb::parallel_for(size_t{0}, n, [&](size_t i) {
     const int p = plant.organs[i].parent;
-    if (p < 0 || joined[i].empty() || joined[p].empty()) continue;
-    if (solids_touch(joined[i], joined[p])) continue;
+    if (p < 0 || joined[i].empty() || joined[p].empty()) return;
+    if (solids_touch(joined[i], joined[p])) return;
     const Vec3 origin = (to_mm * plant.world_matrix(static_cast<int>(i)) * core::Vec4(0, 0, 0, 1)).head<3>();
     const Vec3 b = closest_point(joined[p], origin), a = closest_point(joined[i], b);
-    struts.push_back(strut(a, b, std::max(0.75 * t, 0.04 * joined[i].bounds().diagonal())));
-    ++res.connectors;
-  }
+    strut_of[i] = strut(a, b, std::max(0.75 * t, 0.04 * joined[i].bounds().diagonal()));
+  });
+  for (auto& s : strut_of)
+    if (s) {
+      struts.push_back(std::move(*s));
+      ++res.connectors;
+    }
 
   // Each flower of an inflorescence is united on its own first (hierarchical union).
   std::vector<int> flower_of(n, -1);
@@ -361,8 +410,11 @@ SolidResult make_solid(const flower::Plant& plant, const SolidOptions& opt) {
     // removed) or else remeshed alone as a level set, so one bad part does not send the whole
     // plant down the volumetric path.
     std::string why;
-    for (auto& p : parts) {
-      if (is_boolean_operand(p, &why)) continue;
+    std::vector<char> clean(parts.size(), 0);  // tested in parallel; the few that fail are mended in turn
+    tbb::parallel_for(size_t{0}, parts.size(), [&](size_t i) { clean[i] = is_boolean_operand(parts[i]) ? 1 : 0; });
+    for (size_t pi = 0; pi < parts.size(); ++pi) {
+      TriangleMesh& p = parts[pi];
+      if (clean[pi] || is_boolean_operand(p, &why)) continue;
       if (std::optional<TriangleMesh> fixed = repair_operand(p)) {
         p = std::move(*fixed);
         why.clear();
@@ -474,7 +526,7 @@ SolidResult make_solid(const flower::Plant& plant, const SolidOptions& opt) {
           // move the crossing triangles' corners inward by a few float steps, else let CGAL
           // cut out and refill the crossing patches.
           TriangleMesh nudged = *u;
-          if (nudge_apart(nudged, all_diag)) {
+          if (nudge_apart(nudged, all_diag, &c.crossing)) {
             const Check c2 = check_solid(nudged);
             if (c2.ok) {
               *u = std::move(nudged);
