@@ -223,8 +223,8 @@ std::optional<Node> union_layered(const std::vector<core::TriangleMesh>& parts) 
     layer_of[i] = c;
     layers = std::max(layers, c + 1);
   }
-  // The first colour holds most parts, and they meet mostly the hub: it is united first,
-  // while the result is small. The other layers meet earlier ones' organs; each union costs
+  // The first colour is filled first by the greedy colouring, so it mostly holds the most
+  // parts, and they meet mostly the hub: it is united first, while the result is small. The other layers meet earlier ones' organs; each union costs
   // more as the result grows, so they follow smallest first. (Against the colours in order, this
   // took 4% less time over the default, tulip, rose and sketched lily.)
   std::vector<size_t> layer_faces(static_cast<size_t>(layers), 0);

@@ -213,8 +213,11 @@ double straddle(const TriangleMesh& m, int a, int b) {
 /// Moves the corners of crossing triangles inward along their normals by a few float32 steps
 /// at the model's size, rounds again, and repeats; true when no crossing is left. Crossings
 /// deeper than all the rounds can move (a triangle through another, not two surfaces a
-/// rounding apart) are left at once: false. `crossing`, when given, is every crossing pair of
-/// `m` (a check has just found them), so the first round need not look for them again.
+/// rounding apart) are left at once when `crossing` is given: false. `crossing` is then every
+/// crossing pair of `m` (the final check has just found them, and CGAL's repair follows), so
+/// the first round need not look for them again. The depth is how far one triangle reaches
+/// through the other's plane, which overstates a shallow crossing of two large triangles: only
+/// that last path, which has a repair behind it, gives up early.
 bool nudge_apart(TriangleMesh& m, double diag, const std::vector<std::pair<int, int>>* crossing = nullptr) {
   constexpr int kRounds = 6;
   auto step_of = [&](int round) { return 4e-7 * diag * (round + 1); };
@@ -230,7 +233,7 @@ bool nudge_apart(TriangleMesh& m, double diag, const std::vector<std::pair<int, 
                        : full                 ? core::self_intersecting_pairs(m, 10000)
                                               : core::self_intersecting_pairs_of(m, suspects, 10000);
     if (pairs.empty()) return true;
-    if (round == 0)
+    if (round == 0 && crossing)
       for (const auto& [a, b] : pairs)
         if (std::min(straddle(m, a, b), straddle(m, b, a)) > 2.0 * reach) return false;  // twice: float rounding moves corners too
     full = pairs.size() >= 10000 && !(round == 0 && crossing);
@@ -274,6 +277,7 @@ struct Check {
   bool ok = false;
   std::string why;
   std::vector<std::pair<int, int>> crossing;  ///< every pair of crossing triangles
+  bool crossing_of_input = false;  ///< no vertices were welded: the pairs hold for the mesh as given
 };
 
 Check check_solid(const TriangleMesh& m) {
@@ -281,8 +285,8 @@ Check check_solid(const TriangleMesh& m) {
   TriangleMesh welded;
   welded.positions = m.positions;
   welded.triangles = m.triangles;
-  welded.weld_exact();  // as analyze_topology judges it; the triangles keep their order
   Check c;
+  c.crossing_of_input = welded.weld_exact() == 0;  // as analyze_topology judges it; the triangles keep their order
   c.crossing = core::self_intersecting_pairs(welded);
   eval::TopologyReport r = eval::analyze_topology(welded, {.weld = false, .self_intersections = false});
   r.self_intersections = static_cast<int>(c.crossing.size());
@@ -526,7 +530,7 @@ SolidResult make_solid(const flower::Plant& plant, const SolidOptions& opt) {
           // move the crossing triangles' corners inward by a few float steps, else let CGAL
           // cut out and refill the crossing patches.
           TriangleMesh nudged = *u;
-          if (nudge_apart(nudged, all_diag, &c.crossing)) {
+          if (nudge_apart(nudged, all_diag, c.crossing_of_input ? &c.crossing : nullptr)) {
             const Check c2 = check_solid(nudged);
             if (c2.ok) {
               *u = std::move(nudged);
