@@ -158,11 +158,6 @@ bool contains(const core::Bounds& outer, const core::Bounds& inner) {
   return (outer.min.array() <= inner.min.array()).all() && (inner.max.array() <= outer.max.array()).all();
 }
 
-bool is_closed_manifold(const core::TriangleMesh& part) {
-  Mesh sm;
-  return to_surface_mesh(part, sm) && CGAL::is_closed(sm);
-}
-
 /// For each part, the parts it cannot share a layer with: their surfaces meet, or one's box
 /// holds the other's (it may lie inside without a crossing).
 std::vector<std::vector<int>> conflicts(const std::vector<core::TriangleMesh>& parts, const std::vector<core::Bounds>& box) {
@@ -272,7 +267,7 @@ std::optional<core::TriangleMesh> exact_union_grouped(std::vector<core::Triangle
   std::vector<core::TriangleMesh> rest;
   for (size_t i = 0; i < parts.size(); ++i) {
     if (parts[i].empty()) continue;
-    if (!is_closed_manifold(parts[i])) return std::nullopt;
+    // A part that is not closed and manifold fails in to_node, inside union_layered.
     (g[i] >= 0 ? grouped[g[i]] : rest).push_back(std::move(parts[i]));
   }
   parts.clear();
