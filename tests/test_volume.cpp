@@ -246,6 +246,23 @@ TEST(Filters, DistanceTransformEqualsBruteForce) {
     for (int64_t j = 0; j < 75; j += 2) features.push_back({20, j, 33});  // a dense row: short distances near it
     EXPECT_LT(distance_error_against_brute_force(small_grid(21, 75, 66, Vec3(0.2, 0.3, 0.25)), features), 1e-5);
   }
+  // Rows of at least 32 samples, not a multiple of 32, solved 32 samples at a time along i
+  // (the last block overlapping the one before), with slices that hold no feature at all.
+  {
+    std::mt19937 rng(7);
+    std::vector<std::array<int64_t, 3>> features;
+    for (int n = 0; n < 12; ++n)
+      features.push_back({static_cast<int64_t>(rng() % 77), static_cast<int64_t>(rng() % 45), static_cast<int64_t>(rng() % 30)});
+    EXPECT_LT(distance_error_against_brute_force(small_grid(77, 45, 30, Vec3(0.21, 0.34, 0.4)), features), 1e-5);
+  }
+  // Features hundreds of samples apart along i, then along j: the windows run out of steps and
+  // the lines go to the lower envelope.
+  EXPECT_LT(distance_error_against_brute_force(small_grid(1000, 2, 3, Vec3(0.1, 0.2, 0.3)), {{{0, 0, 0}}, {{999, 1, 2}}}), 1e-5);
+  EXPECT_LT(distance_error_against_brute_force(small_grid(33, 400, 2, Vec3(0.1, 0.1, 0.1)), {{{5, 0, 1}}, {{32, 3, 0}}}), 1e-5);
+  // Volumes one voxel thick along two axes.
+  EXPECT_LT(distance_error_against_brute_force(small_grid(1, 1, 9, Vec3(0.1, 0.2, 0.3)), {{{0, 0, 6}}}), 1e-6);
+  EXPECT_LT(distance_error_against_brute_force(small_grid(40, 1, 1, Vec3(0.1, 0.2, 0.3)), {{{3, 0, 0}}, {{37, 0, 0}}}), 1e-6);
+  EXPECT_LT(distance_error_against_brute_force(small_grid(1, 50, 1, Vec3(0.1, 0.2, 0.3)), {{{0, 49, 0}}}), 1e-6);
   // An empty mask is infinitely far; a full one is zero.
   EXPECT_TRUE(std::isinf(distance_transform(Volume<uint8_t>(g, 0)).at(3, 3, 3)));
   EXPECT_EQ(stats(distance_transform(Volume<uint8_t>(g, 1))).max, 0.0);

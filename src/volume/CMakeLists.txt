@@ -10,4 +10,6 @@ anthesis_module(volume
 target_include_directories(anthesis_volume SYSTEM PRIVATE ${ITK_INCLUDE_DIRS})
 # weigh_rows is built for AVX2 and for the baseline (target_clones): without contraction both
 # round alike, so a volume smooths to the same bits on every processor.
-set_source_files_properties(filters.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
+# The distance transform's square roots are vector instructions only when sqrt need not set errno
+# (nothing in Anthesis reads errno).
+set_source_files_properties(filters.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off;-fno-math-errno;-fno-trapping-math")

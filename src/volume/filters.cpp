@@ -2,11 +2,13 @@
 
 #include <algorithm>
 #include <array>
+#include <cstdint>
 #include <cmath>
 #include <limits>
 #include <memory>
 
 #include <tbb/blocked_range.h>
+#include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 
 #include "core/error.h"
@@ -109,92 +111,270 @@ void edt_line(const double* f, double* d, int64_t n, double h, const std::vector
   }
 }
 
-constexpr int64_t kBlock = 16;  // lines solved together
+constexpr int64_t kBlock = 32;  // samples solved together: four vectors of eight lanes
 
-// The lines of a block side by side, position-major (f[c * kBlock + t], lane t): for every
-// position the best of f(c') + ((c' - c) h)^2 over samples ever farther away, all lanes at once,
-// until the next sample's (k h)^2 alone reaches every lane's best (none farther can do better)
-// or the line ends: the exact answer, found without the envelope's unpredictable branches, in
-// about as many steps as the distance in samples. False, with d left unfinished, as soon as the
-// block has taken `budget` steps (its voxels far from every feature): the block then goes to
-// the lower envelope. kk[k] is (k h)^2. Built for AVX2 and for the baseline (target_clones);
-// filters.cpp is compiled without contraction, so both give the same bits.
+using Mask8 = int __attribute__((vector_size(32)));
+using Mask64 = long long __attribute__((vector_size(32)));
+inline bool any_lane(const Mask8& m) {
+  const Mask64 q = reinterpret_cast<const Mask64&>(m);  // four ORs instead of eight lane extractions
+  return ((q[0] | q[1]) | (q[2] | q[3])) != 0;
+}
+inline void take_min(Lanes8& best, const Lanes8& a) { best = a < best ? a : best; }
+// The nearer of two samples the same step away: min(a, b) + s rounds as min(a + s, b + s)
+// does, with one add fewer.
+inline void take_nearer(Lanes8& best, const Lanes8& a, const Lanes8& b, float step) {
+  const Lanes8 m = a < b ? a : b;
+  take_min(best, m + step);
+}
+
+// Widening windows, the distance passes' solver. For every sample c of a line of squared
+// distances f (infinity where no feature is known yet) the best of f(c') + ((c' - c) h)^2 over
+// ever farther samples, until the next sample's (k h)^2 alone reaches the best (none farther can
+// do better): the exact answer, found without the lower envelope's unpredictable branches, in
+// about as many steps as the distance in samples. 32 samples go together, in four vectors
+// whose minima are independent chains (16 samples in one vector pair took 15% longer):
+//  - lines side by side (edt_lines_window): the 32 lanes are 32 neighbouring lines, sample c
+//    of lane t at f[c * stride + t] (d[c * d_stride + t]), so a slice's columns are solved
+//    where they lie;
+//  - one line (edt_row_window): the 32 lanes are 32 neighbouring samples of one line, which
+//    lies in a buffer with infinity for n samples on either side, so no step checks the ends;
+//    it writes the square roots, the distances themselves.
+// Either returns false, with d unfinished, once `budget` steps of a block are spent (voxels far
+// from every feature): those lines then go to the lower envelope. kk[k] is (k h)^2. Built for
+// AVX2 and for the baseline (target_clones); filters.cpp is compiled without contraction, so
+// both give the same bits.
 __attribute__((target_clones("arch=x86-64-v3", "default")))
-bool edt_block_window(const float* __restrict f, float* __restrict d, int64_t n, const float* __restrict kk, int64_t budget) {
-  static_assert(kBlock == 16, "two vectors of eight lanes");
+bool edt_lines_window(const float* __restrict f, int64_t stride, float* __restrict d, int64_t d_stride, int64_t n,
+                      const float* __restrict kk, int64_t budget) {
+  static_assert(kBlock == 32, "four vectors of eight lanes");
   using In = const Lanes8*;
-  using Mask8 = int __attribute__((vector_size(32)));
   for (int64_t c = 0; c < n; ++c) {
-    Lanes8 best0 = *In(f + c * kBlock), best1 = *In(f + c * kBlock + 8);
-    const int64_t reach = std::max(c, n - 1 - c);
-    for (int64_t k = 1; k <= reach; ++k) {
+    const float* at = f + c * stride;
+    Lanes8 b0 = *In(at), b1 = *In(at + 8), b2 = *In(at + 16), b3 = *In(at + 24);
+    const int64_t both = std::min(c, n - 1 - c), reach = std::max(c, n - 1 - c);
+    int64_t k = 1;
+    bool closed = false;
+    // While samples lie on both sides, the nearer of the two.
+    for (; k <= both; ++k) {
       const float step = kk[k];
-      if (k & 1) {  // every other step: one step too many does no harm, the test costs as much as a step
-        const Mask8 open = (best0 > step) | (best1 > step);  // lanes a farther sample could still improve
-        int any = 0;
-        for (int t = 0; t < 8; ++t) any |= open[t];
-        if (!any) break;
-        budget -= 2;
+      if ((k & 3) == 1) {  // every fourth step: a few steps too many do no harm, and cost about as much as the tests
+        if (!any_lane((b0 > step) | (b1 > step) | (b2 > step) | (b3 > step))) {  // no lane a farther sample could improve
+          closed = true;
+          break;
+        }
+        budget -= 4;
         if (budget < 0) return false;
       }
-      if (c - k >= 0) {
-        const Lanes8 a0 = *In(f + (c - k) * kBlock) + step, a1 = *In(f + (c - k) * kBlock + 8) + step;
-        best0 = a0 < best0 ? a0 : best0;
-        best1 = a1 < best1 ? a1 : best1;
-      }
-      if (c + k < n) {
-        const Lanes8 a0 = *In(f + (c + k) * kBlock) + step, a1 = *In(f + (c + k) * kBlock + 8) + step;
-        best0 = a0 < best0 ? a0 : best0;
-        best1 = a1 < best1 ? a1 : best1;
-      }
+      const float* lo = at - k * stride;
+      const float* hi = at + k * stride;
+      take_nearer(b0, *In(lo), *In(hi), step);
+      take_nearer(b1, *In(lo + 8), *In(hi + 8), step);
+      take_nearer(b2, *In(lo + 16), *In(hi + 16), step);
+      take_nearer(b3, *In(lo + 24), *In(hi + 24), step);
     }
-    *reinterpret_cast<Lanes8*>(d + c * kBlock) = best0;
-    *reinterpret_cast<Lanes8*>(d + c * kBlock + 8) = best1;
+    for (const int64_t side = c - both > 0 ? -stride : stride; !closed && k <= reach; ++k) {  // then on one side only
+      const float step = kk[k];
+      if ((k & 3) == 1) {
+        if (!any_lane((b0 > step) | (b1 > step) | (b2 > step) | (b3 > step))) break;
+        budget -= 4;
+        if (budget < 0) return false;
+      }
+      const float* p = at + k * side;
+      take_min(b0, *In(p) + step);
+      take_min(b1, *In(p + 8) + step);
+      take_min(b2, *In(p + 16) + step);
+      take_min(b3, *In(p + 24) + step);
+    }
+    float* out = d + c * d_stride;
+    *reinterpret_cast<Lanes8*>(out) = b0;
+    *reinterpret_cast<Lanes8*>(out + 8) = b1;
+    *reinterpret_cast<Lanes8*>(out + 16) = b2;
+    *reinterpret_cast<Lanes8*>(out + 24) = b3;
   }
   return true;
 }
 
-// The squared-distance pass along axis 1 or 2: lines are gathered, solved and scattered a
-// block of i at a time, so every cache line of the strided reads and writes serves the whole
-// block instead of one line. A block is solved by widening windows (edt_block_window) where
-// its voxels are near features along the axis, else by the lower envelope.
-void edt_axis(Volume<float>& sq, int axis, bool take_sqrt) {
-  const int64_t nx = sq.grid.dims[0], ny = sq.grid.dims[1], nz = sq.grid.dims[2];
-  const int64_t n = axis == 1 ? ny : nz;
-  const int64_t outer = axis == 1 ? nz : ny;
-  const double h = sq.grid.spacing[axis];
-  // The windows may take 24 steps a sample on average over a block, about half what the
-  // envelope costs; a block that needs more is handed to the envelope.
-  const int64_t budget = 24 * n;
-  std::vector<double> inv(static_cast<size_t>(n) + 1, 0.0);
-  for (int64_t dq = 1; dq <= n; ++dq) inv[static_cast<size_t>(dq)] = 1.0 / (2.0 * h * static_cast<double>(dq));
-  std::vector<float> kk(static_cast<size_t>(n) + 1);
-  for (int64_t k = 0; k <= n; ++k) kk[static_cast<size_t>(k)] = static_cast<float>((static_cast<double>(k) * h) * (static_cast<double>(k) * h));
-  tbb::parallel_for(tbb::blocked_range<int64_t>(0, outer), [&](const tbb::blocked_range<int64_t>& r) {
-    std::vector<float> fw(static_cast<size_t>(n * kBlock)), dw(static_cast<size_t>(n * kBlock));
-    std::vector<double> f(static_cast<size_t>(n * kBlock)), d(static_cast<size_t>(n * kBlock));
-    EnvelopeScratch scratch;
-    for (int64_t o = r.begin(); o != r.end(); ++o) {
-      for (int64_t i0 = 0; i0 < nx; i0 += kBlock) {
-        const int64_t b = std::min(kBlock, nx - i0);
-        for (int64_t c = 0; c < n; ++c) {
-          const float* src = &sq.data[static_cast<size_t>(axis == 1 ? sq.index(i0, c, o) : sq.index(i0, o, c))];
-          float* row = &fw[static_cast<size_t>(c * kBlock)];
-          for (int64_t t = 0; t < b; ++t) row[t] = src[t];
-          for (int64_t t = b; t < kBlock; ++t) row[t] = 0.0f;  // lanes past the volume's edge: settled at once
+// One line of n >= kBlock samples at f[0, n), padded with infinity over f[-n, 0) and [n, 2n).
+// The last 32 samples are solved as one block ending at the line's end, overlapping the one
+// before it (their answers are the same).
+__attribute__((target_clones("arch=x86-64-v3", "default")))
+bool edt_row_window(const float* __restrict f, float* __restrict d, int64_t n, const float* __restrict kk, int64_t budget) {
+  using In = const Lanes8*;
+  for (int64_t c0 = 0; c0 < n; c0 += kBlock) {
+    const int64_t c = std::min(c0, n - kBlock);
+    Lanes8 b0 = *In(f + c), b1 = *In(f + c + 8), b2 = *In(f + c + 16), b3 = *In(f + c + 24);
+    const int64_t reach = std::max(c + kBlock - 1, n - 1 - c);
+    for (int64_t k = 1; k <= reach; ++k) {
+      const float step = kk[k];
+      if ((k & 3) == 1) {
+        if (!any_lane((b0 > step) | (b1 > step) | (b2 > step) | (b3 > step))) break;
+        budget -= 4;
+        if (budget < 0) return false;
+      }
+      take_nearer(b0, *In(f + c - k), *In(f + c + k), step);
+      take_nearer(b1, *In(f + c - k + 8), *In(f + c + k + 8), step);
+      take_nearer(b2, *In(f + c - k + 16), *In(f + c + k + 16), step);
+      take_nearer(b3, *In(f + c - k + 24), *In(f + c + k + 24), step);
+    }
+    for (int t = 0; t < 8; ++t) d[c + t] = std::sqrt(b0[t]);
+    for (int t = 0; t < 8; ++t) d[c + 8 + t] = std::sqrt(b1[t]);
+    for (int t = 0; t < 8; ++t) d[c + 16 + t] = std::sqrt(b2[t]);
+    for (int t = 0; t < 8; ++t) d[c + 24 + t] = std::sqrt(b3[t]);
+  }
+  return true;
+}
+
+// What one axis's pass needs: the samples, the pitch and the tables.
+struct Axis {
+  int64_t n = 0;
+  double h = 0.0;
+  std::vector<float> kk;    // (k h)^2
+  std::vector<double> inv;  // 1 / (2 h dq), for the envelope
+  Axis(int64_t samples, double pitch) : n(samples), h(pitch) {
+    kk.resize(static_cast<size_t>(n) + 1);
+    for (int64_t k = 0; k <= n; ++k) kk[static_cast<size_t>(k)] = static_cast<float>((static_cast<double>(k) * h) * (static_cast<double>(k) * h));
+    inv.assign(static_cast<size_t>(n) + 1, 0.0);
+    for (int64_t dq = 1; dq <= n; ++dq) inv[static_cast<size_t>(dq)] = 1.0 / (2.0 * h * static_cast<double>(dq));
+  }
+  // The window steps a block may take, on average per sample, before its lines go to the
+  // envelope. A step serves 32 samples in about a nanosecond; the envelope costs about 8 ns a
+  // sample (PERFORMANCE.md), so the windows stay cheaper up to far more steps than this.
+  static constexpr int64_t kStepsPerSample = 96;
+};
+
+// The envelope on one line read and written with strides (floats).
+void envelope_line(const Axis& a, const float* src, int64_t stride, float* dst, int64_t d_stride, std::vector<double>& f,
+                   std::vector<double>& d, EnvelopeScratch& e) {
+  f.resize(static_cast<size_t>(a.n));
+  d.resize(static_cast<size_t>(a.n));
+  for (int64_t c = 0; c < a.n; ++c) f[static_cast<size_t>(c)] = src[c * stride];
+  edt_line(f.data(), d.data(), a.n, a.h, a.inv, e);
+  for (int64_t c = 0; c < a.n; ++c) dst[c * d_stride] = static_cast<float>(d[static_cast<size_t>(c)]);
+}
+
+// One plane of the k pass's sweeps over n columns: near holds each column's samples since the
+// last feature met (none: no feature yet). The forward sweep writes the counts; the backward
+// one the nearer of the two counts, squared in double as c * c * h * h (infinity for a column
+// without features), into dst. Built for AVX2 and the baseline.
+__attribute__((target_clones("arch=x86-64-v3", "default")))
+void sweep_forward(const uint8_t* __restrict m, uint32_t* __restrict counts, uint32_t* __restrict near, int64_t n, uint32_t none) {
+  for (int64_t c = 0; c < n; ++c) {
+    const uint32_t up = std::min(near[c] + 1, none);
+    const uint32_t next = m[c] ? 0 : up;
+    near[c] = next;
+    counts[c] = next;
+  }
+}
+
+__attribute__((target_clones("arch=x86-64-v3", "default")))
+void sweep_backward(const uint8_t* __restrict m, uint32_t* __restrict counts, uint32_t* __restrict near, float* __restrict dst,
+                    int64_t n, uint32_t none, double h) {
+  // Two loops, each of one element width, so that both become vector code.
+  for (int64_t c = 0; c < n; ++c) {
+    const uint32_t up = std::min(near[c] + 1, none);
+    const uint32_t next = m[c] ? 0 : up;
+    near[c] = next;
+    counts[c] = std::min(counts[c], next);
+  }
+  const auto limit = static_cast<int32_t>(std::min<uint32_t>(none, std::numeric_limits<int32_t>::max()));
+  for (int64_t c = 0; c < n; ++c) {
+    // A finite count is below nz < 2^31, so the signed conversion (a vector instruction, where
+    // the unsigned one is not before AVX-512) is exact.
+    const auto count = static_cast<int32_t>(std::min<uint32_t>(counts[c], static_cast<uint32_t>(limit)));
+    const double x = static_cast<double>(count);
+    const float sq = static_cast<float>(x * x * h * h);
+    dst[c] = count < limit ? sq : kInf;
+  }
+}
+
+// The exact distance transform, in two passes over the volume's memory, each streaming:
+//  1. along k, the strided axis: the squared distance to the nearest feature of the same
+//     column, by a forward and a backward sweep over the planes, a few hundred columns a task
+//     (their counts stay in cache between the sweeps, so the output is written once);
+//  2. slice by slice (constant k, a few hundred KB that stay in cache): the j pass on the
+//     slice's columns 32 at a time where they lie, then the i pass along each row, 32 samples
+//     at a time, and the square root written back into the slice.
+// No pass reads strided cache lines from memory: the earlier order (i scans, then j and k
+// passes on the whole volume) spent as long moving the k pass's lines as solving them.
+void distance_transform_into(const Volume<uint8_t>& mask, Volume<float>& out) {
+  const int64_t nx = mask.grid.dims[0], ny = mask.grid.dims[1], nz = mask.grid.dims[2];
+  const int64_t plane = nx * ny;
+  const auto none = static_cast<uint32_t>(nz + 1);  // farther than any feature of the column can be
+  const double hk = mask.grid.spacing[2];
+  // Up to 4096 columns a task, their counts at most 4 MB (kept in each thread's buffers, since
+  // fresh ones would cost the kernel's clearing of their pages task after task).
+  const int64_t columns = std::clamp<int64_t>((int64_t{1} << 20) / nz / 16 * 16, 16, 4096);
+  struct SweepScratch {
+    std::vector<uint32_t> near, counts;
+  };
+  tbb::enumerable_thread_specific<SweepScratch> sweeps([&] {
+    return SweepScratch{std::vector<uint32_t>(static_cast<size_t>(columns)), std::vector<uint32_t>(static_cast<size_t>(std::min(columns, plane) * nz))};
+  });
+  tbb::parallel_for(tbb::blocked_range<int64_t>(0, (plane + columns - 1) / columns), [&](const tbb::blocked_range<int64_t>& r) {
+    std::vector<uint32_t>& near = sweeps.local().near;
+    std::vector<uint32_t>& counts = sweeps.local().counts;
+    for (int64_t chunk = r.begin(); chunk != r.end(); ++chunk) {
+      const int64_t c0 = chunk * columns, cn = std::min(columns, plane - c0);
+      // Forward: samples since the last feature below (none before the first).
+      std::fill_n(near.begin(), cn, none);
+      for (int64_t k = 0; k < nz; ++k)
+        sweep_forward(&mask.data[static_cast<size_t>(k * plane + c0)], &counts[static_cast<size_t>(k * cn)], near.data(), cn, none);
+      // Backward: the nearer of that and the samples to the next feature above, squared.
+      std::fill_n(near.begin(), cn, none);
+      for (int64_t k = nz - 1; k >= 0; --k)
+        sweep_backward(&mask.data[static_cast<size_t>(k * plane + c0)], &counts[static_cast<size_t>(k * cn)], near.data(),
+                       &out.data[static_cast<size_t>(k * plane + c0)], cn, none, hk);
+    }
+  });
+  const Axis along_j(ny, mask.grid.spacing[1]), along_i(nx, mask.grid.spacing[0]);
+  // The slice's rows padded to whole blocks; the padding lanes hold 0, settled at once.
+  // The slice's rows padded to whole blocks (the padding lanes hold 0, settled at once) and to
+  // whole cache lines: solving the columns where they lie in the volume, rows 371 floats apart,
+  // took 20% longer than this copy does.
+  const int64_t pitch = (nx + kBlock - 1) / kBlock * kBlock;
+  const int64_t budget_j = Axis::kStepsPerSample * ny, budget_i = Axis::kStepsPerSample * ((nx + kBlock - 1) / kBlock);
+  // Each thread's buffers, kept across its tasks: fresh ones would cost the kernel's clearing
+  // of their pages slice after slice.
+  struct SliceScratch {
+    std::vector<float> in, mid;       // the slice before and after the j pass, rows `pitch` long
+    std::vector<float> line, solved;  // one row, with infinity for nx samples either side
+    std::vector<double> f, d;
+    EnvelopeScratch envelope;
+  };
+  tbb::enumerable_thread_specific<SliceScratch> scratch([&] {
+    SliceScratch w;
+    w.in.assign(static_cast<size_t>(pitch * ny), 0.0f);
+    w.mid.resize(static_cast<size_t>(pitch * ny));
+    w.line.assign(static_cast<size_t>(3 * nx), kInf);
+    w.solved.resize(static_cast<size_t>(nx));
+    return w;
+  });
+  tbb::parallel_for(tbb::blocked_range<int64_t>(0, nz), [&](const tbb::blocked_range<int64_t>& r) {
+    SliceScratch& w = scratch.local();
+    float* in = w.in.data();
+    float* mid = w.mid.data();
+    for (int64_t k = r.begin(); k != r.end(); ++k) {
+      float* slice = &out.data[static_cast<size_t>(k * plane)];
+      for (int64_t j = 0; j < ny; ++j) std::copy_n(slice + j * nx, nx, in + j * pitch);
+      for (int64_t i0 = 0; i0 < pitch; i0 += kBlock) {  // along j: 32 columns a block
+        if (edt_lines_window(in + i0, pitch, mid + i0, pitch, ny, along_j.kk.data(), budget_j)) continue;
+        for (int64_t t = 0; t < std::min(kBlock, nx - i0); ++t)
+          envelope_line(along_j, in + i0 + t, pitch, mid + i0 + t, pitch, w.f, w.d, w.envelope);
+      }
+      // After the j pass a slice with any feature has a finite value in every column, so in its
+      // first row; without one the windows along i would never close.
+      const bool featured = std::any_of(mid, mid + nx, [](float x) { return x < kInf; });
+      for (int64_t j = 0; j < ny; ++j) {  // along i: one row at a time, 32 samples a block
+        const float* row = mid + j * pitch;
+        float* dst = slice + j * nx;
+        if (!featured) {
+          std::fill_n(dst, nx, kInf);
+          continue;
         }
-        if (!edt_block_window(fw.data(), dw.data(), n, kk.data(), budget)) {
-          for (int64_t t = 0; t < b; ++t) {
-            for (int64_t c = 0; c < n; ++c) f[static_cast<size_t>(t * n + c)] = fw[static_cast<size_t>(c * kBlock + t)];
-            edt_line(&f[static_cast<size_t>(t * n)], &d[static_cast<size_t>(t * n)], n, h, inv, scratch);
-            for (int64_t c = 0; c < n; ++c) dw[static_cast<size_t>(c * kBlock + t)] = static_cast<float>(d[static_cast<size_t>(t * n + c)]);
-          }
-        }
-        for (int64_t c = 0; c < n; ++c) {
-          float* dst = &sq.data[static_cast<size_t>(axis == 1 ? sq.index(i0, c, o) : sq.index(i0, o, c))];
-          const float* row = &dw[static_cast<size_t>(c * kBlock)];
-          for (int64_t t = 0; t < b; ++t) dst[t] = take_sqrt ? std::sqrt(row[t]) : row[t];
-        }
+        std::copy_n(row, nx, &w.line[static_cast<size_t>(nx)]);
+        if (nx >= kBlock && edt_row_window(&w.line[static_cast<size_t>(nx)], dst, nx, along_i.kk.data(), budget_i)) continue;
+        envelope_line(along_i, row, 1, w.solved.data(), 1, w.f, w.d, w.envelope);
+        for (int64_t i = 0; i < nx; ++i) dst[i] = std::sqrt(w.solved[static_cast<size_t>(i)]);
       }
     }
   });
@@ -341,34 +521,7 @@ Volume<float> gradient_magnitude(const Gradient& g) {
 Volume<float> distance_transform(const Volume<uint8_t>& mask) {
   Volume<float> sq = Volume<float>::uninitialized(mask.grid);
   if (mask.data.empty()) return sq;
-  const int64_t nx = mask.grid.dims[0], ny = mask.grid.dims[1], nz = mask.grid.dims[2];
-  const double h = mask.grid.spacing[0];
-  // Along i: the squared distance to the nearest feature of the same line, by two scans, in
-  // whole samples; the squares come from a table (its last entry, for no feature on the line,
-  // infinity) and are the same floats as c * c * h * h in double would give.
-  std::vector<float> square(static_cast<size_t>(nx) + 2);
-  for (int64_t c = 0; c <= nx; ++c) square[static_cast<size_t>(c)] = static_cast<float>(static_cast<double>(c) * static_cast<double>(c) * h * h);
-  square[static_cast<size_t>(nx) + 1] = kInf;
-  const int64_t none = nx + 1;  // farther than any feature on the line can be
-  tbb::parallel_for(tbb::blocked_range<int64_t>(0, ny * nz), [&](const tbb::blocked_range<int64_t>& r) {
-    std::vector<int64_t> run(static_cast<size_t>(nx));
-    for (int64_t line = r.begin(); line != r.end(); ++line) {
-      const uint8_t* m = &mask.data[static_cast<size_t>(line * nx)];
-      float* out = &sq.data[static_cast<size_t>(line * nx)];
-      int64_t last = -none;  // the nearest feature before i, as a position
-      for (int64_t i = 0; i < nx; ++i) {
-        last = m[i] ? i : last;
-        run[static_cast<size_t>(i)] = std::min(i - last, none);
-      }
-      last = nx + none;  // after i
-      for (int64_t i = nx - 1; i >= 0; --i) {
-        last = m[i] ? i : last;
-        out[i] = square[static_cast<size_t>(std::min({run[static_cast<size_t>(i)], last - i, none}))];
-      }
-    }
-  });
-  edt_axis(sq, 1, false);
-  edt_axis(sq, 2, true);  // the last pass also takes the square root
+  distance_transform_into(mask, sq);
   return sq;
 }
 
