@@ -116,7 +116,7 @@ constexpr int64_t kBlock = 32;  // samples solved together: four vectors of eigh
 using Mask8 = int __attribute__((vector_size(32)));
 using Mask64 = long long __attribute__((vector_size(32)));
 inline bool any_lane(const Mask8& m) {
-  const Mask64 q = reinterpret_cast<const Mask64&>(m);  // four ORs instead of eight lane extractions
+  const Mask64 q = __builtin_bit_cast(Mask64, m);  // four ORs instead of eight lane extractions
   return ((q[0] | q[1]) | (q[2] | q[3])) != 0;
 }
 inline void take_min(Lanes8& best, const Lanes8& a) { best = a < best ? a : best; }
@@ -304,26 +304,27 @@ void distance_transform_into(const Volume<uint8_t>& mask, Volume<float>& out) {
   // Up to 4096 columns a task, their counts at most 4 MB (kept in each thread's buffers, since
   // fresh ones would cost the kernel's clearing of their pages task after task).
   const int64_t columns = std::clamp<int64_t>((int64_t{1} << 20) / nz / 16 * 16, 16, 4096);
+  // Both are written before they are read, so they are not first filled with zeros.
   struct SweepScratch {
-    std::vector<uint32_t> near, counts;
+    std::unique_ptr<uint32_t[]> near, counts;
   };
   tbb::enumerable_thread_specific<SweepScratch> sweeps([&] {
-    return SweepScratch{std::vector<uint32_t>(static_cast<size_t>(columns)), std::vector<uint32_t>(static_cast<size_t>(std::min(columns, plane) * nz))};
+    return SweepScratch{std::make_unique_for_overwrite<uint32_t[]>(static_cast<size_t>(columns)),
+                        std::make_unique_for_overwrite<uint32_t[]>(static_cast<size_t>(std::min(columns, plane) * nz))};
   });
   tbb::parallel_for(tbb::blocked_range<int64_t>(0, (plane + columns - 1) / columns), [&](const tbb::blocked_range<int64_t>& r) {
-    std::vector<uint32_t>& near = sweeps.local().near;
-    std::vector<uint32_t>& counts = sweeps.local().counts;
+    uint32_t* near = sweeps.local().near.get();
+    uint32_t* counts = sweeps.local().counts.get();
     for (int64_t chunk = r.begin(); chunk != r.end(); ++chunk) {
       const int64_t c0 = chunk * columns, cn = std::min(columns, plane - c0);
       // Forward: samples since the last feature below (none before the first).
-      std::fill_n(near.begin(), cn, none);
-      for (int64_t k = 0; k < nz; ++k)
-        sweep_forward(&mask.data[static_cast<size_t>(k * plane + c0)], &counts[static_cast<size_t>(k * cn)], near.data(), cn, none);
+      std::fill_n(near, cn, none);
+      for (int64_t k = 0; k < nz; ++k) sweep_forward(&mask.data[static_cast<size_t>(k * plane + c0)], counts + k * cn, near, cn, none);
       // Backward: the nearer of that and the samples to the next feature above, squared.
-      std::fill_n(near.begin(), cn, none);
+      std::fill_n(near, cn, none);
       for (int64_t k = nz - 1; k >= 0; --k)
-        sweep_backward(&mask.data[static_cast<size_t>(k * plane + c0)], &counts[static_cast<size_t>(k * cn)], near.data(),
-                       &out.data[static_cast<size_t>(k * plane + c0)], cn, none, hk);
+        sweep_backward(&mask.data[static_cast<size_t>(k * plane + c0)], counts + k * cn, near, &out.data[static_cast<size_t>(k * plane + c0)], cn,
+                       none, hk);
     }
   });
   const Axis along_j(ny, mask.grid.spacing[1]), along_i(nx, mask.grid.spacing[0]);
