@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <set>
@@ -13,6 +14,7 @@
 #include "core/mesh_edges.h"
 #include "core/planar_mesh.h"
 #include "core/random.h"
+#include "core/self_intersection.h"
 #include "core/shapes.h"
 #include "core/transform.h"
 #include "test_util.h"
@@ -432,4 +434,36 @@ TEST(PlanarMesh, RefinedTriangulationKeepsItsBoundsWithAndWithoutTheLattice) {
   }
   EXPECT_THROW(mesh_polygon({{0, 0}, {1, 0}}, {}), InputError);
   EXPECT_THROW(mesh_polygon({{0, 0}, {1, 0}, {0, std::nan("")}}, {}), InputError);
+}
+
+TEST(SelfIntersection, SplitSearchFindsWhatTheChosenSearchFinds) {
+  // Two spheres of 20,480 triangles each, overlapping: the search over all triangles splits
+  // them into halves searched in parallel plus the boxes reaching across each split; asking
+  // for the pairs of every triangle goes the other way (chosen against all) and must agree.
+  TriangleMesh m = icosphere(1.0, 5);
+  const int first = m.triangle_count();
+  m.append(icosphere(1.0, 5, Vec3(1.2, 0.3, 0.1)));
+  const auto pairs = self_intersecting_pairs(m);
+  std::vector<int> every(static_cast<size_t>(m.triangle_count()));
+  for (int t = 0; t < m.triangle_count(); ++t) every[static_cast<size_t>(t)] = t;
+  EXPECT_EQ(pairs, self_intersecting_pairs_of(m, every));
+  // The spheres cross along one circle of radius sqrt(1 - 0.65^2) = 0.76: hundreds of pairs,
+  // each of a triangle of either sphere.
+  EXPECT_GT(pairs.size(), 300u);
+  for (const auto& [a, b] : pairs) {
+    EXPECT_LT(a, first);
+    EXPECT_GE(b, first);
+  }
+  EXPECT_EQ(self_intersecting_pairs(m, 10).size(), 10u);
+  // One sphere alone crosses nothing; nor does the triangle of the second farthest from the
+  // first (out-of-range indices are ignored); one triangle of a pair finds that pair.
+  EXPECT_TRUE(self_intersecting_pairs(icosphere(1.0, 5)).empty());
+  int far = first;
+  for (int t = first; t < m.triangle_count(); ++t)
+    if (m.positions[static_cast<size_t>(m.triangles[static_cast<size_t>(t)][0])].x() >
+        m.positions[static_cast<size_t>(m.triangles[static_cast<size_t>(far)][0])].x())
+      far = t;
+  EXPECT_TRUE(self_intersecting_pairs_of(m, {far, -4, 1 << 30}).empty());
+  const auto of_one = self_intersecting_pairs_of(m, {pairs[0].first});
+  EXPECT_NE(std::find(of_one.begin(), of_one.end(), pairs[0]), of_one.end());
 }

@@ -6,6 +6,9 @@
 #include <CGAL/intersections.h>
 
 #include <algorithm>
+#include <limits>
+
+#include <tbb/parallel_invoke.h>
 
 #include "core/self_intersection.h"
 
@@ -19,6 +22,57 @@ using Seg = K::Segment_3;
 using Box = CGAL::Box_intersection_d::Box_with_handle_d<double, 3, const int*, CGAL::Box_intersection_d::ID_FROM_HANDLE>;
 
 struct Finished {};
+
+// Below this many boxes CGAL's box intersection scans instead of splitting further. Its default
+// (10) splits so finely that sorting dominates: on a 129k-triangle solid 2000 took the test
+// from 426 to 262 ms (100: 322, 500: 278, 10000: 309).
+constexpr std::ptrdiff_t kBoxCutoff = 2000;
+
+// Every pair of overlapping boxes in [b, e) that `test` accepts, into `out` (at most `limit`).
+// Large ranges are split at the median of the boxes' low x: each half against itself, in
+// parallel, and the few boxes of the lower half that reach past the split against the upper
+// half's boxes they can reach.
+template <typename Test>
+void self_pairs(Box* b, Box* e, const Test& test, std::vector<std::pair<int, int>>& out, size_t limit, int depth) {
+  const std::ptrdiff_t n = e - b;
+  auto scan = [&](auto&& run) {
+    try {
+      run([&](const Box& x, const Box& y) {
+        const int tx = *x.handle(), ty = *y.handle();
+        if (!test(tx, ty)) return;
+        out.emplace_back(std::min(tx, ty), std::max(tx, ty));
+        if (out.size() >= limit) throw Finished{};
+      });
+    } catch (const Finished&) {
+    }
+  };
+  if (depth == 0 || n < 8 * kBoxCutoff) {
+    scan([&](auto&& report) { CGAL::box_self_intersection_d(b, e, report, kBoxCutoff); });
+    return;
+  }
+  Box* mid = b + n / 2;
+  std::nth_element(b, mid, e, [](const Box& p, const Box& q) { return p.min_coord(0) < q.min_coord(0); });
+  const double split = mid->min_coord(0);  // lower half: low x <= split; upper half: low x >= split
+  std::vector<Box> reaching, reached;
+  double reach = -std::numeric_limits<double>::infinity();
+  for (Box* x = b; x != mid; ++x)
+    if (x->max_coord(0) >= split) {
+      reaching.push_back(*x);
+      reach = std::max(reach, x->max_coord(0));
+    }
+  for (Box* x = mid; x != e; ++x)
+    if (x->min_coord(0) <= reach) reached.push_back(*x);
+  std::vector<std::pair<int, int>> lower, upper;
+  tbb::parallel_invoke([&] { self_pairs(b, mid, test, lower, limit, depth - 1); },
+                       [&] { self_pairs(mid, e, test, upper, limit, depth - 1); },
+                       [&] {
+                         scan([&](auto&& report) {
+                           CGAL::box_intersection_d(reaching.begin(), reaching.end(), reached.begin(), reached.end(), report, kBoxCutoff);
+                         });
+                       });
+  out.insert(out.end(), lower.begin(), lower.end());
+  out.insert(out.end(), upper.begin(), upper.end());
+}
 }  // namespace
 
 std::vector<std::pair<int, int>> self_intersecting_pairs(const TriangleMesh& mesh, size_t limit) {
@@ -29,19 +83,32 @@ std::vector<std::pair<int, int>> self_intersecting_pairs_of(const TriangleMesh& 
   std::vector<Point> pts;
   pts.reserve(mesh.positions.size());
   for (const auto& p : mesh.positions) pts.emplace_back(p.x(), p.y(), p.z());
-  std::vector<Box> boxes;
+  std::vector<Box> boxes, chosen;
   std::vector<int> ids;
   ids.reserve(mesh.triangles.size());
   for (int t = 0; t < mesh.triangle_count(); ++t) ids.push_back(t);
+  // With chosen triangles, only the triangles within their common box can meet them: the rest
+  // are left out before the sort (a few suspects on a large mesh cost a tenth).
+  CGAL::Bbox_3 reach;
+  for (int t : only) {
+    if (t < 0 || t >= mesh.triangle_count()) continue;
+    const auto& f = mesh.triangles[t];
+    const Tri tri(pts[f[0]], pts[f[1]], pts[f[2]]);
+    if (tri.is_degenerate()) continue;
+    chosen.emplace_back(tri.bbox(), &ids[t]);
+    reach += tri.bbox();
+  }
+  if (!only.empty() && chosen.empty()) return {};
   for (int t = 0; t < mesh.triangle_count(); ++t) {
     const auto& f = mesh.triangles[t];
     const Tri tri(pts[f[0]], pts[f[1]], pts[f[2]]);
+    if (!only.empty() && !CGAL::do_overlap(tri.bbox(), reach)) continue;
     if (tri.is_degenerate()) continue;
     boxes.emplace_back(tri.bbox(), &ids[t]);
   }
   std::vector<std::pair<int, int>> out;
-  auto test = [&](const Box& a, const Box& b) {
-    const int ta = *a.handle(), tb = *b.handle();
+  // Whether triangles ta and tb cross other than in what they share.
+  auto test = [&](int ta, int tb) {
     const auto& fa = mesh.triangles[ta];
     const auto& fb = mesh.triangles[tb];
     int shared = 0, sa = -1, sb = -1;
@@ -77,31 +144,25 @@ std::vector<std::pair<int, int>> self_intersecting_pairs_of(const TriangleMesh& 
     } else {
       hit = true;  // the same three vertices twice: a duplicated face
     }
-    if (hit) {
-      out.emplace_back(std::min(ta, tb), std::max(ta, tb));
-      if (out.size() >= limit) throw Finished{};
-    }
+    return hit;
   };
-  try {
-    if (only.empty()) {
-      CGAL::box_self_intersection_d(boxes.begin(), boxes.end(), test);
-    } else {
+  if (only.empty()) {
+    self_pairs(boxes.data(), boxes.data() + boxes.size(), test, out, limit, 3);
+  } else {
+    try {
       // The chosen triangles against all: far cheaper than all against all when few are chosen.
-      std::vector<Box> chosen;
-      for (int t : only) {
-        if (t < 0 || t >= mesh.triangle_count()) continue;
-        const auto& f = mesh.triangles[t];
-        const Tri tri(pts[f[0]], pts[f[1]], pts[f[2]]);
-        if (!tri.is_degenerate()) chosen.emplace_back(tri.bbox(), &ids[t]);
-      }
       CGAL::box_intersection_d(chosen.begin(), chosen.end(), boxes.begin(), boxes.end(), [&](const Box& a, const Box& b) {
-        if (*a.handle() != *b.handle()) test(a, b);
-      });
+        const int ta = *a.handle(), tb = *b.handle();
+        if (ta == tb || !test(ta, tb)) return;
+        out.emplace_back(std::min(ta, tb), std::max(ta, tb));
+        if (out.size() >= limit) throw Finished{};
+      }, kBoxCutoff);
+    } catch (const Finished&) {
     }
-  } catch (const Finished&) {
   }
   std::sort(out.begin(), out.end());
   out.erase(std::unique(out.begin(), out.end()), out.end());
+  if (out.size() > limit) out.resize(limit);
   return out;
 }
 
@@ -139,7 +200,7 @@ bool meshes_intersect(const TriangleMesh& a, const TriangleMesh& b) {
         hit = true;
         throw Finished{};
       }
-    });
+    }, kBoxCutoff);
   } catch (const Finished&) {
   }
   return hit;

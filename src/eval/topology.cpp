@@ -39,7 +39,8 @@ TopologyReport analyze_topology(const core::TriangleMesh& input, const TopologyO
     if (e.faces.size() > 2) ++r.non_manifold_edges;
     if (e.faces.size() == 2 && (e.forward_uses != 1 || e.backward_uses != 1)) ++r.misoriented_edges;
   }
-  r.boundary_loops = static_cast<int>(core::boundary_loops(mesh).size());
+  // Tracing the loops costs as much as finding the edges: only when there are any.
+  r.boundary_loops = r.boundary_edges > 0 ? static_cast<int>(core::boundary_loops(mesh).size()) : 0;
   r.euler_characteristic = r.vertices - r.edges + r.faces;
 
   UnionFind comp(mesh.positions.size());

@@ -331,7 +331,47 @@ std::optional<core::TriangleMesh> repair_operand(const core::TriangleMesh& mesh)
   return out;
 }
 
-std::optional<core::TriangleMesh> remove_self_intersections(const core::TriangleMesh& mesh) {
+std::optional<core::TriangleMesh> remove_self_intersections(const core::TriangleMesh& mesh,
+                                                            const std::vector<std::pair<int, int>>* crossing) {
+  // A few crossings: the triangles whose boxes meet a crossing pair's box grown by the pair's
+  // own size (a few rings around it), the repair's working range. Its search for crossings
+  // then runs over those alone; the caller checks the whole result anyway.
+  constexpr size_t kLocalPairs = 256;
+  if (crossing && !crossing->empty() && crossing->size() <= kLocalPairs) {
+    std::vector<core::Bounds> regions;
+    auto box_of = [&](int t) {
+      core::Bounds b;
+      for (int v : mesh.triangles[static_cast<size_t>(t)]) b.add(mesh.positions[static_cast<size_t>(v)]);
+      return b;
+    };
+    for (const auto& [a, b] : *crossing) {
+      if (a < 0 || b < 0 || a >= mesh.triangle_count() || b >= mesh.triangle_count()) return remove_self_intersections(mesh);
+      core::Bounds r = box_of(a);
+      r.add(box_of(b));
+      const core::Vec3 grow = r.max - r.min;
+      r.min -= grow;
+      r.max += grow;
+      regions.push_back(r);
+    }
+    Mesh sm;
+    if (!to_surface_mesh(mesh, sm)) return std::nullopt;
+    std::vector<Mesh::Face_index> near;
+    for (int t = 0; t < mesh.triangle_count(); ++t) {
+      const core::Bounds b = box_of(t);
+      for (const core::Bounds& r : regions)
+        if (!((b.max.array() < r.min.array()).any() || (r.max.array() < b.min.array()).any())) {
+          near.push_back(Mesh::Face_index(static_cast<Mesh::size_type>(t)));  // faces were added in the mesh's order
+          break;
+        }
+    }
+    try {
+      if (PMP::experimental::remove_self_intersections(near, sm)) {
+        sm.collect_garbage();
+        return from_surface_mesh(sm);
+      }
+    } catch (const std::exception&) {
+    }
+  }
   Mesh sm;
   if (!to_surface_mesh(mesh, sm)) return std::nullopt;
   try {

@@ -539,7 +539,7 @@ SolidResult make_solid(const flower::Plant& plant, const SolidOptions& opt) {
           }
         }
         if (!c.ok && c.why.find("self-intersecting") != std::string::npos) {
-          if (std::optional<TriangleMesh> fixed = remove_self_intersections(*u)) {
+          if (std::optional<TriangleMesh> fixed = remove_self_intersections(*u, c.crossing_of_input ? &c.crossing : nullptr)) {
             TriangleMesh r = printable(*fixed, all_diag);
             const Check c2 = check_solid(r);
             if (c2.ok) {
