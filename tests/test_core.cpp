@@ -447,8 +447,8 @@ TEST(SelfIntersection, SplitSearchFindsWhatTheChosenSearchFinds) {
   std::vector<int> every(static_cast<size_t>(m.triangle_count()));
   for (int t = 0; t < m.triangle_count(); ++t) every[static_cast<size_t>(t)] = t;
   EXPECT_EQ(pairs, self_intersecting_pairs_of(m, every));
-  // The spheres cross along one circle of radius sqrt(1 - 0.65^2) = 0.76: hundreds of pairs,
-  // each of a triangle of either sphere.
+  // The centres are 1.24 apart: the spheres cross along one circle of radius
+  // sqrt(1 - 0.62^2) = 0.78, hundreds of pairs, each of a triangle of either sphere.
   EXPECT_GT(pairs.size(), 300u);
   for (const auto& [a, b] : pairs) {
     EXPECT_LT(a, first);

@@ -247,7 +247,8 @@ TEST(Filters, DistanceTransformEqualsBruteForce) {
     EXPECT_LT(distance_error_against_brute_force(small_grid(21, 75, 66, Vec3(0.2, 0.3, 0.25)), features), 1e-5);
   }
   // Rows of at least 32 samples, not a multiple of 32, solved 32 samples at a time along i
-  // (the last block overlapping the one before), with slices that hold no feature at all.
+  // (the last block overlapping the one before), and planes of constant i without a feature
+  // (their columns are set aside in the j pass).
   {
     std::mt19937 rng(7);
     std::vector<std::array<int64_t, 3>> features;

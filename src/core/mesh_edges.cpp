@@ -25,7 +25,8 @@ std::vector<Edge> mesh_edges(const TriangleMesh& mesh) {
       halves.push_back({static_cast<uint64_t>(lo) << 32 | hi, a, f});
     }
   }
-  std::sort(halves.begin(), halves.end(), [](const Half& x, const Half& y) { return x.key < y.key || (x.key == y.key && x.face < y.face); });
+  std::sort(halves.begin(), halves.end(),
+            [](const Half& x, const Half& y) { return x.key < y.key || (x.key == y.key && x.face < y.face); });
   std::vector<Edge> edges;
   edges.reserve(halves.size() / 2 + 1);
   for (size_t i = 0; i < halves.size();) {

@@ -6,6 +6,7 @@
 #include <CGAL/intersections.h>
 
 #include <algorithm>
+#include <atomic>
 #include <limits>
 
 #include <tbb/parallel_invoke.h>
@@ -28,20 +29,23 @@ struct Finished {};
 // from 426 to 262 ms (100: 322, 500: 278, 10000: 309).
 constexpr std::ptrdiff_t kBoxCutoff = 2000;
 
-// Every pair of overlapping boxes in [b, e) that `test` accepts, into `out` (at most `limit`).
-// Large ranges are split at the median of the boxes' low x: each half against itself, in
-// parallel, and the few boxes of the lower half that reach past the split against the upper
-// half's boxes they can reach.
+// Every pair of overlapping boxes in [b, e) that `test` accepts, into `out`. Large ranges are
+// split at the median of the boxes' low x: each half against itself, in parallel, and the few
+// boxes of the lower half that reach past the split against the upper half's boxes they can
+// reach. `found` counts the pairs of all the parallel searches: once it reaches `limit`, all
+// of them stop.
 template <typename Test>
-void self_pairs(Box* b, Box* e, const Test& test, std::vector<std::pair<int, int>>& out, size_t limit, int depth) {
+void self_pairs(Box* b, Box* e, const Test& test, std::vector<std::pair<int, int>>& out, std::atomic<size_t>& found, size_t limit,
+                int depth) {
   const std::ptrdiff_t n = e - b;
   auto scan = [&](auto&& run) {
     try {
       run([&](const Box& x, const Box& y) {
+        if (found.load(std::memory_order_relaxed) >= limit) throw Finished{};
         const int tx = *x.handle(), ty = *y.handle();
         if (!test(tx, ty)) return;
         out.emplace_back(std::min(tx, ty), std::max(tx, ty));
-        if (out.size() >= limit) throw Finished{};
+        if (found.fetch_add(1, std::memory_order_relaxed) + 1 >= limit) throw Finished{};
       });
     } catch (const Finished&) {
     }
@@ -63,8 +67,8 @@ void self_pairs(Box* b, Box* e, const Test& test, std::vector<std::pair<int, int
   for (Box* x = mid; x != e; ++x)
     if (x->min_coord(0) <= reach) reached.push_back(*x);
   std::vector<std::pair<int, int>> lower, upper;
-  tbb::parallel_invoke([&] { self_pairs(b, mid, test, lower, limit, depth - 1); },
-                       [&] { self_pairs(mid, e, test, upper, limit, depth - 1); },
+  tbb::parallel_invoke([&] { self_pairs(b, mid, test, lower, found, limit, depth - 1); },
+                       [&] { self_pairs(mid, e, test, upper, found, limit, depth - 1); },
                        [&] {
                          scan([&](auto&& report) {
                            CGAL::box_intersection_d(reaching.begin(), reaching.end(), reached.begin(), reached.end(), report, kBoxCutoff);
@@ -147,7 +151,8 @@ std::vector<std::pair<int, int>> self_intersecting_pairs_of(const TriangleMesh& 
     return hit;
   };
   if (only.empty()) {
-    self_pairs(boxes.data(), boxes.data() + boxes.size(), test, out, limit, 3);
+    std::atomic<size_t> found{0};
+    self_pairs(boxes.data(), boxes.data() + boxes.size(), test, out, found, limit, 3);
   } else {
     try {
       // The chosen triangles against all: far cheaper than all against all when few are chosen.

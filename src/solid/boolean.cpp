@@ -336,8 +336,9 @@ std::optional<core::TriangleMesh> remove_self_intersections(const core::Triangle
   // A few crossings: the triangles whose boxes meet a crossing pair's box grown by the pair's
   // own size (a few rings around it), the repair's working range. Its search for crossings
   // then runs over those alone; the caller checks the whole result anyway.
-  constexpr size_t kLocalPairs = 256;
-  if (crossing && !crossing->empty() && crossing->size() <= kLocalPairs) {
+  constexpr size_t kLocalPairs = 256;  // more are not a few: the caller repairs the whole mesh
+  if (crossing) {
+    if (crossing->empty() || crossing->size() > kLocalPairs) return std::nullopt;
     std::vector<core::Bounds> regions;
     auto box_of = [&](int t) {
       core::Bounds b;
@@ -345,7 +346,7 @@ std::optional<core::TriangleMesh> remove_self_intersections(const core::Triangle
       return b;
     };
     for (const auto& [a, b] : *crossing) {
-      if (a < 0 || b < 0 || a >= mesh.triangle_count() || b >= mesh.triangle_count()) return remove_self_intersections(mesh);
+      if (a < 0 || b < 0 || a >= mesh.triangle_count() || b >= mesh.triangle_count()) return std::nullopt;
       core::Bounds r = box_of(a);
       r.add(box_of(b));
       const core::Vec3 grow = r.max - r.min;
@@ -365,12 +366,12 @@ std::optional<core::TriangleMesh> remove_self_intersections(const core::Triangle
         }
     }
     try {
-      if (PMP::experimental::remove_self_intersections(near, sm)) {
-        sm.collect_garbage();
-        return from_surface_mesh(sm);
-      }
+      if (!PMP::experimental::remove_self_intersections(near, sm)) return std::nullopt;
     } catch (const std::exception&) {
+      return std::nullopt;
     }
+    sm.collect_garbage();
+    return from_surface_mesh(sm);
   }
   Mesh sm;
   if (!to_surface_mesh(mesh, sm)) return std::nullopt;

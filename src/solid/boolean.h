@@ -47,8 +47,9 @@ core::TriangleMesh collapse_short_edges(const core::TriangleMesh& mesh, double m
 /// The mesh with its crossing triangles cut out and the holes refilled and smoothed (CGAL's
 /// experimental repair), for the crossings rounding to float32 can make where two surfaces
 /// nearly touch; nothing when the repair fails. Given the crossing pairs (triangle indices of
-/// `mesh`), the repair first works only on the triangles near them, which on a large mesh is
-/// many times faster than searching it all, and on the whole mesh only if that fails.
+/// `mesh`), the repair works only on the triangles near them, which on a large mesh is many
+/// times faster than searching it all; CGAL then vouches for those triangles alone, so the
+/// caller checks the result and may repair the whole mesh next. More than 256 pairs give nothing.
 std::optional<core::TriangleMesh> remove_self_intersections(const core::TriangleMesh& mesh,
                                                             const std::vector<std::pair<int, int>>* crossing = nullptr);
 

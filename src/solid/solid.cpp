@@ -539,14 +539,20 @@ SolidResult make_solid(const flower::Plant& plant, const SolidOptions& opt) {
           }
         }
         if (!c.ok && c.why.find("self-intersecting") != std::string::npos) {
-          if (std::optional<TriangleMesh> fixed = remove_self_intersections(*u, c.crossing_of_input ? &c.crossing : nullptr)) {
-            TriangleMesh r = printable(*fixed, all_diag);
-            const Check c2 = check_solid(r);
-            if (c2.ok) {
-              *u = std::move(r);
-              c = c2;
+          // Near the known crossings first; CGAL's success there speaks only for the triangles
+          // it worked on, so a result the check refuses is followed by the repair of the whole.
+          auto repair = [&](const std::vector<std::pair<int, int>>* pairs) {
+            if (std::optional<TriangleMesh> fixed = remove_self_intersections(*u, pairs)) {
+              TriangleMesh r = printable(*fixed, all_diag);
+              const Check c2 = check_solid(r);
+              if (c2.ok) {
+                *u = std::move(r);
+                c = c2;
+              }
             }
-          }
+          };
+          if (c.crossing_of_input) repair(&c.crossing);
+          if (!c.ok) repair(nullptr);
         }
         if (c.ok) {
           res.mesh = std::move(*u);

@@ -12,4 +12,4 @@ target_include_directories(anthesis_volume SYSTEM PRIVATE ${ITK_INCLUDE_DIRS})
 # round alike, so a volume smooths to the same bits on every processor.
 # The distance transform's square roots are vector instructions only when sqrt need not set errno
 # (nothing in Anthesis reads errno).
-set_source_files_properties(filters.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off;-fno-math-errno;-fno-trapping-math")
+set_source_files_properties(filters.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off;-fno-math-errno")

@@ -135,7 +135,7 @@ inline void take_nearer(Lanes8& best, const Lanes8& a, const Lanes8& b, float st
 // whose minima are independent chains (16 samples in one vector pair took 15% longer):
 //  - lines side by side (edt_lines_window): the 32 lanes are 32 neighbouring lines, sample c
 //    of lane t at f[c * stride + t] (d[c * d_stride + t]), so a slice's columns are solved
-//    where they lie;
+//    side by side, in rows of `stride` floats;
 //  - one line (edt_row_window): the 32 lanes are 32 neighbouring samples of one line, which
 //    lies in a buffer with infinity for n samples on either side, so no step checks the ends;
 //    it writes the square roots, the distances themselves.
@@ -232,13 +232,17 @@ struct Axis {
   std::vector<double> inv;  // 1 / (2 h dq), for the envelope
   Axis(int64_t samples, double pitch) : n(samples), h(pitch) {
     kk.resize(static_cast<size_t>(n) + 1);
-    for (int64_t k = 0; k <= n; ++k) kk[static_cast<size_t>(k)] = static_cast<float>((static_cast<double>(k) * h) * (static_cast<double>(k) * h));
+    for (int64_t k = 0; k <= n; ++k) {
+      const double x = static_cast<double>(k) * h;
+      kk[static_cast<size_t>(k)] = static_cast<float>(x * x);
+    }
     inv.assign(static_cast<size_t>(n) + 1, 0.0);
     for (int64_t dq = 1; dq <= n; ++dq) inv[static_cast<size_t>(dq)] = 1.0 / (2.0 * h * static_cast<double>(dq));
   }
-  // The window steps a block may take, on average per sample, before its lines go to the
-  // envelope. A step serves 32 samples in about a nanosecond; the envelope costs about 8 ns a
-  // sample (PERFORMANCE.md), so the windows stay cheaper up to far more steps than this.
+  // The window steps a block may take, on average per position along its lines, before its
+  // lines go to the envelope (in the i pass, a row's blocks share the row's budget, and the
+  // whole row goes). A step serves the block's 32 samples in about a nanosecond; the envelope
+  // costs about 8 ns a sample (PERFORMANCE.md), so the windows stay cheaper well beyond this.
   static constexpr int64_t kStepsPerSample = 96;
 };
 
@@ -269,29 +273,30 @@ void sweep_forward(const uint8_t* __restrict m, uint32_t* __restrict counts, uin
 __attribute__((target_clones("arch=x86-64-v3", "default")))
 void sweep_backward(const uint8_t* __restrict m, uint32_t* __restrict counts, uint32_t* __restrict near, float* __restrict dst,
                     int64_t n, uint32_t none, double h) {
-  // Two loops, each of one element width, so that both become vector code.
+  // Loops of one element width each, so that all become vector code.
   for (int64_t c = 0; c < n; ++c) {
     const uint32_t up = std::min(near[c] + 1, none);
     const uint32_t next = m[c] ? 0 : up;
     near[c] = next;
     counts[c] = std::min(counts[c], next);
   }
-  const auto limit = static_cast<int32_t>(std::min<uint32_t>(none, std::numeric_limits<int32_t>::max()));
+  // A finite count is below nz <= 2^31, so the signed conversion (a vector instruction, where
+  // the unsigned one is not before AVX-512) is exact; `none` becomes infinity after.
   for (int64_t c = 0; c < n; ++c) {
-    // A finite count is below nz < 2^31, so the signed conversion (a vector instruction, where
-    // the unsigned one is not before AVX-512) is exact.
-    const auto count = static_cast<int32_t>(std::min<uint32_t>(counts[c], static_cast<uint32_t>(limit)));
-    const double x = static_cast<double>(count);
-    const float sq = static_cast<float>(x * x * h * h);
-    dst[c] = count < limit ? sq : kInf;
+    const double x = static_cast<double>(static_cast<int32_t>(counts[c]));
+    dst[c] = static_cast<float>(x * x * h * h);
   }
+  // A loop of its own: with the float arithmetic in one arm of a select the loop stays scalar.
+  for (int64_t c = 0; c < n; ++c) dst[c] = counts[c] < none ? dst[c] : kInf;
 }
 
 // The exact distance transform, in two passes over the volume's memory, each streaming:
 //  1. along k, the strided axis: the squared distance to the nearest feature of the same
-//     column, by a forward and a backward sweep over the planes, a few hundred columns a task
-//     (their counts stay in cache between the sweeps, so the output is written once);
-//  2. slice by slice (constant k, a few hundred KB that stay in cache): the j pass on the
+//     column, by a forward and a backward sweep over the planes, up to 4096 columns a task
+//     (their counts, at most 4 MB, stay in cache between the sweeps, so the output is written
+//     once);
+//  2. slice by slice (constant k; the slice's copy and its result after the j pass stay in
+//     cache, 1.2 MB a thread on the benchmark's volume): the j pass on the
 //     slice's columns 32 at a time where they lie, then the i pass along each row, 32 samples
 //     at a time, and the square root written back into the slice.
 // No pass reads strided cache lines from memory: the earlier order (i scans, then j and k
@@ -323,16 +328,31 @@ void distance_transform_into(const Volume<uint8_t>& mask, Volume<float>& out) {
       // Backward: the nearer of that and the samples to the next feature above, squared.
       std::fill_n(near, cn, none);
       for (int64_t k = nz - 1; k >= 0; --k)
-        sweep_backward(&mask.data[static_cast<size_t>(k * plane + c0)], counts + k * cn, near, &out.data[static_cast<size_t>(k * plane + c0)], cn,
-                       none, hk);
+        sweep_backward(&mask.data[static_cast<size_t>(k * plane + c0)], counts + k * cn, near,
+                       &out.data[static_cast<size_t>(k * plane + c0)], cn, none, hk);
     }
   });
   const Axis along_j(ny, mask.grid.spacing[1]), along_i(nx, mask.grid.spacing[0]);
-  // The slice's rows padded to whole blocks; the padding lanes hold 0, settled at once.
+  // A column of a slice (constant i and k) holds no finite value exactly when the plane of
+  // constant i holds no feature, whatever k (the k pass made every column with a feature
+  // finite): found once, from the first slice. Its lane would keep the windows open to the
+  // end and send its whole block to the envelope; it is solved as 0, and set to infinity after.
+  // With no feature anywhere every distance is infinite.
+  std::vector<char> empty_plane(static_cast<size_t>(nx), 1);
+  for (int64_t j = 0; j < ny; ++j)
+    for (int64_t i = 0; i < nx; ++i) empty_plane[static_cast<size_t>(i)] &= !(out.data[static_cast<size_t>(j * nx + i)] < kInf);
+  if (std::all_of(empty_plane.begin(), empty_plane.end(), [](char e) { return e != 0; })) {
+    std::fill(out.data.begin(), out.data.end(), kInf);
+    return;
+  }
+  std::vector<int64_t> empty_columns;
+  for (int64_t i = 0; i < nx; ++i)
+    if (empty_plane[static_cast<size_t>(i)]) empty_columns.push_back(i);
   // The slice's rows padded to whole blocks (the padding lanes hold 0, settled at once) and to
-  // whole cache lines: solving the columns where they lie in the volume, rows 371 floats apart,
-  // took 20% longer than this copy does.
+  // whole cache lines: solving the columns in place, in rows as long as the volume's (371
+  // floats on the benchmark's), took 20% longer than this copy does.
   const int64_t pitch = (nx + kBlock - 1) / kBlock * kBlock;
+  // The i pass solves a row's blocks in one call: its budget is the row's.
   const int64_t budget_j = Axis::kStepsPerSample * ny, budget_i = Axis::kStepsPerSample * ((nx + kBlock - 1) / kBlock);
   // Each thread's buffers, kept across its tasks: fresh ones would cost the kernel's clearing
   // of their pages slice after slice.
@@ -357,21 +377,20 @@ void distance_transform_into(const Volume<uint8_t>& mask, Volume<float>& out) {
     for (int64_t k = r.begin(); k != r.end(); ++k) {
       float* slice = &out.data[static_cast<size_t>(k * plane)];
       for (int64_t j = 0; j < ny; ++j) std::copy_n(slice + j * nx, nx, in + j * pitch);
+      for (int64_t i : empty_columns)
+        for (int64_t j = 0; j < ny; ++j) in[j * pitch + i] = 0.0f;
       for (int64_t i0 = 0; i0 < pitch; i0 += kBlock) {  // along j: 32 columns a block
         if (edt_lines_window(in + i0, pitch, mid + i0, pitch, ny, along_j.kk.data(), budget_j)) continue;
         for (int64_t t = 0; t < std::min(kBlock, nx - i0); ++t)
           envelope_line(along_j, in + i0 + t, pitch, mid + i0 + t, pitch, w.f, w.d, w.envelope);
       }
-      // After the j pass a slice with any feature has a finite value in every column, so in its
-      // first row; without one the windows along i would never close.
-      const bool featured = std::any_of(mid, mid + nx, [](float x) { return x < kInf; });
+      for (int64_t i : empty_columns)
+        for (int64_t j = 0; j < ny; ++j) mid[j * pitch + i] = kInf;
+      // Every row now holds a finite value (a feature somewhere in the volume reaches every
+      // column of planes that have one), so the windows along i close.
       for (int64_t j = 0; j < ny; ++j) {  // along i: one row at a time, 32 samples a block
         const float* row = mid + j * pitch;
         float* dst = slice + j * nx;
-        if (!featured) {
-          std::fill_n(dst, nx, kInf);
-          continue;
-        }
         std::copy_n(row, nx, &w.line[static_cast<size_t>(nx)]);
         if (nx >= kBlock && edt_row_window(&w.line[static_cast<size_t>(nx)], dst, nx, along_i.kk.data(), budget_i)) continue;
         envelope_line(along_i, row, 1, w.solved.data(), 1, w.f, w.d, w.envelope);
