@@ -29,6 +29,23 @@ struct Finished {};
 // from 426 to 262 ms (100: 322, 500: 278, 10000: 309).
 constexpr std::ptrdiff_t kBoxCutoff = 2000;
 
+// Runs one box intersection, `run(report)`, keeping into `out` the pairs of distinct
+// triangles that `test` accepts; `found` counts the pairs of all the searches running at once,
+// and every search stops once it reaches `limit`.
+template <typename Run, typename Test>
+void collect_pairs(Run&& run, const Test& test, std::vector<std::pair<int, int>>& out, std::atomic<size_t>& found, size_t limit) {
+  try {
+    run([&](const Box& x, const Box& y) {
+      if (found.load(std::memory_order_relaxed) >= limit) throw Finished{};
+      const int tx = *x.handle(), ty = *y.handle();
+      if (tx == ty || !test(tx, ty)) return;
+      out.emplace_back(std::min(tx, ty), std::max(tx, ty));
+      if (found.fetch_add(1, std::memory_order_relaxed) + 1 >= limit) throw Finished{};
+    });
+  } catch (const Finished&) {
+  }
+}
+
 // Every pair of overlapping boxes in [b, e) that `test` accepts, into `out`. Large ranges are
 // split at the median of the boxes' low x: each half against itself, in parallel, and the few
 // boxes of the lower half that reach past the split against the upper half's boxes they can
@@ -38,18 +55,7 @@ template <typename Test>
 void self_pairs(Box* b, Box* e, const Test& test, std::vector<std::pair<int, int>>& out, std::atomic<size_t>& found, size_t limit,
                 int depth) {
   const std::ptrdiff_t n = e - b;
-  auto scan = [&](auto&& run) {
-    try {
-      run([&](const Box& x, const Box& y) {
-        if (found.load(std::memory_order_relaxed) >= limit) throw Finished{};
-        const int tx = *x.handle(), ty = *y.handle();
-        if (!test(tx, ty)) return;
-        out.emplace_back(std::min(tx, ty), std::max(tx, ty));
-        if (found.fetch_add(1, std::memory_order_relaxed) + 1 >= limit) throw Finished{};
-      });
-    } catch (const Finished&) {
-    }
-  };
+  auto scan = [&](auto&& run) { collect_pairs(run, test, out, found, limit); };
   if (depth == 0 || n < 8 * kBoxCutoff) {
     scan([&](auto&& report) { CGAL::box_self_intersection_d(b, e, report, kBoxCutoff); });
     return;
@@ -150,20 +156,14 @@ std::vector<std::pair<int, int>> self_intersecting_pairs_of(const TriangleMesh& 
     }
     return hit;
   };
+  std::atomic<size_t> found{0};
   if (only.empty()) {
-    std::atomic<size_t> found{0};
     self_pairs(boxes.data(), boxes.data() + boxes.size(), test, out, found, limit, 3);
   } else {
-    try {
-      // The chosen triangles against all: far cheaper than all against all when few are chosen.
-      CGAL::box_intersection_d(chosen.begin(), chosen.end(), boxes.begin(), boxes.end(), [&](const Box& a, const Box& b) {
-        const int ta = *a.handle(), tb = *b.handle();
-        if (ta == tb || !test(ta, tb)) return;
-        out.emplace_back(std::min(ta, tb), std::max(ta, tb));
-        if (out.size() >= limit) throw Finished{};
-      }, kBoxCutoff);
-    } catch (const Finished&) {
-    }
+    // The chosen triangles against all: far cheaper than all against all when few are chosen.
+    collect_pairs(
+        [&](auto&& report) { CGAL::box_intersection_d(chosen.begin(), chosen.end(), boxes.begin(), boxes.end(), report, kBoxCutoff); },
+        test, out, found, limit);
   }
   std::sort(out.begin(), out.end());
   out.erase(std::unique(out.begin(), out.end()), out.end());

@@ -337,46 +337,35 @@ std::optional<core::TriangleMesh> remove_self_intersections(const core::Triangle
   // own size (a few rings around it), the repair's working range. Its search for crossings
   // then runs over those alone; the caller checks the whole result anyway.
   constexpr size_t kLocalPairs = 256;  // more are not a few: the caller repairs the whole mesh
+  std::vector<Mesh::Face_index> near;
   if (crossing) {
     if (crossing->empty() || crossing->size() > kLocalPairs) return std::nullopt;
-    std::vector<core::Bounds> regions;
     auto box_of = [&](int t) {
       core::Bounds b;
       for (int v : mesh.triangles[static_cast<size_t>(t)]) b.add(mesh.positions[static_cast<size_t>(v)]);
       return b;
     };
+    std::vector<core::Bounds> regions;
     for (const auto& [a, b] : *crossing) {
       if (a < 0 || b < 0 || a >= mesh.triangle_count() || b >= mesh.triangle_count()) return std::nullopt;
       core::Bounds r = box_of(a);
       r.add(box_of(b));
-      const core::Vec3 grow = r.max - r.min;
+      const core::Vec3 grow = r.extent();
       r.min -= grow;
       r.max += grow;
       regions.push_back(r);
     }
-    Mesh sm;
-    if (!to_surface_mesh(mesh, sm)) return std::nullopt;
-    std::vector<Mesh::Face_index> near;
     for (int t = 0; t < mesh.triangle_count(); ++t) {
       const core::Bounds b = box_of(t);
-      for (const core::Bounds& r : regions)
-        if (!((b.max.array() < r.min.array()).any() || (r.max.array() < b.min.array()).any())) {
-          near.push_back(Mesh::Face_index(static_cast<Mesh::size_type>(t)));  // faces were added in the mesh's order
-          break;
-        }
+      if (std::any_of(regions.begin(), regions.end(), [&](const core::Bounds& r) { return boxes_overlap(b, r); }))
+        near.push_back(Mesh::Face_index(static_cast<Mesh::size_type>(t)));  // faces are added in the mesh's order
     }
-    try {
-      if (!PMP::experimental::remove_self_intersections(near, sm)) return std::nullopt;
-    } catch (const std::exception&) {
-      return std::nullopt;
-    }
-    sm.collect_garbage();
-    return from_surface_mesh(sm);
   }
   Mesh sm;
   if (!to_surface_mesh(mesh, sm)) return std::nullopt;
   try {
-    if (!PMP::experimental::remove_self_intersections(sm)) return std::nullopt;
+    if (!(crossing ? PMP::experimental::remove_self_intersections(near, sm) : PMP::experimental::remove_self_intersections(sm)))
+      return std::nullopt;
   } catch (const std::exception&) {
     return std::nullopt;
   }

@@ -516,43 +516,30 @@ SolidResult make_solid(const flower::Plant& plant, const SolidOptions& opt) {
       }
       if (u) {
         Check c = check_solid(*u);
-        if (!c.ok && c.why.find("degenerate") != std::string::npos)
-          if (std::optional<TriangleMesh> fixed = repair_operand(*u)) {
-            TriangleMesh r = printable(*fixed, all_diag);
-            const Check c2 = check_solid(r);
-            if (c2.ok) {
-              *u = std::move(r);
-              c = c2;
-            }
+        // A mended mesh takes the union's place only if it passes the check.
+        auto adopt = [&](TriangleMesh r) {
+          const Check c2 = check_solid(r);
+          if (c2.ok) {
+            *u = std::move(r);
+            c = c2;
           }
+        };
+        if (!c.ok && c.why.find("degenerate") != std::string::npos)
+          if (std::optional<TriangleMesh> fixed = repair_operand(*u)) adopt(printable(*fixed, all_diag));
         if (!c.ok && c.why.find("self-intersecting") != std::string::npos) {
           // Rounding to float32 made surfaces that nearly touch (a closed bud) cross: first
           // move the crossing triangles' corners inward by a few float steps, else let CGAL
           // cut out and refill the crossing patches.
           TriangleMesh nudged = *u;
-          if (nudge_apart(nudged, all_diag, c.crossing_of_input ? &c.crossing : nullptr)) {
-            const Check c2 = check_solid(nudged);
-            if (c2.ok) {
-              *u = std::move(nudged);
-              c = c2;
-            }
-          }
+          if (nudge_apart(nudged, all_diag, c.crossing_of_input ? &c.crossing : nullptr)) adopt(std::move(nudged));
         }
         if (!c.ok && c.why.find("self-intersecting") != std::string::npos) {
           // Near the known crossings first; CGAL's success there speaks only for the triangles
           // it worked on, so a result the check refuses is followed by the repair of the whole.
-          auto repair = [&](const std::vector<std::pair<int, int>>* pairs) {
-            if (std::optional<TriangleMesh> fixed = remove_self_intersections(*u, pairs)) {
-              TriangleMesh r = printable(*fixed, all_diag);
-              const Check c2 = check_solid(r);
-              if (c2.ok) {
-                *u = std::move(r);
-                c = c2;
-              }
-            }
-          };
-          if (c.crossing_of_input) repair(&c.crossing);
-          if (!c.ok) repair(nullptr);
+          if (c.crossing_of_input)
+            if (std::optional<TriangleMesh> fixed = remove_self_intersections(*u, &c.crossing)) adopt(printable(*fixed, all_diag));
+          if (!c.ok)
+            if (std::optional<TriangleMesh> fixed = remove_self_intersections(*u)) adopt(printable(*fixed, all_diag));
         }
         if (c.ok) {
           res.mesh = std::move(*u);
