@@ -165,6 +165,43 @@ TEST(Boolean, UnionOfTwoBoxesHasTheExactVolume) {
   EXPECT_EQ(why, "not closed");
 }
 
+TEST(Boolean, RepairsThatDeleteASolidArePassedOver) {
+  // A three-sided tube (six rings, capped) with two corners of its fourth ring in one place, as
+  // rounding to float32 can leave them. CGAL's degenerate-face removal mends it by deleting a
+  // third of the tube (52.0 mm^3 became 34.6, a clean operand); a mended mesh must keep the
+  // solid's volume and box.
+  TriangleMesh m;
+  const int sides = 3, rings = 6;
+  for (int k = 0; k < rings; ++k)
+    for (int i = 0; i < sides; ++i) {
+      const double a = 2.0 * M_PI * i / sides;
+      m.add_vertex(Vec3(std::cos(a), std::sin(a), 10.0 * k));
+    }
+  const int bottom = m.add_vertex(Vec3(0, 0, 0)), top = m.add_vertex(Vec3(0, 0, 10.0 * (rings - 1)));
+  for (int k = 0; k + 1 < rings; ++k)
+    for (int i = 0; i < sides; ++i) {
+      const int a = k * sides + i, b = k * sides + (i + 1) % sides, c = a + sides, d = b + sides;
+      m.triangles.push_back({a, b, d});
+      m.triangles.push_back({a, d, c});
+    }
+  for (int i = 0; i < sides; ++i) {
+    m.triangles.push_back({bottom, (i + 1) % sides, i});
+    m.triangles.push_back({top, (rings - 1) * sides + i, (rings - 1) * sides + (i + 1) % sides});
+  }
+  m.positions[3 * sides + 1] = m.positions[3 * sides];
+  ASSERT_NEAR(m.volume(), 51.96, 0.01);
+  std::string why;
+  EXPECT_FALSE(solid::is_boolean_operand(m, &why));
+  EXPECT_EQ(why, "degenerate (a triangle of collinear corners)");
+  const std::optional<TriangleMesh> fixed = solid::repair_operand(m);
+  if (fixed) {
+    EXPECT_NEAR(fixed->volume(), m.volume(), 1e-3 * m.volume());
+  }
+  // The other mending steps give the mesh back unchanged rather than a smaller solid.
+  const TriangleMesh slivers = solid::remove_slivers(m, 1.0);
+  EXPECT_NEAR(slivers.volume(), m.volume(), 1e-3 * m.volume());
+}
+
 TEST(Volumetric, UnionOfTwoSpheresIsWithinHalfAVoxel) {
   TriangleMesh a = core::icosphere(1.0, 4), b = core::icosphere(1.0, 4);
   for (Vec3& p : b.positions) p.x() += 1.0;

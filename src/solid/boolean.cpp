@@ -22,6 +22,9 @@
 #include <CGAL/Surface_mesh_simplification/edge_collapse.h>
 
 #include <algorithm>
+#include <cstdint>
+#include <array>
+#include <cmath>
 #include <tbb/parallel_for.h>
 
 #ifndef CGAL_HAS_THREADS
@@ -39,6 +42,10 @@ using Mesh = CGAL::Surface_mesh<K::Point_3>;
 using EK = CGAL::Exact_predicates_exact_constructions_kernel;
 using ExactMesh = CGAL::Surface_mesh<EK::Point_3>;
 namespace PMP = CGAL::Polygon_mesh_processing;
+
+// How much of the solid's size (box and volume) a mending step may change: slivers and
+// crossing patches are a few triangles; deleting a stem changes the box by half.
+constexpr double kMendChange = 1e-3;
 
 template <class SM>
 bool to_surface_mesh(const core::TriangleMesh& m, SM& out) {
@@ -72,22 +79,61 @@ core::TriangleMesh from_surface_mesh(const SM& sm) {
   return m;
 }
 
+/// Whether a mending step kept the solid: the same box and volume, within kMendChange of its
+/// size. CGAL's repairs work on a few slivers or crossings, yet can delete a whole part they
+/// judge degenerate (a stem whose corners rounding merged): such a result is refused.
+bool keeps_shape(const core::TriangleMesh& before, const core::TriangleMesh& after) {
+  const core::Bounds a = before.bounds(), b = after.bounds();
+  const double move = kMendChange * a.diagonal();
+  if (after.empty() || (a.min - b.min).cwiseAbs().maxCoeff() > move || (a.max - b.max).cwiseAbs().maxCoeff() > move) return false;
+  const double va = before.volume(), vb = after.volume();
+  return std::abs(va - vb) <= kMendChange * std::abs(va);
+}
+
 bool boxes_overlap(const core::Bounds& a, const core::Bounds& b) {
   return (a.min.array() <= b.max.array()).all() && (b.min.array() <= a.max.array()).all();
 }
 
-/// An exact mesh with its box (in doubles, grown by a hair).
+/// An exact mesh with its box (in doubles, grown by a hair) and its volume (in doubles).
 struct Node {
   ExactMesh mesh;
   core::Bounds box;
+  double volume = 0.0;
 };
 
-bool exact_union_into(ExactMesh& a, ExactMesh& b, ExactMesh& out) {
+/// The enclosed volume from the points' double approximations.
+double approximate_volume(const ExactMesh& m) {
+  double v = 0.0;
+  for (ExactMesh::Face_index f : m.faces()) {
+    std::array<core::Vec3, 3> p;
+    int k = 0;
+    for (ExactMesh::Vertex_index u : CGAL::vertices_around_face(m.halfedge(f), m)) {
+      if (k < 3) {  // the intervals' middles: no lazy number is made or evaluated
+        const auto& a = m.point(u).approx();
+        p[static_cast<size_t>(k)] = 0.5 * core::Vec3(a.x().inf() + a.x().sup(), a.y().inf() + a.y().sup(), a.z().inf() + a.z().sup());
+      }
+      ++k;
+    }
+    v += p[0].dot(p[1].cross(p[2]));
+  }
+  return v / 6.0;
+}
+
+/// `a` united with `b` into `out` (which may be `a`). A union holds each operand and no more
+/// than both: a result whose volume says otherwise (an operand lost, which corefinement can do
+/// on inputs it misjudges) is refused like a failed one.
+bool exact_union_into(Node& a, Node& b, Node& out) {
+  const double va = a.volume, vb = b.volume;
+  bool ok = false;
   try {
-    return PMP::corefine_and_compute_union(a, b, out);
+    ok = PMP::corefine_and_compute_union(a.mesh, b.mesh, out.mesh);
   } catch (const std::exception&) {  // CGAL throws on inputs that break its preconditions
     return false;
   }
+  if (!ok) return false;
+  out.volume = approximate_volume(out.mesh);
+  const double slack = 1e-6 * (std::abs(va) + std::abs(vb));
+  return out.volume >= std::max(va, vb) - slack && out.volume <= va + vb + slack;
 }
 }  // namespace
 
@@ -126,6 +172,7 @@ std::optional<Node> to_node(const core::TriangleMesh& part) {
   Node n;
   if (!to_surface_mesh(part, n.mesh) || !CGAL::is_closed(n.mesh)) return std::nullopt;
   n.box = padded_bounds(part);
+  n.volume = part.volume();
   return n;
 }
 
@@ -143,7 +190,8 @@ std::optional<Node> union_nodes(std::vector<Node> nodes) {
       if (!boxes_overlap(a.box, b.box)) {
         u.mesh = std::move(a.mesh);
         u.mesh += b.mesh;  // disjoint: the union is both
-      } else if (!exact_union_into(a.mesh, b.mesh, u.mesh)) {
+        u.volume = a.volume + b.volume;
+      } else if (!exact_union_into(a, b, u)) {
         return std::nullopt;
       }
       next.push_back(std::move(u));
@@ -184,16 +232,21 @@ std::vector<std::vector<int>> conflicts(const std::vector<core::TriangleMesh>& p
 /// an organ's base inside the receptacle is never intersected with another organ's, since the
 /// receptacle has already removed it, and the large result is corefined once a layer instead
 /// of once a level. When a layer's union fails, the whole set is united again as a tree.
-std::optional<Node> union_layered(const std::vector<core::TriangleMesh>& parts) {
-  auto tree = [&]() -> std::optional<Node> {
-    std::vector<Node> nodes;
-    for (const auto& p : parts) {
-      std::optional<Node> node = to_node(p);
-      if (!node) return std::nullopt;
-      nodes.push_back(std::move(*node));
-    }
-    return union_nodes(std::move(nodes));
-  };
+/// The parts as a balanced tree of unions.
+std::optional<Node> union_tree(const std::vector<core::TriangleMesh>& parts) {
+  std::vector<Node> nodes;
+  for (const auto& p : parts) {
+    std::optional<Node> node = to_node(p);
+    if (!node) return std::nullopt;
+    nodes.push_back(std::move(*node));
+  }
+  return union_nodes(std::move(nodes));
+}
+
+/// With `crowded`, parts of which one meets more than that many others besides the hub are
+/// united as a balanced tree instead (see exact_union_grouped).
+std::optional<Node> union_layered(const std::vector<core::TriangleMesh>& parts, size_t crowded = SIZE_MAX) {
+  auto tree = [&] { return union_tree(parts); };
   const size_t n = parts.size();
   if (n < 3) return tree();
   std::vector<core::Bounds> box(n);
@@ -202,6 +255,9 @@ std::optional<Node> union_layered(const std::vector<core::TriangleMesh>& parts) 
   size_t hub = 0;
   for (size_t i = 1; i < n; ++i)
     if (with[i].size() > with[hub].size()) hub = i;
+  for (size_t i = 0; i < n; ++i)
+    if (i != hub && static_cast<size_t>(std::count_if(with[i].begin(), with[i].end(), [&](int j) { return static_cast<size_t>(j) != hub; })) > crowded)
+      return tree();
   std::vector<size_t> order;
   for (size_t i = 0; i < n; ++i)
     if (i != hub) order.push_back(i);
@@ -238,10 +294,12 @@ std::optional<Node> union_layered(const std::vector<core::TriangleMesh>& parts) 
         if (!node) return tree();
         layer.mesh += node->mesh;
         layer.box.add(node->box);
+        layer.volume += node->volume;
       }
     if (!boxes_overlap(result->box, layer.box)) {
       result->mesh += layer.mesh;  // disjoint: the union is both
-    } else if (!exact_union_into(result->mesh, layer.mesh, result->mesh)) {
+      result->volume += layer.volume;
+    } else if (!exact_union_into(*result, layer, *result)) {
       return tree();
     }
     result->box.add(layer.box);
@@ -300,7 +358,14 @@ std::optional<core::TriangleMesh> exact_union_grouped(std::vector<core::Triangle
   }
   std::vector<Node> top;
   if (!rest.empty()) {
-    std::optional<Node> r = union_layered(rest);
+    // Stems and branches fold into the main stem, but where many meet at one node (an
+    // umbel's rays) the fold takes them one a layer, each layer's crossing points built on the
+    // last one's (lazy exact numbers nested as deep as there are rays, half the time in GMP's
+    // gcd): such stems are united as a balanced tree, which nests them log2 deep (the umbel's
+    // solid took 20 s, now 4 s). A flower's organs meet many others too, but there the fold's
+    // hub swallows their bases first and is faster.
+    constexpr size_t kCrowdedNode = 6;
+    std::optional<Node> r = union_layered(rest, kCrowdedNode);
     if (!r) return std::nullopt;
     top.push_back(std::move(*r));
   }
@@ -309,6 +374,7 @@ std::optional<core::TriangleMesh> exact_union_grouped(std::vector<core::Triangle
     for (Node* n : layer) {
       l.mesh += n->mesh;
       l.box.add(n->box);
+      l.volume += n->volume;
     }
     top.push_back(std::move(l));
   }
@@ -327,7 +393,7 @@ std::optional<core::TriangleMesh> repair_operand(const core::TriangleMesh& mesh)
   }
   sm.collect_garbage();
   core::TriangleMesh out = from_surface_mesh(sm);
-  if (!is_boolean_operand(out)) return std::nullopt;
+  if (!keeps_shape(mesh, out) || !is_boolean_operand(out)) return std::nullopt;
   return out;
 }
 
@@ -370,7 +436,9 @@ std::optional<core::TriangleMesh> remove_self_intersections(const core::Triangle
     return std::nullopt;
   }
   sm.collect_garbage();
-  return from_surface_mesh(sm);
+  core::TriangleMesh out = from_surface_mesh(sm);
+  if (!keeps_shape(mesh, out)) return std::nullopt;
+  return out;
 }
 
 core::TriangleMesh remove_slivers(const core::TriangleMesh& mesh, double max_collapse) {
@@ -382,7 +450,8 @@ core::TriangleMesh remove_slivers(const core::TriangleMesh& mesh, double max_col
     return mesh;
   }
   sm.collect_garbage();
-  return from_surface_mesh(sm);
+  core::TriangleMesh out = from_surface_mesh(sm);
+  return keeps_shape(mesh, out) ? out : mesh;
 }
 
 core::TriangleMesh collapse_short_edges(const core::TriangleMesh& mesh, double min_edge) {
@@ -391,7 +460,8 @@ core::TriangleMesh collapse_short_edges(const core::TriangleMesh& mesh, double m
   namespace SMS = CGAL::Surface_mesh_simplification;
   SMS::Edge_length_stop_predicate<double> stop(min_edge);
   SMS::edge_collapse(sm, stop, CGAL::parameters::get_cost(SMS::Edge_length_cost<Mesh>()).get_placement(SMS::Midpoint_placement<Mesh>()));
-  return from_surface_mesh(sm);
+  core::TriangleMesh out = from_surface_mesh(sm);
+  return keeps_shape(mesh, out) ? out : mesh;
 }
 
 bool solids_touch(const core::TriangleMesh& a, const core::TriangleMesh& b) {
