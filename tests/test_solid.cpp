@@ -174,7 +174,7 @@ TEST(Boolean, RepairsThatDeleteASolidArePassedOver) {
   const int sides = 3, rings = 6;
   for (int k = 0; k < rings; ++k)
     for (int i = 0; i < sides; ++i) {
-      const double a = 2.0 * M_PI * i / sides;
+      const double a = 2.0 * core::kPi * i / sides;
       m.add_vertex(Vec3(std::cos(a), std::sin(a), 10.0 * k));
     }
   const int bottom = m.add_vertex(Vec3(0, 0, 0)), top = m.add_vertex(Vec3(0, 0, 10.0 * (rings - 1)));
@@ -193,13 +193,16 @@ TEST(Boolean, RepairsThatDeleteASolidArePassedOver) {
   std::string why;
   EXPECT_FALSE(solid::is_boolean_operand(m, &why));
   EXPECT_EQ(why, "degenerate (a triangle of collinear corners)");
+  // Refused (nothing), or a mend that keeps the whole tube.
   const std::optional<TriangleMesh> fixed = solid::repair_operand(m);
   if (fixed) {
     EXPECT_NEAR(fixed->volume(), m.volume(), 1e-3 * m.volume());
+    EXPECT_NEAR(fixed->bounds().extent().z(), 50.0, 0.05);
   }
-  // The other mending steps give the mesh back unchanged rather than a smaller solid.
+  // Sliver removal, given leave to collapse long edges, gives the mesh back rather than less.
   const TriangleMesh slivers = solid::remove_slivers(m, 1.0);
   EXPECT_NEAR(slivers.volume(), m.volume(), 1e-3 * m.volume());
+  EXPECT_NEAR(slivers.bounds().extent().z(), 50.0, 0.05);
 }
 
 TEST(Volumetric, UnionOfTwoSpheresIsWithinHalfAVoxel) {

@@ -22,9 +22,9 @@
 #include <CGAL/Surface_mesh_simplification/edge_collapse.h>
 
 #include <algorithm>
-#include <cstdint>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <tbb/parallel_for.h>
 
 #ifndef CGAL_HAS_THREADS
@@ -101,29 +101,42 @@ struct Node {
   double volume = 0.0;
 };
 
-/// The enclosed volume from the points' double approximations.
-double approximate_volume(const ExactMesh& m) {
-  double v = 0.0;
+/// The enclosed volume and the box, from the points' double approximations (the intervals'
+/// middles: no lazy number is made or evaluated).
+struct Measure {
+  double volume = 0.0;
+  core::Bounds box;
+};
+Measure measure(const ExactMesh& m) {
+  Measure r;
+  for (ExactMesh::Vertex_index u : m.vertices()) {
+    const auto& a = m.point(u).approx();
+    r.box.add(0.5 * core::Vec3(a.x().inf() + a.x().sup(), a.y().inf() + a.y().sup(), a.z().inf() + a.z().sup()));
+  }
+  const core::Vec3 o = r.box.center();  // tetrahedra about the centre, as TriangleMesh::volume
   for (ExactMesh::Face_index f : m.faces()) {
-    std::array<core::Vec3, 3> p;
+    std::array<core::Vec3, 3> p{};
     int k = 0;
     for (ExactMesh::Vertex_index u : CGAL::vertices_around_face(m.halfedge(f), m)) {
-      if (k < 3) {  // the intervals' middles: no lazy number is made or evaluated
+      if (k < 3) {
         const auto& a = m.point(u).approx();
-        p[static_cast<size_t>(k)] = 0.5 * core::Vec3(a.x().inf() + a.x().sup(), a.y().inf() + a.y().sup(), a.z().inf() + a.z().sup());
+        p[static_cast<size_t>(k)] = 0.5 * core::Vec3(a.x().inf() + a.x().sup(), a.y().inf() + a.y().sup(), a.z().inf() + a.z().sup()) - o;
       }
       ++k;
     }
-    v += p[0].dot(p[1].cross(p[2]));
+    r.volume += p[0].dot(p[1].cross(p[2]));
   }
-  return v / 6.0;
+  r.volume /= 6.0;
+  return r;
 }
 
 /// `a` united with `b` into `out` (which may be `a`). A union holds each operand and no more
-/// than both: a result whose volume says otherwise (an operand lost, which corefinement can do
-/// on inputs it misjudges) is refused like a failed one.
+/// than both, and its box is both boxes': a result whose volume or box says otherwise (an
+/// operand lost, which corefinement can do on inputs it misjudges) is refused like a failed one.
 bool exact_union_into(Node& a, Node& b, Node& out) {
   const double va = a.volume, vb = b.volume;
+  core::Bounds box = a.box;  // padded by a hair
+  box.add(b.box);
   bool ok = false;
   try {
     ok = PMP::corefine_and_compute_union(a.mesh, b.mesh, out.mesh);
@@ -131,9 +144,11 @@ bool exact_union_into(Node& a, Node& b, Node& out) {
     return false;
   }
   if (!ok) return false;
-  out.volume = approximate_volume(out.mesh);
-  const double slack = 1e-6 * (std::abs(va) + std::abs(vb));
-  return out.volume >= std::max(va, vb) - slack && out.volume <= va + vb + slack;
+  const Measure got = measure(out.mesh);
+  out.volume = got.volume;
+  const double slack = 1e-6 * (std::abs(va) + std::abs(vb)), reach = 1e-6 * box.diagonal();
+  const bool same_box = ((got.box.min - box.min).cwiseAbs().array() <= reach).all() && ((got.box.max - box.max).cwiseAbs().array() <= reach).all();
+  return same_box && out.volume >= std::max(va, vb) - slack && out.volume <= va + vb + slack;
 }
 }  // namespace
 
@@ -226,12 +241,6 @@ std::vector<std::vector<int>> conflicts(const std::vector<core::TriangleMesh>& p
   return with;
 }
 
-/// The union of closed parts folded into the one that meets most others (a flower's
-/// receptacle): the others are sorted into layers of parts that do not meet each other, each
-/// layer concatenated and united with the growing result in place. Against a balanced tree,
-/// an organ's base inside the receptacle is never intersected with another organ's, since the
-/// receptacle has already removed it, and the large result is corefined once a layer instead
-/// of once a level. When a layer's union fails, the whole set is united again as a tree.
 /// The parts as a balanced tree of unions.
 std::optional<Node> union_tree(const std::vector<core::TriangleMesh>& parts) {
   std::vector<Node> nodes;
@@ -243,9 +252,16 @@ std::optional<Node> union_tree(const std::vector<core::TriangleMesh>& parts) {
   return union_nodes(std::move(nodes));
 }
 
+/// The union of closed parts folded into the one that meets most others (a flower's
+/// receptacle): the others are sorted into layers of parts that do not meet each other, each
+/// layer concatenated and united with the growing result in place. Against a balanced tree,
+/// an organ's base inside the receptacle is never intersected with another organ's, since the
+/// receptacle has already removed it, and the large result is corefined once a layer instead
+/// of once a level. When a layer's union fails, the whole set is united again as a tree.
 /// With `crowded`, parts of which one meets more than that many others besides the hub are
 /// united as a balanced tree instead (see exact_union_grouped).
-std::optional<Node> union_layered(const std::vector<core::TriangleMesh>& parts, size_t crowded = SIZE_MAX) {
+std::optional<Node> union_layered(const std::vector<core::TriangleMesh>& parts,
+                                  size_t crowded = std::numeric_limits<size_t>::max()) {
   auto tree = [&] { return union_tree(parts); };
   const size_t n = parts.size();
   if (n < 3) return tree();
@@ -255,9 +271,11 @@ std::optional<Node> union_layered(const std::vector<core::TriangleMesh>& parts, 
   size_t hub = 0;
   for (size_t i = 1; i < n; ++i)
     if (with[i].size() > with[hub].size()) hub = i;
+  auto others_met = [&](size_t i) {  // besides the hub
+    return static_cast<size_t>(std::count_if(with[i].begin(), with[i].end(), [&](int j) { return static_cast<size_t>(j) != hub; }));
+  };
   for (size_t i = 0; i < n; ++i)
-    if (i != hub && static_cast<size_t>(std::count_if(with[i].begin(), with[i].end(), [&](int j) { return static_cast<size_t>(j) != hub; })) > crowded)
-      return tree();
+    if (i != hub && others_met(i) > crowded) return tree();
   std::vector<size_t> order;
   for (size_t i = 0; i < n; ++i)
     if (i != hub) order.push_back(i);
