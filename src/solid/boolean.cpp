@@ -82,10 +82,14 @@ core::TriangleMesh from_surface_mesh(const SM& sm) {
 /// Whether a mending step kept the solid: the same box and volume, within kMendChange of its
 /// size. CGAL's repairs work on a few slivers or crossings, yet can delete a whole part they
 /// judge degenerate (a stem whose corners rounding merged): such a result is refused.
+/// Whether the two boxes' corners are within `d` of each other, axis by axis.
+bool same_box(const core::Bounds& a, const core::Bounds& b, double d) {
+  return (a.min - b.min).cwiseAbs().maxCoeff() <= d && (a.max - b.max).cwiseAbs().maxCoeff() <= d;
+}
+
 bool keeps_shape(const core::TriangleMesh& before, const core::TriangleMesh& after) {
-  const core::Bounds a = before.bounds(), b = after.bounds();
-  const double move = kMendChange * a.diagonal();
-  if (after.empty() || (a.min - b.min).cwiseAbs().maxCoeff() > move || (a.max - b.max).cwiseAbs().maxCoeff() > move) return false;
+  const core::Bounds a = before.bounds();
+  if (after.empty() || !same_box(a, after.bounds(), kMendChange * a.diagonal())) return false;
   const double va = before.volume(), vb = after.volume();
   return std::abs(va - vb) <= kMendChange * std::abs(va);
 }
@@ -109,21 +113,18 @@ struct Measure {
 };
 Measure measure(const ExactMesh& m) {
   Measure r;
+  std::vector<core::Vec3> at(m.number_of_vertices() + m.number_of_removed_vertices(), core::Vec3::Zero());
   for (ExactMesh::Vertex_index u : m.vertices()) {
     const auto& a = m.point(u).approx();
-    r.box.add(0.5 * core::Vec3(a.x().inf() + a.x().sup(), a.y().inf() + a.y().sup(), a.z().inf() + a.z().sup()));
+    at[u.idx()] = 0.5 * core::Vec3(a.x().inf() + a.x().sup(), a.y().inf() + a.y().sup(), a.z().inf() + a.z().sup());
+    r.box.add(at[u.idx()]);
   }
   const core::Vec3 o = r.box.center();  // tetrahedra about the centre, as TriangleMesh::volume
   for (ExactMesh::Face_index f : m.faces()) {
     std::array<core::Vec3, 3> p{};
     int k = 0;
-    for (ExactMesh::Vertex_index u : CGAL::vertices_around_face(m.halfedge(f), m)) {
-      if (k < 3) {
-        const auto& a = m.point(u).approx();
-        p[static_cast<size_t>(k)] = 0.5 * core::Vec3(a.x().inf() + a.x().sup(), a.y().inf() + a.y().sup(), a.z().inf() + a.z().sup()) - o;
-      }
-      ++k;
-    }
+    for (ExactMesh::Vertex_index u : CGAL::vertices_around_face(m.halfedge(f), m))
+      if (k < 3) p[static_cast<size_t>(k++)] = at[u.idx()] - o;
     r.volume += p[0].dot(p[1].cross(p[2]));
   }
   r.volume /= 6.0;
@@ -146,9 +147,8 @@ bool exact_union_into(Node& a, Node& b, Node& out) {
   if (!ok) return false;
   const Measure got = measure(out.mesh);
   out.volume = got.volume;
-  const double slack = 1e-6 * (std::abs(va) + std::abs(vb)), reach = 1e-6 * box.diagonal();
-  const bool same_box = ((got.box.min - box.min).cwiseAbs().array() <= reach).all() && ((got.box.max - box.max).cwiseAbs().array() <= reach).all();
-  return same_box && out.volume >= std::max(va, vb) - slack && out.volume <= va + vb + slack;
+  const double slack = 1e-6 * (std::abs(va) + std::abs(vb));
+  return same_box(got.box, box, 1e-6 * box.diagonal()) && out.volume >= std::max(va, vb) - slack && out.volume <= va + vb + slack;
 }
 }  // namespace
 
