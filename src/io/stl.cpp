@@ -21,11 +21,13 @@ void write_stl(const core::TriangleMesh& mesh, const std::string& path) {
     float f[12];
     for (int v = 0; v < 3; ++v)
       for (int k = 0; k < 3; ++k) f[3 + 3 * v + k] = static_cast<float>(mesh.positions[mesh.triangles[t][v]][k]);
-    // The facet normal from the float corners, in float, as readers check it.
-    const Eigen::Vector3f a(f[3], f[4], f[5]), b(f[6], f[7], f[8]), c(f[9], f[10], f[11]);
-    Eigen::Vector3f nr = (b - a).cross(c - a);
-    if (nr.norm() > 0.0f) nr /= nr.norm();
-    for (int k = 0; k < 3; ++k) f[k] = nr[k];
+    // The normal of the facet as stored: from the float corners, computed in double (a needle's
+    // float cross product loses the bits that give its direction; readers such as admesh check
+    // the stored normal against the double one).
+    const Eigen::Vector3d a(f[3], f[4], f[5]), b(f[6], f[7], f[8]), c(f[9], f[10], f[11]);
+    Eigen::Vector3d nr = (b - a).cross(c - a);
+    if (nr.norm() > 0.0) nr /= nr.norm();
+    for (int k = 0; k < 3; ++k) f[k] = static_cast<float>(nr[k]);
     std::memcpy(p, f, 48);
     p += 50;
   }

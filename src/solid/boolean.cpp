@@ -168,6 +168,18 @@ bool is_boolean_operand(const core::TriangleMesh& mesh, std::string* why) {
   return true;
 }
 
+double operand_grid(const core::Bounds& box) {
+  constexpr int kGridBits = 24;
+  const double reach = std::max(box.min.cwiseAbs().maxCoeff(), box.max.cwiseAbs().maxCoeff());
+  if (!(reach > 0.0) || !std::isfinite(reach)) return 0.0;
+  return std::ldexp(1.0, std::ilogb(reach) + 1 - kGridBits);
+}
+
+void snap_to_grid(core::TriangleMesh& mesh, double grid) {
+  if (!(grid > 0.0)) return;
+  for (core::Vec3& p : mesh.positions) p = (p / grid).array().round().matrix() * grid;
+}
+
 std::optional<core::TriangleMesh> exact_union(const core::TriangleMesh& a, const core::TriangleMesh& b) {
   return exact_union_all({a, b});
 }

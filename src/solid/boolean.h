@@ -13,6 +13,18 @@ namespace anthesis::solid {
 /// surface without self-intersections that bounds a volume. `why` names the first failure.
 bool is_boolean_operand(const core::TriangleMesh& mesh, std::string* why = nullptr);
 
+/// The spacing of the grid on which exact unions of parts within `box` run fastest: the power
+/// of two 2^-24 of the largest coordinate's magnitude (float32's step at that size, 1.5e-5 mm
+/// for a plant 200 mm tall). CGAL evaluates in rationals every orientation test its interval
+/// filter cannot decide, and those of the crossing points on a cut triangle's edges are
+/// degenerate by construction; a double is a 53-bit integer over its own power of two, a grid
+/// coordinate a 24-bit integer over one shared power of two, so each product is half as long
+/// and the gcds that reduce it are cheaper.
+double operand_grid(const core::Bounds& box);
+
+/// Rounds every coordinate of `mesh` to the nearest multiple of `grid` (see operand_grid).
+void snap_to_grid(core::TriangleMesh& mesh, double grid);
+
 /// The mesh with its degenerate triangles removed (CGAL's edge collapses and flips), if it is
 /// then an operand.
 std::optional<core::TriangleMesh> repair_operand(const core::TriangleMesh& mesh);

@@ -399,16 +399,19 @@ SolidResult make_solid(const flower::Plant& plant, const SolidOptions& opt) {
       part_group.push_back(flower_of[i]);
     }
   if (parts.empty()) throw InputError("solid: no organ gives a closed piece (every mesh is empty or degenerate)");
-  for (auto& s : struts) {
-    res.joins.append(s);
-    parts.push_back(std::move(s));
-  }
-  TriangleMesh strut_joins = res.joins;  // the joins that are parts: the volumetric path keeps them
+  const size_t organ_parts = parts.size();
+  for (auto& s : struts) parts.push_back(std::move(s));
   res.parts = static_cast<int>(parts.size());
 
   core::Bounds all_box;
   for (const auto& p : parts) all_box.add(p.bounds());
   const double all_diag = all_box.diagonal();
+  // Every corner on one grid a float32 step fine: the exact union's rationals stay short (a
+  // third less time for a flower; see operand_grid). The operand tests below see the snapped parts.
+  const double grid = operand_grid(all_box);
+  for (TriangleMesh& p : parts) snap_to_grid(p, grid);
+  for (size_t i = organ_parts; i < parts.size(); ++i) res.joins.append(parts[i]);
+  TriangleMesh strut_joins = res.joins;  // the joins that are parts: the volumetric path keeps them
   if (!opt.force_volumetric) {
     // Every part must be a clean operand; one that is not is repaired (degenerate triangles
     // removed) or else remeshed alone as a level set, so one bad part does not send the whole
@@ -449,6 +452,7 @@ SolidResult make_solid(const flower::Plant& plant, const SolidOptions& opt) {
     if (why.empty()) {
       for (const Vec3& c : shared_positions(parts)) {
         parts.push_back(contact_ball(c, std::max(0.5 * t, 1e-3 * all_diag), parts.size()));
+        snap_to_grid(parts.back(), grid);
         res.joins.append(parts.back());
         strut_joins.append(parts.back());
         ++res.contacts;
