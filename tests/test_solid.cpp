@@ -165,6 +165,40 @@ TEST(Boolean, UnionOfTwoBoxesHasTheExactVolume) {
   EXPECT_EQ(why, "not closed");
 }
 
+TEST(Boolean, GroupsWhoseBoxesOverlapButDoNotTouchUniteInOneLayer) {
+  // Group 0: two cubes apart (its box [0,3] x [0,3] x [0,1]); group 1: a cube whose box overlaps
+  // that box but which touches neither cube; a bar of no group runs through the first cube and
+  // group 1. The groups share one layer (concatenated): the union must still be exact.
+  const TriangleMesh c0 = core::box(Vec3(0, 0, 0), Vec3(1, 1, 1)), c1 = core::box(Vec3(2, 2, 0), Vec3(3, 3, 1));
+  const TriangleMesh g1 = core::box(Vec3(2, 0, 0), Vec3(4, 1, 1));
+  const TriangleMesh bar = core::box(Vec3(0.5, 0.4, 0.4), Vec3(3.5, 0.6, 0.6));
+  const auto u = solid::exact_union_grouped({c0, c1, g1, bar}, {0, 0, 1, -1});
+  ASSERT_TRUE(u.has_value());
+  // 1 + 1 + 2 + 3 x 0.2 x 0.2, less the bar inside the first cube (0.5 long) and in group 1 (1.5).
+  EXPECT_NEAR(u->volume(), 4.0 + 0.12 - 0.02 - 0.06, 1e-9);
+  EXPECT_EQ(core::split_components(*u).size(), 2u);  // the lone cube of group 0 stays apart
+}
+
+TEST(Boolean, OperandGridIsAFloatStepAtThePlantsReach) {
+  core::Bounds b;
+  b.add(Vec3(-1, 0, 0));
+  b.add(Vec3(3, 200, 5));  // reach 200 mm: 2^7 <= 200 < 2^8, so 2^(8 - 24)
+  EXPECT_EQ(solid::operand_grid(b), std::ldexp(1.0, -16));
+  core::Bounds small;
+  small.add(Vec3(-0.5, 0.25, 0.0));
+  EXPECT_EQ(solid::operand_grid(small), std::ldexp(1.0, -24));
+  EXPECT_EQ(solid::operand_grid(core::Bounds{}), 0.0);  // an empty box: no grid
+  TriangleMesh m = core::box(Vec3(0.1, 0.2, 0.3), Vec3(150.7, 199.9, 3.3));
+  const TriangleMesh before = m;
+  const double g = solid::operand_grid(m.bounds());
+  solid::snap_to_grid(m, g);
+  for (size_t i = 0; i < m.positions.size(); ++i)
+    for (int k = 0; k < 3; ++k) {
+      EXPECT_LE(std::abs(m.positions[i][k] - before.positions[i][k]), 0.5 * g);
+      EXPECT_EQ(std::fmod(m.positions[i][k], g), 0.0);  // a whole number of steps
+    }
+}
+
 TEST(Boolean, RepairsThatDeleteASolidArePassedOver) {
   // A three-sided tube (six rings, capped) with two corners of its fourth ring in one place, as
   // rounding to float32 can leave them. CGAL's degenerate-face removal mends it by deleting a

@@ -372,19 +372,32 @@ std::optional<core::TriangleMesh> exact_union_grouped(std::vector<core::Triangle
     if (!u) return std::nullopt;
     united.push_back(std::move(*u));
   }
-  // Groups whose boxes are disjoint share a layer, concatenated: the union with the rest then
-  // handles each large mesh once instead of once a tree level.
-  std::sort(united.begin(), united.end(), [](const Node& a, const Node& b) { return a.box.diagonal() > b.box.diagonal(); });
-  std::vector<std::vector<Node*>> layers;
-  for (Node& n : united) {
-    bool placed = false;
-    for (auto& layer : layers)
-      if (std::none_of(layer.begin(), layer.end(), [&](const Node* m) { return boxes_overlap(m->box, n.box); })) {
-        layer.push_back(&n);
-        placed = true;
-        break;
-      }
-    if (!placed) layers.push_back({&n});
+  // Groups that do not meet share a layer, concatenated: the union with the rest then handles
+  // each large mesh once instead of once a layer (a union costs about 2 us a triangle of its
+  // operands besides its crossings: the panicle's second layer of flowers took 240 ms). Two
+  // groups meet as two parts do (conflicts), by their parts: boxes alone put flowers whose
+  // boxes overlap but which do not touch in separate layers.
+  std::vector<core::TriangleMesh> flat(work.size());
+  std::vector<core::Bounds> flat_box(work.size());
+  for (size_t k = 0; k < work.size(); ++k) {
+    for (const core::TriangleMesh& p : *work[k]) flat[k].append(p);
+    flat_box[k] = united[k].box;
+  }
+  const std::vector<std::vector<int>> meets = conflicts(flat, flat_box);
+  flat.clear();
+  std::vector<size_t> by_size(united.size());
+  for (size_t k = 0; k < by_size.size(); ++k) by_size[k] = k;
+  std::stable_sort(by_size.begin(), by_size.end(), [&](size_t a, size_t b) { return united[a].box.diagonal() > united[b].box.diagonal(); });
+  std::vector<std::vector<size_t>> layers;
+  for (size_t k : by_size) {
+    auto apart = [&](const std::vector<size_t>& layer) {
+      return std::none_of(layer.begin(), layer.end(), [&](size_t m) {
+        return std::find(meets[k].begin(), meets[k].end(), static_cast<int>(m)) != meets[k].end();
+      });
+    };
+    auto layer = std::find_if(layers.begin(), layers.end(), apart);
+    if (layer == layers.end()) layers.push_back({k});
+    else layer->push_back(k);
   }
   std::vector<Node> top;
   if (!rest.empty()) {
@@ -401,10 +414,10 @@ std::optional<core::TriangleMesh> exact_union_grouped(std::vector<core::Triangle
   }
   for (auto& layer : layers) {
     Node l;
-    for (Node* n : layer) {
-      l.mesh += n->mesh;
-      l.box.add(n->box);
-      l.volume += n->volume;
+    for (size_t k : layer) {
+      l.mesh += united[k].mesh;
+      l.box.add(united[k].box);
+      l.volume += united[k].volume;
     }
     top.push_back(std::move(l));
   }

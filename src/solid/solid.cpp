@@ -280,14 +280,17 @@ struct Check {
   bool crossing_of_input = false;  ///< no vertices were welded: the pairs hold for the mesh as given
 };
 
-Check check_solid(const TriangleMesh& m) {
-  // The crossing pairs are kept for nudge_apart: the self-intersection test is the slow part.
+/// The checks a printer's solid must pass. With `crossing_free`, the caller has just shown that
+/// no two triangles of `m` cross (nudge_apart tests every triangle it moved against all), and
+/// the self-intersection search, the slow part, is left out unless welding changes the mesh.
+Check check_solid(const TriangleMesh& m, bool crossing_free = false) {
+  // The crossing pairs are kept for nudge_apart.
   TriangleMesh welded;
   welded.positions = m.positions;
   welded.triangles = m.triangles;
   Check c;
   c.crossing_of_input = welded.weld_exact() == 0;  // as analyze_topology judges it; the triangles keep their order
-  c.crossing = core::self_intersecting_pairs(welded);
+  if (!(crossing_free && c.crossing_of_input)) c.crossing = core::self_intersecting_pairs(welded);
   eval::TopologyReport r = eval::analyze_topology(welded, {.weld = false, .self_intersections = false});
   r.self_intersections = static_cast<int>(c.crossing.size());
   std::vector<std::string> p = r.problems(true);
@@ -521,8 +524,8 @@ SolidResult make_solid(const flower::Plant& plant, const SolidOptions& opt) {
       if (u) {
         Check c = check_solid(*u);
         // A mended mesh takes the union's place only if it passes the check.
-        auto adopt = [&](TriangleMesh r) {
-          const Check c2 = check_solid(r);
+        auto adopt = [&](TriangleMesh r, bool crossing_free = false) {
+          const Check c2 = check_solid(r, crossing_free);
           if (c2.ok) {
             *u = std::move(r);
             c = c2;
@@ -535,7 +538,7 @@ SolidResult make_solid(const flower::Plant& plant, const SolidOptions& opt) {
           // move the crossing triangles' corners inward by a few float steps, else let CGAL
           // cut out and refill the crossing patches.
           TriangleMesh nudged = *u;
-          if (nudge_apart(nudged, all_diag, c.crossing_of_input ? &c.crossing : nullptr)) adopt(std::move(nudged));
+          if (nudge_apart(nudged, all_diag, c.crossing_of_input ? &c.crossing : nullptr)) adopt(std::move(nudged), true);
         }
         if (!c.ok && c.why.find("self-intersecting") != std::string::npos) {
           // Near the known crossings first; CGAL's success there speaks only for the triangles
