@@ -189,6 +189,26 @@ TEST(Stl, BinaryAndAsciiRoundTripWeldVertices) {
   EXPECT_THROW(io::stl_from_bytes(std::vector<uint8_t>(bad.begin(), bad.end()), "b.stl"), FormatError);
 }
 
+TEST(Stl, FacetNormalIsTheStoredNeedlesOwn) {
+  // A needle 7e-6 mm high along a seam of a solid (float corners): its cross product in float
+  // loses the bits of its direction (0.002 off); the stored normal is the double one of the
+  // float corners, as admesh checks it.
+  test::ScratchDir dir;
+  core::TriangleMesh m;
+  m.add_vertex(Vec3(-4.049407958984375, 189.2647247314453, 10.530685424804688));
+  m.add_vertex(Vec3(-2.4802134037017822, 189.01437377929688, 9.709663391113281));
+  m.add_vertex(Vec3(-2.4814116954803467, 189.0145721435547, 9.71028995513916));
+  m.add_triangle(0, 1, 2);
+  io::write_stl(m, dir.file("n.stl"));
+  const auto b = core::read_file(dir.file("n.stl"));
+  ASSERT_EQ(b.size(), 84u + 50u);
+  float f[12];
+  std::memcpy(f, b.data() + 84, sizeof f);
+  const Vec3 a(f[3], f[4], f[5]), p(f[6], f[7], f[8]), c(f[9], f[10], f[11]);
+  const Vec3 n = (p - a).cross(c - a).normalized();
+  for (int k = 0; k < 3; ++k) EXPECT_NEAR(f[k], n[k], 1e-6) << k;
+}
+
 TEST(MeshIo, DispatchByExtension) {
   test::ScratchDir dir;
   const flower::Plant p = test::small_plant();

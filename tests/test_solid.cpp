@@ -179,6 +179,18 @@ TEST(Boolean, GroupsWhoseBoxesOverlapButDoNotTouchUniteInOneLayer) {
   EXPECT_EQ(core::split_components(*u).size(), 2u);  // the lone cube of group 0 stays apart
 }
 
+TEST(Boolean, AGroupsPieceInsideAnothersPartIsNotConcatenated) {
+  // Group 1's first cube lies inside group 0's large cube without crossing it, and neither
+  // group's box holds the other's (each has a second cube far away). Concatenated as groups
+  // that do not meet, the result would keep that cube as an inner shell (volume 67).
+  const auto u = solid::exact_union_grouped({core::box(Vec3(0, 0, 0), Vec3(4, 4, 4)), core::box(Vec3(10, 0, 0), Vec3(11, 1, 1)),
+                                             core::box(Vec3(1, 1, 1), Vec3(2, 2, 2)), core::box(Vec3(-3, 0, 0), Vec3(-2, 1, 1))},
+                                            {0, 0, 1, 1});
+  ASSERT_TRUE(u.has_value());
+  EXPECT_NEAR(u->volume(), 64.0 + 1.0 + 1.0, 1e-9);
+  EXPECT_EQ(core::split_components(*u).size(), 3u);
+}
+
 TEST(Boolean, OperandGridIsAFloatStepAtThePlantsReach) {
   core::Bounds b;
   b.add(Vec3(-1, 0, 0));

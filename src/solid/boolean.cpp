@@ -375,15 +375,33 @@ std::optional<core::TriangleMesh> exact_union_grouped(std::vector<core::Triangle
   // Groups that do not meet share a layer, concatenated: the union with the rest then handles
   // each large mesh once instead of once a layer (a union costs about 2 us a triangle of its
   // operands besides its crossings: the panicle's second layer of flowers took 240 ms). Two
-  // groups meet as two parts do (conflicts), by their parts: boxes alone put flowers whose
-  // boxes overlap but which do not touch in separate layers.
-  std::vector<core::TriangleMesh> flat(work.size());
-  std::vector<core::Bounds> flat_box(work.size());
-  for (size_t k = 0; k < work.size(); ++k) {
-    for (const core::TriangleMesh& p : *work[k]) flat[k].append(p);
-    flat_box[k] = united[k].box;
-  }
-  const std::vector<std::vector<int>> meets = conflicts(flat, flat_box);
+  // groups meet when their surfaces cross or a part's box of one holds a part's box of the
+  // other: a group may be in pieces (an organ's separate components), and a piece that lies
+  // inside a part of another group without crossing it lies inside that part's box, not
+  // necessarily inside the other group's box. Boxes of whole groups alone put flowers whose boxes
+  // overlap but which do not touch in separate layers.
+  const size_t ng = work.size();
+  std::vector<core::TriangleMesh> flat(ng);
+  std::vector<std::vector<core::Bounds>> part_box(ng);
+  for (size_t k = 0; k < ng; ++k)
+    for (const core::TriangleMesh& p : *work[k]) {
+      flat[k].append(p);
+      part_box[k].push_back(padded_bounds(p));
+    }
+  auto nested = [&](size_t a, size_t b) {
+    for (const core::Bounds& x : part_box[a])
+      for (const core::Bounds& y : part_box[b])
+        if (contains(x, y) || contains(y, x)) return true;
+    return false;
+  };
+  std::vector<std::vector<char>> meets(ng, std::vector<char>(ng, 0));
+  tbb::parallel_for(size_t{0}, ng, [&](size_t a) {
+    for (size_t b = a + 1; b < ng; ++b)
+      if (boxes_overlap(united[a].box, united[b].box) && (nested(a, b) || core::meshes_intersect(flat[a], flat[b])))
+        meets[a][b] = 1;
+  });
+  for (size_t a = 0; a < ng; ++a)
+    for (size_t b = a + 1; b < ng; ++b) meets[b][a] = meets[a][b];
   flat.clear();
   std::vector<size_t> by_size(united.size());
   for (size_t k = 0; k < by_size.size(); ++k) by_size[k] = k;
@@ -391,9 +409,7 @@ std::optional<core::TriangleMesh> exact_union_grouped(std::vector<core::Triangle
   std::vector<std::vector<size_t>> layers;
   for (size_t k : by_size) {
     auto apart = [&](const std::vector<size_t>& layer) {
-      return std::none_of(layer.begin(), layer.end(), [&](size_t m) {
-        return std::find(meets[k].begin(), meets[k].end(), static_cast<int>(m)) != meets[k].end();
-      });
+      return std::none_of(layer.begin(), layer.end(), [&](size_t m) { return meets[k][m] != 0; });
     };
     auto layer = std::find_if(layers.begin(), layers.end(), apart);
     if (layer == layers.end()) layers.push_back({k});

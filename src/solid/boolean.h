@@ -13,9 +13,9 @@ namespace anthesis::solid {
 /// surface without self-intersections that bounds a volume. `why` names the first failure.
 bool is_boolean_operand(const core::TriangleMesh& mesh, std::string* why = nullptr);
 
-/// The spacing of the grid on which exact unions of parts within `box` run fastest: the power
-/// of two 2^-24 of the largest coordinate's magnitude (float32's step at that size, 1.5e-5 mm
-/// for a plant 200 mm tall). CGAL evaluates in rationals every orientation test its interval
+/// The spacing of the grid on which exact unions of parts within `box` run fastest: float32's
+/// step at the largest coordinate's magnitude, a power of two between 2^-24 and 2^-23 of it
+/// (1.5e-5 mm when that is 128-256 mm). CGAL evaluates in rationals every orientation test its interval
 /// filter cannot decide, and those of the crossing points on a cut triangle's edges are
 /// degenerate by construction; a double is a 53-bit integer over its own power of two, a grid
 /// coordinate a 24-bit integer over one shared power of two, so each product is half as long
@@ -39,8 +39,8 @@ std::optional<core::TriangleMesh> exact_union(const core::TriangleMesh& a, const
 std::optional<core::TriangleMesh> exact_union_all(std::vector<core::TriangleMesh> parts);
 
 /// The same, hierarchically: parts with the same group id >= 0 (one flower) are united first;
-/// groups whose boxes are disjoint are then concatenated into layers, and the layers united
-/// with the parts of no group (stems, struts). `groups` has one id a part, or is shorter (the
+/// groups whose parts do not meet (no surfaces cross, no part's box holds another's) are then
+/// concatenated into layers, and the layers united with the parts of no group (stems, struts). `groups` has one id a part, or is shorter (the
 /// rest are -1).
 std::optional<core::TriangleMesh> exact_union_grouped(std::vector<core::TriangleMesh> parts, const std::vector<int>& groups);
 

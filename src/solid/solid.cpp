@@ -46,6 +46,7 @@ core::TriangleMesh cap_holes(const TriangleMesh& mesh) {
 namespace {
 
 constexpr size_t kMaxExactPieces = 32;
+constexpr size_t kMaxCrossingPairs = 1000000;  ///< where the final check's search stops
 
 /// Pushes vertices nearer than r to the polyline out to r, across it.
 /// Pushes the vertices of a tube that lie closer than r to its axis out to r. Only a piece
@@ -290,7 +291,7 @@ Check check_solid(const TriangleMesh& m, bool crossing_free = false) {
   welded.triangles = m.triangles;
   Check c;
   c.crossing_of_input = welded.weld_exact() == 0;  // as analyze_topology judges it; the triangles keep their order
-  if (!(crossing_free && c.crossing_of_input)) c.crossing = core::self_intersecting_pairs(welded);
+  if (!(crossing_free && c.crossing_of_input)) c.crossing = core::self_intersecting_pairs(welded, kMaxCrossingPairs);
   eval::TopologyReport r = eval::analyze_topology(welded, {.weld = false, .self_intersections = false});
   r.self_intersections = static_cast<int>(c.crossing.size());
   std::vector<std::string> p = r.problems(true);
@@ -402,26 +403,36 @@ SolidResult make_solid(const flower::Plant& plant, const SolidOptions& opt) {
       part_group.push_back(flower_of[i]);
     }
   if (parts.empty()) throw InputError("solid: no organ gives a closed piece (every mesh is empty or degenerate)");
-  const size_t organ_parts = parts.size();
-  for (auto& s : struts) parts.push_back(std::move(s));
+  for (auto& s : struts) {
+    res.joins.append(s);
+    parts.push_back(std::move(s));
+  }
+  TriangleMesh strut_joins = res.joins;  // the joins that are parts: the volumetric path keeps them
   res.parts = static_cast<int>(parts.size());
 
   core::Bounds all_box;
   for (const auto& p : parts) all_box.add(p.bounds());
   const double all_diag = all_box.diagonal();
-  // Every corner on one grid a float32 step fine: the exact union's rationals stay short (a
-  // third less time for a flower; see operand_grid). The operand tests below see the snapped parts.
-  const double grid = operand_grid(all_box);
-  for (TriangleMesh& p : parts) snap_to_grid(p, grid);
-  for (size_t i = organ_parts; i < parts.size(); ++i) res.joins.append(parts[i]);
-  TriangleMesh strut_joins = res.joins;  // the joins that are parts: the volumetric path keeps them
   if (!opt.force_volumetric) {
     // Every part must be a clean operand; one that is not is repaired (degenerate triangles
     // removed) or else remeshed alone as a level set, so one bad part does not send the whole
     // plant down the volumetric path.
     std::string why;
     std::vector<char> clean(parts.size(), 0);  // tested in parallel; the few that fail are mended in turn
-    tbb::parallel_for(size_t{0}, parts.size(), [&](size_t i) { clean[i] = is_boolean_operand(parts[i]) ? 1 : 0; });
+    // Each part's corners on one grid of float32 steps: the exact union's rationals stay short
+    // (a third less time for a flower; see operand_grid). A part that the grid spoils (a sliver
+    // made degenerate) stays as it was: off the grid it costs only time.
+    const double grid = operand_grid(all_box);
+    tbb::parallel_for(size_t{0}, parts.size(), [&](size_t i) {
+      TriangleMesh snapped = parts[i];
+      snap_to_grid(snapped, grid);
+      if (is_boolean_operand(snapped)) {
+        parts[i] = std::move(snapped);
+        clean[i] = 1;
+      } else {
+        clean[i] = is_boolean_operand(parts[i]) ? 1 : 0;
+      }
+    });
     for (size_t pi = 0; pi < parts.size(); ++pi) {
       TriangleMesh& p = parts[pi];
       if (clean[pi] || is_boolean_operand(p, &why)) continue;
@@ -455,7 +466,6 @@ SolidResult make_solid(const flower::Plant& plant, const SolidOptions& opt) {
     if (why.empty()) {
       for (const Vec3& c : shared_positions(parts)) {
         parts.push_back(contact_ball(c, std::max(0.5 * t, 1e-3 * all_diag), parts.size()));
-        snap_to_grid(parts.back(), grid);
         res.joins.append(parts.back());
         strut_joins.append(parts.back());
         ++res.contacts;
@@ -538,7 +548,10 @@ SolidResult make_solid(const flower::Plant& plant, const SolidOptions& opt) {
           // move the crossing triangles' corners inward by a few float steps, else let CGAL
           // cut out and refill the crossing patches.
           TriangleMesh nudged = *u;
-          if (nudge_apart(nudged, all_diag, c.crossing_of_input ? &c.crossing : nullptr)) adopt(std::move(nudged), true);
+          // The nudge tests every triangle it moves against all: the check need not search
+          // again, unless the check's own search stopped at its limit.
+          if (nudge_apart(nudged, all_diag, c.crossing_of_input ? &c.crossing : nullptr))
+            adopt(std::move(nudged), c.crossing.size() < kMaxCrossingPairs);
         }
         if (!c.ok && c.why.find("self-intersecting") != std::string::npos) {
           // Near the known crossings first; CGAL's success there speaks only for the triangles
