@@ -342,9 +342,19 @@ void expect_printable(const flower::Plant& p, const std::string& what, const sol
   EXPECT_EQ(a.stats.at("Number of parts"), 1) << what;
   for (const char* key : {"Degenerate facets", "Edges fixed", "Facets removed", "Facets added", "Facets reversed", "Backwards edges"})
     EXPECT_EQ(a.stats.at(key), 0) << what << ": admesh " << key;
-  // admesh recomputes every facet normal in float; on a few needle-thin facets along boolean
-  // seams its answer and ours differ in the last bits. Slicers recompute normals anyway.
-  EXPECT_LE(a.stats.at("Normals fixed"), 1e-4 * r.mesh.triangle_count()) << what;
+  // admesh recomputes every facet normal, rounding one product of each component to float: on
+  // a needle (its edges from the first corner less than a thousandth of a radian apart) that
+  // rounding alone turns the normal by more than admesh's 0.001 and it "fixes" the stored one,
+  // which is the facet's own to float precision (Stl.FacetNormalIsTheStoredNeedlesOwn). Such
+  // needles along boolean seams are allowed; slicers recompute normals anyway.
+  int needles = 0;
+  for (const core::Triangle& f : r.mesh.triangles) {
+    const Vec3 p0 = r.mesh.positions[static_cast<size_t>(f[0])].cast<float>().cast<double>();
+    const Vec3 e1 = r.mesh.positions[static_cast<size_t>(f[1])].cast<float>().cast<double>() - p0;
+    const Vec3 e2 = r.mesh.positions[static_cast<size_t>(f[2])].cast<float>().cast<double>() - p0;
+    if (e1.cross(e2).norm() < 1e-3 * e1.norm() * e2.norm()) ++needles;
+  }
+  EXPECT_LE(a.stats.at("Normals fixed"), needles + 1e-4 * r.mesh.triangle_count()) << what << " (" << needles << " needles)";
 }
 }  // namespace
 
