@@ -378,8 +378,8 @@ std::optional<core::TriangleMesh> exact_union_grouped(std::vector<core::Triangle
   // groups meet when their surfaces cross or a part's box of one holds a part's box of the
   // other: a group may be in pieces (an organ's separate components), and a piece that lies
   // inside a part of another group without crossing it lies inside that part's box, not
-  // necessarily inside the other group's box. Boxes of whole groups alone put flowers whose boxes
-  // overlap but which do not touch in separate layers.
+  // necessarily inside the other group's box. Boxes of whole groups alone put flowers whose
+  // boxes overlap but which do not touch in separate layers.
   const size_t ng = work.size();
   std::vector<core::TriangleMesh> flat(ng);
   std::vector<std::vector<core::Bounds>> part_box(ng);

@@ -15,11 +15,11 @@ bool is_boolean_operand(const core::TriangleMesh& mesh, std::string* why = nullp
 
 /// The spacing of the grid on which exact unions of parts within `box` run fastest: float32's
 /// step at the largest coordinate's magnitude, a power of two between 2^-24 and 2^-23 of it
-/// (1.5e-5 mm when that is 128-256 mm). CGAL evaluates in rationals every orientation test its interval
-/// filter cannot decide, and those of the crossing points on a cut triangle's edges are
-/// degenerate by construction; a double is a 53-bit integer over its own power of two, a grid
-/// coordinate a 24-bit integer over one shared power of two, so each product is half as long
-/// and the gcds that reduce it are cheaper.
+/// (1.5e-5 mm when that is 128-256 mm). CGAL evaluates in rationals every orientation test its
+/// interval filter cannot decide, and those of the crossing points on a cut triangle's edges
+/// are degenerate by construction; a double is a 53-bit integer over its own power of two, a
+/// grid coordinate an integer of 24 bits at most over one shared power of two, so each product
+/// is half as long and the gcds that reduce it are cheaper.
 double operand_grid(const core::Bounds& box);
 
 /// Rounds every coordinate of `mesh` to the nearest multiple of `grid` (see operand_grid).
@@ -40,8 +40,8 @@ std::optional<core::TriangleMesh> exact_union_all(std::vector<core::TriangleMesh
 
 /// The same, hierarchically: parts with the same group id >= 0 (one flower) are united first;
 /// groups whose parts do not meet (no surfaces cross, no part's box holds another's) are then
-/// concatenated into layers, and the layers united with the parts of no group (stems, struts). `groups` has one id a part, or is shorter (the
-/// rest are -1).
+/// concatenated into layers, and the layers united with the parts of no group (stems, struts).
+/// `groups` has one id a part, or is shorter (the rest are -1).
 std::optional<core::TriangleMesh> exact_union_grouped(std::vector<core::TriangleMesh> parts, const std::vector<int>& groups);
 
 /// Flips or collapses near-degenerate triangles (CGAL's almost-degenerate face removal): caps
