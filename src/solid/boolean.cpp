@@ -253,6 +253,23 @@ std::vector<std::vector<int>> conflicts(const std::vector<core::TriangleMesh>& p
   return with;
 }
 
+/// First-fit colouring: each item of `order`, in turn, takes the lowest colour (from 0) that
+/// none of its neighbours in `with` has yet; items not in `order` stay -1 and do not count.
+std::vector<int> first_fit(size_t n, const std::vector<size_t>& order, const std::vector<std::vector<int>>& with) {
+  std::vector<int> colour(n, -1);
+  for (size_t i : order) {
+    std::vector<char> taken(with[i].size() + 1, 0);
+    for (int j : with[i]) {
+      const int c = colour[static_cast<size_t>(j)];
+      if (c >= 0 && static_cast<size_t>(c) < taken.size()) taken[static_cast<size_t>(c)] = 1;
+    }
+    int c = 0;
+    while (taken[static_cast<size_t>(c)]) ++c;
+    colour[i] = c;
+  }
+  return colour;
+}
+
 /// The parts as a balanced tree of unions.
 std::optional<Node> union_tree(const std::vector<core::TriangleMesh>& parts) {
   std::vector<Node> nodes;
@@ -292,21 +309,16 @@ std::optional<Node> union_layered(const std::vector<core::TriangleMesh>& parts,
   for (size_t i = 0; i < n; ++i)
     if (i != hub) order.push_back(i);
   std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return with[a].size() > with[b].size(); });
-  std::vector<int> layer_of(n, -1);
-  layer_of[hub] = 0;
+  // Greedy colouring, most conflicted first; the hub is layer 0 and meets every layer.
+  std::vector<int> layer_of = first_fit(n, order, with);
   int layers = 1;
-  for (size_t i : order) {  // greedy colouring, most conflicted first
-    std::vector<char> taken(static_cast<size_t>(layers) + 1, 0);
-    for (int j : with[i])
-      if (layer_of[static_cast<size_t>(j)] > 0) taken[static_cast<size_t>(layer_of[static_cast<size_t>(j)])] = 1;
-    int c = 1;
-    while (taken[static_cast<size_t>(c)]) ++c;
-    layer_of[i] = c;
-    layers = std::max(layers, c + 1);
+  for (size_t i = 0; i < n; ++i) {
+    layer_of[i] = i == hub ? 0 : layer_of[i] + 1;
+    layers = std::max(layers, layer_of[i] + 1);
   }
   // The first colour is filled first by the greedy colouring, so it mostly holds the most
-  // parts, and they meet mostly the hub: it is united first, while the result is small. The other layers meet earlier ones' organs; each union costs
-  // more as the result grows, so they follow smallest first. (Against the colours in order, this
+  // parts, and they meet mostly the hub: it is united first, while the result is small. The
+  // other layers meet earlier ones' organs; each union costs more as the result grows, so they follow smallest first. (Against the colours in order, this
   // took 4% less time over the default, tulip, rose and sketched lily.)
   std::vector<size_t> layer_faces(static_cast<size_t>(layers), 0);
   for (size_t i = 0; i < n; ++i) layer_faces[static_cast<size_t>(layer_of[i])] += parts[i].triangles.size();
@@ -394,26 +406,28 @@ std::optional<core::TriangleMesh> exact_union_grouped(std::vector<core::Triangle
         if (contains(x, y) || contains(y, x)) return true;
     return false;
   };
-  std::vector<std::vector<char>> meets(ng, std::vector<char>(ng, 0));
+  std::vector<std::vector<int>> later(ng);  // b > a only; made symmetric below
   tbb::parallel_for(size_t{0}, ng, [&](size_t a) {
     for (size_t b = a + 1; b < ng; ++b)
       if (boxes_overlap(united[a].box, united[b].box) && (nested(a, b) || core::meshes_intersect(flat[a], flat[b])))
-        meets[a][b] = 1;
+        later[a].push_back(static_cast<int>(b));
   });
-  for (size_t a = 0; a < ng; ++a)
-    for (size_t b = a + 1; b < ng; ++b) meets[b][a] = meets[a][b];
   flat.clear();
+  std::vector<std::vector<int>> meets(ng);
+  for (size_t a = 0; a < ng; ++a)
+    for (int b : later[a]) {
+      meets[a].push_back(b);
+      meets[static_cast<size_t>(b)].push_back(static_cast<int>(a));
+    }
   std::vector<size_t> by_size(united.size());
   for (size_t k = 0; k < by_size.size(); ++k) by_size[k] = k;
   std::stable_sort(by_size.begin(), by_size.end(), [&](size_t a, size_t b) { return united[a].box.diagonal() > united[b].box.diagonal(); });
+  const std::vector<int> layer_of = first_fit(ng, by_size, meets);
   std::vector<std::vector<size_t>> layers;
   for (size_t k : by_size) {
-    auto apart = [&](const std::vector<size_t>& layer) {
-      return std::none_of(layer.begin(), layer.end(), [&](size_t m) { return meets[k][m] != 0; });
-    };
-    auto layer = std::find_if(layers.begin(), layers.end(), apart);
-    if (layer == layers.end()) layers.push_back({k});
-    else layer->push_back(k);
+    const size_t c = static_cast<size_t>(layer_of[k]);
+    if (c >= layers.size()) layers.resize(c + 1);
+    layers[c].push_back(k);
   }
   std::vector<Node> top;
   if (!rest.empty()) {
