@@ -358,6 +358,26 @@ void expect_printable(const flower::Plant& p, const std::string& what, const sol
 }
 }  // namespace
 
+TEST(Solid, AFlowerReadFromItsGltfUnitesLikeThePlant) {
+  // What `anthesis solid flower.glb` gets: float32 corners, the stamen's filament and anther as
+  // two organs, no flower named. Its filaments' cap centres lie a hair off their axes; pushed
+  // out to the wall, they folded each cap through its tube (8 parts remeshed, 19.4k
+  // triangles against 15.1k), and the organs, in no flower, were united as a balanced tree.
+  const flower::Plant p = procedural::generate_flower(procedural::preset_params("default"));
+  const solid::SolidResult direct = solid::make_solid(p);
+  test::ScratchDir dir;
+  const std::string glb = dir.file("flower.glb");
+  io::write_plant(p, glb);
+  const flower::Plant back = io::read_plant(glb);
+  ASSERT_TRUE(back.inflorescence.flowers.empty());
+  const solid::SolidResult r = solid::make_solid(back);
+  expect_clean_solid(r.mesh, "default flower from its glTF");
+  EXPECT_EQ(r.method, "exact") << r.fallback_reason;
+  EXPECT_EQ(r.repaired, 0);
+  EXPECT_NEAR(r.mesh.triangle_count(), direct.mesh.triangle_count(), 0.03 * direct.mesh.triangle_count());
+  EXPECT_NEAR(r.mesh.volume(), direct.mesh.volume(), 1e-3 * direct.mesh.volume());
+}
+
 TEST(Solid, EveryPresetBecomesOneSolid) {
 #if defined(__SANITIZE_ADDRESS__)
   // Ten times slower under the sanitizers: three presets there; the release tests unite all.

@@ -48,11 +48,13 @@ namespace {
 constexpr size_t kMaxExactPieces = 32;
 constexpr size_t kMaxCrossingPairs = 1000000;  ///< where the final check's search stops
 
-/// Pushes vertices nearer than r to the polyline out to r, across it.
 /// Pushes the vertices of a tube that lie closer than r to its axis out to r. Only a piece
 /// that runs along the axis is a tube of it: one three quarters of whose vertices have their
 /// nearest axis point inside the axis, not at an end (an anther that a filament's axis enters
-/// has half of them beyond the axis' end).
+/// has half of them beyond the axis' end). A vertex within a thousandth of r of the axis is on
+/// it (a cap's centre) and stays: read back from float32 (a glTF), a cap's centre lies a hair
+/// off the axis end, and pushing it out to r in that hair's direction folded the cap through
+/// the tube's side.
 void thicken_about(TriangleMesh& m, const std::vector<Vec3>& axis, double r) {
   if (axis.size() < 2 || r <= 0.0) return;
   std::vector<Vec3> feet(m.positions.size());
@@ -77,7 +79,7 @@ void thicken_about(TriangleMesh& m, const std::vector<Vec3>& axis, double r) {
   }
   if (4 * inside < 3 * m.positions.size()) return;
   for (size_t k = 0; k < m.positions.size(); ++k)
-    if (dist[k] < r && dist[k] > 1e-9 * r) m.positions[k] = feet[k] + (m.positions[k] - feet[k]) * (r / dist[k]);
+    if (dist[k] < r && dist[k] > 1e-3 * r) m.positions[k] = feet[k] + (m.positions[k] - feet[k]) * (r / dist[k]);
 }
 
 TriangleMesh positions_only(const TriangleMesh& m) {
@@ -388,9 +390,18 @@ SolidResult make_solid(const flower::Plant& plant, const SolidOptions& opt) {
     }
 
   // Each flower of an inflorescence is united on its own first (hierarchical union).
+  // A plant read from a file of meshes (a glTF, an OBJ) names no flowers: each receptacle
+  // then roots one, since a flower's organs hang from it. Without a flower, the receptacle's
+  // dozens of organs count as crowded stems and are united as a balanced tree, at twice the
+  // time of the fold into the receptacle.
+  std::vector<int> flower_roots;
+  for (const flower::FlowerUnit& f : plant.inflorescence.flowers) flower_roots.push_back(f.root);
+  if (flower_roots.empty())
+    for (size_t i = 0; i < n; ++i)
+      if (plant.organs[i].kind == OrganKind::Receptacle) flower_roots.push_back(static_cast<int>(i));
   std::vector<int> flower_of(n, -1);
-  for (size_t f = 0; f < plant.inflorescence.flowers.size(); ++f) {
-    const int root = plant.inflorescence.flowers[f].root;
+  for (size_t f = 0; f < flower_roots.size(); ++f) {
+    const int root = flower_roots[f];
     if (root >= 0 && root < static_cast<int>(n)) flower_of[static_cast<size_t>(root)] = static_cast<int>(f);
   }
   for (size_t i = 0; i < n; ++i)
