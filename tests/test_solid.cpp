@@ -165,6 +165,45 @@ TEST(Boolean, UnionOfTwoBoxesHasTheExactVolume) {
   EXPECT_EQ(why, "not closed");
 }
 
+TEST(Boolean, AUnionsCornersAreSettledAndSorted) {
+  // Two spheres a third apart: their crossing points are rationals no double holds, which
+  // CGAL keeps as intervals whose width depended on the order of its evaluations. Each such
+  // coordinate comes out on a grid of 2^-36 of the reach; corners sorted, triangles sorted.
+  TriangleMesh a = core::icosphere(1.0, 3), b = core::icosphere(0.9, 3);
+  for (Vec3& p : b.positions) p += Vec3(1.0 / 3.0, 0.2 / 3.0, 0.1 / 3.0);
+  const auto u = solid::exact_union(a, b);
+  ASSERT_TRUE(u.has_value());
+  expect_clean_solid(*u, "sphere union");
+  const double reach = std::max(u->bounds().max.cwiseAbs().maxCoeff(), u->bounds().min.cwiseAbs().maxCoeff());
+  const double step = std::ldexp(1.0, std::ilogb(reach) + 1 - 36);
+  auto is_input = [&](const Vec3& p) {
+    for (const TriangleMesh* m : {&a, &b})
+      if (std::find(m->positions.begin(), m->positions.end(), p) != m->positions.end()) return true;
+    return false;
+  };
+  // (A coordinate CGAL holds as one double, such as an edge's end coordinate that the crossing
+  // point shares, stays as it is.)
+  int constructed = 0, off_grid = 0;
+  for (const Vec3& p : u->positions) {
+    if (is_input(p)) continue;
+    ++constructed;
+    for (int k = 0; k < 3; ++k) off_grid += std::fmod(p[k], step) != 0.0 ? 1 : 0;
+  }
+  EXPECT_GT(constructed, 100);
+  EXPECT_LT(off_grid, 0.02 * 3 * constructed);
+  auto less = [](const Vec3& x, const Vec3& y) { return std::array{x.x(), x.y(), x.z()} < std::array{y.x(), y.y(), y.z()}; };
+  EXPECT_TRUE(std::is_sorted(u->positions.begin(), u->positions.end(), less));
+  EXPECT_TRUE(std::is_sorted(u->triangles.begin(), u->triangles.end()));
+  for (const core::Triangle& t : u->triangles) EXPECT_TRUE(t[0] < t[1] && t[0] < t[2]);
+  // Again, after the heap has been stirred: the same bytes.
+  std::vector<std::vector<double>> churn;
+  for (int k = 0; k < 1000; ++k) churn.emplace_back(static_cast<size_t>(k % 97 + 1), 1.0);
+  const auto again = solid::exact_union(a, b);
+  ASSERT_TRUE(again.has_value());
+  EXPECT_EQ(again->positions, u->positions);
+  EXPECT_EQ(again->triangles, u->triangles);
+}
+
 TEST(Boolean, GroupsWhoseBoxesOverlapButDoNotTouchUniteInOneLayer) {
   // Group 0: two cubes apart (its box [0,3] x [0,3] x [0,1]); group 1: a cube whose box overlaps
   // that box but which touches neither cube; a bar of no group runs through the first cube and

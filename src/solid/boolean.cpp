@@ -25,6 +25,7 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <type_traits>
 #include <tbb/parallel_for.h>
 
 #ifndef CGAL_HAS_THREADS
@@ -59,13 +60,93 @@ bool to_surface_mesh(const core::TriangleMesh& m, SM& out) {
   return true;
 }
 
+/// The spacing to which a union's constructed coordinates are settled: 2^-36 of the largest
+/// coordinate's magnitude (2e-9 mm at 128-256 mm), far below float32's step, which the solid is
+/// rounded to in the end, and far above the width of CGAL's intervals.
+constexpr int kSettleBits = 36;
+
+/// The coordinates of an exact mesh's corner as doubles that do not depend on the order CGAL
+/// evaluated things in. A constructed coordinate's double approximation is an interval, and
+/// how tight it is depends on whether an earlier test needed its exact value; that depends on
+/// the order of the box filter's reports, which follows heap addresses, which the threads of
+/// earlier steps vary. Its middle so varied in the last bits from run to run, and the rounding
+/// and mending after the union then made solids of different triangle counts. The coordinate
+/// is rounded to the grid `step` instead: from the interval when both its ends round to the same
+/// grid point (then so does the true value, and any other interval holding it), else from the
+/// exact value (then both doubles next to it lie in every interval holding it). Input corners
+/// (intervals of one double) stay as they are.
+core::Vec3 settled_point(const EK::Point_3& p, double step) {
+  const auto& a = p.approx();
+  const std::array<CGAL::Interval_nt<false>, 3> iv = {a.x(), a.y(), a.z()};
+  core::Vec3 out;
+  bool exact_needed = false;
+  for (int k = 0; k < 3; ++k) {
+    const double lo = iv[static_cast<size_t>(k)].inf(), hi = iv[static_cast<size_t>(k)].sup();
+    if (lo == hi) {
+      out[k] = lo;
+    } else {
+      const double r = std::nearbyint(lo / step), s = std::nearbyint(hi / step);
+      out[k] = r * step;
+      exact_needed = exact_needed || r != s;
+    }
+  }
+  if (exact_needed) {
+    const auto& e = p.exact();
+    for (int k = 0; k < 3; ++k)
+      if (iv[static_cast<size_t>(k)].inf() != iv[static_cast<size_t>(k)].sup())
+        out[k] = std::nearbyint(CGAL::to_double(e[k]) / step) * step;
+  }
+  return out;
+}
+
+/// The mesh's corners sorted by their coordinates and its triangles (each starting at its least
+/// corner, turning as before) by their corners. CGAL lists a union's corners and faces in the
+/// order its box filter reported crossings, which follows heap addresses: sorted, the same
+/// solid comes out the same whatever the run.
+void canonical_order(core::TriangleMesh& m) {
+  std::vector<int> order(m.positions.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
+  auto key = [&](int i) {
+    const core::Vec3& p = m.positions[static_cast<size_t>(i)];
+    return std::array<double, 3>{p.x(), p.y(), p.z()};
+  };
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return key(a) < key(b); });
+  std::vector<int> to(order.size());
+  std::vector<core::Vec3> positions(order.size());
+  for (size_t k = 0; k < order.size(); ++k) {
+    to[static_cast<size_t>(order[k])] = static_cast<int>(k);
+    positions[k] = m.positions[static_cast<size_t>(order[k])];
+  }
+  m.positions = std::move(positions);
+  for (core::Triangle& t : m.triangles) {
+    for (int& v : t) v = to[static_cast<size_t>(v)];
+    while (t[0] > t[1] || t[0] > t[2]) t = {t[1], t[2], t[0]};
+  }
+  std::sort(m.triangles.begin(), m.triangles.end());
+}
+
 template <class SM>
 core::TriangleMesh from_surface_mesh(const SM& sm) {
   core::TriangleMesh m;
   std::vector<int> index(sm.number_of_vertices() + sm.number_of_removed_vertices(), -1);
-  for (typename SM::Vertex_index v : sm.vertices()) {
-    const auto& p = sm.point(v);
-    index[v.idx()] = m.add_vertex(core::Vec3(CGAL::to_double(p.x()), CGAL::to_double(p.y()), CGAL::to_double(p.z())));
+  if constexpr (std::is_same_v<SM, ExactMesh>) {
+    double reach = 0.0;
+    for (typename SM::Vertex_index v : sm.vertices()) {
+      const auto& a = sm.point(v).approx();
+      reach = std::max({reach, std::abs(a.x().inf()), std::abs(a.x().sup()), std::abs(a.y().inf()), std::abs(a.y().sup()),
+                        std::abs(a.z().inf()), std::abs(a.z().sup())});
+    }
+    const double step = reach > 0.0 && std::isfinite(reach) ? std::ldexp(1.0, std::ilogb(reach) + 1 - kSettleBits) : 0.0;
+    for (typename SM::Vertex_index v : sm.vertices()) {
+      const auto& p = sm.point(v);
+      index[v.idx()] = m.add_vertex(step > 0.0 ? settled_point(p, step)
+                                               : core::Vec3(CGAL::to_double(p.x()), CGAL::to_double(p.y()), CGAL::to_double(p.z())));
+    }
+  } else {
+    for (typename SM::Vertex_index v : sm.vertices()) {
+      const auto& p = sm.point(v);
+      index[v.idx()] = m.add_vertex(core::Vec3(CGAL::to_double(p.x()), CGAL::to_double(p.y()), CGAL::to_double(p.z())));
+    }
   }
   for (typename SM::Face_index f : sm.faces()) {
     core::Triangle t{};
@@ -76,6 +157,7 @@ core::TriangleMesh from_surface_mesh(const SM& sm) {
     }
     if (k == 3) m.triangles.push_back(t);
   }
+  if constexpr (std::is_same_v<SM, ExactMesh>) canonical_order(m);
   return m;
 }
 
