@@ -14,6 +14,7 @@
 #include "procedural/params.h"
 #include "test_util.h"
 #include "core/mesh_edges.h"
+#include "core/self_intersection.h"
 #include "core/shapes.h"
 #include "eval/distance.h"
 #include "eval/topology.h"
@@ -300,6 +301,31 @@ TEST(Volumetric, UnionOfTwoSpheresIsWithinHalfAVoxel) {
   EXPECT_NEAR(u.volume(), exact, 0.02 * exact);
   EXPECT_THROW(solid::volumetric_union({a}, 0.0), InputError);
   EXPECT_THROW(solid::volumetric_union({a}, 1e-5), InputError);  // far too many voxels
+}
+
+TEST(Volumetric, ASheetThatCrossesItselfThickensToOneCleanSolid) {
+  // A flat disk thickened by h is the disk's parallel body (Steiner): 2 pi R^2 h + pi^2 R h^2 +
+  // 4/3 pi h^3, 0.7312 for R = 1, h = 0.1.
+  const double h = 0.1;
+  const TriangleMesh flat = solid::thickened_sheet(disk(1.0), h, 0.03);
+  expect_clean_solid(flat, "thickened disk");
+  const double steiner = 2.0 * core::kPi * h + core::kPi * core::kPi * h * h + 4.0 / 3.0 * core::kPi * h * h * h;
+  EXPECT_NEAR(flat.volume(), steiner, 0.03 * steiner);
+  EXPECT_NEAR(flat.bounds().extent().y(), 2.0 * h, 0.03);
+  EXPECT_TRUE(solid::is_boolean_operand(flat));
+  // Two disks through each other as one sheet (a crumpled petal crosses itself so): one clean
+  // solid, the two slabs less their shared cross.
+  TriangleMesh crossed = disk(1.0);
+  TriangleMesh upright = disk(1.0);
+  for (Vec3& p : upright.positions) p = Vec3(p.x(), p.z(), p.y());
+  crossed.append(upright);
+  ASSERT_FALSE(core::self_intersecting_pairs(crossed).empty());
+  const TriangleMesh both = solid::thickened_sheet(crossed, h, 0.03);
+  expect_clean_solid(both, "thickened crossed disks");
+  EXPECT_TRUE(solid::is_boolean_operand(both));
+  EXPECT_NEAR(both.volume(), 2.0 * steiner - 2.0 * h * 2.0 * h * 2.0, 0.04 * steiner);
+  EXPECT_THROW(solid::thickened_sheet(flat, 0.0, 0.03), InputError);
+  EXPECT_THROW(solid::thickened_sheet(flat, h, 1e-6), InputError);
 }
 
 TEST(Solid, DefaultFlowerBecomesOneSolidCloseToItsOrgans) {

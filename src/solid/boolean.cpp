@@ -16,8 +16,11 @@
 #include <CGAL/Polygon_mesh_processing/repair_self_intersections.h>
 #include <CGAL/Polygon_mesh_processing/self_intersections.h>
 #include <CGAL/Surface_mesh.h>
+#include <CGAL/Surface_mesh_simplification/Policies/Edge_collapse/Bounded_normal_change_filter.h>
+#include <CGAL/Surface_mesh_simplification/Policies/Edge_collapse/Count_stop_predicate.h>
 #include <CGAL/Surface_mesh_simplification/Policies/Edge_collapse/Edge_length_cost.h>
 #include <CGAL/Surface_mesh_simplification/Policies/Edge_collapse/Edge_length_stop_predicate.h>
+#include <CGAL/Surface_mesh_simplification/Policies/Edge_collapse/GarlandHeckbert_plane_policies.h>
 #include <CGAL/Surface_mesh_simplification/Policies/Edge_collapse/Midpoint_placement.h>
 #include <CGAL/Surface_mesh_simplification/edge_collapse.h>
 
@@ -617,6 +620,24 @@ core::TriangleMesh collapse_short_edges(const core::TriangleMesh& mesh, double m
   SMS::edge_collapse(sm, stop, CGAL::parameters::get_cost(SMS::Edge_length_cost<Mesh>()).get_placement(SMS::Midpoint_placement<Mesh>()));
   core::TriangleMesh out = from_surface_mesh(sm);
   return keeps_shape(mesh, out) ? out : mesh;
+}
+
+std::optional<core::TriangleMesh> simplify_closed(const core::TriangleMesh& mesh, size_t target) {
+  Mesh sm;
+  if (!to_surface_mesh(mesh, sm) || !CGAL::is_closed(sm)) return std::nullopt;
+  if (sm.number_of_faces() <= target) return mesh;
+  namespace SMS = CGAL::Surface_mesh_simplification;
+  // A closed triangle mesh has 3/2 edges a face; each collapse removes two faces.
+  SMS::Count_stop_predicate<Mesh> stop(3 * target / 2);
+  SMS::GarlandHeckbert_plane_policies<Mesh, K> quadrics(sm);
+  SMS::Bounded_normal_change_filter<> no_flips;
+  try {
+    SMS::edge_collapse(sm, stop, CGAL::parameters::get_cost(quadrics.get_cost()).get_placement(quadrics.get_placement()).filter(no_flips));
+  } catch (const std::exception&) {
+    return std::nullopt;
+  }
+  sm.collect_garbage();
+  return from_surface_mesh(sm);
 }
 
 bool solids_touch(const core::TriangleMesh& a, const core::TriangleMesh& b) {

@@ -68,6 +68,12 @@ core::TriangleMesh collapse_short_edges(const core::TriangleMesh& mesh, double m
 std::optional<core::TriangleMesh> remove_self_intersections(const core::TriangleMesh& mesh,
                                                             const std::vector<std::pair<int, int>>* crossing = nullptr);
 
+/// A closed surface simplified toward `target` triangles by CGAL's edge collapses
+/// (Garland-Heckbert quadrics; no collapse that turns a face over), which keep it closed and
+/// manifold; it may still cross itself, so the caller tests it. Nothing when the mesh is not a
+/// closed manifold surface.
+std::optional<core::TriangleMesh> simplify_closed(const core::TriangleMesh& mesh, size_t target);
+
 /// True when the two solids share a point: their surfaces cross, or one lies inside the other.
 bool solids_touch(const core::TriangleMesh& a, const core::TriangleMesh& b);
 

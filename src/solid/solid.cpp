@@ -1,6 +1,7 @@
 #include "solid/solid.h"
 
 #include <algorithm>
+#include <cstdio>
 #include <array>
 #include <atomic>
 #include <cmath>
@@ -47,6 +48,21 @@ namespace {
 
 constexpr size_t kMaxExactPieces = 32;
 constexpr size_t kMaxCrossingPairs = 1000000;  ///< where the final check's search stops
+
+/// A level set's surface, which has far more triangles than the part it stands for, simplified
+/// toward `target` triangles (CGAL's edge collapses, which keep it closed and manifold; twice
+/// the target where the first result crosses itself) where that is a clean operand; else the
+/// surface itself if it is one; else nothing. (meshoptimizer's simplifier, used before, left
+/// non-manifold edges on 14 of 16 thickened crumpled petals even at four times the target.)
+std::optional<TriangleMesh> simplified_operand(TriangleMesh surface, double target) {
+  surface.normals.clear();
+  for (double f : {1.0, 2.0}) {
+    std::optional<TriangleMesh> simpler = simplify_closed(surface, static_cast<size_t>(f * target));
+    if (simpler && is_boolean_operand(*simpler)) return simpler;
+  }
+  if (is_boolean_operand(surface)) return surface;
+  return std::nullopt;
+}
 
 /// Pushes the vertices of a tube that lie closer than r to its axis out to r. Only a piece
 /// that runs along the axis is a tube of it: one three quarters of whose vertices have their
@@ -341,9 +357,23 @@ SolidResult make_solid(const flower::Plant& plant, const SolidOptions& opt) {
         // it (down to an eighth of the ratio, never below the wall) and smooth the directions
         // it is offset along until it does not.
         const std::pair<double, int> tries[] = {{1.0, 0}, {0.5, 0}, {0.5, 8}, {0.25, 32}, {0.125, 128}};
+        bool crossing = true;
         for (const auto& [f, smooth] : tries) {
           s = inflate_sheet(c, {.ratio = opt.inflation * f, .smooth_iterations = 8, .min_thickness = t, .normal_smoothing = smooth});
-          if (core::self_intersecting_pairs(s, 1).empty()) break;
+          crossing = !core::self_intersecting_pairs(s, 1).empty();
+          if (!crossing) break;
+        }
+        // A crumpled sheet crosses itself already, and no inflation clears it; remeshed as a
+        // level set, the crossing inflation fell into dozens of crumbs and voids each (a rose
+        // of random petals: 1,394 struts, 1.1M triangles, 3 minutes). The sheet's own offset
+        // surface cannot: half as thick as Fig. 8's peak (diagonal / 40 x r a side), never
+        // thinner than the wall, with 2.7 voxels across it (at 5.3, the same rose took 12 s
+        // against 7 s, for the same look and distances).
+        if (crossing) {
+          const double h = std::max(0.5 * t, 0.5 * c.bounds().diagonal() / 40.0 * opt.inflation);
+          const double v = std::max(0.75 * h, c.bounds().diagonal() / 1000.0);
+          if (std::optional<TriangleMesh> shell = simplified_operand(thickened_sheet(c, h, v), 4.0 * s.triangle_count()))
+            s = std::move(*shell);
         }
       } else {
         s = open ? cap_holes(c) : c;
@@ -454,20 +484,8 @@ SolidResult make_solid(const flower::Plant& plant, const SolidOptions& opt) {
         continue;
       }
       const double v = std::max(t > 0.0 ? t / 3.0 : 0.0, p.bounds().max_extent() / 300.0);
-      TriangleMesh remeshed = volumetric_union({p}, v);
-      // The level set's surface has far more triangles than the part had: simplified back
-      // toward its count (a fifth of a voxel of error at most) where that stays a clean operand.
-      core::SimplifyOptions so;
-      so.ratio = std::min(1.0, 4.0 * p.triangle_count() / std::max(1.0, static_cast<double>(remeshed.triangle_count())));
-      so.max_error = std::min(1.0, 0.2 * v / std::max(remeshed.bounds().diagonal(), 1e-12));
-      so.lock_border = false;
-      TriangleMesh simpler = core::simplify(remeshed, so).mesh;
-      simpler.normals.clear();
-      simpler.uvs.clear();
-      simpler.colors.clear();
-      const bool simpler_ok = is_boolean_operand(simpler);
-      if (simpler_ok || is_boolean_operand(remeshed)) {
-        p = simpler_ok ? std::move(simpler) : std::move(remeshed);
+      if (std::optional<TriangleMesh> remeshed = simplified_operand(volumetric_union({p}, v), 4.0 * p.triangle_count())) {
+        p = std::move(*remeshed);
         why.clear();
         ++res.repaired;
         continue;

@@ -15,4 +15,11 @@ namespace anthesis::solid {
 core::TriangleMesh volumetric_union(const std::vector<core::TriangleMesh>& parts, double voxel, int max_voxels_across = 4000,
                                     double adaptivity = 0.0);
 
+/// A sheet (open or not, crossing itself or not) thickened to a solid: the surface at
+/// `half_thickness` from it (OpenVDB's unsigned distance field of the sheet's triangles, meshed
+/// at that distance), its inward shells (pockets the sheet encloses) dropped. The fallback
+/// for a sheet that Fig. 8's inflation cannot thicken without crossings (a crumpled petal
+/// that already crosses itself). Throws InputError as volumetric_union does.
+core::TriangleMesh thickened_sheet(const core::TriangleMesh& sheet, double half_thickness, double voxel, int max_voxels_across = 4000);
+
 }  // namespace anthesis::solid
