@@ -177,21 +177,20 @@ TEST(Boolean, AUnionsCornersAreSettledAndSorted) {
   expect_clean_solid(*u, "sphere union");
   const double reach = std::max(u->bounds().max.cwiseAbs().maxCoeff(), u->bounds().min.cwiseAbs().maxCoeff());
   const double step = std::ldexp(1.0, std::ilogb(reach) + 1 - 36);
-  auto is_input = [&](const Vec3& p) {
+  auto is_input = [&](const Vec3& p) {  // within half a step of a sphere's corner
     for (const TriangleMesh* m : {&a, &b})
-      if (std::find(m->positions.begin(), m->positions.end(), p) != m->positions.end()) return true;
+      for (const Vec3& q : m->positions)
+        if ((p - q).cwiseAbs().maxCoeff() <= 0.5 * step) return true;
     return false;
   };
-  // (A coordinate CGAL holds as one double, such as an edge's end coordinate that the crossing
-  // point shares, stays as it is.)
+  // (The spheres' own corners are off the grid, and settle onto it by less than half a step.)
   int constructed = 0, off_grid = 0;
   for (const Vec3& p : u->positions) {
-    if (is_input(p)) continue;
-    ++constructed;
-    for (int k = 0; k < 3; ++k) off_grid += std::fmod(p[k], step) != 0.0 ? 1 : 0;
+    if (!is_input(p)) ++constructed;
+    for (int k = 0; k < 3; ++k) off_grid += std::fmod(p[k], step) != 0.0 || std::signbit(p[k]) != (p[k] < 0.0) ? 1 : 0;
   }
   EXPECT_GT(constructed, 100);
-  EXPECT_LT(off_grid, 0.02 * 3 * constructed);
+  EXPECT_EQ(off_grid, 0);
   auto less = [](const Vec3& x, const Vec3& y) { return std::array{x.x(), x.y(), x.z()} < std::array{y.x(), y.y(), y.z()}; };
   EXPECT_TRUE(std::is_sorted(u->positions.begin(), u->positions.end(), less));
   EXPECT_TRUE(std::is_sorted(u->triangles.begin(), u->triangles.end()));
@@ -203,6 +202,21 @@ TEST(Boolean, AUnionsCornersAreSettledAndSorted) {
   ASSERT_TRUE(again.has_value());
   EXPECT_EQ(again->positions, u->positions);
   EXPECT_EQ(again->triangles, u->triangles);
+}
+
+TEST(Boolean, SimplifyingAClosedSurfaceKeepsItAClosedOperand) {
+  const TriangleMesh ball = core::icosphere(1.0, 4);
+  ASSERT_EQ(ball.triangle_count(), 5120);
+  const auto s = solid::simplify_closed(ball, 200);
+  ASSERT_TRUE(s.has_value());
+  EXPECT_LE(s->triangle_count(), 200);
+  EXPECT_GE(s->triangle_count(), 196);
+  EXPECT_TRUE(solid::is_boolean_operand(*s));
+  expect_clean_solid(*s, "simplified ball");
+  EXPECT_NEAR(s->volume(), ball.volume(), 0.05 * ball.volume());
+  TriangleMesh open = ball;
+  open.triangles.pop_back();
+  EXPECT_FALSE(solid::simplify_closed(open, 200).has_value());
 }
 
 TEST(Boolean, GroupsWhoseBoxesOverlapButDoNotTouchUniteInOneLayer) {
@@ -324,6 +338,12 @@ TEST(Volumetric, ASheetThatCrossesItselfThickensToOneCleanSolid) {
   expect_clean_solid(both, "thickened crossed disks");
   EXPECT_TRUE(solid::is_boolean_operand(both));
   EXPECT_NEAR(both.volume(), 2.0 * steiner - 2.0 * h * 2.0 * h * 2.0, 0.04 * steiner);
+  // A closed sheet (a sphere) thickens to a ball of radius R + h: the pocket it encloses is
+  // filled.
+  const TriangleMesh ball = solid::thickened_sheet(core::icosphere(1.0, 4), h, 0.03);
+  expect_clean_solid(ball, "thickened sphere");
+  const double full = 4.0 / 3.0 * core::kPi * std::pow(1.0 + h, 3.0);
+  EXPECT_NEAR(ball.volume(), full, 0.03 * full);
   EXPECT_THROW(solid::thickened_sheet(flat, 0.0, 0.03), InputError);
   EXPECT_THROW(solid::thickened_sheet(flat, h, 1e-6), InputError);
 }

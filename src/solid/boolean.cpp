@@ -63,41 +63,38 @@ bool to_surface_mesh(const core::TriangleMesh& m, SM& out) {
   return true;
 }
 
-/// The spacing to which a union's constructed coordinates are settled: 2^-36 of the largest
-/// coordinate's magnitude (2e-9 mm at 128-256 mm), far below float32's step, which the solid is
-/// rounded to in the end, and far above the width of CGAL's intervals.
+/// The spacing to which a union's coordinates are settled: 2^-36 of the power of two above the
+/// largest coordinate's magnitude (2^-28 = 3.7e-9 mm at 128-256 mm), 2^12 times finer than the
+/// float32 the solid is written in and far coarser than the width of CGAL's intervals. It
+/// divides operand_grid's step (2^-24 of the same power of two, or of a larger one), so corners
+/// on that grid do not move.
 constexpr int kSettleBits = 36;
 
 /// The coordinates of an exact mesh's corner as doubles that do not depend on the order CGAL
 /// evaluated things in. A constructed coordinate's double approximation is an interval, and
-/// how tight it is depends on whether an earlier test needed its exact value; that depends on
-/// the order of the box filter's reports, which follows heap addresses, which the threads of
-/// earlier steps vary. Its middle so varied in the last bits from run to run, and the rounding
-/// and mending after the union then made solids of different triangle counts. The coordinate
-/// is rounded to the grid `step` instead: from the interval when both its ends round to the same
-/// grid point (then so does the true value, and any other interval holding it), else from the
-/// exact value (then both doubles next to it lie in every interval holding it). Input corners
-/// (intervals of one double) stay as they are.
+/// how tight it is depends on whether an earlier test needed its exact value (that replaces the
+/// interval by the exact value's tightest one); that depends on the order of the box filter's
+/// reports, which follows heap addresses, which the threads of earlier steps vary. Its middle
+/// so varied in the last bits from run to run, and the rounding and mending after the union
+/// then made solids of different triangle counts. Every coordinate is rounded to the grid
+/// `step` instead: from the interval when both its ends round to the same grid point, since
+/// then so do the true value and both doubles next to it; else from the exact value's double,
+/// one of those two doubles, which any interval holding the value holds too. So every run gives
+/// the grid point of the true value's double neighbours. (+0.0 is added so that a coordinate
+/// rounded from a negative interval end is never -0.0, which float32 keeps.)
 core::Vec3 settled_point(const EK::Point_3& p, double step) {
   const auto& a = p.approx();
   const std::array<CGAL::Interval_nt<false>, 3> iv = {a.x(), a.y(), a.z()};
   core::Vec3 out;
   bool exact_needed = false;
   for (int k = 0; k < 3; ++k) {
-    const double lo = iv[static_cast<size_t>(k)].inf(), hi = iv[static_cast<size_t>(k)].sup();
-    if (lo == hi) {
-      out[k] = lo;
-    } else {
-      const double r = std::nearbyint(lo / step), s = std::nearbyint(hi / step);
-      out[k] = r * step;
-      exact_needed = exact_needed || r != s;
-    }
+    const double r = std::nearbyint(iv[static_cast<size_t>(k)].inf() / step), s = std::nearbyint(iv[static_cast<size_t>(k)].sup() / step);
+    out[k] = r * step + 0.0;
+    exact_needed = exact_needed || r != s;
   }
   if (exact_needed) {
     const auto& e = p.exact();
-    for (int k = 0; k < 3; ++k)
-      if (iv[static_cast<size_t>(k)].inf() != iv[static_cast<size_t>(k)].sup())
-        out[k] = std::nearbyint(CGAL::to_double(e[k]) / step) * step;
+    for (int k = 0; k < 3; ++k) out[k] = std::nearbyint(CGAL::to_double(e[k]) / step) * step + 0.0;
   }
   return out;
 }

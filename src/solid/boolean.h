@@ -32,9 +32,9 @@ std::optional<core::TriangleMesh> repair_operand(const core::TriangleMesh& mesh)
 /// The union of two operands by corefinement, or nothing when CGAL cannot form it as a
 /// manifold or an input is not closed and manifold. Inputs are not tested for
 /// self-intersections here (is_boolean_operand does that, once, on the leaves). The result is
-/// the same from run to run: constructed coordinates rounded to 2^-36 of the largest one's
-/// magnitude (input corners kept as they are), corners sorted by coordinates and triangles by
-/// corners; so are the unions below.
+/// the same from run to run: coordinates rounded to 2^-36 of the power of two above the largest
+/// one's magnitude (corners on operand_grid's grid stay), corners sorted by coordinates and
+/// triangles by corners; so are the unions below.
 std::optional<core::TriangleMesh> exact_union(const core::TriangleMesh& a, const core::TriangleMesh& b);
 
 /// The union of many operands as a balanced tree of pairwise unions; two parts whose boxes do

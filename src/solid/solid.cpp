@@ -1,7 +1,6 @@
 #include "solid/solid.h"
 
 #include <algorithm>
-#include <cstdio>
 #include <array>
 #include <atomic>
 #include <cmath>
@@ -51,7 +50,7 @@ constexpr size_t kMaxCrossingPairs = 1000000;  ///< where the final check's sear
 
 /// A level set's surface, which has far more triangles than the part it stands for, simplified
 /// toward `target` triangles (CGAL's edge collapses, which keep it closed and manifold; twice
-/// the target where the first result crosses itself) where that is a clean operand; else the
+/// the target where the first result is not a clean operand) where that is one; else the
 /// surface itself if it is one; else nothing. (meshoptimizer's simplifier, used before, left
 /// non-manifold edges on 14 of 16 thickened crumpled petals even at four times the target.)
 std::optional<TriangleMesh> simplified_operand(TriangleMesh surface, double target) {
@@ -369,15 +368,19 @@ SolidResult make_solid(const flower::Plant& plant, const SolidOptions& opt) {
         }
         // A crumpled sheet crosses itself already, and no inflation clears it; remeshed as a
         // level set, the crossing inflation fell into dozens of crumbs and voids each (a rose
-        // of random petals: 1,394 struts, 1.1M triangles, 3 minutes). The sheet's own offset
+        // of random petals: 1,412 struts, 1.14M triangles, 176 s). The sheet's own offset
         // surface cannot: half as thick as Fig. 8's peak (diagonal / 40 x r a side), never
         // thinner than the wall, with 2.7 voxels across it (at 5.3, the same rose took 12 s
-        // against 7 s, for the same look and distances).
-        if (crossing) {
-          const double h = std::max(0.5 * t, 0.5 * c.bounds().diagonal() / 40.0 * opt.inflation);
+        // against 7 s, for the same look and distances). Where it cannot be made (a sheet of
+        // one point), the crossing inflation stays and the operand test below remeshes it.
+        const double h = std::max(0.5 * t, 0.5 * c.bounds().diagonal() / 40.0 * opt.inflation);
+        if (crossing && h > 0.0) {
           const double v = std::max(0.75 * h, c.bounds().diagonal() / 1000.0);
-          if (std::optional<TriangleMesh> shell = simplified_operand(thickened_sheet(c, h, v), 4.0 * s.triangle_count()))
-            s = std::move(*shell);
+          try {
+            if (std::optional<TriangleMesh> shell = simplified_operand(thickened_sheet(c, h, v), 4.0 * s.triangle_count()))
+              s = std::move(*shell);
+          } catch (const InputError&) {
+          }
         }
       } else {
         s = open ? cap_holes(c) : c;
@@ -424,22 +427,23 @@ SolidResult make_solid(const flower::Plant& plant, const SolidOptions& opt) {
     }
 
   // Each flower of an inflorescence is united on its own first (hierarchical union).
-  // A plant read from a file of meshes (a glTF, an OBJ) names no flowers: each receptacle
-  // then roots one, since a flower's organs hang from it. Without a flower, the receptacle's
-  // dozens of organs count as crowded stems and are united as a balanced tree, at twice the
-  // time of the fold into the receptacle.
-  std::vector<int> flower_roots;
-  for (const flower::FlowerUnit& f : plant.inflorescence.flowers) flower_roots.push_back(f.root);
-  if (flower_roots.empty())
-    for (size_t i = 0; i < n; ++i)
-      if (plant.organs[i].kind == OrganKind::Receptacle) flower_roots.push_back(static_cast<int>(i));
+  // A receptacle in no named flower roots one of its own: a plant read from a glTF names no
+  // flowers, and a scene may join such a plant to generated ones. A flower's organs hang from
+  // its receptacle; in no flower, its dozens of organs counted as crowded stems and were united
+  // as a balanced tree, at twice the time of the fold into the receptacle. (Parents come before
+  // their children, so one pass reaches every organ.)
   std::vector<int> flower_of(n, -1);
-  for (size_t f = 0; f < flower_roots.size(); ++f) {
-    const int root = flower_roots[f];
-    if (root >= 0 && root < static_cast<int>(n)) flower_of[static_cast<size_t>(root)] = static_cast<int>(f);
+  int flowers = 0;
+  for (const flower::FlowerUnit& f : plant.inflorescence.flowers) {
+    if (f.root >= 0 && f.root < static_cast<int>(n)) flower_of[static_cast<size_t>(f.root)] = flowers;
+    ++flowers;
   }
-  for (size_t i = 0; i < n; ++i)
-    if (flower_of[i] < 0 && plant.organs[i].parent >= 0) flower_of[i] = flower_of[static_cast<size_t>(plant.organs[i].parent)];
+  for (size_t i = 0; i < n; ++i) {
+    if (flower_of[i] >= 0) continue;
+    const int parent = plant.organs[i].parent;
+    if (parent >= 0) flower_of[i] = flower_of[static_cast<size_t>(parent)];
+    if (flower_of[i] < 0 && plant.organs[i].kind == OrganKind::Receptacle) flower_of[i] = flowers++;
+  }
   std::vector<TriangleMesh> parts;
   std::vector<int> part_group;
   for (size_t i = 0; i < n; ++i)

@@ -23,6 +23,27 @@ bool clean(const core::TriangleMesh& m) {
   return r.closed() && r.edge_manifold() && r.vertex_manifold() && r.oriented() && r.degenerate_faces == 0;
 }
 
+/// OpenVDB's mesh (points, triangles, quads) as triangles, each quad split along its shorter
+/// diagonal.
+core::TriangleMesh from_vdb_mesh(const std::vector<openvdb::Vec3s>& points, const std::vector<openvdb::Vec3I>& triangles,
+                                 const std::vector<openvdb::Vec4I>& quads) {
+  core::TriangleMesh out;
+  out.positions.reserve(points.size());
+  for (const auto& p : points) out.positions.emplace_back(p.x(), p.y(), p.z());
+  for (const auto& t : triangles) out.add_triangle(static_cast<int>(t.x()), static_cast<int>(t.y()), static_cast<int>(t.z()));
+  for (const auto& q : quads) {
+    const int a = static_cast<int>(q[0]), b = static_cast<int>(q[1]), c = static_cast<int>(q[2]), d = static_cast<int>(q[3]);
+    if ((out.positions[a] - out.positions[c]).squaredNorm() <= (out.positions[b] - out.positions[d]).squaredNorm()) {
+      out.add_triangle(a, b, c);
+      out.add_triangle(a, c, d);
+    } else {
+      out.add_triangle(a, b, d);
+      out.add_triangle(b, c, d);
+    }
+  }
+  return out;
+}
+
 /// The zero iso-surface, or a slightly outer one where the zero one pinches into non-manifold
 /// edges or degenerate triangles (two parts meeting within a voxel).
 core::TriangleMesh level_set_surface(const openvdb::FloatGrid& grid, double adaptivity) {
@@ -30,25 +51,11 @@ core::TriangleMesh level_set_surface(const openvdb::FloatGrid& grid, double adap
   core::TriangleMesh out;
   for (const auto& [iso, adapt] : {std::pair{0.0, adaptivity}, {0.0, 0.0}, {0.1 * voxel, 0.0}, {0.25 * voxel, 0.0}, {0.4 * voxel, 0.0}}) {
     if (adapt == 0.0 && iso == 0.0 && adaptivity == 0.0 && !out.empty()) continue;  // the first try was this one
-    out = core::TriangleMesh{};
     std::vector<openvdb::Vec3s> points;
     std::vector<openvdb::Vec3I> triangles;
     std::vector<openvdb::Vec4I> quads;
     openvdb::tools::volumeToMesh(grid, points, triangles, quads, iso, adapt);
-    out.positions.reserve(points.size());
-    for (const auto& p : points) out.positions.emplace_back(p.x(), p.y(), p.z());
-    for (const auto& t : triangles) out.add_triangle(static_cast<int>(t.x()), static_cast<int>(t.y()), static_cast<int>(t.z()));
-    for (const auto& q : quads) {
-      // Split along the shorter diagonal.
-      const int a = static_cast<int>(q[0]), b = static_cast<int>(q[1]), c = static_cast<int>(q[2]), d = static_cast<int>(q[3]);
-      if ((out.positions[a] - out.positions[c]).squaredNorm() <= (out.positions[b] - out.positions[d]).squaredNorm()) {
-        out.add_triangle(a, b, c);
-        out.add_triangle(a, c, d);
-      } else {
-        out.add_triangle(a, b, d);
-        out.add_triangle(b, c, d);
-      }
-    }
+    out = from_vdb_mesh(points, triangles, quads);
     if (out.volume() < 0.0) out.flip_orientation();
     if (clean(out)) break;
   }
@@ -59,10 +66,11 @@ core::TriangleMesh level_set_surface(const openvdb::FloatGrid& grid, double adap
 }  // namespace
 
 namespace {
-openvdb::math::Transform::Ptr grid_transform(const core::Bounds& all, double voxel, int max_voxels_across) {
-  if (!(voxel > 0.0) || !std::isfinite(voxel)) throw InputError("volumetric union: voxel size must be positive");
+/// The grid's transform; `what` names the caller in errors.
+openvdb::math::Transform::Ptr grid_transform(const core::Bounds& all, double voxel, int max_voxels_across, const std::string& what) {
+  if (!(voxel > 0.0) || !std::isfinite(voxel)) throw InputError(what + ": voxel size must be positive");
   if (all.max_extent() / voxel > max_voxels_across)
-    throw InputError("volumetric union: " + std::to_string(static_cast<long>(all.max_extent() / voxel)) + " voxels across exceeds " +
+    throw InputError(what + ": " + std::to_string(static_cast<long>(all.max_extent() / voxel)) + " voxels across exceeds " +
                      std::to_string(max_voxels_across) + "; use a larger voxel");
   static std::once_flag init;
   std::call_once(init, [] { openvdb::initialize(); });
@@ -82,7 +90,7 @@ core::TriangleMesh thickened_sheet(const core::TriangleMesh& sheet, double half_
   core::Bounds all = sheet.bounds();
   all.min.array() -= half_thickness;
   all.max.array() += half_thickness;
-  const openvdb::math::Transform::Ptr xf = grid_transform(all, voxel, max_voxels_across);
+  const openvdb::math::Transform::Ptr xf = grid_transform(all, voxel, max_voxels_across, "thickened sheet");
   std::vector<openvdb::Vec3s> pts;
   std::vector<openvdb::Vec3I> tris;
   to_vdb(sheet, pts, tris);
@@ -94,19 +102,7 @@ core::TriangleMesh thickened_sheet(const core::TriangleMesh& sheet, double half_
   std::vector<openvdb::Vec3I> triangles;
   std::vector<openvdb::Vec4I> quads;
   openvdb::tools::volumeToMesh(*g, points, triangles, quads, half_thickness, 0.0);
-  core::TriangleMesh out;
-  for (const auto& p : points) out.positions.emplace_back(p.x(), p.y(), p.z());
-  for (const auto& t : triangles) out.add_triangle(static_cast<int>(t.x()), static_cast<int>(t.y()), static_cast<int>(t.z()));
-  for (const auto& q : quads) {
-    const int a = static_cast<int>(q[0]), b = static_cast<int>(q[1]), c = static_cast<int>(q[2]), d = static_cast<int>(q[3]);
-    if ((out.positions[a] - out.positions[c]).squaredNorm() <= (out.positions[b] - out.positions[d]).squaredNorm()) {
-      out.add_triangle(a, b, c);
-      out.add_triangle(a, c, d);
-    } else {
-      out.add_triangle(a, b, d);
-      out.add_triangle(b, c, d);
-    }
-  }
+  const core::TriangleMesh out = from_vdb_mesh(points, triangles, quads);
   // A distance field grows outward: the outer shell faces away from the sheet, and shells
   // of the other sense bound pockets the sheet encloses (filled, as a print wants them).
   std::vector<core::TriangleMesh> shells = core::split_components(out);
@@ -123,11 +119,11 @@ core::TriangleMesh thickened_sheet(const core::TriangleMesh& sheet, double half_
 }
 
 core::TriangleMesh volumetric_union(const std::vector<core::TriangleMesh>& parts, double voxel, int max_voxels_across, double adaptivity) {
-  if (!(voxel > 0.0) || !std::isfinite(voxel)) throw InputError("volumetric union: voxel size must be positive");
+  if (!(voxel > 0.0) || !std::isfinite(voxel)) throw InputError("volumetric union: voxel size must be positive");  // before an empty return
   core::Bounds all;
   for (const auto& p : parts) all.add(p.bounds());
   if (all.empty()) return {};
-  const openvdb::math::Transform::Ptr xf = grid_transform(all, voxel, max_voxels_across);
+  const openvdb::math::Transform::Ptr xf = grid_transform(all, voxel, max_voxels_across, "volumetric union");
   openvdb::FloatGrid::Ptr acc;
   for (const auto& part : parts) {
     if (part.empty()) continue;
