@@ -15,7 +15,6 @@
 #include "core/polyline.h"
 #include "core/random.h"
 #include "core/self_intersection.h"
-#include "core/simplify.h"
 #include "core/shapes.h"
 #include "eval/topology.h"
 #include "solid/boolean.h"
