@@ -129,24 +129,24 @@ template <class SM>
 core::TriangleMesh from_surface_mesh(const SM& sm) {
   core::TriangleMesh m;
   std::vector<int> index(sm.number_of_vertices() + sm.number_of_removed_vertices(), -1);
-  if constexpr (std::is_same_v<SM, ExactMesh>) {
+  constexpr bool exact = std::is_same_v<SM, ExactMesh>;
+  double step = 0.0;  // an exact mesh's settling grid (see settled_point)
+  if constexpr (exact) {
     double reach = 0.0;
     for (typename SM::Vertex_index v : sm.vertices()) {
       const auto& a = sm.point(v).approx();
       reach = std::max({reach, std::abs(a.x().inf()), std::abs(a.x().sup()), std::abs(a.y().inf()), std::abs(a.y().sup()),
                         std::abs(a.z().inf()), std::abs(a.z().sup())});
     }
-    const double step = reach > 0.0 && std::isfinite(reach) ? std::ldexp(1.0, std::ilogb(reach) + 1 - kSettleBits) : 0.0;
-    for (typename SM::Vertex_index v : sm.vertices()) {
-      const auto& p = sm.point(v);
-      index[v.idx()] = m.add_vertex(step > 0.0 ? settled_point(p, step)
-                                               : core::Vec3(CGAL::to_double(p.x()), CGAL::to_double(p.y()), CGAL::to_double(p.z())));
-    }
-  } else {
-    for (typename SM::Vertex_index v : sm.vertices()) {
-      const auto& p = sm.point(v);
-      index[v.idx()] = m.add_vertex(core::Vec3(CGAL::to_double(p.x()), CGAL::to_double(p.y()), CGAL::to_double(p.z())));
-    }
+    if (reach > 0.0 && std::isfinite(reach)) step = std::ldexp(1.0, std::ilogb(reach) + 1 - kSettleBits);
+  }
+  for (typename SM::Vertex_index v : sm.vertices()) {
+    const auto& p = sm.point(v);
+    index[v.idx()] = m.add_vertex([&] {
+      if constexpr (exact)
+        if (step > 0.0) return settled_point(p, step);
+      return core::Vec3(CGAL::to_double(p.x()), CGAL::to_double(p.y()), CGAL::to_double(p.z()));
+    }());
   }
   for (typename SM::Face_index f : sm.faces()) {
     core::Triangle t{};
@@ -157,18 +157,18 @@ core::TriangleMesh from_surface_mesh(const SM& sm) {
     }
     if (k == 3) m.triangles.push_back(t);
   }
-  if constexpr (std::is_same_v<SM, ExactMesh>) canonical_order(m);
+  if constexpr (exact) canonical_order(m);
   return m;
 }
 
-/// Whether a mending step kept the solid: the same box and volume, within kMendChange of its
-/// size. CGAL's repairs work on a few slivers or crossings, yet can delete a whole part they
-/// judge degenerate (a stem whose corners rounding merged): such a result is refused.
 /// Whether the two boxes' corners are within `d` of each other, axis by axis.
 bool same_box(const core::Bounds& a, const core::Bounds& b, double d) {
   return (a.min - b.min).cwiseAbs().maxCoeff() <= d && (a.max - b.max).cwiseAbs().maxCoeff() <= d;
 }
 
+/// Whether a mending step kept the solid: the same box and volume, within kMendChange of its
+/// size. CGAL's repairs work on a few slivers or crossings, yet can delete a whole part they
+/// judge degenerate (a stem whose corners rounding merged): such a result is refused.
 bool keeps_shape(const core::TriangleMesh& before, const core::TriangleMesh& after) {
   const core::Bounds a = before.bounds();
   if (after.empty() || !same_box(a, after.bounds(), kMendChange * a.diagonal())) return false;
