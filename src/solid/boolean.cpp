@@ -176,6 +176,15 @@ bool keeps_shape(const core::TriangleMesh& before, const core::TriangleMesh& aft
   return std::abs(va - vb) <= kMendChange * std::abs(va);
 }
 
+/// `part` added to `to` as a further component; moved where `to` is still empty (copying a
+/// flower's exact mesh costs about 0.3 us a triangle).
+void append_mesh(ExactMesh& to, ExactMesh&& part) {
+  if (to.is_empty())
+    to = std::move(part);
+  else
+    to += part;
+}
+
 bool boxes_overlap(const core::Bounds& a, const core::Bounds& b) {
   return (a.min.array() <= b.max.array()).all() && (b.min.array() <= a.max.array()).all();
 }
@@ -293,17 +302,21 @@ std::optional<Node> union_nodes(std::vector<Node> nodes) {
     for (size_t i = 0; i + 1 < nodes.size(); i += 2) {
       Node& a = nodes[i];
       Node& b = nodes[i + 1];
-      Node u;
-      u.box = a.box;
-      u.box.add(b.box);
+      // Into the larger of the two, in place: CGAL then copies only the smaller one's patches
+      // (the panicle's last union, 5.6k triangles of stems with 124k of flowers, took 338 ms
+      // into a new mesh and 225 ms in place).
+      Node& big = a.mesh.number_of_faces() >= b.mesh.number_of_faces() ? a : b;
+      const Node& small = &big == &a ? b : a;
+      core::Bounds box = a.box;
+      box.add(b.box);
       if (!boxes_overlap(a.box, b.box)) {
-        u.mesh = std::move(a.mesh);
-        u.mesh += b.mesh;  // disjoint: the union is both
-        u.volume = a.volume + b.volume;
-      } else if (!exact_union_into(a, b, u)) {
+        big.mesh += small.mesh;  // disjoint: the union is both
+        big.volume += small.volume;
+      } else if (!exact_union_into(a, b, big)) {
         return std::nullopt;
       }
-      next.push_back(std::move(u));
+      big.box = box;
+      next.push_back(std::move(big));
     }
     if (nodes.size() % 2) next.push_back(std::move(nodes.back()));
     nodes = std::move(next);
@@ -416,7 +429,7 @@ std::optional<Node> union_layered(const std::vector<core::TriangleMesh>& parts,
       if (layer_of[i] == c) {
         std::optional<Node> node = to_node(parts[i]);
         if (!node) return tree();
-        layer.mesh += node->mesh;
+        append_mesh(layer.mesh, std::move(node->mesh));
         layer.box.add(node->box);
         layer.volume += node->volume;
       }
@@ -527,7 +540,7 @@ std::optional<core::TriangleMesh> exact_union_grouped(std::vector<core::Triangle
   for (auto& layer : layers) {
     Node l;
     for (size_t k : layer) {
-      l.mesh += united[k].mesh;
+      append_mesh(l.mesh, std::move(united[k].mesh));
       l.box.add(united[k].box);
       l.volume += united[k].volume;
     }
