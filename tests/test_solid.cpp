@@ -394,7 +394,8 @@ Admesh admesh(const std::string& stl) {
   return a;
 }
 
-void expect_printable(const flower::Plant& p, const std::string& what, const solid::SolidOptions& o = {}) {
+/// With `exact`, the solid must come from the exact union, not the volumetric fallback.
+void expect_printable(const flower::Plant& p, const std::string& what, const solid::SolidOptions& o = {}, bool exact = false) {
   solid::SolidResult r;
   const auto t0 = std::chrono::steady_clock::now();
   ASSERT_NO_THROW(r = solid::make_solid(p, o)) << what;
@@ -402,6 +403,9 @@ void expect_printable(const flower::Plant& p, const std::string& what, const sol
   std::fprintf(stderr, "%-16s %-10s %7d triangles %4d parts %3d struts %8.0f ms%s%s\n", what.c_str(), r.method.c_str(),
                r.mesh.triangle_count(), r.parts, r.connectors, ms, r.fallback_reason.empty() ? "" : ": ", r.fallback_reason.c_str());
   expect_clean_solid(r.mesh, what);
+  if (exact) {
+    EXPECT_EQ(r.method, "exact") << what << ": " << r.fallback_reason;
+  }
   // Merging keeps the flower's shape: the solid's surface lies on the organs, offset by the
   // inflation (Fig. 8: up to diagonal / 40 a side, about 1 mm for a 4 cm petal, at least half the
   // 0.8 mm wall), but for the seams, struts and thickened filaments; so its mean and RMS
@@ -513,7 +517,10 @@ TEST(Solid, SketchedFlowersBecomeOneSolid) {
 #else
   const std::vector<std::string> names = structure::example_sketch_names();
 #endif
-  for (const std::string& name : names) expect_printable(structure::build_plant(structure::example_sketch(name)), "sketch " + name);
+  // All exact: the bellflower raceme's rounded union had two needles whose flips crossed a
+  // neighbour, and it went down the volumetric path (984k triangles against 190k).
+  for (const std::string& name : names)
+    expect_printable(structure::build_plant(structure::example_sketch(name)), "sketch " + name, {}, true);
 }
 
 /// Every inflorescence type, basic and derived, carrying a sketched bell of five petals and a

@@ -552,6 +552,12 @@ std::optional<core::TriangleMesh> exact_union_grouped(std::vector<core::Triangle
 }
 
 std::optional<core::TriangleMesh> repair_operand(const core::TriangleMesh& mesh) {
+  std::optional<core::TriangleMesh> out = remove_degenerate(mesh);
+  if (!out || !is_boolean_operand(*out)) return std::nullopt;
+  return out;
+}
+
+std::optional<core::TriangleMesh> remove_degenerate(const core::TriangleMesh& mesh) {
   Mesh sm;
   if (!to_surface_mesh(mesh, sm)) return std::nullopt;
   try {
@@ -561,7 +567,7 @@ std::optional<core::TriangleMesh> repair_operand(const core::TriangleMesh& mesh)
   }
   sm.collect_garbage();
   core::TriangleMesh out = from_surface_mesh(sm);
-  if (!keeps_shape(mesh, out) || !is_boolean_operand(out)) return std::nullopt;
+  if (!keeps_shape(mesh, out)) return std::nullopt;
   return out;
 }
 

@@ -25,8 +25,12 @@ double operand_grid(const core::Bounds& box);
 /// Rounds every coordinate of `mesh` to the nearest multiple of `grid` (see operand_grid).
 void snap_to_grid(core::TriangleMesh& mesh, double grid);
 
-/// The mesh with its degenerate triangles removed (CGAL's edge collapses and flips), if it is
-/// then an operand.
+/// The mesh with its degenerate triangles removed (CGAL's edge collapses and flips), if that
+/// keeps its box and volume. It may then cross itself: a flip can fold a triangle through a
+/// neighbour.
+std::optional<core::TriangleMesh> remove_degenerate(const core::TriangleMesh& mesh);
+
+/// The mesh with its degenerate triangles removed (remove_degenerate), if it is then an operand.
 std::optional<core::TriangleMesh> repair_operand(const core::TriangleMesh& mesh);
 
 /// The union of two operands by corefinement, or nothing when CGAL cannot form it as a

@@ -511,25 +511,37 @@ SolidResult make_solid(const flower::Plant& plant, const SolidOptions& opt) {
       // A further union takes the rounded mesh as an operand: only if it is a clean one.
       // Rounding can leave needles whose corners became collinear (CGAL's degenerate-face
       // removal flips or collapses them) or surfaces that nearly touch crossing (their corners
-      // are nudged apart); the result is rounded and checked again.
+      // are nudged apart, else CGAL cuts out and refills the crossing patches); each mended
+      // mesh is rounded and checked again. A flip can fold a needle through its neighbour:
+      // the mesh without degenerate triangles goes on to the crossing steps (the bellflower
+      // raceme's union, one crossing pair after its two needles were flipped, went down the
+      // volumetric path: 984k triangles and 8.5 s).
       auto operand = [&](std::optional<TriangleMesh>& m) {
         if (!m) return false;
         std::string w;
         if (is_boolean_operand(*m, &w)) return true;
-        if (w.find("degenerate") != std::string::npos)
-          if (std::optional<TriangleMesh> fixed = repair_operand(*m)) {
-            TriangleMesh r = printable(*fixed, all_diag);
-            if (is_boolean_operand(r, &w)) {
-              *m = std::move(r);
-              return true;
-            }
+        TriangleMesh base = *m;
+        auto adopt = [&](TriangleMesh r) {
+          if (!is_boolean_operand(r, &w)) return false;
+          *m = std::move(r);
+          return true;
+        };
+        if (w.find("degenerate") != std::string::npos) {
+          std::optional<TriangleMesh> fixed = remove_degenerate(base);
+          if (fixed) {
+            base = printable(*fixed, all_diag);
+            if (adopt(base)) return true;
           }
+        }
         if (w.find("self-intersecting") != std::string::npos) {
-          TriangleMesh nudged = *m;
-          if (nudge_apart(nudged, all_diag) && is_boolean_operand(nudged, &w)) {
-            *m = std::move(nudged);
-            return true;
-          }
+          TriangleMesh nudged = base;
+          if (nudge_apart(nudged, all_diag) && adopt(std::move(nudged))) return true;
+          // Near the crossings first, then the whole mesh (as in the final check below).
+          const std::vector<std::pair<int, int>> crossing = core::self_intersecting_pairs(base, kMaxCrossingPairs);
+          if (std::optional<TriangleMesh> fixed = remove_self_intersections(base, &crossing))
+            if (adopt(printable(*fixed, all_diag))) return true;
+          if (std::optional<TriangleMesh> fixed = remove_self_intersections(base))
+            if (adopt(printable(*fixed, all_diag))) return true;
         }
         res.fallback_reason = "the union, rounded, is " + w;
         return false;
@@ -578,7 +590,15 @@ SolidResult make_solid(const flower::Plant& plant, const SolidOptions& opt) {
           }
         };
         if (!c.ok && c.why.find("degenerate") != std::string::npos)
-          if (std::optional<TriangleMesh> fixed = repair_operand(*u)) adopt(printable(*fixed, all_diag));
+          if (std::optional<TriangleMesh> fixed = remove_degenerate(*u)) {
+            TriangleMesh r = printable(*fixed, all_diag);
+            Check c2 = check_solid(r);
+            // Flips that fold a needle through its neighbour leave crossings to the steps below.
+            if (c2.ok || (c2.why.find("degenerate") == std::string::npos && c2.why.find("self-intersecting") != std::string::npos)) {
+              *u = std::move(r);
+              c = std::move(c2);
+            }
+          }
         if (!c.ok && c.why.find("self-intersecting") != std::string::npos) {
           // Rounding to float32 made surfaces that nearly touch (a closed bud) cross: first
           // move the crossing triangles' corners inward by a few float steps, else let CGAL
