@@ -222,7 +222,8 @@ Measure measure(const ExactMesh& m) {
   return r;
 }
 
-/// `a` united with `b` into `out` (which may be `a`). A union holds each operand and no more
+/// `a` united with `b` into `out` (which may be `a` or `b`: CGAL unites in place; both
+/// operands' volumes and boxes are read first). A union holds each operand and no more
 /// than both, and its box is both boxes': a result whose volume or box says otherwise (an
 /// operand lost, which corefinement can do on inputs it misjudges) is refused like a failed one.
 bool exact_union_into(Node& a, Node& b, Node& out) {
@@ -576,10 +577,9 @@ std::optional<core::TriangleMesh> remove_self_intersections(const core::Triangle
   // A few crossings: the triangles whose boxes meet a crossing pair's box grown by the pair's
   // own size (a few rings around it), the repair's working range. Its search for crossings
   // then runs over those alone; the caller checks the whole result anyway.
-  constexpr size_t kLocalPairs = 256;  // more are not a few: the caller repairs the whole mesh
   std::vector<Mesh::Face_index> near;
   if (crossing) {
-    if (crossing->empty() || crossing->size() > kLocalPairs) return std::nullopt;
+    if (crossing->empty() || crossing->size() > kMaxLocalRepairPairs) return std::nullopt;
     auto box_of = [&](int t) {
       core::Bounds b;
       for (int v : mesh.triangles[static_cast<size_t>(t)]) b.add(mesh.positions[static_cast<size_t>(v)]);

@@ -1,6 +1,7 @@
 #pragma once
 /// Exact mesh booleans of closed triangle meshes (CGAL's corefinement); CGAL stays inside
 /// boolean.cpp.
+#include <cstddef>
 #include <optional>
 #include <string>
 #include <vector>
@@ -63,12 +64,16 @@ core::TriangleMesh remove_slivers(const core::TriangleMesh& mesh, double max_col
 /// STL and 3MF. Returns the mesh unchanged when it is not a manifold surface.
 core::TriangleMesh collapse_short_edges(const core::TriangleMesh& mesh, double min_edge);
 
+/// The most crossing pairs remove_self_intersections repairs near them alone.
+inline constexpr size_t kMaxLocalRepairPairs = 256;
+
 /// The mesh with its crossing triangles cut out and the holes refilled and smoothed (CGAL's
 /// experimental repair), for the crossings rounding to float32 can make where two surfaces
 /// nearly touch; nothing when the repair fails. Given the crossing pairs (triangle indices of
 /// `mesh`), the repair works only on the triangles near them, which on a large mesh is many
 /// times faster than searching it all; CGAL then vouches for those triangles alone, so the
-/// caller checks the result and may repair the whole mesh next. More than 256 pairs give nothing.
+/// caller checks the result and may repair the whole mesh next. More than kMaxLocalRepairPairs
+/// pairs are not a few crossings: they give nothing, and the caller repairs the whole mesh.
 std::optional<core::TriangleMesh> remove_self_intersections(const core::TriangleMesh& mesh,
                                                             const std::vector<std::pair<int, int>>* crossing = nullptr);
 

@@ -520,6 +520,7 @@ SolidResult make_solid(const flower::Plant& plant, const SolidOptions& opt) {
         if (!m) return false;
         std::string w;
         if (is_boolean_operand(*m, &w)) return true;
+        const std::string problem = w;  // the union's own, for the fallback's reason
         TriangleMesh base = *m;
         auto adopt = [&](TriangleMesh r) {
           if (!is_boolean_operand(r, &w)) return false;
@@ -537,13 +538,13 @@ SolidResult make_solid(const flower::Plant& plant, const SolidOptions& opt) {
           TriangleMesh nudged = base;
           if (nudge_apart(nudged, all_diag) && adopt(std::move(nudged))) return true;
           // Near the crossings first, then the whole mesh (as in the final check below).
-          const std::vector<std::pair<int, int>> crossing = core::self_intersecting_pairs(base, kMaxCrossingPairs);
+          const std::vector<std::pair<int, int>> crossing = core::self_intersecting_pairs(base, kMaxLocalRepairPairs + 1);
           if (std::optional<TriangleMesh> fixed = remove_self_intersections(base, &crossing))
             if (adopt(printable(*fixed, all_diag))) return true;
           if (std::optional<TriangleMesh> fixed = remove_self_intersections(base))
             if (adopt(printable(*fixed, all_diag))) return true;
         }
-        res.fallback_reason = "the union, rounded, is " + w;
+        res.fallback_reason = "the union, rounded, is " + problem;
         return false;
       };
       // Parts that touch in a single point (a stem's end on the pole of the receptacle) give
@@ -581,7 +582,8 @@ SolidResult make_solid(const flower::Plant& plant, const SolidOptions& opt) {
       }
       if (u) {
         Check c = check_solid(*u);
-        // A mended mesh takes the union's place only if it passes the check.
+        // A mended mesh takes the union's place only if it passes the check (or, its degenerate
+        // faces removed, fails it only by crossings, which the steps below then mend).
         auto adopt = [&](TriangleMesh r, bool crossing_free = false) {
           const Check c2 = check_solid(r, crossing_free);
           if (c2.ok) {
@@ -593,8 +595,10 @@ SolidResult make_solid(const flower::Plant& plant, const SolidOptions& opt) {
           if (std::optional<TriangleMesh> fixed = remove_degenerate(*u)) {
             TriangleMesh r = printable(*fixed, all_diag);
             Check c2 = check_solid(r);
-            // Flips that fold a needle through its neighbour leave crossings to the steps below.
-            if (c2.ok || (c2.why.find("degenerate") == std::string::npos && c2.why.find("self-intersecting") != std::string::npos)) {
+            // Flips that fold a needle through its neighbour leave crossings to the steps below;
+            // any other problem stays with the union as it was.
+            const bool only_crossings = c2.why.find("; ") == std::string::npos && c2.why.find("self-intersecting") != std::string::npos;
+            if (c2.ok || only_crossings) {
               *u = std::move(r);
               c = std::move(c2);
             }
