@@ -166,16 +166,6 @@ bool same_box(const core::Bounds& a, const core::Bounds& b, double d) {
   return (a.min - b.min).cwiseAbs().maxCoeff() <= d && (a.max - b.max).cwiseAbs().maxCoeff() <= d;
 }
 
-/// Whether a mending step kept the solid: the same box and volume, within kMendChange of its
-/// size. CGAL's repairs work on a few slivers or crossings, yet can delete a whole part they
-/// judge degenerate (a stem whose corners rounding merged): such a result is refused.
-bool keeps_shape(const core::TriangleMesh& before, const core::TriangleMesh& after) {
-  const core::Bounds a = before.bounds();
-  if (after.empty() || !same_box(a, after.bounds(), kMendChange * a.diagonal())) return false;
-  const double va = before.volume(), vb = after.volume();
-  return std::abs(va - vb) <= kMendChange * std::abs(va);
-}
-
 /// `part` added to `to` as a further component; moved where `to` is still empty (copying a
 /// flower's exact mesh costs about 0.3 us a triangle).
 void append_mesh(ExactMesh& to, ExactMesh&& part) {
@@ -196,31 +186,48 @@ struct Node {
   double volume = 0.0;
 };
 
-/// The enclosed volume and the box, from the points' double approximations (the intervals'
-/// middles: no lazy number is made or evaluated).
+/// The enclosed volume, the box and the face count; of an exact mesh from the points' double
+/// approximations (the intervals' middles: no lazy number is made or evaluated).
 struct Measure {
   double volume = 0.0;
   core::Bounds box;
+  size_t faces = 0;
 };
-Measure measure(const ExactMesh& m) {
+core::Vec3 approx_point(const EK::Point_3& p) {
+  const auto& a = p.approx();
+  return 0.5 * core::Vec3(a.x().inf() + a.x().sup(), a.y().inf() + a.y().sup(), a.z().inf() + a.z().sup());
+}
+core::Vec3 approx_point(const K::Point_3& p) { return {p.x(), p.y(), p.z()}; }
+template <class SM>
+Measure measure(const SM& m) {
   Measure r;
   std::vector<core::Vec3> at(m.number_of_vertices() + m.number_of_removed_vertices(), core::Vec3::Zero());
-  for (ExactMesh::Vertex_index u : m.vertices()) {
-    const auto& a = m.point(u).approx();
-    at[u.idx()] = 0.5 * core::Vec3(a.x().inf() + a.x().sup(), a.y().inf() + a.y().sup(), a.z().inf() + a.z().sup());
+  for (typename SM::Vertex_index u : m.vertices()) {
+    at[u.idx()] = approx_point(m.point(u));
     r.box.add(at[u.idx()]);
   }
   const core::Vec3 o = r.box.center();  // tetrahedra about the centre, as TriangleMesh::volume
-  for (ExactMesh::Face_index f : m.faces()) {
+  for (typename SM::Face_index f : m.faces()) {
     std::array<core::Vec3, 3> p{};
     int k = 0;
-    for (ExactMesh::Vertex_index u : CGAL::vertices_around_face(m.halfedge(f), m))
+    for (typename SM::Vertex_index u : CGAL::vertices_around_face(m.halfedge(f), m))
       if (k < 3) p[static_cast<size_t>(k++)] = at[u.idx()] - o;
     r.volume += p[0].dot(p[1].cross(p[2]));
   }
   r.volume /= 6.0;
+  r.faces = m.number_of_faces();
   return r;
 }
+Measure measure(const core::TriangleMesh& m) { return {m.volume(), m.bounds(), m.triangles.size()}; }
+
+/// Whether a mending step kept the solid: the same box and volume, within kMendChange of its
+/// size. CGAL's repairs work on a few slivers or crossings, yet can delete a whole part they
+/// judge degenerate (a stem whose corners rounding merged): such a result is refused.
+bool keeps_shape(const Measure& before, const Measure& after) {
+  if (after.faces == 0 || !same_box(before.box, after.box, kMendChange * before.box.diagonal())) return false;
+  return std::abs(before.volume - after.volume) <= kMendChange * std::abs(before.volume);
+}
+bool keeps_shape(const core::TriangleMesh& before, const core::TriangleMesh& after) { return keeps_shape(measure(before), measure(after)); }
 
 /// `a` united with `b` into `out` (which may be `a` or `b`: CGAL unites in place; both
 /// operands' volumes and boxes are read first). A union holds each operand and no more
@@ -615,27 +622,51 @@ std::optional<core::TriangleMesh> remove_self_intersections(const core::Triangle
   return out;
 }
 
-core::TriangleMesh remove_slivers(const core::TriangleMesh& mesh, double max_collapse) {
-  Mesh sm;
-  if (!to_surface_mesh(mesh, sm)) return mesh;
+namespace {
+/// CGAL's almost-degenerate face removal on `sm` (see remove_slivers); false when it threw.
+bool remove_slivers_in(Mesh& sm, double max_collapse) {
   try {
     PMP::experimental::remove_almost_degenerate_faces(sm, std::cos(179.0 * CGAL_PI / 180.0), 1000.0, max_collapse);
   } catch (const std::exception&) {
-    return mesh;
+    return false;
   }
   sm.collect_garbage();
-  core::TriangleMesh out = from_surface_mesh(sm);
-  return keeps_shape(mesh, out) ? out : mesh;
+  return true;
+}
+
+/// CGAL's edge collapses of every edge of `sm` shorter than `min_edge` (see collapse_short_edges).
+void collapse_short_edges_in(Mesh& sm, double min_edge) {
+  namespace SMS = CGAL::Surface_mesh_simplification;
+  SMS::Edge_length_stop_predicate<double> stop(min_edge);
+  SMS::edge_collapse(sm, stop, CGAL::parameters::get_cost(SMS::Edge_length_cost<Mesh>()).get_placement(SMS::Midpoint_placement<Mesh>()));
+  sm.collect_garbage();
+}
+}  // namespace
+
+core::TriangleMesh remove_slivers(const core::TriangleMesh& mesh, double max_collapse) {
+  Mesh sm;
+  if (!to_surface_mesh(mesh, sm) || !remove_slivers_in(sm, max_collapse)) return mesh;
+  return keeps_shape(measure(mesh), measure(sm)) ? from_surface_mesh(sm) : mesh;
 }
 
 core::TriangleMesh collapse_short_edges(const core::TriangleMesh& mesh, double min_edge) {
   Mesh sm;
   if (!to_surface_mesh(mesh, sm)) return mesh;
-  namespace SMS = CGAL::Surface_mesh_simplification;
-  SMS::Edge_length_stop_predicate<double> stop(min_edge);
-  SMS::edge_collapse(sm, stop, CGAL::parameters::get_cost(SMS::Edge_length_cost<Mesh>()).get_placement(SMS::Midpoint_placement<Mesh>()));
-  core::TriangleMesh out = from_surface_mesh(sm);
-  return keeps_shape(mesh, out) ? out : mesh;
+  collapse_short_edges_in(sm, min_edge);
+  return keeps_shape(measure(mesh), measure(sm)) ? from_surface_mesh(sm) : mesh;
+}
+
+core::TriangleMesh tidy_for_float32(const core::TriangleMesh& mesh, double min_edge, double max_collapse) {
+  Mesh sm;
+  if (!to_surface_mesh(mesh, sm)) return mesh;
+  const Measure before = measure(sm);
+  collapse_short_edges_in(sm, min_edge);
+  const Measure collapsed = measure(sm);
+  // A step that does not keep the shape is left out, as the two functions alone leave it; the
+  // rare ways back convert the mesh again.
+  if (!keeps_shape(before, collapsed)) return remove_slivers(mesh, max_collapse);
+  if (!remove_slivers_in(sm, max_collapse) || !keeps_shape(collapsed, measure(sm))) return collapse_short_edges(mesh, min_edge);
+  return from_surface_mesh(sm);
 }
 
 std::optional<core::TriangleMesh> simplify_closed(const core::TriangleMesh& mesh, size_t target) {

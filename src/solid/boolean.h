@@ -64,6 +64,10 @@ core::TriangleMesh remove_slivers(const core::TriangleMesh& mesh, double max_col
 /// STL and 3MF. Returns the mesh unchanged when it is not a manifold surface.
 core::TriangleMesh collapse_short_edges(const core::TriangleMesh& mesh, double min_edge);
 
+/// collapse_short_edges, then remove_slivers, on one conversion to CGAL's mesh (on the
+/// panicle's 129k-triangle solid a conversion takes about 20 ms).
+core::TriangleMesh tidy_for_float32(const core::TriangleMesh& mesh, double min_edge, double max_collapse);
+
 /// The most crossing pairs remove_self_intersections repairs near them alone.
 inline constexpr size_t kMaxLocalRepairPairs = 256;
 

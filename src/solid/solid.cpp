@@ -209,7 +209,7 @@ TriangleMesh fill_voids(const TriangleMesh& m) {
 /// the size), needles and caps flipped or collapsed, positions rounded to float32; callers
 /// check it in that form.
 TriangleMesh printable(const TriangleMesh& m, double diag) {
-  TriangleMesh out = remove_slivers(collapse_short_edges(fill_voids(m), 1e-6 * diag), 1e-4 * diag);
+  TriangleMesh out = tidy_for_float32(fill_voids(m), 1e-6 * diag, 1e-4 * diag);
   for (Vec3& p : out.positions) p = p.cast<float>().cast<double>();
   return out;
 }
