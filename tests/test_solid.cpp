@@ -219,6 +219,39 @@ TEST(Boolean, SimplifyingAClosedSurfaceKeepsItAClosedOperand) {
   EXPECT_FALSE(solid::simplify_closed(open, 200).has_value());
 }
 
+TEST(Boolean, TidyingForFloat32IsBothPassesOnOneConversion) {
+  // A sphere with one edge shortened to 1e-7 (its two triangles become needles): the collapse
+  // takes that edge and its two triangles; on one conversion the same triangles come out as
+  // from the two passes one after the other.
+  TriangleMesh m = core::icosphere(10.0, 2);
+  const core::Triangle t0 = m.triangles.front();
+  const Vec3 a = m.positions[static_cast<size_t>(t0[0])];
+  m.positions[static_cast<size_t>(t0[1])] = a + 1e-7 * (m.positions[static_cast<size_t>(t0[1])] - a).normalized();
+  ASSERT_TRUE(solid::is_boolean_operand(m));
+  const TriangleMesh two = solid::remove_slivers(solid::collapse_short_edges(m, 1e-5), 1e-3);
+  const TriangleMesh one = solid::tidy_for_float32(m, 1e-5, 1e-3);
+  EXPECT_EQ(one.triangle_count(), m.triangle_count() - 2);
+  auto corners = [](const TriangleMesh& x) {  // each triangle from its least corner, turning as before
+    std::vector<std::array<std::array<double, 3>, 3>> out;
+    for (const core::Triangle& t : x.triangles) {
+      std::array<std::array<double, 3>, 3> c{};
+      for (size_t k = 0; k < 3; ++k) {
+        const Vec3& p = x.positions[static_cast<size_t>(t[k])];
+        c[k] = {p.x(), p.y(), p.z()};
+      }
+      std::rotate(c.begin(), std::min_element(c.begin(), c.end()), c.end());
+      out.push_back(c);
+    }
+    std::sort(out.begin(), out.end());
+    return out;
+  };
+  EXPECT_EQ(corners(one), corners(two));
+  EXPECT_TRUE(solid::is_boolean_operand(one));
+  // Every edge over the limit and no sliver: the mesh comes back as it was.
+  const TriangleMesh sphere = core::icosphere(10.0, 2);
+  EXPECT_EQ(corners(solid::tidy_for_float32(sphere, 1e-5, 1e-3)), corners(sphere));
+}
+
 TEST(Boolean, GroupsWhoseBoxesOverlapButDoNotTouchUniteInOneLayer) {
   // Group 0: two cubes apart (its box [0,3] x [0,3] x [0,1]); group 1: a cube whose box overlaps
   // that box but which touches neither cube; a bar of no group runs through the first cube and
