@@ -8,6 +8,24 @@
 
 namespace anthesis::test {
 
+/// A torus (radii 2 and 1) from a swept closed circle, n segments around and m across.
+inline core::TriangleMesh torus(int n, int m) {
+  core::TriangleMesh t;
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < m; ++j) {
+      const double a = 2 * core::kPi * i / n, b = 2 * core::kPi * j / m;
+      t.add_vertex(core::Vec3((2 + std::cos(b)) * std::cos(a), std::sin(b), (2 + std::cos(b)) * std::sin(a)));
+    }
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < m; ++j) {
+      const int a = i * m + j, b = ((i + 1) % n) * m + j, c = ((i + 1) % n) * m + (j + 1) % m, d = i * m + (j + 1) % m;
+      t.add_triangle(a, c, b);
+      t.add_triangle(a, d, c);
+    }
+  return t;
+}
+
+
 inline flower::Plant small_plant() {
   using namespace anthesis::core;
   flower::Plant p;

@@ -5,7 +5,8 @@
 #include "core/error.h"
 #include "core/shapes.h"
 #include "eval/distance.h"
-#include "eval/topology.h"
+#include "core/topology.h"
+#include "fixtures.h"
 
 #include <algorithm>
 #include <nlohmann/json.hpp>
@@ -20,23 +21,6 @@ double brute_distance(const Vec3& p, const core::TriangleMesh& m) {
   for (const auto& t : m.triangles)
     best = std::min(best, eval::point_triangle_distance(p, m.positions[t[0]], m.positions[t[1]], m.positions[t[2]]));
   return best;
-}
-
-/// A torus (radii 2 and 1) from a swept closed circle, n segments around and m across.
-core::TriangleMesh torus(int n, int m) {
-  core::TriangleMesh t;
-  for (int i = 0; i < n; ++i)
-    for (int j = 0; j < m; ++j) {
-      const double a = 2 * core::kPi * i / n, b = 2 * core::kPi * j / m;
-      t.add_vertex(Vec3((2 + std::cos(b)) * std::cos(a), std::sin(b), (2 + std::cos(b)) * std::sin(a)));
-    }
-  for (int i = 0; i < n; ++i)
-    for (int j = 0; j < m; ++j) {
-      const int a = i * m + j, b = ((i + 1) % n) * m + j, c = ((i + 1) % n) * m + (j + 1) % m, d = i * m + (j + 1) % m;
-      t.add_triangle(a, c, b);
-      t.add_triangle(a, d, c);
-    }
-  return t;
 }
 }  // namespace
 
@@ -126,92 +110,6 @@ TEST(Distance, OneSidedReportsSeeAMissingPart) {
   EXPECT_NEAR(r.truth_to_other.max, 5.0, 0.01);  // far side of the second sphere: 6 - 1, as sampled
   EXPECT_NEAR(r.hausdorff, r.truth_to_other.max, 1e-12);
   EXPECT_THROW(eval::compare_meshes(core::TriangleMesh{}, other), InputError);
-}
-
-TEST(Topology, CubeIsASolid) {
-  const eval::TopologyReport r = eval::analyze_topology(core::box(Vec3(0, 0, 0), Vec3(1, 1, 1)));
-  EXPECT_TRUE(r.closed());
-  EXPECT_TRUE(r.edge_manifold());
-  EXPECT_TRUE(r.vertex_manifold());
-  EXPECT_TRUE(r.oriented());
-  EXPECT_EQ(r.self_intersections, 0);
-  EXPECT_EQ(r.components, 1);
-  EXPECT_EQ(r.euler_characteristic, 2);
-  EXPECT_NEAR(r.volume, 1.0, 1e-12);
-  EXPECT_TRUE(r.is_solid());
-  EXPECT_TRUE(r.problems(true).empty());
-}
-
-TEST(Topology, CubeWithAFaceRemovedSaysWhy) {
-  core::TriangleMesh m = core::box(Vec3(0, 0, 0), Vec3(1, 1, 1));
-  m.triangles.erase(m.triangles.begin(), m.triangles.begin() + 2);
-  const eval::TopologyReport r = eval::analyze_topology(m);
-  EXPECT_FALSE(r.closed());
-  EXPECT_EQ(r.boundary_loops, 1);
-  EXPECT_EQ(r.boundary_edges, 4);
-  EXPECT_EQ(r.euler_characteristic, 1);
-  EXPECT_FALSE(r.is_solid());
-  const auto p = r.problems(true);
-  ASSERT_FALSE(p.empty());
-  EXPECT_EQ(p[0], "not closed: 1 boundary loop (4 boundary edges)");
-}
-
-TEST(Topology, NonManifoldMisorientedAndSelfIntersecting) {
-  // Three triangles on one edge.
-  core::TriangleMesh fin;
-  fin.positions = {Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0.5, 1, 0), Vec3(0.5, -1, 0), Vec3(0.5, 0, 1)};
-  fin.triangles = {{0, 1, 2}, {1, 0, 3}, {0, 1, 4}};
-  EXPECT_EQ(eval::analyze_topology(fin).non_manifold_edges, 1);
-  // Two cubes touching at one corner vertex: a non-manifold vertex.
-  core::TriangleMesh bow = core::box(Vec3(0, 0, 0), Vec3(1, 1, 1));
-  bow.append(core::box(Vec3(1, 1, 1), Vec3(2, 2, 2)));
-  const auto rb = eval::analyze_topology(bow);
-  EXPECT_EQ(rb.non_manifold_vertices, 1);
-  EXPECT_EQ(rb.components, 1);
-  EXPECT_TRUE(rb.closed());
-  // A flipped triangle.
-  core::TriangleMesh flip = core::box(Vec3(0, 0, 0), Vec3(1, 1, 1));
-  std::swap(flip.triangles[5][1], flip.triangles[5][2]);
-  const auto rf = eval::analyze_topology(flip);
-  EXPECT_EQ(rf.misoriented_edges, 3);
-  EXPECT_FALSE(rf.is_solid());
-  // Two overlapping cubes intersect each other.
-  core::TriangleMesh two = core::box(Vec3(0, 0, 0), Vec3(1, 1, 1));
-  two.append(core::box(Vec3(0.5, 0.5, 0.5), Vec3(1.5, 1.5, 1.5)));
-  const auto rt = eval::analyze_topology(two);
-  EXPECT_GT(rt.self_intersections, 0);
-  EXPECT_EQ(rt.components, 2);
-  EXPECT_FALSE(rt.is_solid());
-  // Two disjoint cubes are a valid solid of two components.
-  core::TriangleMesh apart = core::box(Vec3(0, 0, 0), Vec3(1, 1, 1));
-  apart.append(core::box(Vec3(3, 0, 0), Vec3(4, 1, 1)));
-  const auto ra = eval::analyze_topology(apart);
-  EXPECT_EQ(ra.components, 2);
-  EXPECT_TRUE(ra.is_solid());
-  // An inside-out cube is closed and manifold but not a solid.
-  core::TriangleMesh inv = core::box(Vec3(0, 0, 0), Vec3(1, 1, 1));
-  inv.flip_orientation();
-  EXPECT_FALSE(eval::analyze_topology(inv).is_solid());
-}
-
-TEST(Topology, TorusAndSeamWelding) {
-  // A torus from a swept closed circle: Euler characteristic 0.
-  const core::TriangleMesh t = torus(24, 12);
-  const auto r = eval::analyze_topology(t);
-  EXPECT_EQ(r.euler_characteristic, 0);
-  EXPECT_TRUE(r.closed());
-  EXPECT_EQ(r.self_intersections, 0);
-  EXPECT_TRUE(r.is_solid()) << r.to_text();
-  // A cube with split vertices (as UV seams make) is closed once welded.
-  core::TriangleMesh split = core::box(Vec3(0, 0, 0), Vec3(1, 1, 1));
-  core::TriangleMesh soup;
-  for (const auto& f : split.triangles) {
-    const int base = soup.vertex_count();
-    for (int v : f) soup.add_vertex(split.positions[v]);
-    soup.add_triangle(base, base + 1, base + 2);
-  }
-  EXPECT_TRUE(eval::analyze_topology(soup).closed());
-  EXPECT_FALSE(eval::analyze_topology(soup, {.weld = false}).closed());
 }
 
 // --- organ-by-organ evaluation ---------------------------------------------------------------
@@ -331,7 +229,7 @@ TEST(OrganEval, TopologyOfEachKind) {
   const auto tube = eval::check_organ_topology(core::sweep_tube(axis, {0.1}, open), OrganKind::Pistil);
   EXPECT_TRUE(tube.ok);
   EXPECT_EQ(tube.boundary_loops, 2);
-  const core::TriangleMesh t = torus(16, 8);
+  const core::TriangleMesh t = test::torus(16, 8);
   EXPECT_FALSE(eval::check_organ_topology(t, OrganKind::Stem).ok);
   EXPECT_FALSE(eval::check_organ_topology(t, OrganKind::Petal).ok);
 }

@@ -3,12 +3,28 @@
 #include "core/error.h"
 
 #include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
 
 namespace anthesis::core {
 
+std::string format_number(double v) {
+  char buf[32];
+  if (v == std::trunc(v) && std::abs(v) < 1e15) {  // whole numbers as they are written: 1000000, not 1e+06
+    std::snprintf(buf, sizeof buf, "%.0f", v == 0.0 ? 0.0 : v);
+    return buf;
+  }
+  for (int precision = 1; precision <= 17; ++precision) {
+    std::snprintf(buf, sizeof buf, "%.*g", precision, v);
+    if (std::strtod(buf, nullptr) == v) break;
+  }
+  return buf;
+}
+
 void require_range(const std::string& name, double value, double lo, double hi) {
   if (!(value >= lo && value <= hi))
-    throw InputError(name + " = " + std::to_string(value) + " is outside [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+    throw InputError(name + " = " + format_number(value) + " is outside [" + format_number(lo) + ", " + format_number(hi) + "]");
 }
 
 size_t edit_distance(std::string_view a, std::string_view b) {

@@ -6,6 +6,9 @@
 
 namespace anthesis::core {
 
+/// The shortest text that reads back as `v` ("0.9", "1e-05", "nan", "inf").
+std::string format_number(double v);
+
 /// Throws InputError "<name> = <value> is outside [<lo>, <hi>]" unless lo <= value <= hi;
 /// NaN is always outside.
 void require_range(const std::string& name, double value, double lo, double hi);

@@ -1,4 +1,4 @@
 anthesis_module(eval
-  SOURCES distance.cpp topology.cpp organs.cpp
+  SOURCES distance.cpp organs.cpp
   PUBLIC anthesis::flower
   PRIVATE TBB::tbb nlohmann_json::nlohmann_json)

@@ -136,16 +136,16 @@ TopologyCheck check_organ_topology(const core::TriangleMesh& mesh, OrganKind kin
   TopologyCheck c;
   core::TriangleMesh welded = mesh;
   welded.weld_exact();
-  TopologyOptions opt;
+  core::TopologyOptions opt;
   opt.self_intersections = false;
-  const TopologyReport whole = analyze_topology(welded, opt);
+  const core::TopologyReport whole = core::analyze_topology(welded, opt);
   c.components = whole.components;
   c.boundary_loops = whole.boundary_loops;
   c.euler_characteristic = whole.euler_characteristic;
   c.genus_zero = true;
   int most_loops = 0;
   for (const core::TriangleMesh& part : core::split_components(welded)) {
-    const TopologyReport r = analyze_topology(part, opt);
+    const core::TopologyReport r = core::analyze_topology(part, opt);
     c.genus_zero = c.genus_zero && r.euler_characteristic == 2 - r.boundary_loops && r.edge_manifold();
     most_loops = std::max(most_loops, r.boundary_loops);
   }

@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "eval/distance.h"
-#include "eval/topology.h"
+#include "core/topology.h"
 #include "flower/plant.h"
 
 namespace anthesis::eval {

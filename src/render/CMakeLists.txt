@@ -1,4 +1,4 @@
 anthesis_module(render
-  SOURCES render.cpp raycast.cpp
+  SOURCES render.cpp
   PUBLIC anthesis::flower
-  PRIVATE embree TBB::tbb)
+  PRIVATE TBB::tbb)

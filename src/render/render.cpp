@@ -10,12 +10,14 @@
 #include "core/error.h"
 #include "core/polyline.h"
 #include "core/random.h"
-#include "render/raycast.h"
+#include "core/raycast.h"
 
 namespace anthesis::render {
 
 using core::Vec3;
 using core::Vec4;
+using core::RayCaster;
+using core::RayHit;
 
 namespace {
 
@@ -24,7 +26,6 @@ struct Geometry {
   const flower::Organ* organ;
 };
 
-/// Cosine-weighted direction about n.
 /// Cosine-weighted direction about n from a point (u1, u2) of the unit square.
 Vec3 cosine_sample(const Vec3& n, double u1, double u2) {
   const double r = std::sqrt(u1), a = 2.0 * core::kPi * u2;
@@ -47,71 +48,43 @@ double tonemap(double x) {
   return std::clamp((x * (2.51 * x + 0.03)) / (x * (2.43 * x + 0.59) + 0.14), 0.0, 1.0);
 }
 
-void check_options(const RenderOptions& o) {
-  auto range = [](const char* name, double v, double lo, double hi) { core::require_range(std::string("render: ") + name, v, lo, hi); };
-  range("width", o.width, 16, 8192);
-  range("height", o.height, 16, 8192);
-  range("elevation", o.elevation, -90, 90);
-  range("azimuth", o.azimuth, -3600, 3600);
-  range("fov", o.fov, 1, 120);
-  range("margin", o.margin, 1, 10);
-  range("antialias", o.antialias, 1, 8);
-  range("ao_samples", o.ao_samples, 0, 256);
-  range("shadow_samples", o.shadow_samples, 1, 64);
-  range("id_layers", o.id_layers, 0, 16);
-}
 
 }  // namespace
 
-core::Vec2 Camera::project(const Vec3& p) const {
-  const double aspect = static_cast<double>(width) / height;
-  double fx = 0, fy = 0;
-  if (projection == Projection::Perspective) {
-    const Vec3 q = p - eye;
-    const double z = q.dot(forward);
-    fx = q.dot(right) / (z * half_height * aspect);
-    fy = q.dot(up) / (z * half_height);
-  } else {
-    const Vec3 q = p - eye;
-    fx = q.dot(right) / (half_height * aspect);
-    fy = q.dot(up) / half_height;
-  }
-  return core::Vec2((fx + 1.0) / 2.0 * width, (1.0 - fy) / 2.0 * height);
-}
-
-void Camera::ray(double x, double y, Vec3& origin, Vec3& direction) const {
-  const double aspect = static_cast<double>(width) / height;
-  const double fx = x / width * 2.0 - 1.0, fy = 1.0 - y / height * 2.0;
-  if (projection == Projection::Perspective) {
-    origin = eye;
-    direction = (forward + right * fx * half_height * aspect + up * fy * half_height).normalized();
-  } else {
-    origin = eye + right * fx * half_height * aspect + up * fy * half_height;
-    direction = forward;
-  }
-}
-
 core::Image render_plant(const flower::Plant& plant, const RenderOptions& opt) { return render_plant_output(plant, opt).image; }
 
-RenderOutput render_plant_output(const flower::Plant& plant, const RenderOptions& opt) {
-  check_options(opt);
-  plant.check();
-  // One world mesh an organ with triangles, shared by the ray caster and the shading.
+namespace {
+
+/// The plant's organs with triangles, in world coordinates, for the ray caster and the shading.
+struct Scene {
   std::vector<core::TriangleMesh> meshes;
-  std::vector<int> organ_of;  // geometry -> organ index
+  std::vector<int> organ_of;  ///< mesh -> organ index
+  std::vector<Geometry> geoms;
   core::Bounds bounds;
+};
+
+Scene world_scene(const flower::Plant& plant) {
+  Scene sc;
   for (int i = 0; i < static_cast<int>(plant.organs.size()); ++i) {
     if (plant.organs[i].mesh.empty()) continue;
-    organ_of.push_back(i);
-    meshes.push_back(plant.world_mesh(i));
-    if (!meshes.back().has_normals()) meshes.back().compute_normals();
-    bounds.add(meshes.back().bounds());
+    sc.organ_of.push_back(i);
+    sc.meshes.push_back(plant.world_mesh(i));
+    if (!sc.meshes.back().has_normals()) sc.meshes.back().compute_normals();
+    sc.bounds.add(sc.meshes.back().bounds());
   }
-  if (meshes.empty()) throw InputError("render: the plant has no triangles to draw");
-  std::vector<Geometry> geoms;
-  for (size_t n = 0; n < meshes.size(); ++n) geoms.push_back({meshes[n], &plant.organs[static_cast<size_t>(organ_of[n])]});
-  const RayCaster scene(meshes);
+  if (sc.meshes.empty()) throw InputError("render: the plant has no triangles to draw");
+  for (size_t n = 0; n < sc.meshes.size(); ++n) sc.geoms.push_back({sc.meshes[n], &plant.organs[static_cast<size_t>(sc.organ_of[n])]});
+  return sc;
+}
 
+/// The camera framing the plant (or its flowers) tightly, and what the lighting derives from it.
+struct Frame {
+  Camera cam;
+  Vec3 toward_eye;            ///< unit, from the plant toward the eye
+  double scene_radius = 0.0;  ///< half the diagonal of every organ's box
+};
+
+Frame frame_scene(const Scene& sc, const RenderOptions& opt) {
   // Camera basis: d points from the plant toward the eye.
   const double az = core::deg_to_rad(opt.azimuth), el = core::deg_to_rad(opt.elevation);
   const Vec3 d(std::cos(el) * std::sin(az), std::sin(el), std::cos(el) * std::cos(az));
@@ -126,10 +99,10 @@ RenderOutput render_plant_output(const flower::Plant& plant, const RenderOptions
     return !opt.frame_flowers || (k != flower::OrganKind::Stem && k != flower::OrganKind::Leaf);
   };
   core::Bounds frame_bounds;
-  for (const Geometry& g : geoms)
+  for (const Geometry& g : sc.geoms)
     if (framed(g)) frame_bounds.add(g.mesh.bounds());
-  if (frame_bounds.empty()) frame_bounds = bounds;
-  for (const Geometry& g : geoms) {
+  if (frame_bounds.empty()) frame_bounds = sc.bounds;
+  for (const Geometry& g : sc.geoms) {
     if (!framed(g)) continue;
     for (const Vec3& p : g.mesh.positions) {
       const Vec3 q = p - frame_bounds.center();
@@ -144,27 +117,169 @@ RenderOutput render_plant_output(const flower::Plant& plant, const RenderOptions
   const double half_h = std::max({(y1 - y0) / 2.0, (x1 - x0) / 2.0 / aspect, 1e-9}) * opt.margin;
   const Vec3 look = frame_bounds.center() + right * (x0 + x1) / 2.0 + up * (y0 + y1) / 2.0;
   const double tan_half = std::tan(core::deg_to_rad(opt.fov) / 2.0);
-  const double scene_radius = std::max(bounds.diagonal() / 2.0, 1e-9);
+  Frame f;
+  f.toward_eye = d;
+  f.scene_radius = std::max(sc.bounds.diagonal() / 2.0, 1e-9);
   // Perspective: the frame fits at the plane through the nearest point of the plant.
   const double dist = half_h / tan_half + z1;
-  const Vec3 eye = look + d * (opt.projection == Projection::Perspective ? dist : z1 + scene_radius);
-  const double tfar_primary = 1e30;
-
-  const Vec3 key = (-0.45 * right + 0.85 * up + 0.55 * d).normalized();
-  const Vec3 key_t = core::any_perpendicular(key), key_b = key.cross(key_t);
-  const double ao_dist = 0.3 * scene_radius;
-  const double eps = 1e-5 * scene_radius;
-
-  RenderOutput out_all;
-  Camera& cam = out_all.camera;
+  Camera& cam = f.cam;
   cam.projection = opt.projection;
-  cam.eye = eye;
+  cam.eye = look + d * (opt.projection == Projection::Perspective ? dist : z1 + f.scene_radius);
   cam.forward = fwd;
   cam.right = right;
   cam.up = up;
   cam.half_height = opt.projection == Projection::Perspective ? tan_half : half_h;
   cam.width = opt.width;
   cam.height = opt.height;
+  return f;
+}
+
+constexpr double kFar = 1e30;  ///< primary rays reach this far
+
+/// A key light with soft shadows, a sky with ambient occlusion, light through thin sheets and
+/// a little specular, tone-mapped; or the flat base colour.
+class Shader {
+ public:
+  Shader(const Scene& sc, const RayCaster& caster, const Frame& f, const RenderOptions& opt)
+      : sc_(sc), caster_(caster), opt_(opt) {
+    const Vec3& right = f.cam.right;
+    const Vec3& up = f.cam.up;
+    key_ = (-0.45 * right + 0.85 * up + 0.55 * f.toward_eye).normalized();
+    key_t_ = core::any_perpendicular(key_);
+    key_b_ = key_.cross(key_t_);
+    ao_dist_ = 0.3 * f.scene_radius;
+    eps_ = 1e-5 * f.scene_radius;
+  }
+  double eps() const { return eps_; }
+
+  /// The displayed colour (linear, tone-mapped per sample) of the hit of the ray origin + t dir.
+  Vec3 shade(const RayHit& rh, const Vec3& origin, const Vec3& dir, core::Random& rng) const {
+    const Geometry& g = sc_.geoms[static_cast<size_t>(rh.mesh)];
+    const core::Triangle& tri = g.mesh.triangles[static_cast<size_t>(rh.triangle)];
+    const double bu = rh.u, bv = rh.v, bw = 1.0 - bu - bv;
+    Vec3 n = (bw * g.mesh.normals[tri[0]] + bu * g.mesh.normals[tri[1]] + bv * g.mesh.normals[tri[2]]);
+    Vec3 ng = rh.normal.norm() > 0 ? rh.normal : n;
+    if (n.norm() < 1e-12) n = ng;
+    n.normalize();
+    if (ng.dot(dir) > 0) ng = -ng;  // seen from this side
+    if (n.dot(ng) < 0) n = -n;
+    const flower::Material& mat = g.organ->material;
+    Vec3 base = mat.base_color.head<3>();
+    if (g.mesh.has_colors())
+      base = base.cwiseProduct((bw * g.mesh.colors[tri[0]] + bu * g.mesh.colors[tri[1]] + bv * g.mesh.colors[tri[2]]).head<3>());
+    if (mat.texture && g.mesh.has_uvs()) {
+      const core::Vec2 uv = bw * g.mesh.uvs[tri[0]] + bu * g.mesh.uvs[tri[1]] + bv * g.mesh.uvs[tri[2]];
+      const Vec4 t = mat.texture->sample(uv.x(), uv.y());
+      for (int k = 0; k < 3; ++k) base[k] *= core::srgb_to_linear(t[k]);
+    }
+    if (opt_.flat) return base;
+    const Vec3 p = origin + dir * rh.t + ng * eps_;
+    // Smooth normals on coarse facets light parts that the facets themselves shadow
+    // (the shadow terminator problem): secondary rays skip the first part of a facet's size.
+    const double bias = 0.4 * std::sqrt(g.mesh.triangle_area(rh.triangle));
+    const double ndl = n.dot(key_);
+    const double vis = key_visibility(p, ng, bias, rng);
+    const double sky = sky_light(p, n, ng, bias, rng);
+    const bool sheet = mat.double_sided;
+    const double diffuse = std::max(0.0, ndl) * vis;
+    // Thin sheets let some light through from behind (petals glow against the light).
+    const double through = sheet ? 0.35 * std::max(0.0, -ndl) * vis : 0.0;
+    const Vec3 h = (key_ - dir).normalized();
+    const double shin = 2.0 + 60.0 * (1.0 - mat.roughness) * (1.0 - mat.roughness);
+    const double spec = ndl > 0 ? 0.12 * (1.0 - mat.roughness) * std::pow(std::max(0.0, n.dot(h)), shin) * vis : 0.0;
+    const Vec3 c = base * (2.3 * diffuse + 2.3 * through + 0.95 * sky) + Vec3::Constant(spec);
+    return Vec3(tonemap(c.x()), tonemap(c.y()), tonemap(c.z()));
+  }
+
+ private:
+  /// The key light's soft shadow: the fraction of rays toward a small disc of it that escape.
+  double key_visibility(const Vec3& p, const Vec3& ng, double bias, core::Random& rng) const {
+    double vis = 0.0;
+    for (int s = 0; s < opt_.shadow_samples; ++s) {
+      const double r = 0.06 * std::sqrt(rng.uniform()), a = 2.0 * core::kPi * rng.uniform();
+      const Vec3 l = (key_ + r * std::cos(a) * key_t_ + r * std::sin(a) * key_b_).normalized();
+      const Vec3 po = ng.dot(l) >= 0 ? p : Vec3(p - 2.0 * ng * eps_);
+      vis += caster_.occluded(po, l, 1e30, bias) ? 0.0 : 1.0;
+    }
+    return vis / opt_.shadow_samples;
+  }
+
+  /// Sky light with ambient occlusion: brighter from above.
+  double sky_light(const Vec3& p, const Vec3& n, const Vec3& ng, double bias, core::Random& rng) const {
+    if (opt_.ao_samples <= 0) return 0.55 + 0.45 * n.y();
+    double sky = 0.0;
+    const double r1 = rng.uniform(), r2 = rng.uniform();
+    for (int s = 0; s < opt_.ao_samples; ++s) {
+      double u1, u2;
+      lattice(s, opt_.ao_samples, r1, r2, u1, u2);
+      Vec3 l = cosine_sample(n, u1, u2);
+      // Rays about the shading normal may dip below the true surface: mirror them up.
+      if (l.dot(ng) < 0) l -= 2.0 * l.dot(ng) * ng;
+      if (!caster_.occluded(p, l, ao_dist_, bias)) sky += 0.55 + 0.45 * l.y();
+    }
+    return sky / opt_.ao_samples;
+  }
+
+  const Scene& sc_;
+  const RayCaster& caster_;
+  const RenderOptions& opt_;
+  Vec3 key_, key_t_, key_b_;
+  double ao_dist_ = 0.0, eps_ = 0.0;
+};
+
+/// What the centre ray of pixel `at` meets: the first organ, and every organ behind it.
+void record_organs(const Scene& sc, const RayCaster& caster, const Camera& cam, double eps, int id_layers, int px, int py,
+                   RenderOutput& out) {
+  Vec3 o, dir;
+  cam.ray(px + 0.5, py + 0.5, o, dir);
+  const size_t at = static_cast<size_t>(py) * cam.width + px;
+  double t0 = 0.0;
+  int found = 0;
+  for (int guard = 0; guard < 64; ++guard) {
+    const RayHit rh = caster.intersect(o + dir * t0, dir, kFar);
+    if (!rh.hit) break;
+    const int organ = sc.organ_of[static_cast<size_t>(rh.mesh)];
+    if (guard == 0) out.organ[at] = organ;
+    if (found >= id_layers) break;
+    bool seen = false;
+    for (int l = 0; l < found; ++l) seen = seen || out.layers[at * id_layers + l] == organ;
+    if (!seen) out.layers[at * static_cast<size_t>(id_layers) + static_cast<size_t>(found++)] = organ;
+    t0 += rh.t + eps;
+  }
+}
+
+}  // namespace
+
+const core::OptionTable<RenderOptions>& render_option_table() {
+  using O = RenderOptions;
+  static const core::OptionTable<O> table = {
+      {"width", &O::width, 16, 8192, "pixels", "Image width"},
+      {"height", &O::height, 16, 8192, "pixels", "Image height"},
+      {"azimuth", &O::azimuth, -3600, 3600, "degrees", "Camera azimuth about +Y"},
+      {"elevation", &O::elevation, -90, 90, "degrees", "Camera elevation"},
+      {"fov", &O::fov, 1, 120, "degrees", "Vertical field of view"},
+      {"margin", &O::margin, 1, 10, "", "Frame size over the tight fit of the plant"},
+      {"antialias", &O::antialias, 1, 8, "", "Rays per pixel along each axis"},
+      {"ao_samples", &O::ao_samples, 0, 256, "", "Sky-light rays per sample"},
+      {"shadow_samples", &O::shadow_samples, 1, 64, "", "Key-light rays per sample"},
+      {"id_layers", &O::id_layers, 0, 16, "", "Organs recorded along each pixel's centre ray"},
+      {"seed", &O::seed, 0, 0, "", "Sampling seed"},
+      {"frame_flowers", &O::frame_flowers, 0, 0, "", "Fit the view to the flowers, not the stems and leaves"},
+  };
+  return table;
+}
+
+RenderOutput render_plant_output(const flower::Plant& plant, const RenderOptions& opt) {
+  core::check_options(opt, render_option_table(), "render: ");
+  plant.check();
+  const Scene sc = world_scene(plant);
+  const RayCaster caster(sc.meshes);
+  const Frame f = frame_scene(sc, opt);
+  const Shader shader(sc, caster, f, opt);
+
+  RenderOutput out_all;
+  out_all.camera = f.cam;
+  const Camera& cam = out_all.camera;
   const size_t pixels = static_cast<size_t>(opt.width) * static_cast<size_t>(opt.height);
   out_all.organ.assign(pixels, -1);
   out_all.layers.assign(pixels * static_cast<size_t>(opt.id_layers), -1);
@@ -178,25 +293,7 @@ RenderOutput render_plant_output(const flower::Plant& plant, const RenderOptions
   tbb::parallel_for(0, opt.height, [&](int py) {
     for (int px = 0; px < opt.width; ++px) {
       core::Random rng(opt.seed, static_cast<uint64_t>(py) * opt.width + px);
-      // What the pixel's centre ray meets: the first organ, and every organ behind it.
-      {
-        Vec3 o, dir;
-        cam.ray(px + 0.5, py + 0.5, o, dir);
-        const size_t at = static_cast<size_t>(py) * opt.width + px;
-        double t0 = 0.0;
-        int found = 0;
-        for (int guard = 0; guard < 64; ++guard) {
-          const RayHit rh = scene.intersect(o + dir * t0, dir, tfar_primary);
-          if (!rh.hit) break;
-          const int organ = organ_of[static_cast<size_t>(rh.mesh)];
-          if (guard == 0) out_all.organ[at] = organ;
-          if (found >= opt.id_layers) break;
-          bool seen = false;
-          for (int l = 0; l < found; ++l) seen = seen || out_all.layers[at * opt.id_layers + l] == organ;
-          if (!seen) out_all.layers[at * static_cast<size_t>(opt.id_layers) + static_cast<size_t>(found++)] = organ;
-          t0 += rh.t + eps;
-        }
-      }
+      record_organs(sc, caster, cam, shader.eps(), opt.id_layers, px, py, out_all);
       Vec3 sum = Vec3::Zero();
       double coverage = 0.0;
       for (int sy = 0; sy < aa; ++sy)
@@ -204,73 +301,13 @@ RenderOutput render_plant_output(const flower::Plant& plant, const RenderOptions
           const double jx = opt.jitter ? rng.uniform() : 0.5, jy = opt.jitter ? rng.uniform() : 0.5;
           Vec3 origin, dir;
           cam.ray(px + (sx + jx) / aa, py + (sy + jy) / aa, origin, dir);
-          const RayHit rh = scene.intersect(origin, dir, tfar_primary);
+          const RayHit rh = caster.intersect(origin, dir, kFar);
           if (!rh.hit) {
             if (!transparent) sum += bg_lin;
             continue;
           }
           coverage += 1.0;
-          const Geometry& g = geoms[static_cast<size_t>(rh.mesh)];
-          const core::Triangle& tri = g.mesh.triangles[static_cast<size_t>(rh.triangle)];
-          const double bu = rh.u, bv = rh.v, bw = 1.0 - bu - bv;
-          Vec3 n = (bw * g.mesh.normals[tri[0]] + bu * g.mesh.normals[tri[1]] + bv * g.mesh.normals[tri[2]]);
-          Vec3 ng = rh.normal.norm() > 0 ? rh.normal : n;
-          if (n.norm() < 1e-12) n = ng;
-          n.normalize();
-          if (ng.dot(dir) > 0) ng = -ng;  // seen from this side
-          if (n.dot(ng) < 0) n = -n;
-          const flower::Material& mat = g.organ->material;
-          Vec3 base = mat.base_color.head<3>();
-          if (g.mesh.has_colors())
-            base = base.cwiseProduct((bw * g.mesh.colors[tri[0]] + bu * g.mesh.colors[tri[1]] + bv * g.mesh.colors[tri[2]]).head<3>());
-          if (mat.texture && g.mesh.has_uvs()) {
-            const core::Vec2 uv = bw * g.mesh.uvs[tri[0]] + bu * g.mesh.uvs[tri[1]] + bv * g.mesh.uvs[tri[2]];
-            const Vec4 t = mat.texture->sample(uv.x(), uv.y());
-            for (int k = 0; k < 3; ++k) base[k] *= core::srgb_to_linear(t[k]);
-          }
-          if (opt.flat) {
-            sum += base;
-            continue;
-          }
-          const Vec3 p = origin + dir * rh.t + ng * eps;
-          // Smooth normals on coarse facets light parts that the facets themselves shadow
-          // (the shadow terminator problem): secondary rays skip the first part of a facet's size.
-          const double bias = 0.4 * std::sqrt(g.mesh.triangle_area(rh.triangle));
-          // Key light with soft shadows.
-          double vis = 0.0;
-          const double ndl = n.dot(key);
-          for (int s = 0; s < opt.shadow_samples; ++s) {
-            const double r = 0.06 * std::sqrt(rng.uniform()), a = 2.0 * core::kPi * rng.uniform();
-            const Vec3 l = (key + r * std::cos(a) * key_t + r * std::sin(a) * key_b).normalized();
-            const Vec3 po = ng.dot(l) >= 0 ? p : Vec3(p - 2.0 * ng * eps);
-            vis += scene.occluded(po, l, 1e30, bias) ? 0.0 : 1.0;
-          }
-          vis /= opt.shadow_samples;
-          // Sky light with ambient occlusion: brighter from above.
-          double sky = 0.0;
-          if (opt.ao_samples > 0) {
-            const double r1 = rng.uniform(), r2 = rng.uniform();
-            for (int s = 0; s < opt.ao_samples; ++s) {
-              double u1, u2;
-              lattice(s, opt.ao_samples, r1, r2, u1, u2);
-              Vec3 l = cosine_sample(n, u1, u2);
-              // Rays about the shading normal may dip below the true surface: mirror them up.
-              if (l.dot(ng) < 0) l -= 2.0 * l.dot(ng) * ng;
-              if (!scene.occluded(p, l, ao_dist, bias)) sky += 0.55 + 0.45 * l.y();
-            }
-            sky /= opt.ao_samples;
-          } else {
-            sky = 0.55 + 0.45 * n.y();
-          }
-          const bool sheet = mat.double_sided;
-          const double diffuse = std::max(0.0, ndl) * vis;
-          // Thin sheets let some light through from behind (petals glow against the light).
-          const double through = sheet ? 0.35 * std::max(0.0, -ndl) * vis : 0.0;
-          const Vec3 h = (key - dir).normalized();
-          const double shin = 2.0 + 60.0 * (1.0 - mat.roughness) * (1.0 - mat.roughness);
-          const double spec = ndl > 0 ? 0.12 * (1.0 - mat.roughness) * std::pow(std::max(0.0, n.dot(h)), shin) * vis : 0.0;
-          const Vec3 c = base * (2.3 * diffuse + 2.3 * through + 0.95 * sky) + Vec3::Constant(spec);
-          sum += Vec3(tonemap(c.x()), tonemap(c.y()), tonemap(c.z()));
+          sum += shader.shade(rh, origin, dir, rng);
         }
       // Tone-mapped per sample, so edges average what is displayed.
       const double samples = aa * aa;

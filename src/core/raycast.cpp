@@ -1,12 +1,10 @@
-#include "render/raycast.h"
+#include "core/raycast.h"
 
 #include <embree3/rtcore.h>
 
 #include "core/error.h"
 
-namespace anthesis::render {
-
-using core::Vec3;
+namespace anthesis::core {
 
 struct RayCaster::Impl {
   RTCDevice device = nullptr;
@@ -89,4 +87,4 @@ bool RayCaster::occluded(const Vec3& origin, const Vec3& dir, double tfar, doubl
 }
 
 
-}  // namespace anthesis::render
+}  // namespace anthesis::core

@@ -1,4 +1,4 @@
-#include "eval/topology.h"
+#include "core/topology.h"
 
 #include <algorithm>
 #include <nlohmann/json.hpp>
@@ -7,7 +7,7 @@
 
 #include "core/mesh_edges.h"
 
-namespace anthesis::eval {
+namespace anthesis::core {
 
 namespace {
 struct UnionFind {
@@ -21,8 +21,8 @@ struct UnionFind {
 };
 }  // namespace
 
-TopologyReport analyze_topology(const core::TriangleMesh& input, const TopologyOptions& opt) {
-  core::TriangleMesh mesh = input;
+TopologyReport analyze_topology(const TriangleMesh& input, const TopologyOptions& opt) {
+  TriangleMesh mesh = input;
   if (opt.weld) mesh.weld_exact();
   mesh.remove_unused_vertices();
   TopologyReport r;
@@ -32,9 +32,9 @@ TopologyReport analyze_topology(const core::TriangleMesh& input, const TopologyO
     const auto& f = mesh.triangles[t];
     if (f[0] == f[1] || f[1] == f[2] || f[0] == f[2] || mesh.triangle_area(t) <= 0.0) ++r.degenerate_faces;
   }
-  const std::vector<core::Edge> edges = core::mesh_edges(mesh);
+  const std::vector<Edge> edges = mesh_edges(mesh);
   r.edges = static_cast<int>(edges.size());
-  for (const core::Edge& e : edges) {
+  for (const Edge& e : edges) {
     if (e.faces.size() == 1) ++r.boundary_edges;
     if (e.faces.size() > 2) ++r.non_manifold_edges;
     if (e.faces.size() == 2 && (e.forward_uses != 1 || e.backward_uses != 1)) ++r.misoriented_edges;
@@ -75,7 +75,20 @@ TopologyReport analyze_topology(const core::TriangleMesh& input, const TopologyO
   return r;
 }
 
-bool TopologyReport::is_solid() const { return problems(true).empty(); }
+bool TopologyReport::is_solid() const { return problem_set(true).none(); }
+
+Problems TopologyReport::problem_set(bool as_solid) const {
+  Problems p;
+  if (faces == 0) p |= Problem::Empty;
+  if (boundary_edges > 0) p |= Problem::NotClosed;
+  if (non_manifold_edges > 0) p |= Problem::NonManifoldEdge;
+  if (non_manifold_vertices > 0) p |= Problem::NonManifoldVertex;
+  if (misoriented_edges > 0) p |= Problem::Misoriented;
+  if (self_intersections > 0) p |= Problem::SelfIntersecting;
+  if (degenerate_faces > 0) p |= Problem::Degenerate;
+  if (as_solid && closed() && edge_manifold() && oriented() && !(volume > 0.0)) p |= Problem::InsideOut;
+  return p;
+}
 
 std::vector<std::string> TopologyReport::problems(bool as_solid) const {
   std::vector<std::string> p;
@@ -136,4 +149,4 @@ std::string TopologyReport::to_text() const {
   return o.str();
 }
 
-}  // namespace anthesis::eval
+}  // namespace anthesis::core

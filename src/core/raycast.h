@@ -1,12 +1,13 @@
 #pragma once
 /// Rays against a plant's surfaces (Embree): the first hit, with the organ, triangle and
-/// geometric normal, and occlusion tests. Shared by the renderer and the simulated scanners.
+/// geometric normal, and occlusion tests: the renderer, the simulated instruments and the
+/// reconstruction pipelines cast rays through it. Embree stays inside raycast.cpp.
 #include <memory>
 #include <vector>
 
 #include "core/mesh.h"
 
-namespace anthesis::render {
+namespace anthesis::core {
 
 struct RayHit {
   bool hit = false;
@@ -14,26 +15,26 @@ struct RayHit {
   int mesh = -1;             ///< index into the meshes the caster was built from
   int triangle = -1;
   double u = 0, v = 0;       ///< barycentric coordinates of the hit on the triangle
-  core::Vec3 normal = core::Vec3::Zero();  ///< geometric normal, unit, as the triangle winds
+  Vec3 normal = Vec3::Zero();  ///< geometric normal, unit, as the triangle winds
 };
 
 class RayCaster {
  public:
   /// Meshes in one frame; empty meshes are allowed and never hit.
-  explicit RayCaster(const std::vector<core::TriangleMesh>& meshes);
+  explicit RayCaster(const std::vector<TriangleMesh>& meshes);
   ~RayCaster();
   RayCaster(const RayCaster&) = delete;
   RayCaster& operator=(const RayCaster&) = delete;
 
   /// The first surface along origin + t dir, tnear < t < tfar; `dir` need not be unit, t is
   /// measured in units of |dir|.
-  RayHit intersect(const core::Vec3& origin, const core::Vec3& dir, double tfar = 1e30, double tnear = 0.0) const;
+  RayHit intersect(const Vec3& origin, const Vec3& dir, double tfar = 1e30, double tnear = 0.0) const;
   /// True when any surface lies along the ray between tnear and tfar.
-  bool occluded(const core::Vec3& origin, const core::Vec3& dir, double tfar, double tnear = 0.0) const;
+  bool occluded(const Vec3& origin, const Vec3& dir, double tfar, double tnear = 0.0) const;
 
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
 
-}  // namespace anthesis::render
+}  // namespace anthesis::core
