@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <mutex>
 #include <array>
 #include <chrono>
 #include <cmath>
@@ -8,6 +9,7 @@
 #include <fstream>
 #include <map>
 
+#include "core/closest_point.h"
 #include "core/error.h"
 #include "core/random.h"
 #include "io/mesh_io.h"
@@ -15,12 +17,14 @@
 #include "test_util.h"
 #include "core/mesh_edges.h"
 #include "core/self_intersection.h"
+#include "core/progress.h"
 #include "core/shapes.h"
 #include "eval/distance.h"
-#include "eval/topology.h"
+#include "core/topology.h"
 #include "procedural/assembly.h"
 #include "procedural/presets.h"
 #include "solid/boolean.h"
+#include "solid/cleanup.h"
 #include "solid/inflate.h"
 #include "solid/solid.h"
 #include "solid/volumetric.h"
@@ -51,7 +55,7 @@ TriangleMesh disk(double R, int rings = 12, int segments = 48) {
 }
 
 void expect_clean_solid(const TriangleMesh& m, const std::string& what) {
-  const eval::TopologyReport r = eval::analyze_topology(m);
+  const core::TopologyReport r = core::analyze_topology(m);
   EXPECT_TRUE(r.is_solid()) << what << ": " << r.to_text();
   EXPECT_EQ(r.components, 1) << what;
   EXPECT_GT(r.volume, 0.0) << what;
@@ -136,7 +140,7 @@ TEST(Boolean, OrgansFoldIntoTheirHubLayerByLayer) {
   for (const auto& [lo, hi] : boxes) parts.push_back(core::box(lo, hi));
   const auto u = solid::exact_union_all(parts);
   ASSERT_TRUE(u.has_value());
-  const eval::TopologyReport r = eval::analyze_topology(*u);
+  const core::TopologyReport r = core::analyze_topology(*u);
   EXPECT_TRUE(r.is_solid()) << r.to_text();
   EXPECT_EQ(r.components, 2);  // the far box stays apart; the inner one is swallowed
   EXPECT_NEAR(u->volume(), union_volume_of_boxes(boxes), 1e-9);
@@ -158,7 +162,7 @@ TEST(Boolean, UnionOfTwoBoxesHasTheExactVolume) {
   EXPECT_TRUE(solid::solids_touch(a, b));
   EXPECT_FALSE(solid::solids_touch(a, far));
   EXPECT_TRUE(solid::solids_touch(core::box(Vec3(0, 0, 0), Vec3(4, 4, 4)), core::box(Vec3(1, 1, 1), Vec3(2, 2, 2))));  // inside
-  EXPECT_NEAR((solid::closest_point(a, Vec3(1, 5, 1)) - Vec3(1, 2, 1)).norm(), 0.0, 1e-12);
+  EXPECT_NEAR((core::SurfaceQuery(a).closest(Vec3(1, 5, 1)).point - Vec3(1, 2, 1)).norm(), 0.0, 1e-12);
   std::string why;
   TriangleMesh open = a;
   open.triangles.pop_back();
@@ -603,4 +607,28 @@ TEST(Solid, VolumetricPathGivesTheSameFlowerWithinVoxels) {
   const eval::DistanceReport d = eval::compare_meshes(exact.mesh, vol.mesh, o);
   EXPECT_LT(d.chamfer, 0.3) << "mm";  // about a voxel
   EXPECT_NEAR(vol.mesh.volume(), exact.mesh.volume(), 0.15 * exact.mesh.volume());
+}
+
+TEST(Solid, ProgressRisesToOneAndCancelStopsTheWork) {
+  const flower::Plant p = procedural::generate_flower(procedural::preset_params("tulip"));
+  std::vector<double> seen;
+  std::mutex m;
+  const solid::SolidResult r = solid::make_solid(p, {.progress = [&](double f) {
+                                                   const std::lock_guard<std::mutex> lock(m);
+                                                   seen.push_back(f);
+                                                   return true;
+                                                 }});
+  EXPECT_TRUE(r.ok()) << r.failure;
+  EXPECT_TRUE(r.problems.none());
+  ASSERT_GE(seen.size(), 5u);
+  EXPECT_TRUE(std::is_sorted(seen.begin(), seen.end()));
+  EXPECT_DOUBLE_EQ(seen.back(), 1.0);
+  // A callback that says stop once the organs are built: the union never runs.
+  int calls = 0;
+  EXPECT_THROW(solid::make_solid(p, {.progress = [&](double f) {
+                                       ++calls;
+                                       return f < 0.15;
+                                     }}),
+               core::Cancelled);
+  EXPECT_GE(calls, 1);
 }

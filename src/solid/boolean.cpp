@@ -4,9 +4,6 @@
 // code); checks of the double-precision inputs use exact predicates only (Epick).
 #include "solid/boolean.h"
 
-#include <CGAL/AABB_triangle_primitive.h>
-#include <CGAL/AABB_traits.h>
-#include <CGAL/AABB_tree.h>
 #include <CGAL/Exact_predicates_exact_constructions_kernel.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Polygon_mesh_processing/corefinement.h>
@@ -37,134 +34,21 @@
 #include <map>
 
 #include "core/self_intersection.h"
+#include "solid/cgal_mesh.h"
 
 namespace anthesis::solid {
 
 namespace {
-using K = CGAL::Exact_predicates_inexact_constructions_kernel;
-using Mesh = CGAL::Surface_mesh<K::Point_3>;
-using EK = CGAL::Exact_predicates_exact_constructions_kernel;
-using ExactMesh = CGAL::Surface_mesh<EK::Point_3>;
+using cgal::ExactMesh;
+using cgal::K;
+using cgal::Mesh;
+using cgal::boxes_overlap;
+using cgal::from_surface_mesh;
+using cgal::measure;
+using cgal::Measure;
+using cgal::same_box;
+using cgal::to_surface_mesh;
 namespace PMP = CGAL::Polygon_mesh_processing;
-
-// How much of the solid's size (box and volume) a mending step may change: slivers and
-// crossing patches are a few triangles; deleting a stem changes the box by half.
-constexpr double kMendChange = 1e-3;
-
-template <class SM>
-bool to_surface_mesh(const core::TriangleMesh& m, SM& out) {
-  using P = typename SM::Point;
-  out.clear();
-  std::vector<typename SM::Vertex_index> v;
-  v.reserve(m.positions.size());
-  for (const core::Vec3& p : m.positions) v.push_back(out.add_vertex(P(p.x(), p.y(), p.z())));
-  for (const core::Triangle& t : m.triangles)
-    if (out.add_face(v[t[0]], v[t[1]], v[t[2]]) == SM::null_face()) return false;  // not manifold
-  return true;
-}
-
-/// The spacing to which a union's coordinates are settled: 2^-36 of the power of two above the
-/// largest coordinate's magnitude (2^-28 = 3.7e-9 mm at 128-256 mm), 2^12 times finer than the
-/// float32 the solid is written in and far coarser than the width of CGAL's intervals. It
-/// divides operand_grid's step (2^-24 of the same power of two, or of a larger one), so corners
-/// on that grid do not move.
-constexpr int kSettleBits = 36;
-
-/// The coordinates of an exact mesh's corner as doubles that do not depend on the order CGAL
-/// evaluated things in. A constructed coordinate's double approximation is an interval, and
-/// how tight it is depends on whether an earlier test needed its exact value (that replaces the
-/// interval by the exact value's tightest one); that depends on the order of the box filter's
-/// reports, which follows heap addresses, which the threads of earlier steps vary. Its middle
-/// so varied in the last bits from run to run, and the rounding and mending after the union
-/// then made solids of different triangle counts. Every coordinate is rounded to the grid
-/// `step` instead: from the interval when both its ends round to the same grid point, since
-/// then so do the true value and both doubles next to it; else from the exact value's double,
-/// one of those two doubles, which any interval holding the value holds too. So every run gives
-/// the grid point of the true value's double neighbours. (+0.0 is added so that a coordinate
-/// rounded from a negative interval end is never -0.0, which float32 keeps.)
-core::Vec3 settled_point(const EK::Point_3& p, double step) {
-  const auto& a = p.approx();
-  const std::array<CGAL::Interval_nt<false>, 3> iv = {a.x(), a.y(), a.z()};
-  core::Vec3 out;
-  bool exact_needed = false;
-  for (int k = 0; k < 3; ++k) {
-    const double r = std::nearbyint(iv[static_cast<size_t>(k)].inf() / step), s = std::nearbyint(iv[static_cast<size_t>(k)].sup() / step);
-    out[k] = r * step + 0.0;
-    exact_needed = exact_needed || r != s;
-  }
-  if (exact_needed) {
-    const auto& e = p.exact();
-    for (int k = 0; k < 3; ++k) out[k] = std::nearbyint(CGAL::to_double(e[k]) / step) * step + 0.0;
-  }
-  return out;
-}
-
-/// The mesh's corners sorted by their coordinates and its triangles (each starting at its least
-/// corner, turning as before) by their corners. CGAL lists a union's corners and faces in the
-/// order its box filter reported crossings, which follows heap addresses: sorted, the same
-/// solid comes out the same whatever the run.
-void canonical_order(core::TriangleMesh& m) {
-  std::vector<int> order(m.positions.size());
-  for (size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
-  auto key = [&](int i) {
-    const core::Vec3& p = m.positions[static_cast<size_t>(i)];
-    return std::array<double, 3>{p.x(), p.y(), p.z()};
-  };
-  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return key(a) < key(b); });
-  std::vector<int> to(order.size());
-  std::vector<core::Vec3> positions(order.size());
-  for (size_t k = 0; k < order.size(); ++k) {
-    to[static_cast<size_t>(order[k])] = static_cast<int>(k);
-    positions[k] = m.positions[static_cast<size_t>(order[k])];
-  }
-  m.positions = std::move(positions);
-  for (core::Triangle& t : m.triangles) {
-    for (int& v : t) v = to[static_cast<size_t>(v)];
-    while (t[0] > t[1] || t[0] > t[2]) t = {t[1], t[2], t[0]};
-  }
-  std::sort(m.triangles.begin(), m.triangles.end());
-}
-
-template <class SM>
-core::TriangleMesh from_surface_mesh(const SM& sm) {
-  core::TriangleMesh m;
-  std::vector<int> index(sm.number_of_vertices() + sm.number_of_removed_vertices(), -1);
-  constexpr bool exact = std::is_same_v<SM, ExactMesh>;
-  double step = 0.0;  // an exact mesh's settling grid (see settled_point)
-  if constexpr (exact) {
-    double reach = 0.0;
-    for (typename SM::Vertex_index v : sm.vertices()) {
-      const auto& a = sm.point(v).approx();
-      reach = std::max({reach, std::abs(a.x().inf()), std::abs(a.x().sup()), std::abs(a.y().inf()), std::abs(a.y().sup()),
-                        std::abs(a.z().inf()), std::abs(a.z().sup())});
-    }
-    if (reach > 0.0 && std::isfinite(reach)) step = std::ldexp(1.0, std::ilogb(reach) + 1 - kSettleBits);
-  }
-  for (typename SM::Vertex_index v : sm.vertices()) {
-    const auto& p = sm.point(v);
-    index[v.idx()] = m.add_vertex([&] {
-      if constexpr (exact)
-        if (step > 0.0) return settled_point(p, step);
-      return core::Vec3(CGAL::to_double(p.x()), CGAL::to_double(p.y()), CGAL::to_double(p.z()));
-    }());
-  }
-  for (typename SM::Face_index f : sm.faces()) {
-    core::Triangle t{};
-    int k = 0;
-    for (typename SM::Vertex_index v : CGAL::vertices_around_face(sm.halfedge(f), sm)) {
-      if (k < 3) t[k] = index[v.idx()];
-      ++k;
-    }
-    if (k == 3) m.triangles.push_back(t);
-  }
-  if constexpr (exact) canonical_order(m);
-  return m;
-}
-
-/// Whether the two boxes' corners are within `d` of each other, axis by axis.
-bool same_box(const core::Bounds& a, const core::Bounds& b, double d) {
-  return (a.min - b.min).cwiseAbs().maxCoeff() <= d && (a.max - b.max).cwiseAbs().maxCoeff() <= d;
-}
 
 /// `part` added to `to` as a further component; moved where `to` is still empty (copying a
 /// flower's exact mesh costs about 0.3 us a triangle).
@@ -175,59 +59,12 @@ void append_mesh(ExactMesh& to, ExactMesh&& part) {
     to += part;
 }
 
-bool boxes_overlap(const core::Bounds& a, const core::Bounds& b) {
-  return (a.min.array() <= b.max.array()).all() && (b.min.array() <= a.max.array()).all();
-}
-
 /// An exact mesh with its box (in doubles, grown by a hair) and its volume (in doubles).
 struct Node {
   ExactMesh mesh;
   core::Bounds box;
   double volume = 0.0;
 };
-
-/// The enclosed volume, the box and the face count; of an exact mesh from the points' double
-/// approximations (the intervals' middles: no lazy number is made or evaluated).
-struct Measure {
-  double volume = 0.0;
-  core::Bounds box;
-  size_t faces = 0;
-};
-core::Vec3 approx_point(const EK::Point_3& p) {
-  const auto& a = p.approx();
-  return 0.5 * core::Vec3(a.x().inf() + a.x().sup(), a.y().inf() + a.y().sup(), a.z().inf() + a.z().sup());
-}
-core::Vec3 approx_point(const K::Point_3& p) { return {p.x(), p.y(), p.z()}; }
-template <class SM>
-Measure measure(const SM& m) {
-  Measure r;
-  std::vector<core::Vec3> at(m.number_of_vertices() + m.number_of_removed_vertices(), core::Vec3::Zero());
-  for (typename SM::Vertex_index u : m.vertices()) {
-    at[u.idx()] = approx_point(m.point(u));
-    r.box.add(at[u.idx()]);
-  }
-  const core::Vec3 o = r.box.center();  // tetrahedra about the centre, as TriangleMesh::volume
-  for (typename SM::Face_index f : m.faces()) {
-    std::array<core::Vec3, 3> p{};
-    int k = 0;
-    for (typename SM::Vertex_index u : CGAL::vertices_around_face(m.halfedge(f), m))
-      if (k < 3) p[static_cast<size_t>(k++)] = at[u.idx()] - o;
-    r.volume += p[0].dot(p[1].cross(p[2]));
-  }
-  r.volume /= 6.0;
-  r.faces = m.number_of_faces();
-  return r;
-}
-Measure measure(const core::TriangleMesh& m) { return {m.volume(), m.bounds(), m.triangles.size()}; }
-
-/// Whether a mending step kept the solid: the same box and volume, within kMendChange of its
-/// size. CGAL's repairs work on a few slivers or crossings, yet can delete a whole part they
-/// judge degenerate (a stem whose corners rounding merged): such a result is refused.
-bool keeps_shape(const Measure& before, const Measure& after) {
-  if (after.faces == 0 || !same_box(before.box, after.box, kMendChange * before.box.diagonal())) return false;
-  return std::abs(before.volume - after.volume) <= kMendChange * std::abs(before.volume);
-}
-bool keeps_shape(const core::TriangleMesh& before, const core::TriangleMesh& after) { return keeps_shape(measure(before), measure(after)); }
 
 /// `a` united with `b` into `out` (which may be `a` or `b`: CGAL unites in place; both
 /// operands' volumes and boxes are read first). A union holds each operand and no more
@@ -251,20 +88,34 @@ bool exact_union_into(Node& a, Node& b, Node& out) {
 }
 }  // namespace
 
-bool is_boolean_operand(const core::TriangleMesh& mesh, std::string* why) {
-  auto fail = [&](const char* w) {
-    if (why) *why = w;
-    return false;
-  };
-  if (mesh.empty()) return fail("empty");
+core::Problems operand_problems(const core::TriangleMesh& mesh) {
+  using core::Problem;
+  if (mesh.empty()) return Problem::Empty;
   Mesh sm;
-  if (!to_surface_mesh(mesh, sm)) return fail("not manifold");
-  if (!CGAL::is_closed(sm)) return fail("not closed");
+  if (!to_surface_mesh(mesh, sm)) return Problem::NonManifoldEdge;
+  if (!CGAL::is_closed(sm)) return Problem::NotClosed;
   for (Mesh::Face_index f : sm.faces())
-    if (PMP::is_degenerate_triangle_face(f, sm)) return fail("degenerate (a triangle of collinear corners)");
-  if (PMP::does_self_intersect(sm)) return fail("self-intersecting");
-  if (!PMP::does_bound_a_volume(sm)) return fail("does not bound a volume");
-  return true;
+    if (PMP::is_degenerate_triangle_face(f, sm)) return Problem::Degenerate;
+  if (PMP::does_self_intersect(sm)) return Problem::SelfIntersecting;
+  if (!PMP::does_bound_a_volume(sm)) return Problem::InsideOut;
+  return {};
+}
+
+std::string operand_problem_text(core::Problems p) {
+  using core::Problem;
+  if (p.has(Problem::Empty)) return "empty";
+  if (p.has(Problem::NonManifoldEdge)) return "not manifold";
+  if (p.has(Problem::NotClosed)) return "not closed";
+  if (p.has(Problem::Degenerate)) return "degenerate (a triangle of collinear corners)";
+  if (p.has(Problem::SelfIntersecting)) return "self-intersecting";
+  if (p.has(Problem::InsideOut)) return "does not bound a volume";
+  return "";
+}
+
+bool is_boolean_operand(const core::TriangleMesh& mesh, std::string* why) {
+  const core::Problems p = operand_problems(mesh);
+  if (why) *why = operand_problem_text(p);
+  return p.none();
 }
 
 double operand_grid(const core::Bounds& box) {
@@ -559,134 +410,6 @@ std::optional<core::TriangleMesh> exact_union_grouped(std::vector<core::Triangle
   return from_surface_mesh(all->mesh);
 }
 
-std::optional<core::TriangleMesh> repair_operand(const core::TriangleMesh& mesh) {
-  std::optional<core::TriangleMesh> out = remove_degenerate(mesh);
-  if (!out || !is_boolean_operand(*out)) return std::nullopt;
-  return out;
-}
-
-std::optional<core::TriangleMesh> remove_degenerate(const core::TriangleMesh& mesh) {
-  Mesh sm;
-  if (!to_surface_mesh(mesh, sm)) return std::nullopt;
-  try {
-    PMP::remove_degenerate_faces(sm);
-  } catch (const std::exception&) {
-    return std::nullopt;
-  }
-  sm.collect_garbage();
-  core::TriangleMesh out = from_surface_mesh(sm);
-  if (!keeps_shape(mesh, out)) return std::nullopt;
-  return out;
-}
-
-std::optional<core::TriangleMesh> remove_self_intersections(const core::TriangleMesh& mesh,
-                                                            const std::vector<std::pair<int, int>>* crossing) {
-  // A few crossings: the triangles whose boxes meet a crossing pair's box grown by the pair's
-  // own size (a few rings around it), the repair's working range. Its search for crossings
-  // then runs over those alone; the caller checks the whole result anyway.
-  std::vector<Mesh::Face_index> near;
-  if (crossing) {
-    if (crossing->empty() || crossing->size() > kMaxLocalRepairPairs) return std::nullopt;
-    auto box_of = [&](int t) {
-      core::Bounds b;
-      for (int v : mesh.triangles[static_cast<size_t>(t)]) b.add(mesh.positions[static_cast<size_t>(v)]);
-      return b;
-    };
-    std::vector<core::Bounds> regions;
-    for (const auto& [a, b] : *crossing) {
-      if (a < 0 || b < 0 || a >= mesh.triangle_count() || b >= mesh.triangle_count()) return std::nullopt;
-      core::Bounds r = box_of(a);
-      r.add(box_of(b));
-      const core::Vec3 grow = r.extent();
-      r.min -= grow;
-      r.max += grow;
-      regions.push_back(r);
-    }
-    for (int t = 0; t < mesh.triangle_count(); ++t) {
-      const core::Bounds b = box_of(t);
-      if (std::any_of(regions.begin(), regions.end(), [&](const core::Bounds& r) { return boxes_overlap(b, r); }))
-        near.push_back(Mesh::Face_index(static_cast<Mesh::size_type>(t)));  // faces are added in the mesh's order
-    }
-  }
-  Mesh sm;
-  if (!to_surface_mesh(mesh, sm)) return std::nullopt;
-  try {
-    if (!(crossing ? PMP::experimental::remove_self_intersections(near, sm) : PMP::experimental::remove_self_intersections(sm)))
-      return std::nullopt;
-  } catch (const std::exception&) {
-    return std::nullopt;
-  }
-  sm.collect_garbage();
-  core::TriangleMesh out = from_surface_mesh(sm);
-  if (!keeps_shape(mesh, out)) return std::nullopt;
-  return out;
-}
-
-namespace {
-/// CGAL's almost-degenerate face removal on `sm` (see remove_slivers); false when it threw.
-bool remove_slivers_in(Mesh& sm, double max_collapse) {
-  try {
-    PMP::experimental::remove_almost_degenerate_faces(sm, std::cos(179.0 * CGAL_PI / 180.0), 1000.0, max_collapse);
-  } catch (const std::exception&) {
-    return false;
-  }
-  sm.collect_garbage();
-  return true;
-}
-
-/// CGAL's edge collapses of every edge of `sm` shorter than `min_edge` (see collapse_short_edges).
-void collapse_short_edges_in(Mesh& sm, double min_edge) {
-  namespace SMS = CGAL::Surface_mesh_simplification;
-  SMS::Edge_length_stop_predicate<double> stop(min_edge);
-  SMS::edge_collapse(sm, stop, CGAL::parameters::get_cost(SMS::Edge_length_cost<Mesh>()).get_placement(SMS::Midpoint_placement<Mesh>()));
-  sm.collect_garbage();
-}
-}  // namespace
-
-core::TriangleMesh remove_slivers(const core::TriangleMesh& mesh, double max_collapse) {
-  Mesh sm;
-  if (!to_surface_mesh(mesh, sm) || !remove_slivers_in(sm, max_collapse)) return mesh;
-  return keeps_shape(measure(mesh), measure(sm)) ? from_surface_mesh(sm) : mesh;
-}
-
-core::TriangleMesh collapse_short_edges(const core::TriangleMesh& mesh, double min_edge) {
-  Mesh sm;
-  if (!to_surface_mesh(mesh, sm)) return mesh;
-  collapse_short_edges_in(sm, min_edge);
-  return keeps_shape(measure(mesh), measure(sm)) ? from_surface_mesh(sm) : mesh;
-}
-
-core::TriangleMesh tidy_for_float32(const core::TriangleMesh& mesh, double min_edge, double max_collapse) {
-  Mesh sm;
-  if (!to_surface_mesh(mesh, sm)) return mesh;
-  const Measure before = measure(sm);
-  collapse_short_edges_in(sm, min_edge);
-  const Measure collapsed = measure(sm);
-  // A step that does not keep the shape is left out, as the two functions alone leave it; the
-  // rare ways back convert the mesh again.
-  if (!keeps_shape(before, collapsed)) return remove_slivers(mesh, max_collapse);
-  if (!remove_slivers_in(sm, max_collapse) || !keeps_shape(collapsed, measure(sm))) return collapse_short_edges(mesh, min_edge);
-  return from_surface_mesh(sm);
-}
-
-std::optional<core::TriangleMesh> simplify_closed(const core::TriangleMesh& mesh, size_t target) {
-  Mesh sm;
-  if (!to_surface_mesh(mesh, sm) || !CGAL::is_closed(sm)) return std::nullopt;
-  if (sm.number_of_faces() <= target) return mesh;
-  namespace SMS = CGAL::Surface_mesh_simplification;
-  // A closed triangle mesh has 3/2 edges a face; each collapse removes two faces.
-  SMS::Count_stop_predicate<Mesh> stop(3 * target / 2);
-  SMS::GarlandHeckbert_plane_policies<Mesh, K> quadrics(sm);
-  SMS::Bounded_normal_change_filter<> no_flips;
-  try {
-    SMS::edge_collapse(sm, stop, CGAL::parameters::get_cost(quadrics.get_cost()).get_placement(quadrics.get_placement()).filter(no_flips));
-  } catch (const std::exception&) {
-    return std::nullopt;
-  }
-  sm.collect_garbage();
-  return from_surface_mesh(sm);
-}
-
 bool solids_touch(const core::TriangleMesh& a, const core::TriangleMesh& b) {
   if (!boxes_overlap(a.bounds(), b.bounds())) return false;
   Mesh A, B;
@@ -697,32 +420,6 @@ bool solids_touch(const core::TriangleMesh& a, const core::TriangleMesh& b) {
   } catch (const std::exception&) {
     return false;
   }
-}
-
-core::Vec3 closest_point(const core::TriangleMesh& mesh, const core::Vec3& p) { return closest_points(mesh, {p}).front(); }
-
-std::vector<core::Vec3> closest_points(const core::TriangleMesh& mesh, const std::vector<core::Vec3>& points) {
-  if (mesh.empty()) return points;
-  // A triangle soup, so that any mesh (manifold or not) can be asked.
-  std::vector<K::Triangle_3> tris;
-  tris.reserve(mesh.triangles.size());
-  auto P = [&](int i) { return K::Point_3(mesh.positions[i].x(), mesh.positions[i].y(), mesh.positions[i].z()); };
-  for (const core::Triangle& t : mesh.triangles) {
-    K::Triangle_3 tri(P(t[0]), P(t[1]), P(t[2]));
-    if (!tri.is_degenerate()) tris.push_back(tri);
-  }
-  if (tris.empty()) return points;
-  using Primitive = CGAL::AABB_triangle_primitive<K, std::vector<K::Triangle_3>::const_iterator>;
-  using Tree = CGAL::AABB_tree<CGAL::AABB_traits<K, Primitive>>;
-  Tree tree(tris.begin(), tris.end());
-  tree.accelerate_distance_queries();
-  std::vector<core::Vec3> out;
-  out.reserve(points.size());
-  for (const core::Vec3& p : points) {
-    const K::Point_3 q = tree.closest_point(K::Point_3(p.x(), p.y(), p.z()));
-    out.emplace_back(q.x(), q.y(), q.z());
-  }
-  return out;
 }
 
 }  // namespace anthesis::solid

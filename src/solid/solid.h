@@ -6,18 +6,26 @@
 #include <string>
 
 #include "core/mesh.h"
+#include "core/options.h"
+#include "core/progress.h"
+#include "core/topology.h"
 #include "flower/plant.h"
 
 namespace anthesis::solid {
 
+/// Ranges are in solid_option_table().
 struct SolidOptions {
   double scale = 1.0;          ///< print scale: 1 prints the plant life size
   double min_thickness = 0.8;  ///< mm at print scale: thinnest wall, filament and petal rim
   double inflation = 1.0;      ///< the r of Fig. 8
-  bool volumetric_fallback = true;
-  bool force_volumetric = false;
+  bool volumetric_fallback = true;  ///< false: a plant the exact path cannot unite fails
+  bool force_volumetric = false;    ///< the level-set union only
   double voxel = 0.0;  ///< mm for the volumetric path; 0: a third of min_thickness, coarser if the grid would pass 2000 voxels a side
+  core::ProgressFn progress = {};  ///< told the fraction done; returning false cancels (core::Cancelled)
 };
+
+/// Every number and flag of SolidOptions with its range, unit and help.
+const core::OptionTable<SolidOptions>& solid_option_table();
 
 struct SolidResult {
   core::TriangleMesh mesh;  ///< millimetres at print scale, outward oriented
@@ -33,12 +41,16 @@ struct SolidResult {
   /// the source organs leaves out.
   core::TriangleMesh joins;
   double voxel = 0.0;           ///< mm, when volumetric
+  /// Empty for a solid; else why neither path gave one (the mesh is then not a solid).
+  std::string failure;
+  core::Problems problems;      ///< what the final check found in `mesh` (none for a solid)
+  bool ok() const { return failure.empty(); }
 };
 
-/// Throws InputError on an empty plant or options out of range (scale and inflation positive,
-/// min_thickness and voxel at least 0, all finite). The result is checked (closed, manifold, oriented, no
-/// self-intersection, one component, positive volume); if neither path gives such a solid,
-/// throws FormatError naming the problems.
+/// Throws InputError on an empty plant or options out of range (solid_option_table), and
+/// core::Cancelled when the progress callback asks to stop. The result is checked (closed,
+/// manifold, oriented, no self-intersection, one component, positive volume); a plant neither
+/// path can make such a solid of is a result too: `failure` names the problems.
 SolidResult make_solid(const flower::Plant& plant, const SolidOptions& opt = {});
 
 /// Caps every boundary loop of `mesh` with a fan about the loop's centroid (tube ends).
