@@ -1,5 +1,6 @@
 anthesis_module(procedural
-  SOURCES params.cpp presets.cpp sheet.cpp shaft.cpp texture.cpp assembly.cpp garden.cpp
+  SOURCES params.cpp presets.cpp sheet.cpp shaft.cpp texture.cpp builder.cpp petal_layers.cpp assembly.cpp bloom.cpp
+          garden.cpp
   PUBLIC anthesis::flower
   PRIVATE nlohmann_json::nlohmann_json TBB::tbb)
 # draw_streak_row is built for AVX2 and for the baseline (target_clones): without contraction

@@ -14,12 +14,21 @@ namespace anthesis::procedural {
 
 using core::Vec3;
 
+const core::OptionTable<GardenOptions>& garden_option_table() {
+  using O = GardenOptions;
+  static const core::OptionTable<O> table = {
+      {"count", &O::count, 1, 1000000, "", "Number of flowers"},
+      {"seed", &O::seed, 0, 0, "", "Random seed"},
+      {"size", &O::size, 0, 1e5, "m", "Side of the ground patch (0: from the count)"},
+      {"variants", &O::variants, 1, 64, "", "Distinct flowers a preset"},
+      {"spacing", &O::spacing, 1e-3, 10, "m", "Typical distance between neighbouring flowers"},
+  };
+  return table;
+}
+
 flower::Scene make_garden(const GardenOptions& opt) {
-  if (opt.count < 1 || opt.count > 1000000) throw InputError("garden: count = " + std::to_string(opt.count) + " is outside [1, 1000000]");
-  if (opt.variants < 1 || opt.variants > 64) throw InputError("garden: variants = " + std::to_string(opt.variants) + " is outside [1, 64]");
+  core::check_options(opt, garden_option_table(), "garden: ");
   if (opt.presets.empty()) throw InputError("garden: no presets given");
-  if (!(opt.spacing > 0.0)) throw InputError("garden: spacing must be positive");
-  if (!(opt.size >= 0.0) || !std::isfinite(opt.size)) throw InputError("garden: size must be positive");
   std::vector<ParamSet> params;
   for (const std::string& p : opt.presets) params.push_back(preset_params(p));  // throws on unknown names
   flower::Scene scene;

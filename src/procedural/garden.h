@@ -5,18 +5,23 @@
 #include <string>
 #include <vector>
 
+#include "core/options.h"
 #include "flower/scene.h"
 
 namespace anthesis::procedural {
 
+/// Ranges are in garden_option_table().
 struct GardenOptions {
-  int count = 60;                    ///< flowers, [1, 1000000]
+  int count = 60;                    ///< flowers
   uint64_t seed = 1;
   std::vector<std::string> presets = {"daisy", "tulip", "poppy", "cosmos"};
   double size = 0.0;                 ///< side of the square ground patch, m; 0: from the count
-  int variants = 6;                  ///< distinct flowers a preset (seeds), [1, 64]
+  int variants = 6;                  ///< distinct flowers a preset (seeds)
   double spacing = 0.12;             ///< typical distance between neighbouring flowers, m
 };
+
+/// Every number of GardenOptions with its range, unit and help.
+const core::OptionTable<GardenOptions>& garden_option_table();
 
 /// The garden; the same options give the same scene. Throws InputError on bad options.
 flower::Scene make_garden(const GardenOptions& opt);

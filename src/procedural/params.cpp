@@ -16,7 +16,8 @@ namespace {
 using T = ParamType;
 constexpr double kPi = 3.14159265358979323846;
 
-std::vector<ParamSpec> make_schema() {
+/// The components: Tables 1-5 of paper 004 (petal, receptacle, stamen, leaf, animation).
+std::vector<ParamSpec> component_specs() {
   // name, type, min, max, default, unit, help, source
   return {
       // Paper 004, Table 1: petal.
@@ -52,6 +53,13 @@ std::vector<ParamSpec> make_schema() {
       {"animation.fps", T::Int, 20, 80, {30}, "1/s", "frames a second", "004 Table 5 FPS"},
       {"animation.speed_curve", T::Float, 0, 1, {0.5}, "", "speed curve: 0 constant speed, 1 slow start and end", "004 Table 5 SpeedCurve"},
       {"animation.stamen_growth", T::Float, 0.2, 1, {0.6}, "", "stamen length at the start of the bloom over the open flower's (filaments lengthen at anthesis)", "added"},
+  };
+}
+
+/// The assembly: Tables 6-9 of paper 004 (petals, stamens, leaf texture, leaves).
+std::vector<ParamSpec> assembly_specs() {
+  // name, type, min, max, default, unit, help, source
+  return {
       // Paper 004, Table 6: assembling petals.
       {"petals.layer_num", T::Int, 1, 5, {2}, "", "number of petal layers (1 is the innermost, highest)", "004 Table 6 LayerNum"},
       {"petals.layer_x_num", T::IntList, 1, 20, {3, 3, 5, 8, 13}, "", "number of petals in layer X", "004 Table 6 LayerXNum"},
@@ -98,6 +106,13 @@ std::vector<ParamSpec> make_schema() {
       {"leaves.weight", T::Float, -30, 30, {5}, "", "curvature weight omega of the leaves (Fig. 6)", "004 Table 9 Weight"},
       {"leaves.size_random", T::Float, 0, 0.2, {0.08}, "", "randomisation of leaf size", "004 Table 9 SizeRandom"},
       {"leaves.angle_random", T::Float, 0, 10, {5}, "deg", "randomisation of the rotate angle", "004 Table 9 AngleRandom"},
+  };
+}
+
+/// The textures (Tables 10-12 of paper 004) and what Anthesis adds.
+std::vector<ParamSpec> texture_and_extra_specs() {
+  // name, type, min, max, default, unit, help, source
+  return {
       // Paper 004, Table 10: petal texture.
       {"petal_texture.color", T::Color, 0, 1, {0.85, 0.16, 0.42}, "", "base colour of petal (linear RGB)", "004 Table 10 Color"},
       {"petal_texture.contour_width", T::Float, 0, 1, {0.18}, "", "width of the contour band, over the half width", "004 Table 10 ContourWidth"},
@@ -155,6 +170,12 @@ std::vector<ParamSpec> make_schema() {
       {"capitulum.floret_color", T::Color, 0, 1, {0.2, 0.08, 0.02}, "", "colour of the disc florets (linear RGB)", "added"},
       {"capitulum.center_color", T::Color, 0, 1, {0.35, 0.45, 0.05}, "", "colour of the youngest florets at the centre (linear RGB)", "added"},
   };
+}
+
+std::vector<ParamSpec> make_schema() {
+  std::vector<ParamSpec> all = component_specs();
+  for (const auto& part : {assembly_specs(), texture_and_extra_specs()}) all.insert(all.end(), part.begin(), part.end());
+  return all;
 }
 
 size_t value_count(const ParamSpec& s) {

@@ -4,8 +4,11 @@
 
 namespace anthesis::procedural {
 
-const std::vector<Preset>& presets() {
-  static const std::vector<Preset> list = {
+namespace {
+
+/// The first half of the list: the default and the flowers of the paper's figures.
+std::vector<Preset> first_presets() {
+  return {
       {"default", "a six-petalled pink flower in two whorls", "{}"},
       {"lily", "lily: six recurved, pointed, spotted tepals, long stamens and style",
        R"({"petal": {"length": 0.5, "width": 0.16, "widest_at": 0.42, "tip_sharpness": 0.85, "base_width": 0.15},
@@ -73,6 +76,12 @@ const std::vector<Preset>& presets() {
                              "max_weight": 1.15},
            "sepals": {"num": 8, "length": 0.1}, "pistil": {"length": 0},
            "leaf": {"width": 0.05, "length": 0.3, "tip_sharpness": 1.0}, "leaves": {"layer_num": 3, "layer_x_num": [2, 2, 2]}})"},
+  };
+}
+
+/// The second half: more species, the bud, and two surreal ones.
+std::vector<Preset> second_presets() {
+  return {
       {"poppy", "poppy: four crumpled scarlet petals with black blotches, a ring of dark stamens",
        R"({"petal": {"length": 0.4, "width": 0.4, "widest_at": 0.65, "tip_sharpness": 0.0, "base_width": 0.2, "wave": 0.08},
            "petals": {"layer_x_num": [2, 2], "layer_x_size": [0.95, 1], "open_angle": 62, "layer_open_step": 6,
@@ -135,6 +144,16 @@ const std::vector<Preset>& presets() {
            "leaf": {"serrate_mode": true, "saw_pattern": 2, "sawt_num": 30, "saw_height": 0.25},
            "leaf_texture": {"color": [0.02, 0.02, 0.02]}, "leaves": {"layer_x_num": [3]}})"},
   };
+}
+
+}  // namespace
+
+const std::vector<Preset>& presets() {
+  static const std::vector<Preset> list = [] {
+    std::vector<Preset> all = first_presets();
+    for (Preset& p : second_presets()) all.push_back(std::move(p));
+    return all;
+  }();
   return list;
 }
 

@@ -232,17 +232,20 @@ std::vector<double> petal_density(const FlatSheet& s, const PetalTextureParams& 
   return density;
 }
 
-core::Image petal_texture(const FlatSheet& s, const PetalTextureParams& p, core::Random& rng) {
-  const std::vector<double> tau = petal_density(s, p, rng);
-  const int N = p.size;
-  const double L = s.length, W = s.width;
-  auto to_px = [&](const Vec2& q) { return Vec2((q.y() / W + 0.5) * N, (1.0 - q.x() / L) * N); };
-  // Smooth fields per vertex, rasterised; texels outside the sheet keep density 1. The two
-  // fields live on between calls (one pair a thread): allocated and freed each time, their
-  // 128 KiB each sat at the allocator's mmap threshold, and each flower paid the kernel to map,
-  // clear and unmap them. Fields of textures above 256 x 256 are let go after the call.
-  thread_local std::vector<double> dens, streak;
-  dens.assign(static_cast<size_t>(N) * N, 1.0);
+namespace {
+
+/// Sheet coordinates (x along the chord, y across) to texel coordinates of an N x N texture:
+/// the base at the bottom row, the tip at the top.
+struct TexelMap {
+  double length, width;
+  int n;
+  Vec2 operator()(const Vec2& q) const { return Vec2((q.y() / width + 0.5) * n, (1.0 - q.x() / length) * n); }
+};
+
+/// The density tau, smooth over the sheet's triangles, rasterised into `dens` (N x N); texels
+/// outside the sheet keep what they hold.
+void rasterise_density(const FlatSheet& s, const std::vector<double>& tau, const TexelMap& to_px, std::vector<double>& dens) {
+  const int N = to_px.n;
   std::vector<Vec2> uv(s.points.size());
   for (size_t i = 0; i < s.points.size(); ++i) uv[i] = to_px(s.points[i]);
   for (const auto& t : s.triangles) {
@@ -283,6 +286,85 @@ core::Image petal_texture(const FlatSheet& s, const PetalTextureParams& p, core:
       }
     }
   }
+}
+
+// Keeps the texels of row qy with (q - p0) . m >= 0, a texel wider for rounding; false if
+// none. The exact test is made texel by texel.
+bool ahead(const Vec2& p0, const Vec2& m, double qy, int& lo, int& hi) {
+  const double along = (qy - p0.y()) * m.y();
+  if (std::abs(m.x()) > 1e-12) {
+    const double edge = std::clamp(p0.x() - along / m.x() - 0.5, lo - 1.0, hi + 1.0);
+    if (m.x() > 0.0) lo = std::max(lo, core::floor_int(edge));
+    else hi = std::min(hi, core::ceil_int(edge));
+    return lo <= hi;
+  }
+  return along >= 0.0;
+}
+
+/// One stretch of a streak (a segment of its simplified path, points i0 to i1) drawn into
+/// `streak`.
+struct StreakPath {
+  const std::vector<Vec2>& path;  ///< sheet coordinates
+  const std::vector<Vec2>& px;    ///< texel coordinates
+  const std::vector<size_t>& kept;
+  const std::vector<Vec2>& bisector;
+  Vec2 ps;
+  double span, reach, inv_s2;
+};
+
+void draw_segment(const StreakPath& sp, size_t j, const PetalTextureParams& p, int N, const double* gauss, std::vector<double>& streak) {
+  const std::vector<Vec2>& path = sp.path;
+  const std::vector<Vec2>& px = sp.px;
+  const Vec2 ps = sp.ps;
+  const double span = sp.span, reach = sp.reach, inv_s2 = sp.inv_s2;
+  const size_t i0 = sp.kept[j - 1], i1 = sp.kept[j];
+  const Vec2 a = px[i0], b = px[i1], ab = b - a;
+  const Vec2 ma = sp.bisector[j - 1], mb = sp.bisector[j];
+  const bool split_a = ma.x() != 0.0 || ma.y() != 0.0, split_b = mb.x() != 0.0 || mb.y() != 0.0;
+  const double inv_ab2 = 1.0 / std::max(ab.squaredNorm(), 1e-300);
+  const double ta = std::min(1.0, (path[i0] - ps).norm() / span), tb = std::min(1.0, (path[i1] - ps).norm() / span);
+  const int x0 = std::max(0, core::floor_int(std::min(a.x(), b.x()) - reach));
+  const int x1 = std::min(N - 1, core::ceil_int(std::max(a.x(), b.x()) + reach));
+  const int y0 = std::max(0, core::floor_int(std::min(a.y(), b.y()) - reach));
+  const int y1 = std::min(N - 1, core::ceil_int(std::max(a.y(), b.y()) + reach));
+  for (int y = y0; y <= y1; ++y) {
+    // Only texels within reach of the part of the segment within reach of the row.
+    const double qy = y + 0.5;
+    double t0 = 0.0, t1 = 1.0;
+    if (std::abs(ab.y()) > 1e-12) {
+      const double s0 = (qy - reach - a.y()) / ab.y(), s1 = (qy + reach - a.y()) / ab.y();
+      t0 = std::max(0.0, std::min(s0, s1));
+      t1 = std::min(1.0, std::max(s0, s1));
+      if (t0 > t1) continue;
+    }
+    const double xa = a.x() + t0 * ab.x(), xb = a.x() + t1 * ab.x();
+    int lo = std::max(x0, core::floor_int(std::min(xa, xb) - reach) - 1);
+    int hi = std::min(x1, core::ceil_int(std::max(xa, xb) + reach) + 1);
+    if (lo > hi) continue;  // the segment's reach on this row is off the texture
+    if (split_a && !ahead(a, ma, qy, lo, hi)) continue;
+    if (split_b && !ahead(b, -mb, qy, lo, hi)) continue;
+    StreakRow sr;
+    sr.ax = a.x();
+    sr.qy_ay = qy - a.y();
+    sr.abx = ab.x();
+    sr.aby = ab.y();
+    sr.inv_ab2 = inv_ab2;
+    // (q - a) . ma and (q - b) . mb as c0 + c1 qx; the segment after computes its own
+    // (q - b) . mb the same way, so each texel goes to exactly one of the two.
+    sr.own_a0 = split_a ? -a.x() * ma.x() + (qy - a.y()) * ma.y() : 1.0;
+    sr.own_ax = split_a ? ma.x() : 0.0;
+    sr.own_b0 = split_b ? -b.x() * mb.x() + (qy - b.y()) * mb.y() : -1.0;
+    sr.own_bx = split_b ? mb.x() : 0.0;
+    sr.t0 = p.max_weight + ta * (p.min_weight - p.max_weight) - 1.0;
+    sr.dt = (tb - ta) * (p.min_weight - p.max_weight);
+    sr.inv_s2 = inv_s2;
+    draw_streak_row(&streak[static_cast<size_t>(y) * N], lo, hi, sr, gauss);
+  }
+}
+
+/// The streaks (Eq. 6-7) drawn into `streak` (N x N, zero where there is none).
+void draw_streaks(const FlatSheet& s, const PetalTextureParams& p, core::Random& rng, const TexelMap& to_px, std::vector<double>& streak) {
+  const int N = to_px.n;
   // Streaks drawn along their paths (Eq. 6-7): the density goes from tau_s = MaxWeight at the
   // root to tau_e = MinWeight at the streak's end, by the distance from the root in the
   // sheet's plane over the root-to-end distance; across the streak it falls off smoothly.
@@ -312,64 +394,25 @@ core::Image petal_texture(const FlatSheet& s, const PetalTextureParams& p, core:
       const Vec2 u_in = in.normalized(), u_out = out_dir.normalized();
       if (u_in.dot(u_out) > 0.0) bisector[j] = u_in + u_out;
     }
-    // Keeps the texels of row qy with (q - p0) . m >= 0, a texel wider for rounding; false if
-    // none. The exact test is made texel by texel.
-    auto ahead = [](const Vec2& p0, const Vec2& m, double qy, int& lo, int& hi) {
-      const double along = (qy - p0.y()) * m.y();
-      if (std::abs(m.x()) > 1e-12) {
-        const double edge = std::clamp(p0.x() - along / m.x() - 0.5, lo - 1.0, hi + 1.0);
-        if (m.x() > 0.0) lo = std::max(lo, core::floor_int(edge));
-        else hi = std::min(hi, core::ceil_int(edge));
-        return lo <= hi;
-      }
-      return along >= 0.0;
-    };
-    for (size_t j = 1; j < kept.size(); ++j) {
-      const size_t i0 = kept[j - 1], i1 = kept[j];
-      const Vec2 a = px[i0], b = px[i1], ab = b - a;
-      const Vec2 ma = bisector[j - 1], mb = bisector[j];
-      const bool split_a = ma.x() != 0.0 || ma.y() != 0.0, split_b = mb.x() != 0.0 || mb.y() != 0.0;
-      const double inv_ab2 = 1.0 / std::max(ab.squaredNorm(), 1e-300);
-      const double ta = std::min(1.0, (path[i0] - ps).norm() / span), tb = std::min(1.0, (path[i1] - ps).norm() / span);
-      const int x0 = std::max(0, core::floor_int(std::min(a.x(), b.x()) - reach));
-      const int x1 = std::min(N - 1, core::ceil_int(std::max(a.x(), b.x()) + reach));
-      const int y0 = std::max(0, core::floor_int(std::min(a.y(), b.y()) - reach));
-      const int y1 = std::min(N - 1, core::ceil_int(std::max(a.y(), b.y()) + reach));
-      for (int y = y0; y <= y1; ++y) {
-        // Only texels within reach of the part of the segment within reach of the row.
-        const double qy = y + 0.5;
-        double t0 = 0.0, t1 = 1.0;
-        if (std::abs(ab.y()) > 1e-12) {
-          const double s0 = (qy - reach - a.y()) / ab.y(), s1 = (qy + reach - a.y()) / ab.y();
-          t0 = std::max(0.0, std::min(s0, s1));
-          t1 = std::min(1.0, std::max(s0, s1));
-          if (t0 > t1) continue;
-        }
-        const double xa = a.x() + t0 * ab.x(), xb = a.x() + t1 * ab.x();
-        int lo = std::max(x0, core::floor_int(std::min(xa, xb) - reach) - 1);
-        int hi = std::min(x1, core::ceil_int(std::max(xa, xb) + reach) + 1);
-        if (lo > hi) continue;  // the segment's reach on this row is off the texture
-        if (split_a && !ahead(a, ma, qy, lo, hi)) continue;
-        if (split_b && !ahead(b, -mb, qy, lo, hi)) continue;
-        StreakRow sr;
-        sr.ax = a.x();
-        sr.qy_ay = qy - a.y();
-        sr.abx = ab.x();
-        sr.aby = ab.y();
-        sr.inv_ab2 = inv_ab2;
-        // (q - a) . ma and (q - b) . mb as c0 + c1 qx; the segment after computes its own
-        // (q - b) . mb the same way, so each texel goes to exactly one of the two.
-        sr.own_a0 = split_a ? -a.x() * ma.x() + (qy - a.y()) * ma.y() : 1.0;
-        sr.own_ax = split_a ? ma.x() : 0.0;
-        sr.own_b0 = split_b ? -b.x() * mb.x() + (qy - b.y()) * mb.y() : -1.0;
-        sr.own_bx = split_b ? mb.x() : 0.0;
-        sr.t0 = p.max_weight + ta * (p.min_weight - p.max_weight) - 1.0;
-        sr.dt = (tb - ta) * (p.min_weight - p.max_weight);
-        sr.inv_s2 = inv_s2;
-        draw_streak_row(&streak[static_cast<size_t>(y) * N], lo, hi, sr, gauss.data());
-      }
-    }
+    const StreakPath sp{path, px, kept, bisector, ps, span, reach, inv_s2};
+    for (size_t j = 1; j < kept.size(); ++j) draw_segment(sp, j, p, N, gauss.data(), streak);
   }
+}
+
+}  // namespace
+
+core::Image petal_texture(const FlatSheet& s, const PetalTextureParams& p, core::Random& rng) {
+  const std::vector<double> tau = petal_density(s, p, rng);
+  const int N = p.size;
+  const TexelMap to_px{s.length, s.width, N};
+  // Smooth fields per vertex, rasterised; texels outside the sheet keep density 1. The two
+  // fields live on between calls (one pair a thread): allocated and freed each time, their
+  // 128 KiB each sat at the allocator's mmap threshold, and each flower paid the kernel to map,
+  // clear and unmap them. Fields of textures above 256 x 256 are let go after the call.
+  thread_local std::vector<double> dens, streak;
+  dens.assign(static_cast<size_t>(N) * N, 1.0);
+  rasterise_density(s, tau, to_px, dens);
+  draw_streaks(s, p, rng, to_px, streak);
   core::Image img(N, N);
   const Pigment pig(p.color);
   // Rows clear of the root take the pigment's colour as it is (a lookup); rows near the root
