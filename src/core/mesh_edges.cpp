@@ -3,8 +3,12 @@
 #include <algorithm>
 #include <cstdint>
 #include <limits>
-#include <queue>
+#include <string>
 #include <unordered_map>
+#include <utility>
+
+#include "core/error.h"
+#include "core/graph.h"
 
 namespace anthesis::core {
 
@@ -73,35 +77,24 @@ std::vector<bool> boundary_vertices(const std::vector<Triangle>& triangles, size
 
 EdgePaths shortest_edge_paths(const std::vector<Triangle>& triangles, size_t n, const std::vector<int>& sources,
                               const std::function<double(int, int)>& length) {
-  std::vector<std::vector<int>> adj(n);
+  if (n > static_cast<size_t>(std::numeric_limits<int>::max()))
+    throw InputError("shortest_edge_paths vertex_count = " + std::to_string(n) + " is beyond the int range");
+  // Each triangle's edges k -> k + 1 in turn, both ways, the adjacency this function always had.
+  // Callers' outputs are compared byte for byte; what fixes `previous` among equal paths is the
+  // queue's (distance, index) order and the strict improvement that dijkstra() keeps.
+  std::vector<std::pair<int, int>> edges;
+  edges.reserve(triangles.size() * 3);
   for (const Triangle& t : triangles)
-    for (int k = 0; k < 3; ++k) {
-      adj[t[k]].push_back(t[(k + 1) % 3]);
-      adj[t[(k + 1) % 3]].push_back(t[k]);
-    }
-  EdgePaths r;
-  r.distance.assign(n, std::numeric_limits<double>::infinity());
-  r.previous.assign(n, -1);
-  using Item = std::pair<double, int>;
-  std::priority_queue<Item, std::vector<Item>, std::greater<>> q;
+    for (int k = 0; k < 3; ++k) edges.emplace_back(t[k], t[(k + 1) % 3]);
+  const CsrGraph graph = csr_graph(static_cast<int>(n), edges, Direction::undirected);
+  std::vector<int> inside;  // sources outside the mesh are skipped, as they always were
+  inside.reserve(sources.size());
   for (int s : sources)
-    if (s >= 0 && static_cast<size_t>(s) < n) {
-      r.distance[s] = 0.0;
-      q.emplace(0.0, s);
-    }
-  while (!q.empty()) {
-    const auto [d, v] = q.top();
-    q.pop();
-    if (d > r.distance[v]) continue;
-    for (int w : adj[v]) {
-      const double nd = d + length(v, w);
-      if (nd < r.distance[w]) {
-        r.distance[w] = nd;
-        r.previous[w] = v;
-        q.emplace(nd, w);
-      }
-    }
-  }
+    if (s >= 0 && static_cast<size_t>(s) < n) inside.push_back(s);
+  ShortestPaths p = dijkstra(graph, inside, length);
+  EdgePaths r;
+  r.distance = std::move(p.distance);
+  r.previous = std::move(p.previous);
   return r;
 }
 
