@@ -178,43 +178,37 @@ TEST(SynthCt, SessionGivesShaftPointsBeamCurvesAndHeadSeedsOnTheOrgans) {
   CtOptions o;
   o.noise = 0;
   const CtScan s = simulate_ct(p, o);
-  const auto j = nlohmann::json::parse(s.session_json);
-  EXPECT_EQ(j["units"], "mm");
-  EXPECT_EQ(j["stamens"].size(), static_cast<size_t>(p.count(OrganKind::Stamen)));
-  EXPECT_EQ(j["pistils"].size(), static_cast<size_t>(p.count(OrganKind::Pistil)));
-  EXPECT_GE(j["stem"]["control_points"].size(), 2u);
-  for (const auto& st : j["stamens"]) {
-    EXPECT_EQ(st["control_points"].size(), 4u);
-    EXPECT_EQ(st["head_seeds"].size(), 1u);
+  const flower::CtSession& j = s.session;
+  EXPECT_EQ(j.stamens.size(), static_cast<size_t>(p.count(OrganKind::Stamen)));
+  EXPECT_EQ(j.pistils.size(), static_cast<size_t>(p.count(OrganKind::Pistil)));
+  EXPECT_GE(j.stem.control_points.size(), 2u);
+  for (const auto& st : j.stamens) {
+    EXPECT_EQ(st.control_points.size(), 4u);
+    EXPECT_EQ(st.head_seeds.size(), 1u);
   }
   int petals = 0;
   for (int i = 0; i < static_cast<int>(p.organs.size()); ++i) petals += flower::is_sheet(p.organs[static_cast<size_t>(i)].kind) &&
                                                                           p.organs[static_cast<size_t>(i)].kind != OrganKind::Leaf;
-  EXPECT_EQ(static_cast<int>(j["petals"].size()), petals);
+  EXPECT_EQ(static_cast<int>(j.petals.size()), petals);
   // Every clicked point lies on its petal (within a tenth of a voxel) and on its section.
-  for (const auto& pe : j["petals"]) {
+  for (const auto& pe : j.petals) {
     int index = -1;
     for (int i = 0; i < static_cast<int>(p.organs.size()); ++i) {
-      if (p.organ_name(i) == pe["organ"].get<std::string>()) index = i;
+      if (p.organ_name(i) == pe.organ) index = i;
     }
-    ASSERT_GE(index, 0) << pe["organ"];
+    ASSERT_GE(index, 0) << pe.organ;
     core::TriangleMesh m = p.world_mesh(index);
     for (Vec3& v : m.positions) v *= 1000.0;
     const eval::SurfaceDistance dist(m);
-    EXPECT_EQ(pe["beam_curves"].size(), 3u) << pe["organ"];
-    for (const auto& c : pe["beam_curves"]) {
-      EXPECT_EQ(c["points"].size(), 6u);
-      for (const auto& q : c["points"]) {
-        const Vec3 x(q[0].get<double>(), q[1].get<double>(), q[2].get<double>());
+    EXPECT_EQ(pe.beam_curves.size(), 3u) << pe.organ;
+    for (const auto& c : pe.beam_curves) {
+      EXPECT_EQ(c.points.size(), 6u);
+      for (const Vec3& x : c.points) {
         EXPECT_LT(dist.distance(x), 0.02);
-        if (c["section"]["type"] == "ellipsoid") {
-          const auto& ce = c["section"]["center"];
-          const Vec3 centre(ce[0].get<double>(), ce[1].get<double>(), ce[2].get<double>());
-          EXPECT_NEAR((x - centre).norm(), c["section"]["radii"][0].get<double>(), 1e-6);
+        if (c.section.type == flower::CtSection::Type::Ellipsoid) {
+          EXPECT_NEAR((x - c.section.point).norm(), c.section.radii[0], 1e-6);
         } else {
-          const auto& pt = c["section"]["point"];
-          const auto& nm = c["section"]["normal"];
-          EXPECT_NEAR((x - Vec3(pt[0].get<double>(), pt[1].get<double>(), pt[2].get<double>())).dot(Vec3(nm[0].get<double>(), nm[1].get<double>(), nm[2].get<double>())), 0.0, 1e-6);
+          EXPECT_NEAR((x - c.section.point).dot(c.section.normal), 0.0, 1e-6);
         }
       }
     }

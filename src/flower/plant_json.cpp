@@ -181,27 +181,12 @@ std::string plant_to_json(const Plant& plant, bool pretty) {
   return root.dump(pretty ? 1 : -1);
 }
 
-Plant plant_from_json(const std::string& text, const std::string& what) {
-  json root;
-  try {
-    root = json::parse(text);
-  } catch (const json::parse_error& e) {
-    throw FormatError(what + ": not valid JSON (" + e.what() + ")");
-  }
-  Reader r{what};
-  if (!root.is_object()) r.fail("(root)", "is not an object");
-  const json& format = r.member(root, "format", "(root)");
-  if (format != "anthesis.plant") r.fail("format", "is not \"anthesis.plant\"");
-  const json& ver = r.member(root, "schema_version", "(root)");
-  if (!ver.is_number_integer() || ver.get<long long>() != kPlantSchemaVersion)
-    r.fail("schema_version", "= " + ver.dump() + " is not supported (this build reads version " +
-                                 std::to_string(kPlantSchemaVersion) + ")");
-  Plant plant;
-  if (root.contains("name")) {
-    if (!root["name"].is_string()) r.fail("name", "is not a string");
-    plant.name = root["name"].get<std::string>();
-  }
-  std::map<std::string, std::shared_ptr<const core::Image>> textures;
+namespace {
+
+using Textures = std::map<std::string, std::shared_ptr<const core::Image>>;
+
+Textures read_textures(const Reader& r, const json& root) {
+  Textures textures;
   if (root.contains("textures")) {
     const json& t = root["textures"];
     if (!t.is_object()) r.fail("textures", "is not an object");
@@ -215,90 +200,92 @@ Plant plant_from_json(const std::string& text, const std::string& what) {
       } catch (const FormatError& e) {
         r.fail(path + ".png_base64", std::string("is not valid: ") + e.what());
       }
-      textures[id] = std::make_shared<const core::Image>(core::decode_image(bytes, what + ": " + path));
+      textures[id] = std::make_shared<const core::Image>(core::decode_image(bytes, r.what + ": " + path));
     }
   }
-  const json& organs = r.member(root, "organs", "(root)");
-  if (!organs.is_array()) r.fail("organs", "is not an array");
-  for (size_t i = 0; i < organs.size(); ++i) {
-    const std::string p = "organs[" + std::to_string(i) + "]";
-    const json& jo = organs[i];
-    Organ o;
-    const json& kind = r.member(jo, "kind", p);
-    if (!kind.is_string()) r.fail(p + ".kind", "is not a string");
-    const auto k = organ_kind_from_name(kind.get<std::string>());
-    if (!k) r.fail(p + ".kind", "= \"" + kind.get<std::string>() + "\" is not an organ kind");
-    o.kind = *k;
-    const json& parent = r.member(jo, "parent", p);
-    if (!parent.is_number_integer()) r.fail(p + ".parent", "is not an integer");
-    const long long par = parent.get<long long>();
-    if (par < -1 || par >= static_cast<long long>(i))
-      r.fail(p + ".parent", "= " + std::to_string(par) + " is not -1 or an earlier organ");
-    o.parent = static_cast<int>(par);
-    if (jo.contains("transform")) {
-      const json& t = jo["transform"];
-      const std::string tp = p + ".transform";
-      if (t.contains("translation")) o.local.translation = r.fixed<3>(t["translation"], tp + ".translation");
-      if (t.contains("rotation")) {
-        const core::Vec4 q = r.fixed<4>(t["rotation"], tp + ".rotation");
-        if (q.norm() < 1e-9) r.fail(tp + ".rotation", "is a zero quaternion");
-        o.local.rotation = core::Quat(q[3], q[0], q[1], q[2]);
-        // Keep a unit quaternion bit for bit; normalise only what is not one.
-        if (std::abs(q.norm() - 1.0) > 1e-12) o.local.rotation.normalize();
-      }
-      if (t.contains("scale")) o.local.scale = r.fixed<3>(t["scale"], tp + ".scale");
-      if (o.local.scale.cwiseAbs().minCoeff() <= 0.0) r.fail(tp + ".scale", "has a zero component");
+  return textures;
+}
+
+Organ read_organ(const Reader& r, const json& jo, size_t i, const Textures& textures) {
+  const std::string p = "organs[" + std::to_string(i) + "]";
+  Organ o;
+  const json& kind = r.member(jo, "kind", p);
+  if (!kind.is_string()) r.fail(p + ".kind", "is not a string");
+  const auto k = organ_kind_from_name(kind.get<std::string>());
+  if (!k) r.fail(p + ".kind", "= \"" + kind.get<std::string>() + "\" is not an organ kind");
+  o.kind = *k;
+  const json& parent = r.member(jo, "parent", p);
+  if (!parent.is_number_integer()) r.fail(p + ".parent", "is not an integer");
+  const long long par = parent.get<long long>();
+  if (par < -1 || par >= static_cast<long long>(i))
+    r.fail(p + ".parent", "= " + std::to_string(par) + " is not -1 or an earlier organ");
+  o.parent = static_cast<int>(par);
+  if (jo.contains("transform")) {
+    const json& t = jo["transform"];
+    const std::string tp = p + ".transform";
+    if (t.contains("translation")) o.local.translation = r.fixed<3>(t["translation"], tp + ".translation");
+    if (t.contains("rotation")) {
+      const core::Vec4 q = r.fixed<4>(t["rotation"], tp + ".rotation");
+      if (q.norm() < 1e-9) r.fail(tp + ".rotation", "is a zero quaternion");
+      o.local.rotation = core::Quat(q[3], q[0], q[1], q[2]);
+      // Keep a unit quaternion bit for bit; normalise only what is not one.
+      if (std::abs(q.norm() - 1.0) > 1e-12) o.local.rotation.normalize();
     }
-    if (jo.contains("material")) {
-      const json& m = jo["material"];
-      const std::string mp = p + ".material";
-      if (m.contains("base_color")) o.material.base_color = r.fixed<4>(m["base_color"], mp + ".base_color");
-      if (m.contains("metallic")) o.material.metallic = r.number(m["metallic"], mp + ".metallic");
-      if (m.contains("roughness")) o.material.roughness = r.number(m["roughness"], mp + ".roughness");
-      if (m.contains("double_sided")) {
-        if (!m["double_sided"].is_boolean()) r.fail(mp + ".double_sided", "is not a boolean");
-        o.material.double_sided = m["double_sided"].get<bool>();
-      }
-      if (m.contains("texture")) {
-        if (!m["texture"].is_string()) r.fail(mp + ".texture", "is not a string");
-        auto it = textures.find(m["texture"].get<std::string>());
-        if (it == textures.end()) r.fail(mp + ".texture", "= \"" + m["texture"].get<std::string>() + "\" names no texture");
-        o.material.texture = it->second;
-      }
-    }
-    if (jo.contains("skeleton")) {
-      core::Polyline s;
-      s.points = r.flat_array<3, core::Vec3>(r.member(jo["skeleton"], "points", p + ".skeleton"), p + ".skeleton.points");
-      if (jo["skeleton"].contains("closed")) s.closed = jo["skeleton"]["closed"].is_boolean() && jo["skeleton"]["closed"].get<bool>();
-      o.skeleton = std::move(s);
-    }
-    if (jo.contains("attributes")) {
-      if (!jo["attributes"].is_object()) r.fail(p + ".attributes", "is not an object");
-      for (const auto& [key, v] : jo["attributes"].items())
-        o.attributes[key] = read_attribute(r, v, p + ".attributes." + key);
-    }
-    o.mesh = read_mesh(r, r.member(jo, "mesh", p), p + ".mesh");
-    if (jo.contains("morph_targets")) {
-      const json& mts = jo["morph_targets"];
-      if (!mts.is_array()) r.fail(p + ".morph_targets", "is not an array");
-      for (size_t t = 0; t < mts.size(); ++t) {
-        const std::string tp = p + ".morph_targets[" + std::to_string(t) + "]";
-        MorphTarget mt;
-        if (mts[t].contains("name") && mts[t]["name"].is_string()) mt.name = mts[t]["name"].get<std::string>();
-        mt.positions = r.flat_array<3, core::Vec3>(r.member(mts[t], "positions", tp), tp + ".positions");
-        if (mts[t].contains("normals")) mt.normals = r.flat_array<3, core::Vec3>(mts[t]["normals"], tp + ".normals");
-        if (mt.positions.size() != o.mesh.positions.size()) r.fail(tp + ".positions", "does not have one offset a vertex");
-        if (!mt.normals.empty() && mt.normals.size() != o.mesh.positions.size()) r.fail(tp + ".normals", "does not have one offset a vertex");
-        o.morph_targets.push_back(std::move(mt));
-      }
-      if (jo.contains("morph_weights")) {
-        const json& w = jo["morph_weights"];
-        if (!w.is_array() || w.size() != o.morph_targets.size()) r.fail(p + ".morph_weights", "is not one number a morph target");
-        for (size_t t = 0; t < w.size(); ++t) o.morph_weights.push_back(r.number(w[t], p + ".morph_weights[" + std::to_string(t) + "]"));
-      }
-    }
-    plant.organs.push_back(std::move(o));
+    if (t.contains("scale")) o.local.scale = r.fixed<3>(t["scale"], tp + ".scale");
+    if (o.local.scale.cwiseAbs().minCoeff() <= 0.0) r.fail(tp + ".scale", "has a zero component");
   }
+  if (jo.contains("material")) {
+    const json& m = jo["material"];
+    const std::string mp = p + ".material";
+    if (m.contains("base_color")) o.material.base_color = r.fixed<4>(m["base_color"], mp + ".base_color");
+    if (m.contains("metallic")) o.material.metallic = r.number(m["metallic"], mp + ".metallic");
+    if (m.contains("roughness")) o.material.roughness = r.number(m["roughness"], mp + ".roughness");
+    if (m.contains("double_sided")) {
+      if (!m["double_sided"].is_boolean()) r.fail(mp + ".double_sided", "is not a boolean");
+      o.material.double_sided = m["double_sided"].get<bool>();
+    }
+    if (m.contains("texture")) {
+      if (!m["texture"].is_string()) r.fail(mp + ".texture", "is not a string");
+      auto it = textures.find(m["texture"].get<std::string>());
+      if (it == textures.end()) r.fail(mp + ".texture", "= \"" + m["texture"].get<std::string>() + "\" names no texture");
+      o.material.texture = it->second;
+    }
+  }
+  if (jo.contains("skeleton")) {
+    core::Polyline s;
+    s.points = r.flat_array<3, core::Vec3>(r.member(jo["skeleton"], "points", p + ".skeleton"), p + ".skeleton.points");
+    if (jo["skeleton"].contains("closed")) s.closed = jo["skeleton"]["closed"].is_boolean() && jo["skeleton"]["closed"].get<bool>();
+    o.skeleton = std::move(s);
+  }
+  if (jo.contains("attributes")) {
+    if (!jo["attributes"].is_object()) r.fail(p + ".attributes", "is not an object");
+    for (const auto& [key, v] : jo["attributes"].items())
+      o.attributes[key] = read_attribute(r, v, p + ".attributes." + key);
+  }
+  o.mesh = read_mesh(r, r.member(jo, "mesh", p), p + ".mesh");
+  if (jo.contains("morph_targets")) {
+    const json& mts = jo["morph_targets"];
+    if (!mts.is_array()) r.fail(p + ".morph_targets", "is not an array");
+    for (size_t t = 0; t < mts.size(); ++t) {
+      const std::string tp = p + ".morph_targets[" + std::to_string(t) + "]";
+      MorphTarget mt;
+      if (mts[t].contains("name") && mts[t]["name"].is_string()) mt.name = mts[t]["name"].get<std::string>();
+      mt.positions = r.flat_array<3, core::Vec3>(r.member(mts[t], "positions", tp), tp + ".positions");
+      if (mts[t].contains("normals")) mt.normals = r.flat_array<3, core::Vec3>(mts[t]["normals"], tp + ".normals");
+      if (mt.positions.size() != o.mesh.positions.size()) r.fail(tp + ".positions", "does not have one offset a vertex");
+      if (!mt.normals.empty() && mt.normals.size() != o.mesh.positions.size()) r.fail(tp + ".normals", "does not have one offset a vertex");
+      o.morph_targets.push_back(std::move(mt));
+    }
+    if (jo.contains("morph_weights")) {
+      const json& w = jo["morph_weights"];
+      if (!w.is_array() || w.size() != o.morph_targets.size()) r.fail(p + ".morph_weights", "is not one number a morph target");
+      for (size_t t = 0; t < w.size(); ++t) o.morph_weights.push_back(r.number(w[t], p + ".morph_weights[" + std::to_string(t) + "]"));
+    }
+  }
+  return o;
+}
+
+void read_inflorescence(const Reader& r, const json& root, Plant& plant) {
   if (root.contains("inflorescence")) {
     const json& inf = root["inflorescence"];
     if (!inf.is_object()) r.fail("inflorescence", "is not an object");
@@ -323,6 +310,9 @@ Plant plant_from_json(const std::string& text, const std::string& what) {
       }
     }
   }
+}
+
+void read_animations(const Reader& r, const json& root, Plant& plant) {
   if (root.contains("animations")) {
     const json& as = root["animations"];
     if (!as.is_array()) r.fail("animations", "is not an array");
@@ -356,6 +346,36 @@ Plant plant_from_json(const std::string& text, const std::string& what) {
       plant.animations.push_back(std::move(a));
     }
   }
+}
+
+}  // namespace
+
+Plant plant_from_json(const std::string& text, const std::string& what) {
+  json root;
+  try {
+    root = json::parse(text);
+  } catch (const json::parse_error& e) {
+    throw FormatError(what + ": not valid JSON (" + e.what() + ")");
+  }
+  Reader r{what};
+  if (!root.is_object()) r.fail("(root)", "is not an object");
+  const json& format = r.member(root, "format", "(root)");
+  if (format != "anthesis.plant") r.fail("format", "is not \"anthesis.plant\"");
+  const json& ver = r.member(root, "schema_version", "(root)");
+  if (!ver.is_number_integer() || ver.get<long long>() != kPlantSchemaVersion)
+    r.fail("schema_version", "= " + ver.dump() + " is not supported (this build reads version " +
+                                 std::to_string(kPlantSchemaVersion) + ")");
+  Plant plant;
+  if (root.contains("name")) {
+    if (!root["name"].is_string()) r.fail("name", "is not a string");
+    plant.name = root["name"].get<std::string>();
+  }
+  const Textures textures = read_textures(r, root);
+  const json& organs = r.member(root, "organs", "(root)");
+  if (!organs.is_array()) r.fail("organs", "is not an array");
+  for (size_t i = 0; i < organs.size(); ++i) plant.organs.push_back(read_organ(r, organs[i], i, textures));
+  read_inflorescence(r, root, plant);
+  read_animations(r, root, plant);
   try {
     plant.check();
   } catch (const InputError& e) {

@@ -1,19 +1,15 @@
 // Pressing petals into contact: in a real flower the petals of a bud or a double flower touch,
 // and a CT scan then shows no air between them (paper 000 Sec. 1 and Fig. 15: the hard case).
-#include <algorithm>
-#include <cmath>
+#include <vector>
 
 #include "core/error.h"
-#include "core/kd_tree.h"
+#include "core/point_cloud.h"
 #include "synth/ct.h"
 
 namespace anthesis::synth {
 namespace {
 
 using core::Vec3;
-
-using Cloud = core::PointCloudAdaptor;
-using KdTree = core::PointKdTree;
 
 bool pressable(flower::OrganKind k) {
   return k == flower::OrganKind::Petal || k == flower::OrganKind::Sepal || k == flower::OrganKind::Bract;
@@ -26,7 +22,7 @@ int press_into_contact(flower::Plant& plant, double reach_mm, double thickness_m
     throw InputError("contact: reach must be >= 0 and thickness and scale positive");
   }
   // Every pressable vertex in mm, with its organ.
-  Cloud cloud;
+  std::vector<Vec3> pts;
   std::vector<int> organ_of;
   std::vector<int> vertex_of;
   std::vector<core::Mat4> world(plant.organs.size(), core::Mat4::Identity());
@@ -35,34 +31,30 @@ int press_into_contact(flower::Plant& plant, double reach_mm, double thickness_m
     world[static_cast<size_t>(i)] = plant.world_matrix(i);
     const auto& m = plant.organs[static_cast<size_t>(i)].mesh;
     for (int v = 0; v < m.vertex_count(); ++v) {
-      cloud.pts.push_back((world[static_cast<size_t>(i)] * m.positions[static_cast<size_t>(v)].homogeneous()).head<3>() * mm_per_unit);
+      pts.push_back((world[static_cast<size_t>(i)] * m.positions[static_cast<size_t>(v)].homogeneous()).head<3>() * mm_per_unit);
       organ_of.push_back(i);
       vertex_of.push_back(v);
     }
   }
-  if (cloud.pts.empty() || reach_mm == 0) return 0;
-  KdTree tree(3, cloud, nanoflann::KDTreeSingleIndexAdaptorParams(16));
-  tree.buildIndex();
+  if (pts.empty() || reach_mm == 0) return 0;
+  const core::KdTree tree(pts);
 
   // Each vertex moves half the gap beyond the thickness towards its nearest neighbour on another
   // organ, so both sheets meet in the middle; the move fades out between reach and 1.5 reach so
   // the pressed region has no step at its rim.
-  constexpr size_t kNeighbours = 24;
-  std::vector<Vec3> moved = cloud.pts;
+  constexpr int kNeighbours = 24;
+  std::vector<Vec3> moved = pts;
   int count = 0;
-  for (size_t n = 0; n < cloud.pts.size(); ++n) {
-    unsigned idx[kNeighbours];
-    double dist2[kNeighbours];
-    const size_t found = tree.knnSearch(cloud.pts[n].data(), kNeighbours, idx, dist2);
-    for (size_t h = 0; h < found; ++h) {
-      if (organ_of[idx[h]] == organ_of[n]) continue;
-      const double d = std::sqrt(dist2[h]);
+  for (size_t n = 0; n < pts.size(); ++n) {
+    for (const core::Neighbor& h : tree.knn(pts[n], kNeighbours)) {
+      if (organ_of[static_cast<size_t>(h.index)] == organ_of[n]) continue;
+      const double d = h.distance;
       const double w = core::smoothstep(1.5 * reach_mm, reach_mm, d);
       // Pressed tissue gives a little: the faces end up a tenth of the thickness into each other,
       // so no voxel centre between them escapes both slabs.
       const double target = 0.9 * thickness_mm;
       if (w > 0 && d > target) {
-        moved[n] += (cloud.pts[idx[h]] - cloud.pts[n]) / d * (0.5 * (d - target) * w);
+        moved[n] += (pts[static_cast<size_t>(h.index)] - pts[n]) / d * (0.5 * (d - target) * w);
         ++count;
       }
       break;
@@ -73,7 +65,7 @@ int press_into_contact(flower::Plant& plant, double reach_mm, double thickness_m
   for (size_t i = 0; i < world.size(); ++i) {
     if (pressable(plant.organs[i].kind)) inverse[i] = world[i].inverse();
   }
-  for (size_t n = 0; n < cloud.pts.size(); ++n) {
+  for (size_t n = 0; n < pts.size(); ++n) {
     const auto i = static_cast<size_t>(organ_of[n]);
     plant.organs[i].mesh.positions[static_cast<size_t>(vertex_of[n])] = (inverse[i] * (moved[n] / mm_per_unit).homogeneous()).head<3>();
   }

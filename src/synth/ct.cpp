@@ -1,18 +1,14 @@
-// Simulated CT: organs become distance fields (OpenVDB), distances become partial-volume
+// Simulated CT: organs become distance fields (volume::LevelSet), distances become partial-volume
 // occupancy and attenuation, the volume is blurred by the point-spread function and gets
 // detector noise. The ground truth (labels, volumes, the user session) comes from the same
 // geometry.
 #include "synth/ct.h"
 
 #include <algorithm>
-#include <cmath>
+#include <array>
 #include <atomic>
-#include <mutex>
+#include <cmath>
 
-#include <nlohmann/json.hpp>
-#include <openvdb/openvdb.h>
-#include <openvdb/tools/MeshToVolume.h>
-#include <openvdb/tree/LeafManager.h>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
@@ -22,6 +18,7 @@
 #include "core/random.h"
 #include "synth/photo.h"
 #include "volume/filters.h"
+#include "volume/level_set.h"
 
 namespace anthesis::synth {
 namespace {
@@ -30,27 +27,6 @@ using core::Vec3;
 using flower::OrganKind;
 
 constexpr double kMmPerMetre = 1000.0;
-
-void check_range(double v, double lo, double hi, const char* name) { core::require_range(std::string("ct.") + name, v, lo, hi); }
-
-void check(const CtOptions& o) {
-  check_range(o.voxel, 0.01, 10.0, "voxel");
-  check_range(o.margin, 0.0, 100.0, "margin");
-  check_range(o.max_dim, 8, 4096, "max_dim");
-  for (auto [v, n] : {std::pair{o.petal_center, "petal_center"}, {o.petal_surface, "petal_surface"}, {o.stem, "stem"},
-                      {o.receptacle, "receptacle"}, {o.pistil, "pistil"}, {o.stamen, "stamen"}, {o.other, "other"},
-                      {o.air, "air"}}) {
-    check_range(v, 0.0, 1.0, n);
-  }
-  check_range(o.petal_thickness, 0.01, 20.0, "petal_thickness");
-  check_range(o.leaf_thickness, 0.01, 20.0, "leaf_thickness");
-  check_range(o.psf_sigma, 0.0, 10.0, "psf_sigma");
-  check_range(o.noise, 0.0, 1.0, "noise");
-  check_range(o.full_scale, 1, 65535, "full_scale");
-  check_range(o.contact_reach, 0.0, 50.0, "contact_reach");
-  check_range(o.beam_curves, 1, 8, "beam_curves");
-  check_range(o.beam_points, 2, 64, "beam_points");
-}
 
 double attenuation_of(OrganKind k, const CtOptions& o) {
   switch (k) {
@@ -73,15 +49,6 @@ std::vector<core::TriangleMesh> world_meshes_mm(const flower::Plant& p) {
     m.normals.clear();
   }
   return out;
-}
-
-void to_vdb(const core::TriangleMesh& m, std::vector<openvdb::Vec3s>& pts, std::vector<openvdb::Vec3I>& tris) {
-  pts.clear();
-  tris.clear();
-  for (const Vec3& p : m.positions) pts.emplace_back(static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z()));
-  for (const core::Triangle& t : m.triangles) {
-    tris.emplace_back(static_cast<uint32_t>(t[0]), static_cast<uint32_t>(t[1]), static_cast<uint32_t>(t[2]));
-  }
 }
 
 // The true volume of a closed organ made of several overlapping closed parts (a pistil's style,
@@ -168,8 +135,6 @@ struct Accumulator {
 };
 
 // --- session: what a careful user of the CT method would click ----------------------------
-
-nlohmann::json point_json(const Vec3& p) { return {p.x(), p.y(), p.z()}; }
 
 std::vector<Vec3> skeleton_mm(const flower::Plant& p, int i) {
   std::vector<Vec3> pts;
@@ -259,12 +224,16 @@ std::vector<Vec3> beam_points(std::vector<Vec3> pts, const Vec3& centre, const V
   return out;
 }
 
-std::string make_session(const flower::Plant& p, const std::vector<core::TriangleMesh>& meshes, const volume::Grid& g,
-                         const CtOptions& o) {
-  nlohmann::json s;
-  s["format"] = "anthesis-ct-session";
-  s["units"] = "mm";
-  s["voxel_mm"] = o.voxel;
+flower::CtSession make_session(const flower::Plant& p, const std::vector<core::TriangleMesh>& meshes, const volume::Grid& g,
+                               const CtOptions& o) {
+  flower::CtSession s;
+  s.voxel_mm = o.voxel;
+  // Sec. 4: the user picks a threshold that covers the whole flower with little air; halfway
+  // from the air's level to a sheet's faces, the faintest tissue, does that here.
+  s.threshold = (o.air + 0.5 * (o.petal_surface - o.air)) * o.full_scale;
+  // Sec. 4.3 "Additional treatment": Table 1's w^dist (20 or 100, read as voxels of d^r); the
+  // smaller, for flowers without a rose's crowded receptacle.
+  s.w_dist_mm = 20 * o.voxel;
   // The receptacle's frame (paper 000 Fig. 4b): b1 along the receptacle axis, at its top.
   Vec3 b1, top;
   receptacle_top(p, top, b1);
@@ -277,11 +246,7 @@ std::string make_session(const flower::Plant& p, const std::vector<core::Triangl
     }
   }
   const Vec3 b2 = b1.unitOrthogonal(), b3 = b1.cross(b2);
-  s["frame"] = {{"receptacle_top", point_json(top)}, {"b1", point_json(b1)}, {"b2", point_json(b2)}, {"b3", point_json(b3)}};
-  s["stem"] = nlohmann::json::object();
-  s["pistils"] = nlohmann::json::array();
-  s["stamens"] = nlohmann::json::array();
-  s["petals"] = nlohmann::json::array();
+  s.frame = {top, b1, b2, b3};
   std::vector<Vec3> stem_points;
   for (int i = 0; i < static_cast<int>(p.organs.size()); ++i) {
     const auto& organ = p.organs[static_cast<size_t>(i)];
@@ -300,13 +265,13 @@ std::string make_session(const flower::Plant& p, const std::vector<core::Triangl
         continue;
       }
       if (clicks.size() < 2) continue;
-      clicks = resample(clicks, 4);
-      nlohmann::json e{{"organ", name}, {"control_points", nlohmann::json::array()}, {"head_seeds", nlohmann::json::array()}};
-      for (const Vec3& q : clicks) e["control_points"].push_back(point_json(q));
+      flower::CtShaft e;
+      e.organ = name;
+      e.control_points = resample(clicks, 4);
       // The head (anther, stigma) sits at the axis's far end; seeds go at its centre, as the
       // paper's user clicks inside the head on a cross section.
-      e["head_seeds"].push_back(point_json(axis.back()));
-      s[organ.kind == OrganKind::Pistil ? "pistils" : "stamens"].push_back(e);
+      e.head_seeds.push_back(axis.back());
+      (organ.kind == OrganKind::Pistil ? s.pistils : s.stamens).push_back(std::move(e));
     } else if (flower::is_sheet(organ.kind) && scanned(organ.kind, o.head_only)) {
       // Beam curves: on ellipsoidal (spherical) sections about the receptacle top for petals
       // that spread out, on planar sections across b1 for upright ones (a tulip's).
@@ -320,28 +285,31 @@ std::string make_session(const flower::Plant& p, const std::vector<core::Triangl
       double radial = 0;
       for (const Vec3& v : mesh.positions) radial = std::max(radial, ((v - top) - (v - top).dot(b1) * b1).norm());
       const bool upright = hmax - hmin > radial;
-      nlohmann::json e{{"organ", name}, {"kind", std::string(flower::organ_kind_name(organ.kind))},
-                       {"beam_curves", nlohmann::json::array()}};
+      flower::CtSheet e;
+      e.organ = name;
+      e.kind = organ.kind;
       for (int c = 0; c < o.beam_curves; ++c) {
         const double u = o.beam_curves == 1 ? 0.5 : 0.3 + 0.5 * c / (o.beam_curves - 1);
-        nlohmann::json curve;
+        flower::CtBeamCurve curve;
         std::vector<Vec3> hits;
         if (upright) {
           const double h = hmin + u * (hmax - hmin);
           hits = crossings(mesh, [&](const Vec3& v) { return (v - top).dot(b1) - h; });
-          curve["section"] = {{"type", "plane"}, {"point", point_json(top + h * b1)}, {"normal", point_json(b1)}};
+          curve.section.type = flower::CtSection::Type::Plane;
+          curve.section.point = top + h * b1;
+          curve.section.normal = b1;
         } else {
           const double r = rmin + u * (rmax - rmin);
           hits = crossings(mesh, [&](const Vec3& v) { return (v - top).norm() - r; });
-          curve["section"] = {{"type", "ellipsoid"}, {"center", point_json(top)}, {"radii", {r, r, r}}};
+          curve.section.type = flower::CtSection::Type::Ellipsoid;
+          curve.section.point = top;
+          curve.section.radii = Vec3(r, r, r);
         }
-        const std::vector<Vec3> pts = beam_points(hits, top, b1, o.beam_points);
-        if (pts.empty()) continue;
-        curve["points"] = nlohmann::json::array();
-        for (const Vec3& q : pts) curve["points"].push_back(point_json(q));
-        e["beam_curves"].push_back(curve);
+        curve.points = beam_points(hits, top, b1, o.beam_points);
+        if (curve.points.empty()) continue;
+        e.beam_curves.push_back(std::move(curve));
       }
-      if (!e["beam_curves"].empty()) s["petals"].push_back(e);
+      if (!e.beam_curves.empty()) s.petals.push_back(std::move(e));
     }
   }
   // The stem and receptacle are one shaft in the paper (Sec. 4.1): its control points run up
@@ -355,26 +323,46 @@ std::string make_session(const flower::Plant& p, const std::vector<core::Triangl
     stem_points.push_back(top);
   }
   if (stem_points.size() >= 2) stem_points = resample(stem_points, 5);
-  s["stem"]["control_points"] = nlohmann::json::array();
-  for (const Vec3& q : stem_points) s["stem"]["control_points"].push_back(point_json(q));
-  return s.dump(1);
+  s.stem.control_points = stem_points;
+  return s;
 }
 
 }  // namespace
 
-CtScan simulate_ct(const flower::Plant& input, const CtOptions& o) {
-  check(o);
-  input.check();
-  if (input.organs.size() > 65535) {
-    throw InputError("ct: " + std::to_string(input.organs.size()) + " organs; the uint16 label volume holds 65535");
-  }
-  CtScan scan;
-  scan.truth = input;
-  if (o.contact) scan.pressed_vertices = press_into_contact(scan.truth, o.contact_reach, o.petal_thickness);
-  const flower::Plant& plant = scan.truth;
-  const std::vector<core::TriangleMesh> meshes = world_meshes_mm(plant);
+const core::OptionTable<CtOptions>& ct_option_table() {
+  using O = CtOptions;
+  static const core::OptionTable<O> table = {
+      {"voxel", &O::voxel, 0.01, 10.0, "mm", "Voxel pitch (CT paper Table 1: 0.14-0.27)"},
+      {"head_only", &O::head_only, 0, 0, "", "Scan the flower head only, not stems and leaves"},
+      {"margin", &O::margin, 0.0, 100.0, "mm", "Air around the scanned organs"},
+      {"max_dim", &O::max_dim, 8, 4096, "voxels", "Largest grid along any axis"},
+      {"petal_center", &O::petal_center, 0.0, 1.0, "", "Attenuation at a sheet's mid-surface"},
+      {"petal_surface", &O::petal_surface, 0.0, 1.0, "", "Attenuation at a sheet's faces"},
+      {"stem", &O::stem, 0.0, 1.0, "", "Attenuation of stems"},
+      {"receptacle", &O::receptacle, 0.0, 1.0, "", "Attenuation of receptacles"},
+      {"pistil", &O::pistil, 0.0, 1.0, "", "Attenuation of pistils"},
+      {"stamen", &O::stamen, 0.0, 1.0, "", "Attenuation of stamens"},
+      {"other", &O::other, 0.0, 1.0, "", "Attenuation of other organs"},
+      {"air", &O::air, 0.0, 1.0, "", "The background's level, fraction of full scale"},
+      {"petal_thickness", &O::petal_thickness, 0.01, 20.0, "mm", "Thickness of petals, sepals and bracts"},
+      {"leaf_thickness", &O::leaf_thickness, 0.01, 20.0, "mm", "Thickness of leaves"},
+      {"psf_sigma", &O::psf_sigma, 0.0, 10.0, "voxels", "Point-spread blur"},
+      {"noise", &O::noise, 0.0, 1.0, "", "Detector noise, fraction of full scale"},
+      {"full_scale", &O::full_scale, 1, 65535, "", "Output value of attenuation 1"},
+      {"contact", &O::contact, 0, 0, "", "Press neighbouring petals into contact (no air between them)"},
+      {"contact_reach", &O::contact_reach, 0.0, 50.0, "mm", "Petals closer than this are pressed together"},
+      {"beam_curves", &O::beam_curves, 1, 8, "", "Beam curves a petal in the session"},
+      {"beam_points", &O::beam_points, 2, 64, "", "Clicked points a beam curve"},
+      {"seed", &O::seed, 0, 0, "", "Noise seed"},
+  };
+  return table;
+}
 
-  // The scanned region: the organs of the head (or all), plus a margin of air.
+namespace {
+
+/// The scanned region: the organs of the head (or all), plus a margin of air, on a grid of the
+/// voxel pitch. Throws InputError for a grid over max_dim along an axis.
+volume::Grid scan_grid(const flower::Plant& plant, const std::vector<core::TriangleMesh>& meshes, const CtOptions& o) {
   core::Bounds region;
   bool any = false;
   for (size_t i = 0; i < meshes.size(); ++i) {
@@ -401,103 +389,98 @@ CtScan simulate_ct(const flower::Plant& input, const CtOptions& o) {
   }
   g.spacing = Vec3::Constant(o.voxel);
   g.origin = region.min;
+  return g;
+}
 
-  Accumulator acc{volume::Volume<float>(g, 0.0f), volume::Volume<float>(g, 0.0f), volume::Volume<uint16_t>(g, 0)};
-  static std::once_flag init;
-  std::call_once(init, [] { openvdb::initialize(); });
-  auto xform = openvdb::math::Transform::createLinearTransform(o.voxel);
-  xform->postTranslate(openvdb::Vec3d(g.origin.x(), g.origin.y(), g.origin.z()));
+/// Level sets on the scan's grid: voxel (i, j, k) of the field is voxel (i, j, k) of the volume.
+/// Organs outside the scanned region are rasterised too (and clipped), so the field is not
+/// bounded by the grid's size.
+volume::LevelSetOptions field_options(const volume::Grid& g, double half_band) {
+  return {.voxel = g.spacing.x(), .origin = g.origin, .half_band = half_band, .max_voxels_across = 1 << 24};
+}
 
-  std::vector<openvdb::Vec3s> pts;
-  std::vector<openvdb::Vec3I> tris;
-  for (size_t i = 0; i < meshes.size(); ++i) {
-    const auto& organ = plant.organs[i];
-    const core::TriangleMesh& mesh = meshes[i];
-    OrganTruth truth;
-    truth.label = static_cast<int>(i) + 1;
-    truth.name = plant.organ_name(static_cast<int>(i));
-    truth.kind = organ.kind;
-    if (mesh.empty()) {
-      scan.organs.push_back(truth);
-      continue;
+/// A sheet is a slab of its thickness about the mid-surface, brightest at the middle: its
+/// unsigned distance, as partial-volume occupancy and attenuation. Returns the slab's volume.
+double scan_sheet(const core::TriangleMesh& mesh, const core::TriangleMesh& welded, const std::vector<std::vector<int>>& loops,
+                  double t, const volume::Grid& g, const CtOptions& o, uint16_t label, Accumulator& acc, std::atomic<int64_t>& filled) {
+  // The slab is every point within t/2 of the sheet (Steiner's formula): area x t, plus the
+  // half-round rim along the boundary, pi/8 t^2 a unit of boundary length.
+  double rim = 0;
+  for (const auto& loop : loops) {
+    for (size_t n = 0; n < loop.size(); ++n) {
+      rim += (welded.positions[static_cast<size_t>(loop[n])] - welded.positions[static_cast<size_t>(loop[(n + 1) % loop.size()])]).norm();
     }
-    to_vdb(mesh, pts, tris);
-    std::atomic<int64_t> filled{0};
-    const auto label = static_cast<uint16_t>(truth.label);
-    const float pitch = static_cast<float>(o.voxel);
-    // An organ whose mesh is open cannot be filled (a foreign file's petal modelled as a plane,
-    // a stalk as an uncapped tube): it is scanned as a sheet of the petal thickness.
-    core::TriangleMesh welded = mesh;  // UV seams are not edges: for boundaries and volumes
-    welded.weld_exact();
-    const std::vector<std::vector<int>> loops = core::boundary_loops(welded);
-    const bool sheet = flower::is_sheet(organ.kind) || !loops.empty();
-    if (sheet) {
-      // A sheet is a slab of its thickness about the mid-surface, brightest at the middle.
-      const double t = thickness_of(organ.kind, o);
-      truth.thickness_mm = t;
-      // The slab is every point within t/2 of the sheet (Steiner's formula): area x t, plus the
-      // half-round rim along the boundary, pi/8 t^2 a unit of boundary length.
-      double rim = 0;
-      for (const auto& loop : loops) {
-        for (size_t n = 0; n < loop.size(); ++n) {
-          rim += (welded.positions[static_cast<size_t>(loop[n])] - welded.positions[static_cast<size_t>(loop[(n + 1) % loop.size()])]).norm();
-        }
-      }
-      truth.volume_mm3 = mesh.area() * t + core::kPi / 8 * rim * t * t;
-      const float half = static_cast<float>(0.5 * t);
-      const float band = static_cast<float>((0.5 * t + 1.5 * o.voxel) / o.voxel);
-      auto udf = openvdb::tools::meshToUnsignedDistanceField<openvdb::FloatGrid>(*xform, pts, tris, {}, band);
-      const float centre = static_cast<float>(o.petal_center), surface = static_cast<float>(o.petal_surface);
-      openvdb::tree::LeafManager<const openvdb::FloatTree> leaves(udf->tree());
-      leaves.foreach([&](const openvdb::FloatTree::LeafNodeType& leaf, size_t) {
-        for (auto it = leaf.cbeginValueOn(); it; ++it) {
-          const openvdb::Coord c = it.getCoord();
-          if (!g.contains(c.x(), c.y(), c.z())) continue;
-          const float d = *it;
-          const float occ = std::clamp(0.5f - (d - half) / pitch, 0.0f, 1.0f);
-          if (occ <= 0) continue;
-          const float r = d / half;
-          const float a = occ * (surface + (centre - surface) * std::max(0.0f, 1.0f - r * r));
-          acc.add(acc.att.index(c.x(), c.y(), c.z()), a, occ, label, filled);
-        }
-      });
-    } else {
-      // A closed organ: the signed distance, negative inside; interior tiles hold -background.
-      truth.volume_mm3 = union_volume(welded, 0.25 * o.voxel);
-      auto sdf = openvdb::tools::meshToLevelSet<openvdb::FloatGrid>(*xform, pts, tris, 3.0f);
-      const float a_kind = static_cast<float>(attenuation_of(organ.kind, o));
-      const core::Bounds b = mesh.bounds();
-      const Vec3 lo = g.index_of(b.min), hi = g.index_of(b.max);
-      int64_t i0[3], i1[3];
-      for (int a = 0; a < 3; ++a) {
-        i0[a] = std::clamp<int64_t>(static_cast<int64_t>(std::floor(lo[a])) - 2, 0, g.dims[static_cast<size_t>(a)] - 1);
-        i1[a] = std::clamp<int64_t>(static_cast<int64_t>(std::ceil(hi[a])) + 2, 0, g.dims[static_cast<size_t>(a)] - 1);
-      }
-      tbb::parallel_for(tbb::blocked_range<int64_t>(i0[2], i1[2] + 1), [&](const tbb::blocked_range<int64_t>& r) {
-        auto acc_vdb = sdf->getConstAccessor();
-        for (int64_t k = r.begin(); k != r.end(); ++k)
-          for (int64_t j = i0[1]; j <= i1[1]; ++j)
-            for (int64_t ii = i0[0]; ii <= i1[0]; ++ii) {
-              const float sd = acc_vdb.getValue(openvdb::Coord(static_cast<int>(ii), static_cast<int>(j), static_cast<int>(k)));
-              const float occ = std::clamp(0.5f - sd / pitch, 0.0f, 1.0f);
-              if (occ <= 0) continue;
-              acc.add(acc.att.index(ii, j, k), occ * a_kind, occ, label, filled);
-            }
-      });
-    }
-    truth.filled = filled.load();
-    scan.organs.push_back(truth);
   }
-  for (uint16_t l : acc.labels.data) {
-    if (l) ++scan.organs[static_cast<size_t>(l - 1)].voxels;
-  }
+  const float pitch = static_cast<float>(o.voxel);
+  const float half = static_cast<float>(0.5 * t);
+  const float band = static_cast<float>((0.5 * t + 1.5 * o.voxel) / o.voxel);
+  const volume::LevelSet udf = volume::LevelSet::unsigned_distance(mesh, field_options(g, band), "ct");
+  const float centre = static_cast<float>(o.petal_center), surface = static_cast<float>(o.petal_surface);
+  udf.for_each_in_band([&](int i, int j, int k, float d) {
+    if (!g.contains(i, j, k)) return;
+    const float occ = std::clamp(0.5f - (d - half) / pitch, 0.0f, 1.0f);
+    if (occ <= 0) return;
+    const float r = d / half;
+    const float a = occ * (surface + (centre - surface) * std::max(0.0f, 1.0f - r * r));
+    acc.add(acc.att.index(i, j, k), a, occ, label, filled);
+  });
+  return mesh.area() * t + core::kPi / 8 * rim * t * t;
+}
 
-  // Air, the point-spread blur and the detector's noise.
-  volume::Volume<float>& att = acc.att;
+/// A closed organ: the signed distance, negative inside (interior tiles hold -background), as
+/// partial-volume occupancy of the organ kind's attenuation.
+void scan_closed(const core::TriangleMesh& mesh, const volume::Grid& g, const CtOptions& o, float attenuation, uint16_t label,
+                 Accumulator& acc, std::atomic<int64_t>& filled) {
+  const float pitch = static_cast<float>(o.voxel);
+  const volume::LevelSet sdf = volume::LevelSet::signed_distance(mesh, field_options(g, 3.0), "ct");
+  const core::Bounds b = mesh.bounds();
+  const Vec3 lo = g.index_of(b.min), hi = g.index_of(b.max);
+  std::array<int64_t, 3> i0{}, i1{};
+  for (int a = 0; a < 3; ++a) {
+    i0[static_cast<size_t>(a)] = std::clamp<int64_t>(static_cast<int64_t>(std::floor(lo[a])) - 2, 0, g.dims[static_cast<size_t>(a)] - 1);
+    i1[static_cast<size_t>(a)] = std::clamp<int64_t>(static_cast<int64_t>(std::ceil(hi[a])) + 2, 0, g.dims[static_cast<size_t>(a)] - 1);
+  }
+  sdf.for_each_in_box(i0, i1, [&](int64_t i, int64_t j, int64_t k, float sd) {
+    const float occ = std::clamp(0.5f - sd / pitch, 0.0f, 1.0f);
+    if (occ <= 0) return;
+    acc.add(acc.att.index(i, j, k), occ * attenuation, occ, label, filled);
+  });
+}
+
+/// One organ into the accumulators, with its truth.
+OrganTruth scan_organ(const flower::Plant& plant, size_t i, const core::TriangleMesh& mesh, const volume::Grid& g, const CtOptions& o,
+                      Accumulator& acc) {
+  const auto& organ = plant.organs[i];
+  OrganTruth truth;
+  truth.label = static_cast<int>(i) + 1;
+  truth.name = plant.organ_name(static_cast<int>(i));
+  truth.kind = organ.kind;
+  if (mesh.empty()) return truth;
+  std::atomic<int64_t> filled{0};
+  const auto label = static_cast<uint16_t>(truth.label);
+  // An organ whose mesh is open cannot be filled (a foreign file's petal modelled as a plane,
+  // a stalk as an uncapped tube): it is scanned as a sheet of the petal thickness.
+  core::TriangleMesh welded = mesh;  // UV seams are not edges: for boundaries and volumes
+  welded.weld_exact();
+  const std::vector<std::vector<int>> loops = core::boundary_loops(welded);
+  if (flower::is_sheet(organ.kind) || !loops.empty()) {
+    truth.thickness_mm = thickness_of(organ.kind, o);
+    truth.volume_mm3 = scan_sheet(mesh, welded, loops, truth.thickness_mm, g, o, label, acc, filled);
+  } else {
+    truth.volume_mm3 = union_volume(welded, 0.25 * o.voxel);
+    scan_closed(mesh, g, o, static_cast<float>(attenuation_of(organ.kind, o)), label, acc, filled);
+  }
+  truth.filled = filled.load();
+  return truth;
+}
+
+/// Air, the point-spread blur and the detector's noise: the attenuation as detector counts.
+volume::Volume<uint16_t> expose(volume::Volume<float>& att, const CtOptions& o) {
+  const volume::Grid& g = att.grid;
   const float air = static_cast<float>(o.air);
   for (float& a : att.data) a = std::max(a, air);
   if (o.psf_sigma > 0) att = volume::gaussian_smooth(att, {o.psf_sigma * o.voxel, 3.0});
-  scan.ct = volume::Volume<uint16_t>::uninitialized(g);
+  volume::Volume<uint16_t> ct = volume::Volume<uint16_t>::uninitialized(g);
   const core::Random rng(o.seed);
   tbb::parallel_for(tbb::blocked_range<int64_t>(0, g.dims[2]), [&](const tbb::blocked_range<int64_t>& r) {
     for (int64_t k = r.begin(); k != r.end(); ++k) {
@@ -505,12 +488,42 @@ CtScan simulate_ct(const flower::Plant& input, const CtOptions& o) {
       const size_t begin = static_cast<size_t>(att.index(0, 0, k)), end = begin + static_cast<size_t>(g.dims[0] * g.dims[1]);
       for (size_t n = begin; n < end; ++n) {
         const double v = (att.data[n] + (o.noise > 0 ? o.noise * slice.normal() : 0.0)) * o.full_scale;
-        scan.ct.data[n] = static_cast<uint16_t>(std::clamp(std::lround(v), 0L, 65535L));
+        ct.data[n] = static_cast<uint16_t>(std::clamp(std::lround(v), 0L, 65535L));
       }
     }
   });
+  return ct;
+}
+
+}  // namespace
+
+CtScan simulate_ct(const flower::Plant& input, const CtOptions& o) {
+  core::check_options(o, ct_option_table(), "ct.");
+  input.check();
+  if (input.organs.size() > 65535) {
+    throw InputError("ct: " + std::to_string(input.organs.size()) + " organs; the uint16 label volume holds 65535");
+  }
+  const core::Progress progress(o.progress);
+  CtScan scan;
+  scan.truth = input;
+  if (o.contact) scan.pressed_vertices = press_into_contact(scan.truth, o.contact_reach, o.petal_thickness);
+  const flower::Plant& plant = scan.truth;
+  const std::vector<core::TriangleMesh> meshes = world_meshes_mm(plant);
+  const volume::Grid g = scan_grid(plant, meshes, o);
+  progress.report(0.05);
+
+  Accumulator acc{volume::Volume<float>(g, 0.0f), volume::Volume<float>(g, 0.0f), volume::Volume<uint16_t>(g, 0)};
+  for (size_t i = 0; i < meshes.size(); ++i) {
+    scan.organs.push_back(scan_organ(plant, i, meshes[i], g, o, acc));
+    progress.report(0.05 + 0.75 * static_cast<double>(i + 1) / static_cast<double>(meshes.size()));
+  }
+  for (uint16_t l : acc.labels.data) {
+    if (l) ++scan.organs[static_cast<size_t>(l - 1)].voxels;
+  }
+  scan.ct = expose(acc.att, o);
   scan.labels = std::move(acc.labels);
-  scan.session_json = make_session(plant, meshes, g, o);
+  scan.session = make_session(plant, meshes, g, o);
+  progress.report(1.0);
   return scan;
 }
 

@@ -7,11 +7,15 @@
 #include <string>
 #include <vector>
 
+#include "core/options.h"
+#include "core/progress.h"
 #include "flower/plant.h"
+#include "flower/session.h"
 #include "volume/volume.h"
 
 namespace anthesis::synth {
 
+/// Ranges are in ct_option_table().
 struct CtOptions {
   double voxel = 0.2;           ///< voxel pitch, mm (paper 000 Table 1: 0.14-0.27 mm)
   bool head_only = true;        ///< scan the flower head (organs other than stems and leaves), as the paper's samples
@@ -37,7 +41,11 @@ struct CtOptions {
   int beam_curves = 3;          ///< beam curves a petal in the session, 3-5 as the paper's users gave
   int beam_points = 6;          ///< clicked points a beam curve
   uint64_t seed = 1;            ///< noise
+  core::ProgressFn progress = {};  ///< told the fraction done; returning false cancels (core::Cancelled)
 };
+
+/// Every number and flag of CtOptions with its range, unit and help.
+const core::OptionTable<CtOptions>& ct_option_table();
 
 /// One organ's ground truth in the label volume.
 struct OrganTruth {
@@ -57,7 +65,8 @@ struct CtScan {
   volume::Volume<uint16_t> labels;
   std::vector<OrganTruth> organs;
   flower::Plant truth;              ///< the plant that was scanned (pressed into contact when asked)
-  std::string session_json;         ///< the user input of paper 000's method, in mm
+  /// The user input of paper 000's method, in mm; its `volume` is left for the writer to name.
+  flower::CtSession session;
   int pressed_vertices = 0;         ///< petal vertices moved by the contact option
 };
 

@@ -59,6 +59,132 @@ core::Image clutter(int w, int h, uint64_t seed) {
   return out;
 }
 
+// Layers. Petal a is in front of petal b where it hides more of b than b hides of a; petals
+// that are in front of each other in turn (an imbricate whorl, a rose's spiral) form a cycle
+// and share a layer (strongly connected components, Tarjan). A layer is then the longest
+// chain of petals in front of it: 0 for petals nothing hides. `hidden_by[n]`: pixels of petal
+// n hidden, by organ; `slot`: organ -> index in `petals`.
+void assign_layers(std::vector<PetalTruth>& petals, const std::vector<std::map<int, int>>& hidden_by, const std::map<int, size_t>& slot) {
+  const size_t n_petals = petals.size();
+  std::vector<std::vector<size_t>> front(n_petals);  // front[b]: petals in front of b
+  for (size_t b = 0; b < n_petals; ++b) {
+    for (const auto& [organ, count] : hidden_by[b]) {
+      const auto it = slot.find(organ);
+      if (it == slot.end() || it->second == b) continue;
+      const size_t a = it->second;
+      const auto back = hidden_by[a].find(petals[b].organ);
+      const int reverse = back == hidden_by[a].end() ? 0 : back->second;
+      if (count >= reverse) front[b].push_back(a);
+    }
+  }
+  std::vector<int> component(n_petals, -1), low(n_petals, 0), order(n_petals, -1);
+  std::vector<size_t> stack;
+  std::vector<bool> on_stack(n_petals, false);
+  int counter = 0, components = 0;
+  std::function<void(size_t)> visit = [&](size_t v) {
+    order[v] = low[v] = counter++;
+    stack.push_back(v);
+    on_stack[v] = true;
+    for (size_t w : front[v]) {
+      if (order[w] < 0) {
+        visit(w);
+        low[v] = std::min(low[v], low[w]);
+      } else if (on_stack[w]) {
+        low[v] = std::min(low[v], order[w]);
+      }
+    }
+    if (low[v] == order[v]) {
+      while (true) {
+        const size_t w = stack.back();
+        stack.pop_back();
+        on_stack[w] = false;
+        component[w] = components;
+        if (w == v) break;
+      }
+      ++components;
+    }
+  };
+  for (size_t v = 0; v < n_petals; ++v) {
+    if (order[v] < 0) visit(v);
+  }
+  // Tarjan finishes a component after every component it reaches, so the petals in front of a
+  // component always carry lower numbers: layers follow in increasing component number.
+  std::vector<int> layer_of(static_cast<size_t>(components), 0);
+  for (int c = 0; c < components; ++c) {
+    for (size_t v = 0; v < n_petals; ++v) {
+      if (component[v] != c) continue;
+      for (size_t w : front[v]) {
+        if (component[w] != c) layer_of[static_cast<size_t>(c)] = std::max(layer_of[static_cast<size_t>(c)], layer_of[static_cast<size_t>(component[w])] + 1);
+      }
+    }
+  }
+  for (size_t v = 0; v < n_petals; ++v) petals[v].layer = layer_of[static_cast<size_t>(component[v])];
+}
+
+// What a careful user of paper 001's method gives for this photo.
+flower::PhotoSession make_session(const Photo& p, const flower::Plant& plant, const Vec3& axis) {
+  flower::PhotoSession s;
+  s.image = "photo.png";
+  s.width = p.image.width;
+  s.height = p.image.height;
+  // Sec. 3, Fig. 3a: the user clicks the flower centre o, where the receptacle's top shows (a
+  // click cannot fall outside the photo).
+  s.centre = Vec2(std::clamp(p.centre_pixel.x(), 0.0, static_cast<double>(s.width)),
+                  std::clamp(p.centre_pixel.y(), 0.0, static_cast<double>(s.height)));
+  // GrabCut's box (Sec. 3): about the head's pixels, stems and leaves left out, with a margin
+  // of background all round as GrabCut needs.
+  int x0 = s.width, y0 = s.height, x1 = -1, y1 = -1;
+  for (int y = 0; y < s.height; ++y)
+    for (int x = 0; x < s.width; ++x) {
+      const int o = p.organ[static_cast<size_t>(y) * s.width + x];
+      if (o < 0) continue;
+      const OrganKind k = plant.organs[static_cast<size_t>(o)].kind;
+      if (k == OrganKind::Stem || k == OrganKind::Leaf) continue;
+      x0 = std::min(x0, x);
+      y0 = std::min(y0, y);
+      x1 = std::max(x1, x);
+      y1 = std::max(y1, y);
+    }
+  if (x1 >= 0) {
+    const double margin = std::max(2.0, 0.03 * std::max(s.width, s.height));
+    flower::PixelRect r;
+    r.min = Vec2(std::max(0.0, x0 - margin), std::max(0.0, y0 - margin));
+    r.max = Vec2(std::min(static_cast<double>(s.width), x1 + 1 + margin), std::min(static_cast<double>(s.height), y1 + 1 + margin));
+    s.rectangle = r;
+  }
+  // Sec. 5, Fig. 9f: with petals in several layers the user groups them by scribbles, top layer
+  // first. Each visible petal gets one stroke of five points on its visible pixels, from near
+  // the centre outwards (the pixels at 20% to 80% of their distances from the centre).
+  int top_layer = 0;
+  for (const PetalTruth& t : p.petals) top_layer = std::max(top_layer, t.layer);
+  if (top_layer > 0) {
+    for (int layer = 0; layer <= top_layer; ++layer) {
+      std::vector<flower::PhotoStroke> strokes;
+      for (const PetalTruth& t : p.petals) {
+        if (t.layer != layer || t.visible_pixels == 0) continue;
+        std::vector<std::pair<double, Vec2>> px;
+        for (int y = 0; y < s.height; ++y)
+          for (int x = 0; x < s.width; ++x) {
+            if (p.organ[static_cast<size_t>(y) * s.width + x] != t.organ) continue;
+            const Vec2 c(x + 0.5, y + 0.5);
+            px.emplace_back((c - s.centre).norm(), c);
+          }
+        std::sort(px.begin(), px.end(), [](const auto& a, const auto& b) {
+          return a.first != b.first ? a.first < b.first : (a.second.y() != b.second.y() ? a.second.y() < b.second.y() : a.second.x() < b.second.x());
+        });
+        flower::PhotoStroke st;
+        for (double q : {0.2, 0.35, 0.5, 0.65, 0.8}) st.push_back(px[static_cast<size_t>(std::lround(q * static_cast<double>(px.size() - 1)))].second);
+        strokes.push_back(std::move(st));
+      }
+      if (!strokes.empty()) s.layers.push_back(std::move(strokes));
+    }
+  }
+  // Sec. 4.1: the cone's ellipse leaves the axis's tilt two ways; a user who sees the flower
+  // from behind says so.
+  s.flip_tilt = axis.dot(p.camera.forward) > 0;
+  return s;
+}
+
 }  // namespace
 
 void receptacle_top(const flower::Plant& plant, Vec3& top, Vec3& axis) {
@@ -93,15 +219,29 @@ void receptacle_top(const flower::Plant& plant, Vec3& top, Vec3& axis) {
   }
 }
 
+const core::OptionTable<PhotoOptions>& photo_option_table() {
+  using O = PhotoOptions;
+  static const core::OptionTable<O> table = {
+      {"width", &O::width, 16, 8192, "pixels", "Image width"},
+      {"height", &O::height, 16, 8192, "pixels", "Image height"},
+      {"azimuth", &O::azimuth, -3600, 3600, "degrees", "Camera azimuth about the up axis"},
+      {"elevation", &O::elevation, -90, 90, "degrees", "Camera elevation above the horizon; 90 is a top view"},
+      {"orthographic", &O::orthographic, 0, 0, "", "Parallel projection, paper 001's assumption"},
+      {"fov", &O::fov, 1, 120, "degrees", "Perspective field of view"},
+      {"clutter", &O::clutter, 0, 0, "", "A cluttered background instead of a plain one"},
+      {"antialias", &O::antialias, 1, 8, "", "Rays a pixel along each axis"},
+      {"seed", &O::seed, 0, 0, "", "Sampling and clutter seed"},
+  };
+  return table;
+}
+
 Photo simulate_photo(const flower::Plant& plant, const PhotoOptions& o) {
+  core::check_options(o, photo_option_table(), "photo.");
   render::RenderOptions r;
   r.width = o.width;
   r.height = o.height;
   r.azimuth = o.azimuth;
   r.elevation = o.elevation;
-  if (!(o.elevation >= -90 && o.elevation <= 90)) {
-    throw InputError("photo.elevation = " + std::to_string(o.elevation) + " is outside [-90, 90]");
-  }
   r.projection = o.orthographic ? render::Projection::Orthographic : render::Projection::Perspective;
   r.fov = o.fov;
   r.frame_flowers = true;
@@ -162,64 +302,8 @@ Photo simulate_photo(const flower::Plant& plant, const PhotoOptions& o) {
     std::sort(by.begin(), by.end(), [](const auto& a, const auto& b) { return a.second != b.second ? a.second > b.second : a.first < b.first; });
     for (const auto& [organ, count] : by) t.occluded_by.push_back(organ);
   }
-  // Layers. Petal a is in front of petal b where it hides more of b than b hides of a; petals
-  // that are in front of each other in turn (an imbricate whorl, a rose's spiral) form a cycle
-  // and share a layer (strongly connected components, Tarjan). A layer is then the longest
-  // chain of petals in front of it: 0 for petals nothing hides.
-  const size_t n_petals = p.petals.size();
-  std::vector<std::vector<size_t>> front(n_petals);  // front[b]: petals in front of b
-  for (size_t b = 0; b < n_petals; ++b) {
-    for (const auto& [organ, count] : hidden_by[b]) {
-      const auto it = slot.find(organ);
-      if (it == slot.end() || it->second == b) continue;
-      const size_t a = it->second;
-      const auto back = hidden_by[a].find(p.petals[b].organ);
-      const int reverse = back == hidden_by[a].end() ? 0 : back->second;
-      if (count >= reverse) front[b].push_back(a);
-    }
-  }
-  std::vector<int> component(n_petals, -1), low(n_petals, 0), order(n_petals, -1);
-  std::vector<size_t> stack;
-  std::vector<bool> on_stack(n_petals, false);
-  int counter = 0, components = 0;
-  std::function<void(size_t)> visit = [&](size_t v) {
-    order[v] = low[v] = counter++;
-    stack.push_back(v);
-    on_stack[v] = true;
-    for (size_t w : front[v]) {
-      if (order[w] < 0) {
-        visit(w);
-        low[v] = std::min(low[v], low[w]);
-      } else if (on_stack[w]) {
-        low[v] = std::min(low[v], order[w]);
-      }
-    }
-    if (low[v] == order[v]) {
-      while (true) {
-        const size_t w = stack.back();
-        stack.pop_back();
-        on_stack[w] = false;
-        component[w] = components;
-        if (w == v) break;
-      }
-      ++components;
-    }
-  };
-  for (size_t v = 0; v < n_petals; ++v) {
-    if (order[v] < 0) visit(v);
-  }
-  // Tarjan finishes a component after every component it reaches, so the petals in front of a
-  // component always carry lower numbers: layers follow in increasing component number.
-  std::vector<int> layer_of(static_cast<size_t>(components), 0);
-  for (int c = 0; c < components; ++c) {
-    for (size_t v = 0; v < n_petals; ++v) {
-      if (component[v] != c) continue;
-      for (size_t w : front[v]) {
-        if (component[w] != c) layer_of[static_cast<size_t>(c)] = std::max(layer_of[static_cast<size_t>(c)], layer_of[static_cast<size_t>(component[w])] + 1);
-      }
-    }
-  }
-  for (size_t v = 0; v < n_petals; ++v) p.petals[v].layer = layer_of[static_cast<size_t>(component[v])];
+  assign_layers(p.petals, hidden_by, slot);
+  p.session = make_session(p, plant, axis);
   return p;
 }
 

@@ -1,16 +1,19 @@
 #pragma once
 /// A simulated photo of a flower with its ground truth (paper 001's input): the RGB image, a
-/// mask a petal, which petals hide which and how much of each shows, the camera, and the pixel
-/// of the flower's centre.
+/// mask a petal, which petals hide which and how much of each shows, the camera, the pixel of
+/// the flower's centre, and the session a careful user of the photo method would give.
 #include <string>
 #include <vector>
 
 #include "core/image.h"
+#include "core/options.h"
 #include "flower/plant.h"
+#include "flower/session.h"
 #include "render/render.h"
 
 namespace anthesis::synth {
 
+/// Ranges are in photo_option_table().
 struct PhotoOptions {
   int width = 800;             ///< pixels
   int height = 800;
@@ -23,6 +26,9 @@ struct PhotoOptions {
   int antialias = 2;           ///< rays a pixel along each axis
   uint64_t seed = 1;           ///< sampling and clutter
 };
+
+/// Every number and flag of PhotoOptions with its range, unit and help.
+const core::OptionTable<PhotoOptions>& photo_option_table();
 
 /// One petal (or sepal) in the photo.
 struct PetalTruth {
@@ -43,6 +49,10 @@ struct Photo {
   core::Vec2 centre_pixel;           ///< where the receptacle's top projects
   core::Vec3 centre_point;           ///< the receptacle's top, plant units
   std::vector<std::string> organ_names;  ///< every organ's name, by index
+  /// What a careful user gives paper 001's method: the centre click (the truth's), a GrabCut
+  /// box about the head, a scribble a petal in its layer when petals hide petals, the tilt. Its
+  /// image is "photo.png".
+  flower::PhotoSession session;
   /// A binary mask (white where the petal is seen), for `PetalTruth` number `n`.
   core::Image mask(size_t n) const;
   /// The truth as JSON (camera, centre, petals).

@@ -14,7 +14,7 @@
 #include "core/check.h"
 #include "core/error.h"
 #include "core/random.h"
-#include "render/raycast.h"
+#include "core/raycast.h"
 
 namespace anthesis::synth {
 namespace {
@@ -26,7 +26,6 @@ using flower::OrganKind;
 
 constexpr double kMm = 1000.0;
 
-void check_range(double v, double lo, double hi, const char* name) { core::require_range(std::string("scan.") + name, v, lo, hi); }
 
 bool is_part(OrganKind k) { return k != OrganKind::Stem && k != OrganKind::Receptacle; }
 
@@ -41,7 +40,7 @@ struct Hit {
 // not captured (a triangulation shadow), which is what leaves holes in concave places. Null
 // for none.
 template <typename O, typename D>
-std::vector<Hit> cast_grid(const render::RayCaster& caster, int na, int nb, O&& origin_of, D&& dir_of, double grazing,
+std::vector<Hit> cast_grid(const core::RayCaster& caster, int na, int nb, O&& origin_of, D&& dir_of, double grazing,
                            double noise, core::Random rng, const Vec3* projector = nullptr) {
   std::vector<std::vector<Hit>> rows(static_cast<size_t>(nb));
   tbb::parallel_for(0, nb, [&](int b) {
@@ -49,7 +48,7 @@ std::vector<Hit> cast_grid(const render::RayCaster& caster, int na, int nb, O&& 
     for (int a = 0; a < na; ++a) {
       const Vec3 o = origin_of(a, b);
       const Vec3 d = dir_of(a, b);
-      const render::RayHit h = caster.intersect(o, d);
+      const core::RayHit h = caster.intersect(o, d);
       if (!h.hit) continue;
       Vec3 n = h.normal;
       if (n.dot(d) > 0) n = -n;  // a scanner sees the side facing it
@@ -98,16 +97,129 @@ Vec3 apply(const Mat4& m, const Vec3& p) { return (m * p.homogeneous()).head<3>(
 
 }  // namespace
 
+const core::OptionTable<ScanOptions>& scan_option_table() {
+  using O = ScanOptions;
+  static const core::OptionTable<O> table = {
+      {"spacing", &O::spacing, 0.01, 100, "mm", "Sample spacing on the surface"},
+      {"noise", &O::noise, 0, 100, "mm", "Range noise"},
+      {"views", &O::views, 1, 64, "", "Reference views on a ring (plus one from above)"},
+      {"elevation", &O::elevation, -89, 89, "degrees", "The ring's elevation above the horizon"},
+      {"grazing", &O::grazing, 0, 0.99, "", "Hits turned further from the ray than this cosine are lost"},
+      {"baseline", &O::baseline, 0, 2, "", "Projector-to-camera offset, fraction of the scanner's distance"},
+      {"bend", &O::bend, 0, 2, "", "Droop of a cut part's tip, fraction of its length"},
+      {"max_angle", &O::max_angle, 0, 180, "degrees", "Initial placement: rotation bound"},
+      {"max_offset", &O::max_offset, 0, 1000, "mm", "Initial placement: offset bound of the part's centre"},
+      {"seed", &O::seed, 0, 0, "", "Noise and placement seed"},
+  };
+  return table;
+}
+
+namespace {
+
+// The reference scan: perspective views on a ring and one from above, each at twice the
+// plant's radius (the scanner's working range is what its field of view needs), rays spaced
+// so neighbouring samples lie `spacing` apart at the plant's centre.
+void reference_scan(const std::vector<core::TriangleMesh>& meshes, const core::Bounds& all, const ScanOptions& o, const core::Random& rng,
+                    PlantScan& scan) {
+  const core::RayCaster caster(meshes);
+  const Vec3 centre = all.center();
+  const double radius = std::max(0.5 * all.diagonal(), 1.0);
+  const double dist = 2.5 * radius;
+  const double half = std::asin(radius / dist);
+  const int n = std::clamp(static_cast<int>(std::ceil(2 * std::tan(half) * dist / o.spacing)), 8, 4000);
+  std::vector<Vec3> eyes;
+  for (int v = 0; v < o.views; ++v) {
+    const double az = 2 * core::kPi * v / o.views, el = core::deg_to_rad(o.elevation);
+    eyes.push_back(centre + dist * Vec3(std::cos(el) * std::sin(az), std::sin(el), std::cos(el) * std::cos(az)));
+  }
+  eyes.push_back(centre + dist * Vec3(0.01, 1, 0).normalized());
+  std::vector<Hit> hits;
+  for (size_t v = 0; v < eyes.size(); ++v) {
+    const Vec3 fwd = (centre - eyes[v]).normalized();
+    const Vec3 right = (std::abs(fwd.y()) > 0.999 ? fwd.cross(Vec3::UnitX()) : fwd.cross(Vec3::UnitY())).normalized(), up = right.cross(fwd);
+    const Vec3 projector = eyes[v] + o.baseline * dist * right;
+    const double step = 2 * std::tan(half) / n;
+    auto view_hits = cast_grid(
+        caster, n, n, [&](int, int) { return eyes[v]; },
+        [&](int a, int b) { return Vec3((fwd + right * ((a + 0.5) * step - std::tan(half)) + up * (std::tan(half) - (b + 0.5) * step)).normalized()); },
+        o.grazing, o.noise, rng.fork(1000 + v), &projector);
+    hits.insert(hits.end(), view_hits.begin(), view_hits.end());
+  }
+  // Registered views overlap: keep one point a cell of the sample spacing.
+  std::unordered_set<uint64_t> cells;
+  for (const Hit& h : hits) {
+    const Vec3 q = (h.p - all.min) / o.spacing;
+    const auto key = (static_cast<uint64_t>(std::max(0.0, q.x())) & 0x1FFFFF) | ((static_cast<uint64_t>(std::max(0.0, q.y())) & 0x1FFFFF) << 21) |
+                     ((static_cast<uint64_t>(std::max(0.0, q.z())) & 0x1FFFFF) << 42);
+    if (!cells.insert(key).second) continue;
+    scan.reference.positions.push_back(h.p);
+    scan.reference.normals.push_back(h.n);
+    scan.reference_organ.push_back(h.mesh);
+  }
+}
+
+/// Part `i` cut off, bent by its own weight, scanned from one side and placed casually.
+PartScan scan_part(const flower::Plant& plant, const std::vector<core::TriangleMesh>& meshes, int i, int cut_order, const ScanOptions& o,
+                   const core::Random& rng) {
+  PartScan part;
+  part.organ = i;
+  part.name = plant.organ_name(i);
+  part.cut_order = cut_order;
+  part.in_place = meshes[static_cast<size_t>(i)];
+  // Where it was cut: the organ's own origin, where it attaches to its parent.
+  const Vec3 base = apply(plant.world_matrix(i), Vec3::Zero()) * kMm;
+  part.pose = table_frame(part.in_place, base, part.length_mm);
+  const Mat4 to_table = part.pose.inverse();
+  // The bend: with its support gone the part droops along -z of the table frame, smoothly
+  // from its base to its tip (a cantilever's quadratic profile).
+  part.deformed = part.in_place;
+  double x0 = 1e300;
+  for (Vec3& v : part.deformed.positions) {
+    v = apply(to_table, v);
+    x0 = std::min(x0, v.x());
+  }
+  for (Vec3& v : part.deformed.positions) {
+    const double s = (v.x() - x0) / std::max(part.length_mm, 1e-9);
+    v.z() -= o.bend * part.length_mm * s * s;
+  }
+  // One-sided scan from above the table (+z), orthographic rays `spacing` apart.
+  {
+    std::vector<core::TriangleMesh> one{part.deformed};
+    const core::RayCaster caster(one);
+    const core::Bounds b = part.deformed.bounds();
+    const int na = std::clamp(static_cast<int>(std::ceil(b.extent().x() / o.spacing)) + 1, 1, 20000);
+    const int nb = std::clamp(static_cast<int>(std::ceil(b.extent().y() / o.spacing)) + 1, 1, 20000);
+    const double top = b.max.z() + 10.0;
+    const auto hits = cast_grid(
+        caster, na, nb, [&](int a, int bb) { return Vec3(b.min.x() + a * o.spacing, b.min.y() + bb * o.spacing, top); },
+        [&](int, int) { return Vec3(0, 0, -1); }, o.grazing, o.noise, rng.fork(5000 + static_cast<uint64_t>(i)));
+    for (const Hit& h : hits) {
+      part.points.positions.push_back(h.p);
+      part.points.normals.push_back(h.n);
+    }
+  }
+  // A casual placement: the true pose turned about the part's centre by a random axis and an
+  // angle up to max_angle, and moved up to max_offset.
+  core::Random r = rng.fork(9000 + static_cast<uint64_t>(i));
+  part.angle_deg = r.uniform(0.3, 1.0) * o.max_angle;
+  const Vec3 axis = r.unit_vector();
+  const Vec3 move = r.unit_vector() * r.uniform(0.3, 1.0) * o.max_offset;
+  part.offset_mm = move.norm();
+  Mat4 turn = Mat4::Identity();
+  turn.block<3, 3>(0, 0) = Eigen::AngleAxisd(core::deg_to_rad(part.angle_deg), axis).toRotationMatrix();
+  const Vec3 c = part.pose.block<3, 1>(0, 3);
+  Mat4 about = Mat4::Identity();
+  about.block<3, 1>(0, 3) = c + move;
+  Mat4 back = Mat4::Identity();
+  back.block<3, 1>(0, 3) = -c;
+  part.initial = about * turn * back * part.pose;
+  return part;
+}
+
+}  // namespace
+
 PlantScan simulate_scan(const flower::Plant& plant, const ScanOptions& o) {
-  check_range(o.spacing, 0.01, 100, "spacing");
-  check_range(o.noise, 0, 100, "noise");
-  check_range(o.views, 1, 64, "views");
-  check_range(o.elevation, -89, 89, "elevation");
-  check_range(o.grazing, 0, 0.99, "grazing");
-  check_range(o.baseline, 0, 2, "baseline");
-  check_range(o.bend, 0, 2, "bend");
-  check_range(o.max_angle, 0, 180, "max_angle");
-  check_range(o.max_offset, 0, 1000, "max_offset");
+  core::check_options(o, scan_option_table(), "scan.");
 
   plant.check();
   std::vector<core::TriangleMesh> meshes = plant.world_meshes();
@@ -121,46 +233,7 @@ PlantScan simulate_scan(const flower::Plant& plant, const ScanOptions& o) {
   const core::Random rng(o.seed);
   PlantScan scan;
 
-  // The reference scan: perspective views on a ring and one from above, each at twice the
-  // plant's radius (the scanner's working range is what its field of view needs), rays spaced
-  // so neighbouring samples lie `spacing` apart at the plant's centre.
-  {
-    const render::RayCaster caster(meshes);
-    const Vec3 centre = all.center();
-    const double radius = std::max(0.5 * all.diagonal(), 1.0);
-    const double dist = 2.5 * radius;
-    const double half = std::asin(radius / dist);
-    const int n = std::clamp(static_cast<int>(std::ceil(2 * std::tan(half) * dist / o.spacing)), 8, 4000);
-    std::vector<Vec3> eyes;
-    for (int v = 0; v < o.views; ++v) {
-      const double az = 2 * core::kPi * v / o.views, el = core::deg_to_rad(o.elevation);
-      eyes.push_back(centre + dist * Vec3(std::cos(el) * std::sin(az), std::sin(el), std::cos(el) * std::cos(az)));
-    }
-    eyes.push_back(centre + dist * Vec3(0.01, 1, 0).normalized());
-    std::vector<Hit> hits;
-    for (size_t v = 0; v < eyes.size(); ++v) {
-      const Vec3 fwd = (centre - eyes[v]).normalized();
-      const Vec3 right = (std::abs(fwd.y()) > 0.999 ? fwd.cross(Vec3::UnitX()) : fwd.cross(Vec3::UnitY())).normalized(), up = right.cross(fwd);
-      const Vec3 projector = eyes[v] + o.baseline * dist * right;
-      const double step = 2 * std::tan(half) / n;
-      auto view_hits = cast_grid(
-          caster, n, n, [&](int, int) { return eyes[v]; },
-          [&](int a, int b) { return Vec3((fwd + right * ((a + 0.5) * step - std::tan(half)) + up * (std::tan(half) - (b + 0.5) * step)).normalized()); },
-          o.grazing, o.noise, rng.fork(1000 + v), &projector);
-      hits.insert(hits.end(), view_hits.begin(), view_hits.end());
-    }
-    // Registered views overlap: keep one point a cell of the sample spacing.
-    std::unordered_set<uint64_t> cells;
-    for (const Hit& h : hits) {
-      const Vec3 q = (h.p - all.min) / o.spacing;
-      const auto key = (static_cast<uint64_t>(std::max(0.0, q.x())) & 0x1FFFFF) | ((static_cast<uint64_t>(std::max(0.0, q.y())) & 0x1FFFFF) << 21) |
-                       ((static_cast<uint64_t>(std::max(0.0, q.z())) & 0x1FFFFF) << 42);
-      if (!cells.insert(key).second) continue;
-      scan.reference.positions.push_back(h.p);
-      scan.reference.normals.push_back(h.n);
-      scan.reference_organ.push_back(h.mesh);
-    }
-  }
+  reference_scan(meshes, all, o, rng, scan);
 
   // Parts, cut from the outside in: the part the reference scan saw best (points per area)
   // goes first, as a person cuts what is in reach.
@@ -174,62 +247,29 @@ PlantScan simulate_scan(const flower::Plant& plant, const ScanOptions& o) {
   auto exposure = [&](int i) { return seen[static_cast<size_t>(i)] / std::max(1e-9, meshes[static_cast<size_t>(i)].area()); };
   std::stable_sort(by_exposure.begin(), by_exposure.end(), [&](int a, int b) { return exposure(a) > exposure(b); });
 
-  for (int i : part_organs) {
-    PartScan part;
-    part.organ = i;
-    part.name = plant.organ_name(i);
-    part.cut_order = static_cast<int>(std::find(by_exposure.begin(), by_exposure.end(), i) - by_exposure.begin());
-    part.in_place = meshes[static_cast<size_t>(i)];
-    // Where it was cut: the organ's own origin, where it attaches to its parent.
-    const Vec3 base = apply(plant.world_matrix(i), Vec3::Zero()) * kMm;
-    part.pose = table_frame(part.in_place, base, part.length_mm);
-    const Mat4 to_table = part.pose.inverse();
-    // The bend: with its support gone the part droops along -z of the table frame, smoothly
-    // from its base to its tip (a cantilever's quadratic profile).
-    part.deformed = part.in_place;
-    double x0 = 1e300;
-    for (Vec3& v : part.deformed.positions) {
-      v = apply(to_table, v);
-      x0 = std::min(x0, v.x());
-    }
-    for (Vec3& v : part.deformed.positions) {
-      const double s = (v.x() - x0) / std::max(part.length_mm, 1e-9);
-      v.z() -= o.bend * part.length_mm * s * s;
-    }
-    // One-sided scan from above the table (+z), orthographic rays `spacing` apart.
-    {
-      std::vector<core::TriangleMesh> one{part.deformed};
-      const render::RayCaster caster(one);
-      const core::Bounds b = part.deformed.bounds();
-      const int na = std::clamp(static_cast<int>(std::ceil(b.extent().x() / o.spacing)) + 1, 1, 20000);
-      const int nb = std::clamp(static_cast<int>(std::ceil(b.extent().y() / o.spacing)) + 1, 1, 20000);
-      const double top = b.max.z() + 10.0;
-      const auto hits = cast_grid(
-          caster, na, nb, [&](int a, int bb) { return Vec3(b.min.x() + a * o.spacing, b.min.y() + bb * o.spacing, top); },
-          [&](int, int) { return Vec3(0, 0, -1); }, o.grazing, o.noise, rng.fork(5000 + static_cast<uint64_t>(i)));
-      for (const Hit& h : hits) {
-        part.points.positions.push_back(h.p);
-        part.points.normals.push_back(h.n);
-      }
-    }
-    // A casual placement: the true pose turned about the part's centre by a random axis and an
-    // angle up to max_angle, and moved up to max_offset.
-    core::Random r = rng.fork(9000 + static_cast<uint64_t>(i));
-    part.angle_deg = r.uniform(0.3, 1.0) * o.max_angle;
-    const Vec3 axis = r.unit_vector();
-    const Vec3 move = r.unit_vector() * r.uniform(0.3, 1.0) * o.max_offset;
-    part.offset_mm = move.norm();
-    Mat4 turn = Mat4::Identity();
-    turn.block<3, 3>(0, 0) = Eigen::AngleAxisd(core::deg_to_rad(part.angle_deg), axis).toRotationMatrix();
-    const Vec3 c = part.pose.block<3, 1>(0, 3);
-    Mat4 about = Mat4::Identity();
-    about.block<3, 1>(0, 3) = c + move;
-    Mat4 back = Mat4::Identity();
-    back.block<3, 1>(0, 3) = -c;
-    part.initial = about * turn * back * part.pose;
-    scan.parts.push_back(std::move(part));
-  }
+  for (int i : part_organs)
+    scan.parts.push_back(scan_part(plant, meshes, i, static_cast<int>(std::find(by_exposure.begin(), by_exposure.end(), i) - by_exposure.begin()),
+                                   o, rng));
   return scan;
+}
+
+flower::ScanSession PlantScan::session(const std::string& part_prefix) const {
+  flower::ScanSession s;
+  s.units = "mm";
+  s.reference = "reference.ply";
+  std::vector<const PartScan*> by_cut;
+  for (const PartScan& p : parts) by_cut.push_back(&p);
+  std::stable_sort(by_cut.begin(), by_cut.end(), [](const PartScan* a, const PartScan* b) { return a->cut_order < b->cut_order; });
+  for (const PartScan* p : by_cut) {
+    flower::ScanPart part;
+    part.name = p->name;
+    part.scan = part_prefix + p->name + ".ply";
+    part.placement = p->initial;
+    s.parts.push_back(std::move(part));
+  }
+  // The synthetic plant keeps its stems and receptacles (they are not parts) and no trunk scan
+  // is made of them; nor are templates (Fig. 11) used.
+  return s;
 }
 
 std::string PlantScan::truth_json(const std::string& part_prefix) const {

@@ -7,10 +7,13 @@
 #include <vector>
 
 #include "core/mesh.h"
+#include "core/options.h"
 #include "flower/plant.h"
+#include "flower/session.h"
 
 namespace anthesis::synth {
 
+/// Ranges are in scan_option_table().
 struct ScanOptions {
   double spacing = 1.0;         ///< sample spacing on the surface, mm (paper 003's scanner: about 1 mm)
   double noise = 0.1;           ///< Gaussian range noise along each ray, mm
@@ -24,6 +27,9 @@ struct ScanOptions {
   double max_offset = 8;        ///< initial placement: offset bound of the part's centre, mm
   uint64_t seed = 1;
 };
+
+/// Every number of ScanOptions with its range, unit and help.
+const core::OptionTable<ScanOptions>& scan_option_table();
 
 /// One cut part.
 struct PartScan {
@@ -46,6 +52,10 @@ struct PlantScan {
   std::vector<PartScan> parts;         ///< in plant order; cut_order says when each was cut
   /// The truth as JSON: options, cut order, poses, placements, files.
   std::string truth_json(const std::string& part_prefix = "part_") const;
+  /// What a careful user gives paper 003's method: the reference scan, the parts' scans in cut
+  /// order (outermost first) and each part's casual placement (`initial`), in mm; files named
+  /// as truth_json names them.
+  flower::ScanSession session(const std::string& part_prefix = "part_") const;
 };
 
 /// Scans a plant. Every organ but stems and receptacles is a part. Throws InputError for bad
