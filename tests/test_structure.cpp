@@ -8,7 +8,7 @@
 
 #include "core/error.h"
 #include "core/mesh_edges.h"
-#include "eval/topology.h"
+#include "core/topology.h"
 #include "structure/document.h"
 #include "structure/edits.h"
 #include "structure/floral_diagram.h"
@@ -35,7 +35,7 @@ void expect_error(const std::function<void()>& f, const std::string& needle) {
   }
 }
 
-eval::TopologyReport topo(const core::TriangleMesh& m) { return eval::analyze_topology(m); }
+core::TopologyReport topo(const core::TriangleMesh& m) { return core::analyze_topology(m); }
 
 }  // namespace
 
@@ -302,7 +302,7 @@ TEST(Sketch, TeddyInflationIsAClosedRoundSolid) {
   std::vector<Vec2> circle;
   for (int i = 0; i < 64; ++i) circle.push_back(10.0 * Vec2(std::cos(2 * core::kPi * i / 64), std::sin(2 * core::kPi * i / 64)));
   const core::TriangleMesh m = inflate_outline(circle, 1.0, 48);
-  const eval::TopologyReport t = topo(m);
+  const core::TopologyReport t = topo(m);
   EXPECT_TRUE(t.is_solid()) << t.to_text();
   EXPECT_EQ(t.components, 1);
   double zmax = 0;
@@ -327,7 +327,7 @@ TEST(Sketch, ExampleComponentsAreCleanAndCanonical) {
     const Component c = build_component(s);
     SCOPED_TRACE(c.name);
     EXPECT_GT(c.length, 0);
-    const eval::TopologyReport t = topo(c.mesh);
+    const core::TopologyReport t = topo(c.mesh);
     EXPECT_EQ(t.degenerate_faces, 0) << t.to_text();
     EXPECT_TRUE(t.edge_manifold() && t.vertex_manifold() && t.oriented()) << t.to_text();
     if (flower::is_sheet(c.kind)) {

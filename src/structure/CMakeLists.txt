@@ -1,4 +1,4 @@
 anthesis_module(structure
-  SOURCES inflorescence.cpp floral_diagram.cpp sketch.cpp mapping.cpp document.cpp edits.cpp
+  SOURCES inflorescence.cpp inflorescence_presets.cpp diagram_json.cpp floral_diagram.cpp sketch.cpp mapping.cpp document.cpp edits.cpp
   PUBLIC anthesis::flower
   PRIVATE nlohmann_json::nlohmann_json)
