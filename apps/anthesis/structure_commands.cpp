@@ -1,9 +1,10 @@
 // anthesis diagram and anthesis sketch: structure diagrams and stroke-built flowers.
 #include <cstdio>
 #include <iostream>
+#include <memory>
 #include <nlohmann/json.hpp>
 
-#include "commands.h"
+#include "cli.h"
 #include "core/error.h"
 #include "core/file_io.h"
 #include "structure/document.h"
@@ -23,7 +24,23 @@ structure::SketchDocument load_components(const std::string& source) {
   return structure::example_sketch(source);
 }
 
-}  // namespace
+
+struct DiagramArgs {
+  std::string input;                ///< diagram JSON (inflorescence or floral); empty: --preset or --floral
+  std::string preset;               ///< a named inflorescence (raceme, panicle, ...)
+  bool floral = false;              ///< start from the default floral diagram
+  std::vector<std::string> edits;   ///< edit operations, in order
+  std::string components;           ///< sketch JSON or example name whose components are mapped
+  std::vector<std::string> outputs; ///< .json (the diagram), a model (.glb ...), or .png
+};
+
+struct SketchArgs {
+  std::string input;                ///< sketch JSON; empty: --example
+  std::string example;              ///< a built-in sketch
+  std::vector<std::string> outputs; ///< models (.glb .gltf .obj .ply .stl .json) or .png
+  std::string write_strokes;        ///< also write the sketch document (strokes) here
+  bool no_lod = false;
+};
 
 int run_diagram(const DiagramArgs& a) {
   if (a.outputs.empty()) throw InputError("diagram: give at least one output (-o)");
@@ -113,6 +130,34 @@ int run_sketch(const SketchArgs& a) {
               << triangles << " triangles)\n";
   }
   return 0;
+}
+
+}  // namespace
+
+void add_structure_commands(CLI::App& app, Commands& out) {
+  auto dg = std::make_shared<DiagramArgs>();
+  auto* dgc = app.add_subcommand("diagram", "Build and edit an inflorescence or floral diagram (paper 002 gestures)");
+  dgc->add_option("input", dg->input, "Diagram JSON (inflorescence, or floral with \"whorls\")")->check(CLI::ExistingFile);
+  dgc->add_option("--preset", dg->preset, "A named inflorescence: raceme umbel dichasium drepanium spike corymb panicle "
+                                         "compound-raceme compound-umbel cincinnus raceme-of-umbels drepanium-of-dichasia");
+  dgc->add_flag("--floral", dg->floral, "Start from the default floral diagram");
+  dgc->add_option("--edit", dg->edits,
+                  "Edit, in order; repeatable. Inflorescence: [LEVEL:]NAME[@BRANCH]=VALUE (Hs Hb Hd Lb av ar Rb rL rR N), "
+                  "move-bottom=DY, translate=X,Y,Z, drag-flower@B=X,Y,Z, engraft@B=PRESET|FILE. Floral: petal.size=V, "
+                  "stamen[2].rotation=V, ring1.count=V, pistil.size=V, center=DX,DZ");
+  dgc->add_option("--components", dg->components, "Sketch JSON or built-in sketch whose components are mapped onto the diagram");
+  dgc->add_option("-o,--output", dg->outputs, "Output: .json (the diagram), a model (.glb .gltf .obj .ply .stl) or .png")->required();
+
+  out.push_back({dgc, [dg] { return run_diagram(*dg); }});
+
+  auto sk = std::make_shared<SketchArgs>();
+  auto* skc = app.add_subcommand("sketch", "Build a flower from strokes and diagrams (a sketch JSON) and write it");
+  skc->add_option("input", sk->input, "Sketch JSON: components' strokes, floral diagram, inflorescence")->check(CLI::ExistingFile);
+  skc->add_option("--example", sk->example, "A built-in sketch: lily, lily-panicle, bellflower-raceme");
+  skc->add_option("-o,--output", sk->outputs, "Output model (.glb .gltf .obj .ply .stl .json) or .png; repeatable")->required();
+  skc->add_option("--write-strokes", sk->write_strokes, "Also write the sketch document (strokes and diagrams) as JSON");
+  skc->add_flag("--no-lod", sk->no_lod, "Do not simplify components by the size of their destination");
+  out.push_back({skc, [sk] { return run_sketch(*sk); }});
 }
 
 }  // namespace anthesis::cli

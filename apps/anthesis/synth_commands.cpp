@@ -1,15 +1,17 @@
-// anthesis synth ct: a flower scanned by a simulated CT, with everything a test of the CT
-// pipeline needs beside it.
+// synth ct, photo, scan: a flower as a simulated instrument sees it, with everything a test of
+// the matching reconstruction pipeline needs beside it.
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <memory>
 
 #include <nlohmann/json.hpp>
 
-#include "commands.h"
+#include "cli.h"
 #include "core/error.h"
 #include "core/file_io.h"
 #include "core/image.h"
+#include "flower/session.h"
 #include "io/mesh_io.h"
 #include "synth/ct.h"
 #include "synth/photo.h"
@@ -33,23 +35,27 @@ void staged_output(const std::string& out, F&& write) {
   check_output_dir(out);
   core::write_folder_atomic(out, [&](const std::string& dir) { write(fs::path(dir)); }, true);
 }
-}  // namespace
 
+struct SynthCtArgs {
+  PlantSource source;
+  std::string output;       ///< folder
+  synth::CtOptions options;
+  bool whole = false;       ///< scan stems and leaves too, not only the flower head
+  std::string extension = "nrrd";  ///< volume file type: nrrd, nii.gz, mha, tif
+};
 
-int run_synth_ct(const SynthCtArgs& a) {
+int run_synth_ct(SynthCtArgs a) {
   const std::string ext = a.extension;
   if (ext != "nrrd" && ext != "nii.gz" && ext != "nii" && ext != "mha" && ext != "tif") {
     throw InputError("--volume-format = '" + ext + "' is not one of nrrd, nii.gz, nii, mha, tif");
   }
   check_output_dir(a.output);
   const flower::Plant plant = plant_from(a.source);
-  synth::CtOptions o;
-  o.voxel = a.voxel;
-  o.noise = a.noise;
-  o.psf_sigma = a.psf;
-  o.contact = a.contact;
+  synth::CtOptions& o = a.options;
   o.head_only = !a.whole;
   o.seed = a.source.seed;
+  ProgressBar bar("synth ct");
+  o.progress = bar.callback();
   const auto t0 = std::chrono::steady_clock::now();
   const synth::CtScan scan = synth::simulate_ct(plant, o);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -58,7 +64,9 @@ int run_synth_ct(const SynthCtArgs& a) {
     volume::write_volume(scan.ct, (dir / ("ct." + ext)).string());
     volume::write_volume(scan.labels, (dir / ("labels." + ext)).string());
     io::write_plant(scan.truth, (dir / "truth.glb").string());
-    core::write_file_atomic((dir / "session.json").string(), scan.session_json + "\n");
+    flower::CtSession session = scan.session;
+    session.volume = "ct." + ext;
+    flower::write_ct_session(session, (dir / "session.json").string());
 
     const volume::Grid& g = scan.ct.grid;
     nlohmann::json organs = nlohmann::json::array();
@@ -84,9 +92,7 @@ int run_synth_ct(const SynthCtArgs& a) {
     core::write_file_atomic((dir / "truth.json").string(), truth.dump(1) + "\n");
 
     // Previews of the two cross sections of the CT paper (Fig. 4f, g) at the receptacle.
-    const auto session = nlohmann::json::parse(scan.session_json);
-    auto vec = [](const nlohmann::json& j) { return core::Vec3(j[0].get<double>(), j[1].get<double>(), j[2].get<double>()); };
-    const core::Vec3 top = vec(session["frame"]["receptacle_top"]), b1 = vec(session["frame"]["b1"]), b2 = vec(session["frame"]["b2"]);
+    const core::Vec3 top = session.frame.receptacle_top, b1 = session.frame.b1, b2 = session.frame.b2;
     const volume::AnyVolume ct = scan.ct;
     const double lo = o.air * o.full_scale, hi = o.stem * o.full_scale;
     volume::PlaneSection plane;
@@ -125,17 +131,18 @@ int run_synth_ct(const SynthCtArgs& a) {
   return 0;
 }
 
-int run_synth_photo(const SynthPhotoArgs& a) {
+struct SynthPhotoArgs {
+  PlantSource source;
+  std::string output;        ///< folder
+  synth::PhotoOptions options;
+  bool perspective = false;  ///< default: parallel projection (paper 001)
+};
+
+int run_synth_photo(SynthPhotoArgs a) {
   check_output_dir(a.output);
   const flower::Plant plant = plant_from(a.source);
-  synth::PhotoOptions o;
-  o.width = a.width;
-  o.height = a.height;
-  o.azimuth = a.azimuth;
-  o.elevation = a.elevation;
+  synth::PhotoOptions& o = a.options;
   o.orthographic = !a.perspective;
-  o.fov = a.fov;
-  o.clutter = a.clutter;
   o.seed = a.source.seed;
   const synth::Photo photo = synth::simulate_photo(plant, o);
   staged_output(a.output, [&](const fs::path& dir) {
@@ -145,6 +152,7 @@ int run_synth_photo(const SynthPhotoArgs& a) {
     }
     io::write_plant(plant, (dir / "truth.glb").string());
     core::write_file_atomic((dir / "truth.json").string(), photo.truth_json() + "\n");
+    flower::write_photo_session(photo.session, (dir / "session.json").string());
   });
   int hidden = 0;
   for (const auto& t : photo.petals) hidden += t.layer > 0 ? 1 : 0;
@@ -154,14 +162,16 @@ int run_synth_photo(const SynthPhotoArgs& a) {
   return 0;
 }
 
-int run_synth_scan(const SynthScanArgs& a) {
+struct SynthScanArgs {
+  PlantSource source;
+  std::string output;  ///< folder
+  synth::ScanOptions options;
+};
+
+int run_synth_scan(SynthScanArgs a) {
   check_output_dir(a.output);
   const flower::Plant plant = plant_from(a.source);
-  synth::ScanOptions o;
-  o.spacing = a.spacing;
-  o.noise = a.noise;
-  o.views = a.views;
-  o.bend = a.bend;
+  synth::ScanOptions& o = a.options;
   o.seed = a.source.seed;
   const synth::PlantScan scan = synth::simulate_scan(plant, o);
   staged_output(a.output, [&](const fs::path& dir) {
@@ -172,10 +182,42 @@ int run_synth_scan(const SynthScanArgs& a) {
     }
     io::write_plant(plant, (dir / "truth.glb").string());
     core::write_file_atomic((dir / "truth.json").string(), scan.truth_json() + "\n");
+    flower::write_scan_session(scan.session(), (dir / "session.json").string());
   });
   std::printf("wrote %s: reference scan of %zu points from %d views, %zu parts scanned from one side\n", a.output.c_str(),
               scan.reference.positions.size(), o.views + 1, scan.parts.size());
   return 0;
+}
+
+}  // namespace
+
+void add_synth_commands(CLI::App& app, Commands& out) {
+  auto* syn = app.add_subcommand("synth", "Simulate an instrument on a flower, with ground truth (ct, photo, scan)");
+  syn->require_subcommand(1);
+  auto sct = std::make_shared<SynthCtArgs>();
+  auto* sc = syn->add_subcommand("ct", "Simulated X-ray CT: volume, label volume, organ volumes, the CT method's session");
+  add_source(sc, sct->source, "Random seed of a generated flower and of the noise");
+  sc->add_option("-o,--output", sct->output, "Output folder")->required();
+  add_fields(sc, sct->options, synth::ct_option_table(), {"voxel", "noise", "psf_sigma:psf", "contact"});
+  sc->add_flag("--whole", sct->whole, "Scan stems and leaves too, not only the flower head");
+  sc->add_option("--volume-format", sct->extension, "Volume files: nrrd (default), nii.gz, nii, mha, tif");
+  out.push_back({sc, [sct] { return run_synth_ct(*sct); }});
+
+  auto sph = std::make_shared<SynthPhotoArgs>();
+  auto* sp = syn->add_subcommand("photo", "Simulated photo: image, a mask a petal, occlusion order, visibility, camera, centre pixel");
+  add_source(sp, sph->source, "Random seed of a generated flower, the sampling and the clutter");
+  sp->add_option("-o,--output", sph->output, "Output folder")->required();
+  add_fields(sp, sph->options, synth::photo_option_table(), {"width", "height", "azimuth", "elevation"});
+  sp->add_flag("--perspective", sph->perspective, "Perspective instead of the parallel projection paper 001 assumes");
+  add_fields(sp, sph->options, synth::photo_option_table(), {"fov", "clutter"});
+  out.push_back({sp, [sph] { return run_synth_photo(*sph); }});
+
+  auto ssc = std::make_shared<SynthScanArgs>();
+  auto* ss = syn->add_subcommand("scan", "Simulated part scans (paper 003): reference scan, parts cut, bent, scanned one-sided, placed");
+  add_source(ss, ssc->source, "Random seed of a generated flower, the noise and the placements");
+  ss->add_option("-o,--output", ssc->output, "Output folder")->required();
+  add_fields(ss, ssc->options, synth::scan_option_table(), {"spacing", "noise", "views", "bend"});
+  out.push_back({ss, [ssc] { return run_synth_scan(*ssc); }});
 }
 
 }  // namespace anthesis::cli

@@ -2,11 +2,12 @@
 #include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <memory>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
 
-#include "commands.h"
+#include "cli.h"
 #include "core/error.h"
 #include "core/file_io.h"
 #include "core/image.h"
@@ -44,7 +45,32 @@ std::pair<int, int> parse_size(const std::string& text, const std::string& what)
 
 nlohmann::json vec_json(const Vec3& v) { return {v[0], v[1], v[2]}; }
 
-}  // namespace
+
+struct VolumeInfoArgs {
+  std::string input;
+  bool json = false;
+};
+
+struct VolumeConvertArgs {
+  std::string input;
+  std::string output;
+  std::string type;    ///< uint8, uint16 or float; empty keeps the type
+  std::string format;  ///< a format name for folder outputs (dicom); empty: by the output's extension
+  bool no_compress = false;
+};
+
+struct VolumeSliceArgs {
+  std::string input;
+  std::string output;  ///< .png
+  std::string axis = "z";
+  int64_t index = -1;  ///< -1: the middle slice
+  std::string plane_center, right, down;        ///< a plane through a point (mm)
+  std::string ellipsoid_center, b1, b2, radii;  ///< the CT paper's ellipsoidal section
+  double max_polar = 120;
+  std::string size;    ///< W,H pixels of a plane or ellipsoid section
+  double pitch = 0;    ///< mm a pixel of a plane section; 0: the finest voxel pitch
+  std::string window;  ///< LO,HI grey window; empty: the volume's range
+};
 
 int run_volume_info(const VolumeInfoArgs& a) {
   volume::VolumeFileInfo info;
@@ -155,6 +181,48 @@ int run_volume_slice(const VolumeSliceArgs& a) {
   core::write_png(volume::to_image(s, lo, hi), a.output);
   std::cout << "wrote " << a.output << ": " << s.width << " x " << s.height << " pixels\n";
   return 0;
+}
+
+}  // namespace
+
+void add_volume_commands(CLI::App& app, Commands& out) {
+  auto* vol = app.add_subcommand("volume", "Volume files (CT): info, convert between formats, slice to PNG");
+  vol->require_subcommand(1);
+  const std::string formats = "NRRD (.nrrd .nhdr), NIfTI (.nii .nii.gz), MetaImage (.mha .mhd), TIFF stack (.tif), "
+                              "a folder of TIFF or DICOM slices, raw with a JSON sidecar (.raw/.json)";
+  auto vinfo = std::make_shared<VolumeInfoArgs>();
+  auto* vi = vol->add_subcommand("info", "Dimensions, spacing, origin, direction and value range of a volume");
+  vi->add_option("input", vinfo->input, "Volume: " + formats)->required();
+  vi->add_flag("--json", vinfo->json, "Print JSON");
+  out.push_back({vi, [vinfo] { return run_volume_info(*vinfo); }});
+  auto vconv = std::make_shared<VolumeConvertArgs>();
+  auto* vc = vol->add_subcommand("convert", "Convert a volume to another format (by the output's extension) or type");
+  vc->add_option("input", vconv->input, "Volume: " + formats)->required();
+  vc->add_option("output", vconv->output, "Output volume; a folder name writes TIFF slices (or DICOM with --format dicom)")
+      ->required();
+  vc->add_option("--type", vconv->type, "Voxel type of the output: uint8, uint16, float (values clamped and rounded)");
+  vc->add_option("--format", vconv->format, "Output format: nrrd nifti metaimage tiff tiff-slices dicom raw");
+  vc->add_flag("--no-compress", vconv->no_compress, "Write uncompressed data");
+  out.push_back({vc, [vconv] { return run_volume_convert(*vconv); }});
+  auto vsl = std::make_shared<VolumeSliceArgs>();
+  auto* vs = vol->add_subcommand("slice", "Write a cross section as a grey PNG: axis slice, plane, or ellipsoidal section");
+  vs->add_option("input", vsl->input, "Volume: " + formats)->required();
+  vs->add_option("-o,--output", vsl->output, "Output .png")->required();
+  vs->add_option("--axis", vsl->axis, "Axis slice across x, y or z (default z)");
+  vs->add_option("--index", vsl->index, "Slice index (default: the middle)");
+  vs->add_option("--plane", vsl->plane_center, "Plane section through X,Y,Z (mm)");
+  vs->add_option("--right", vsl->right, "Plane: the image's right direction X,Y,Z (default 1,0,0)");
+  vs->add_option("--down", vsl->down, "Plane: the image's down direction X,Y,Z (default 0,1,0)");
+  vs->add_option("--pitch", vsl->pitch, "Plane: mm a pixel (default: the finest voxel pitch)")->check(CLI::Range(0.0, 1e4));
+  vs->add_option("--ellipsoid", vsl->ellipsoid_center, "Ellipsoidal section (CT paper Fig. 4g) centred on X,Y,Z (mm)");
+  vs->add_option("--b1", vsl->b1, "Ellipsoid: receptacle axis X,Y,Z (default 0,0,1)");
+  vs->add_option("--b2", vsl->b2, "Ellipsoid: second axis X,Y,Z (default 1,0,0)");
+  vs->add_option("--radii", vsl->radii, "Ellipsoid: semi-axes along b1,b2,b3, mm (default 10,10,10)");
+  vs->add_option("--max-polar", vsl->max_polar, "Ellipsoid: rows run from the pole to this angle, degrees")
+      ->check(CLI::Range(1.0, 180.0));
+  vs->add_option("--size", vsl->size, "Plane or ellipsoid: W,H pixels");
+  vs->add_option("--window", vsl->window, "Grey window LO,HI (default: the volume's range)");
+  out.push_back({vs, [vsl] { return run_volume_slice(*vsl); }});
 }
 
 }  // namespace anthesis::cli
