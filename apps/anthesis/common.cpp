@@ -74,8 +74,12 @@ core::ProgressFn ProgressBar::callback() {
     constexpr int kWidth = 30;
     const int filled = percent * kWidth / 100;
     std::fprintf(stderr, "\r%s [%.*s%*s] %3d%%", label_.c_str(), filled, "##############################", kWidth - filled, "", percent);
-    std::fflush(stderr);
     shown_ = true;
+    if (percent >= 100) {  // done: the line is cleared for what the command prints next
+      std::fputs("\r\033[K", stderr);
+      shown_ = false;
+    }
+    std::fflush(stderr);
     return true;
   };
 }
