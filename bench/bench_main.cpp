@@ -4,7 +4,7 @@
 
 #include "core/shapes.h"
 #include "eval/distance.h"
-#include "eval/topology.h"
+#include "core/topology.h"
 #include "io/gltf.h"
 #include "procedural/assembly.h"
 #include "procedural/garden.h"
@@ -139,7 +139,7 @@ BENCHMARK(BM_ChamferSpheres)->Arg(100000)->Unit(benchmark::kMillisecond);
 
 static void BM_TopologyFlower(benchmark::State& state) {
   const core::TriangleMesh m = procedural::generate_flower(procedural::ParamSet{}).merged_mesh();
-  for (auto _ : state) benchmark::DoNotOptimize(eval::analyze_topology(m).self_intersections);
+  for (auto _ : state) benchmark::DoNotOptimize(core::analyze_topology(m).self_intersections);
   state.counters["triangles"] = m.triangle_count();
 }
 BENCHMARK(BM_TopologyFlower)->Unit(benchmark::kMillisecond);

@@ -7,7 +7,7 @@
 #include "core/error.h"
 #include "core/mesh_edges.h"
 #include "core/self_intersection.h"
-#include "eval/topology.h"
+#include "core/topology.h"
 #include "flower/scene.h"
 #include "io/gltf.h"
 #include "procedural/assembly.h"
@@ -64,7 +64,7 @@ TEST(Sheet, ConstrainedDelaunayMeshIsADiskWithTheVeinAsEdges) {
   core::TriangleMesh m;
   for (const auto& q : f.points) m.positions.emplace_back(q.x(), 0.0, q.y());
   m.triangles = f.triangles;
-  const auto r = eval::analyze_topology(m);
+  const auto r = core::analyze_topology(m);
   EXPECT_EQ(r.components, 1);
   EXPECT_EQ(r.boundary_loops, 1);
   EXPECT_EQ(r.euler_characteristic, 1);
@@ -347,7 +347,7 @@ void expect_valid_flower(const flower::Plant& p, const std::string& what, bool c
   for (const auto& [layer, mesh] : layers) {
     const auto& owner = layer_faces_owner[layer];
     int crossings = 0;
-    for (const auto& [a, b] : eval::self_intersecting_pairs(mesh))
+    for (const auto& [a, b] : core::self_intersecting_pairs(mesh))
       if (owner[a] != owner[b]) ++crossings;
     EXPECT_EQ(crossings, 0) << what << ": petals of layer " << layer << " intersect each other";
   }

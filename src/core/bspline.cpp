@@ -108,6 +108,20 @@ int min_points(KnotType type, int degree) { return type == KnotType::Closed ? de
 
 }  // namespace
 
+BSplineBasis bspline_basis(const std::vector<double>& knots, int degree, double u, int order) {
+  const int n = static_cast<int>(knots.size()) - degree - 1;
+  if (degree < 1 || degree > kMaxDegree) throw InputError("bspline basis: degree = " + std::to_string(degree) + " is outside [1, 7]");
+  if (n < degree + 1) throw InputError("bspline basis: " + std::to_string(knots.size()) + " knots are too few for degree " + std::to_string(degree));
+  const int nd = std::clamp(order, 0, 2);
+  u = std::clamp(u, knots[degree], knots[n]);
+  BSplineBasis b;
+  b.span = find_span(knots, n, degree, u);
+  const auto d = basis_derivs(knots, b.span, degree, u, nd);
+  for (int k = 0; k <= nd; ++k)
+    for (int j = 0; j <= degree; ++j) b.values[k][j] = d[k][j];
+  return b;
+}
+
 BSplineCurve::BSplineCurve(std::vector<Vec3> control, KnotType type, int degree)
     : type_(type), degree_(degree) {
   if (degree < 1 || degree > kMaxDegree) throw InputError("bspline: degree = " + std::to_string(degree) + " is outside [1, 7]");

@@ -1,5 +1,6 @@
 #pragma once
 /// B-spline curves and tensor-product surfaces (cubic by default), parameterised on [0, 1].
+#include <array>
 #include <vector>
 
 #include "core/mesh.h"
@@ -13,6 +14,18 @@ enum class KnotType {
   Clamped,  ///< end knots repeated degree+1 times; the curve interpolates the end points
   Closed,   ///< periodic: control points wrap around, C2 everywhere for cubics
 };
+
+/// The degree + 1 basis functions that are nonzero at knot value u, and their derivatives with
+/// respect to u (Piegl & Tiller, The NURBS Book, A2.1 and A2.3): the building block of fitting
+/// and of rational curves. Degrees up to 7.
+struct BSplineBasis {
+  int span = 0;  ///< knots[span] <= u < knots[span + 1], within the valid spans degree .. n - 1
+  /// values[k][j]: k-th derivative (k <= 2) of basis function span - degree + j at u.
+  std::array<std::array<double, 8>, 3> values{};
+};
+/// `knots` has n + degree + 1 entries for n control points; u is clamped to
+/// [knots[degree], knots[n]]; derivatives above `order` (at most 2) are left zero.
+BSplineBasis bspline_basis(const std::vector<double>& knots, int degree, double u, int order = 0);
 
 class BSplineCurve {
  public:

@@ -1,4 +1,4 @@
 anthesis_module(eval
   SOURCES distance.cpp organs.cpp
   PUBLIC anthesis::flower
-  PRIVATE TBB::tbb nlohmann_json::nlohmann_json)
+  PRIVATE nlohmann_json::nlohmann_json)

@@ -1,48 +1,30 @@
 #pragma once
 /// Distances between surfaces: Chamfer (mean) and Hausdorff (max), from area-weighted samples
-/// and a kd-tree, refined to exact point-to-triangle distances.
+/// and exact point-to-triangle distances (core's sampling and closest-point query).
 #include <cstdint>
 #include <string>
 #include <vector>
 
+#include "core/closest_point.h"
 #include "core/mesh.h"
 #include "core/random.h"
+#include "core/sampling.h"
 
 namespace anthesis::eval {
 
 using core::Vec3;
 
-/// Points drawn uniformly by area on a mesh's triangles.
-struct SurfaceSamples {
-  std::vector<Vec3> points;
-  std::vector<int> triangles;  ///< triangle each point lies on
-};
+/// Points drawn uniformly by area on a mesh's triangles (core::sample_surface).
+using core::SurfaceSamples;
+using core::sample_surface;
 
-/// `count` points uniform by area (triangle chosen by cumulative area, then uniform
-/// barycentrics). Throws InputError on an empty or zero-area mesh.
-SurfaceSamples sample_surface(const core::TriangleMesh& mesh, int count, core::Random& rng);
-
-/// Exact distance from p to triangle abc (Ericson, Real-Time Collision Detection 5.1.5).
+/// Exact distance from p to triangle abc (core::closest_point_on_triangle: Ericson, Real-Time
+/// Collision Detection 5.1.5).
 double point_triangle_distance(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c);
 
-/// Exact nearest-surface distance to one mesh. A kd-tree (nanoflann) holds representative
-/// points of every triangle (its centroid, or the centroids of a regular subdivision for large
-/// triangles) so that each point of a triangle lies within `cover` of one of its
-/// representatives. A query takes the exact distance d0 to the triangles of the nearest few
-/// representatives, then checks every triangle with a representative within d0 + cover: the
-/// true nearest triangle is among them, so the result equals brute force.
-class SurfaceDistance {
- public:
-  explicit SurfaceDistance(const core::TriangleMesh& mesh);
-  ~SurfaceDistance();
-  SurfaceDistance(const SurfaceDistance&) = delete;
-  SurfaceDistance& operator=(const SurfaceDistance&) = delete;
-  double distance(const Vec3& p) const;
-
- private:
-  struct Impl;
-  Impl* impl_;
-};
+/// Exact nearest-surface distance to one mesh: the brute-force minimum of
+/// point_triangle_distance over its triangles, found by core's AABB-tree query.
+using SurfaceDistance = core::SurfaceQuery;
 
 struct DistanceOptions {
   int samples = 100000;  ///< points drawn on each mesh
