@@ -157,6 +157,10 @@ static void time_solid(benchmark::State& state, const flower::Plant& p) {
   int tris = 0, parts = 0;
   for (auto _ : state) {
     const solid::SolidResult r = solid::make_solid(p);
+    if (!r.ok()) {
+      state.SkipWithError(("no solid: " + r.failure).c_str());
+      return;
+    }
     tris = r.mesh.triangle_count();
     parts = r.parts;
   }

@@ -260,6 +260,7 @@ SolidResult make_solid(const flower::Plant& plant, const SolidOptions& opt) {
     }
     if (!opt.volumetric_fallback) {
       res.failure = res.fallback_reason + " (volumetric fallback is off)";
+      res.problems = core::Problem::Empty;  // the exact path left no mesh
       return res;
     }
   }
