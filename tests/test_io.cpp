@@ -263,3 +263,13 @@ TEST(ThreeMf, RoundTripKeepsTheMeshAndTheUnit) {
   EXPECT_THROW(io::read_3mf(dir.file("junk.3mf")), FormatError);
   EXPECT_THROW(io::threemf_bytes(core::TriangleMesh{}), InputError);
 }
+
+TEST(ThreeMf, TheSameMeshGivesTheSameBytes) {
+  // lib3mf draws random UUIDs unless given some: Anthesis names them from the contents.
+  core::TriangleMesh m = core::box(core::Vec3(0, 0, 0), core::Vec3(10, 20, 30));
+  m.weld_exact();
+  const std::vector<uint8_t> a = io::threemf_bytes(m, "box"), b = io::threemf_bytes(m, "box");
+  EXPECT_EQ(a, b);
+  m.positions[0].x() = -1.0;
+  EXPECT_NE(io::threemf_bytes(m, "box"), a);  // another solid, other UUIDs
+}

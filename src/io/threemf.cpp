@@ -1,6 +1,7 @@
 // 3MF (3D Manufacturing Format) through lib3mf 1.8: one mesh object, unit millimetre.
 #include <Model/COM/NMR_DLLInterfaces.h>
 
+#include <cstdio>
 #include <string>
 #include <vector>
 
@@ -25,6 +26,28 @@ struct Handle {
 void ok(LIB3MFRESULT r, const std::string& what) {
   if (r != LIB3MF_OK) throw IoError("3MF: " + what + " failed (lib3mf error " + std::to_string(static_cast<long>(r)) + ")");
 }
+/// A UUID (version 4 layout) made from the package's contents and `salt`, so the same solid gives
+/// the same bytes; lib3mf would otherwise draw random ones.
+std::string content_uuid(const std::vector<NMR::MODELMESHVERTEX>& v, const std::vector<NMR::MODELMESHTRIANGLE>& t,
+                         const std::string& name, uint64_t salt) {
+  uint64_t h[2] = {0xcbf29ce484222325ull ^ salt, 0x84222325cbf29ce4ull ^ (salt * 0x9e3779b97f4a7c15ull)};
+  auto mix = [&](const void* data, size_t n) {
+    const auto* b = static_cast<const unsigned char*>(data);
+    for (size_t i = 0; i < n; ++i)
+      for (uint64_t& x : h) x = (x ^ b[i]) * 0x100000001b3ull;
+  };
+  mix(v.data(), v.size() * sizeof(NMR::MODELMESHVERTEX));
+  mix(t.data(), t.size() * sizeof(NMR::MODELMESHTRIANGLE));
+  mix(name.data(), name.size());
+  h[0] = (h[0] & ~0xf000ull) | 0x4000ull;                        // version 4
+  h[1] = (h[1] & ~(0xc0ull << 56)) | (0x80ull << 56);            // RFC 4122 variant
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%08x-%04x-%04x-%04x-%012llx", static_cast<unsigned>(h[0] >> 32), static_cast<unsigned>((h[0] >> 16) & 0xffff),
+                static_cast<unsigned>(h[0] & 0xffff), static_cast<unsigned>(h[1] >> 48),
+                static_cast<unsigned long long>(h[1] & 0xffffffffffffull));
+  return buf;
+}
+
 }  // namespace
 
 std::vector<uint8_t> threemf_bytes(const core::TriangleMesh& mesh, const std::string& name) {
@@ -44,8 +67,11 @@ std::vector<uint8_t> threemf_bytes(const core::TriangleMesh& mesh, const std::st
     for (int k = 0; k < 3; ++k) t[i].m_nIndices[k] = static_cast<DWORD>(mesh.triangles[i][k]);
   ok(NMR::lib3mf_meshobject_setgeometry(object.p, v.data(), static_cast<DWORD>(v.size()), t.data(), static_cast<DWORD>(t.size())),
      "setting the geometry");
+  ok(NMR::lib3mf_object_setuuidutf8(object.p, content_uuid(v, t, name, 1).c_str()), "naming the mesh's UUID");
   Handle item;
   ok(NMR::lib3mf_model_addbuilditem(model.p, object.p, nullptr, &item.p), "adding a build item");
+  ok(NMR::lib3mf_builditem_setuuidutf8(item.p, content_uuid(v, t, name, 2).c_str()), "naming the build item's UUID");
+  ok(NMR::lib3mf_model_setbuilduuidutf8(model.p, content_uuid(v, t, name, 3).c_str()), "naming the build's UUID");
   Handle writer;
   ok(NMR::lib3mf_model_querywriter(model.p, "3mf", &writer.p), "opening a writer");
   ULONG64 size = 0;
