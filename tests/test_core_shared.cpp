@@ -146,9 +146,15 @@ TEST(Progress, StagesNestIntoOneRisingFraction) {
   EXPECT_DOUBLE_EQ(seen[1], 0.75);
   EXPECT_DOUBLE_EQ(seen[2], 0.75);
   EXPECT_DOUBLE_EQ(seen[3], 1.0);
+  // A stage handed to work that takes a plain callback reports into its own share.
+  const core::ProgressFn inner = p.sub(0.0, 0.5).callback();
+  ASSERT_TRUE(inner);
+  EXPECT_TRUE(inner(1.0));  // half of the whole: below what was reported, so held at 1
+  EXPECT_DOUBLE_EQ(seen.back(), 1.0);
   // No callback: reports cost nothing and never cancel.
   const core::Progress none;
   EXPECT_FALSE(none.active());
+  EXPECT_FALSE(none.callback());
   EXPECT_NO_THROW(none.sub(0.2, 0.4).report(0.5));
 }
 

@@ -1,8 +1,10 @@
 #include <gtest/gtest.h>
 
 #include <memory>
+#include <vector>
 
 #include "core/error.h"
+#include "core/progress.h"
 #include "core/shapes.h"
 #include "fixtures.h"
 #include "render/render.h"
@@ -99,4 +101,23 @@ TEST(Render, BadOptionsAreNamed) {
   EXPECT_THROW(render::parse_color("red"), InputError);
   EXPECT_THROW(render::parse_color("#12345g"), InputError);
   EXPECT_EQ(render::parse_color("none")[3], 0.0);
+}
+
+TEST(Render, ProgressCountsRowsAndCancelStops) {
+  const flower::Plant p = test::small_plant();
+  render::RenderOptions o;
+  o.width = o.height = 64;
+  o.ao_samples = 2;
+  std::vector<double> seen;
+  o.progress = [&](double f) {
+    seen.push_back(f);
+    return true;
+  };
+  const core::Image with = render::render_plant(p, o);
+  EXPECT_EQ(seen.size(), 64u);  // one report a row
+  EXPECT_DOUBLE_EQ(seen.back(), 1.0);
+  o.progress = {};
+  EXPECT_EQ(render::render_plant(p, o).rgba, with.rgba);  // watching changes nothing
+  o.progress = [](double f) { return f < 0.25; };
+  EXPECT_THROW(render::render_plant(p, o), core::Cancelled);
 }

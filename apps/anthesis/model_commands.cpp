@@ -40,6 +40,8 @@ int run_render(const RenderArgs& a) {
     throw InputError("--projection = " + a.projection + " is not perspective or orthographic");
   o.background = render::parse_color(a.background);
   const flower::Plant plant = read_model(a.input);
+  ProgressBar bar("render");
+  o.progress = bar.callback();
   core::write_png(render::render_plant(plant, o), a.output);
   std::cerr << "wrote " << a.output << " (" << o.width << " x " << o.height << ")\n";
   return 0;

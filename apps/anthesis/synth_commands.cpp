@@ -144,6 +144,8 @@ int run_synth_photo(SynthPhotoArgs a) {
   synth::PhotoOptions& o = a.options;
   o.orthographic = !a.perspective;
   o.seed = a.source.seed;
+  ProgressBar bar("synth photo");
+  o.progress = bar.callback();
   const synth::Photo photo = synth::simulate_photo(plant, o);
   staged_output(a.output, [&](const fs::path& dir) {
     core::write_png(photo.image, (dir / "photo.png").string());
@@ -173,6 +175,8 @@ int run_synth_scan(SynthScanArgs a) {
   const flower::Plant plant = plant_from(a.source);
   synth::ScanOptions& o = a.options;
   o.seed = a.source.seed;
+  ProgressBar bar("synth scan");
+  o.progress = bar.callback();
   const synth::PlantScan scan = synth::simulate_scan(plant, o);
   staged_output(a.output, [&](const fs::path& dir) {
     io::write_ply(scan.reference, (dir / "reference.ply").string());

@@ -39,6 +39,14 @@ Progress Progress::sub(double begin, double end) const {
   return p;
 }
 
+ProgressFn Progress::callback() const {
+  if (!state_) return {};
+  return [p = *this](double fraction) {
+    p.report(fraction);
+    return true;
+  };
+}
+
 void Progress::check() const {
   if (!state_) return;
   const std::lock_guard<std::mutex> lock(state_->mutex);

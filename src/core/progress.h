@@ -32,6 +32,9 @@ class Progress {
   /// Throws Cancelled when cancel was asked before (without calling the callback again).
   void check() const;
   bool active() const { return static_cast<bool>(state_); }
+  /// A callback that reports into this job's share (for work that takes a ProgressFn); empty
+  /// when this progress has no callback. It throws Cancelled rather than returning false.
+  ProgressFn callback() const;
 
  private:
   struct State;

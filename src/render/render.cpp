@@ -3,6 +3,7 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <string>
 
@@ -290,7 +291,10 @@ RenderOutput render_plant_output(const flower::Plant& plant, const RenderOptions
   for (int k = 0; k < 3; ++k) bg_lin[k] = core::srgb_to_linear(opt.background[k]);
   const int aa = opt.antialias;
 
+  const core::Progress progress(opt.progress);
+  std::atomic<int> rows{0};
   tbb::parallel_for(0, opt.height, [&](int py) {
+    progress.check();
     for (int px = 0; px < opt.width; ++px) {
       core::Random rng(opt.seed, static_cast<uint64_t>(py) * opt.width + px);
       record_organs(sc, caster, cam, shader.eps(), opt.id_layers, px, py, out_all);
@@ -321,6 +325,7 @@ RenderOutput render_plant_output(const flower::Plant& plant, const RenderOptions
       }
       img.set(px, py, out);
     }
+    progress.report(static_cast<double>(++rows) / opt.height);
   });
   return out_all;
 }

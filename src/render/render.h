@@ -8,6 +8,7 @@
 #include "core/camera.h"
 #include "core/image.h"
 #include "core/options.h"
+#include "core/progress.h"
 #include "flower/plant.h"
 
 namespace anthesis::render {
@@ -33,6 +34,7 @@ struct RenderOptions {
   bool flat = false;                 ///< unlit: every surface its organ's base colour (ID renders, masks)
   bool jitter = true;                ///< jittered subpixel samples; false: at the subpixel centres
   int id_layers = 0;                 ///< organs recorded along each pixel's centre ray, front to back
+  core::ProgressFn progress = {};    ///< told the fraction of rows done; returning false cancels (core::Cancelled)
 };
 
 /// Every number of RenderOptions with its range, unit and help (render_plant checks them).

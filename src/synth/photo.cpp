@@ -249,6 +249,8 @@ Photo simulate_photo(const flower::Plant& plant, const PhotoOptions& o) {
   r.seed = o.seed;
   r.id_layers = kLayers;
   r.background = o.clutter ? core::Vec4(0, 0, 0, 0) : o.background;
+  const core::Progress progress(o.progress);
+  r.progress = progress.sub(0.0, 0.95).callback();
   render::RenderOutput out = render::render_plant_output(plant, r);
 
   Photo p;
@@ -304,6 +306,7 @@ Photo simulate_photo(const flower::Plant& plant, const PhotoOptions& o) {
   }
   assign_layers(p.petals, hidden_by, slot);
   p.session = make_session(p, plant, axis);
+  progress.report(1.0);
   return p;
 }
 

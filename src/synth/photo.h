@@ -25,6 +25,7 @@ struct PhotoOptions {
   core::Vec4 background = core::Vec4(0.93, 0.93, 0.90, 1.0);  ///< plain background, sRGB
   int antialias = 2;           ///< rays a pixel along each axis
   uint64_t seed = 1;           ///< sampling and clutter
+  core::ProgressFn progress = {};  ///< told the fraction done; returning false cancels (core::Cancelled)
 };
 
 /// Every number and flag of PhotoOptions with its range, unit and help.

@@ -233,7 +233,9 @@ PlantScan simulate_scan(const flower::Plant& plant, const ScanOptions& o) {
   const core::Random rng(o.seed);
   PlantScan scan;
 
+  const core::Progress progress(o.progress);
   reference_scan(meshes, all, o, rng, scan);
+  progress.report(0.5);
 
   // Parts, cut from the outside in: the part the reference scan saw best (points per area)
   // goes first, as a person cuts what is in reach.
@@ -247,9 +249,12 @@ PlantScan simulate_scan(const flower::Plant& plant, const ScanOptions& o) {
   auto exposure = [&](int i) { return seen[static_cast<size_t>(i)] / std::max(1e-9, meshes[static_cast<size_t>(i)].area()); };
   std::stable_sort(by_exposure.begin(), by_exposure.end(), [&](int a, int b) { return exposure(a) > exposure(b); });
 
-  for (int i : part_organs)
+  for (int i : part_organs) {
     scan.parts.push_back(scan_part(plant, meshes, i, static_cast<int>(std::find(by_exposure.begin(), by_exposure.end(), i) - by_exposure.begin()),
                                    o, rng));
+    progress.report(0.5 + 0.5 * static_cast<double>(scan.parts.size()) / static_cast<double>(part_organs.size()));
+  }
+  progress.report(1.0);
   return scan;
 }
 

@@ -8,6 +8,7 @@
 
 #include "core/mesh.h"
 #include "core/options.h"
+#include "core/progress.h"
 #include "flower/plant.h"
 #include "flower/session.h"
 
@@ -26,6 +27,7 @@ struct ScanOptions {
   double max_angle = 15;        ///< initial placement: rotation bound, degrees
   double max_offset = 8;        ///< initial placement: offset bound of the part's centre, mm
   uint64_t seed = 1;
+  core::ProgressFn progress = {};  ///< told the fraction done; returning false cancels (core::Cancelled)
 };
 
 /// Every number of ScanOptions with its range, unit and help.
