@@ -50,8 +50,7 @@ int run_render(const RenderArgs& a) {
 struct EvalArgs {
   std::string truth;
   std::string other;
-  int samples = 100000;
-  uint64_t seed = 1;
+  eval::DistanceOptions options;
   std::string report;       ///< organ-by-organ Markdown report
   std::string report_json;  ///< the same as JSON
 };
@@ -61,15 +60,12 @@ int run_eval(const EvalArgs& a) {
   if (!a.report_json.empty()) check_output_folder(a.report_json);
   const core::TriangleMesh truth = io::read_mesh(a.truth);
   const core::TriangleMesh other = io::read_mesh(a.other);
-  eval::DistanceOptions o;
-  o.samples = a.samples;
-  o.seed = a.seed;
-  std::cout << eval::distance_report_json(eval::compare_meshes(truth, other, o));
+  std::cout << eval::distance_report_json(eval::compare_meshes(truth, other, a.options));
   if (!a.report.empty() || !a.report_json.empty()) {
     eval::OrganEvalOptions eo;
-    eo.whole_samples = a.samples;
-    eo.samples = std::max(1000, a.samples / 5);
-    eo.seed = a.seed;
+    eo.whole_samples = a.options.samples;
+    eo.samples = std::max(1000, a.options.samples / 5);
+    eo.seed = a.options.seed;
     const eval::OrganEvaluation e = eval::evaluate_organs(io::read_plant(a.truth), io::read_plant(a.other), eo);
     const std::string title = std::filesystem::path(a.other).filename().string() + " against " +
                               std::filesystem::path(a.truth).filename().string();
@@ -151,8 +147,7 @@ void add_model_commands(CLI::App& app, Commands& out) {
   auto* e = app.add_subcommand("eval", "Chamfer and Hausdorff distances between two models (JSON), organ by organ with --report");
   e->add_option("truth", ev->truth, "Reference model")->required();
   e->add_option("other", ev->other, "Model to measure")->required();
-  e->add_option("--samples", ev->samples, "Points sampled on each surface")->check(CLI::Range(1, 100000000));
-  e->add_option("--seed", ev->seed, "Sampling seed");
+  add_fields(e, ev->options, eval::distance_option_table(), {"samples", "seed"});
   e->add_option("--report", ev->report, "Also write an organ-by-organ Markdown report: matched organs, unit-cube Chamfer and "
                                         "Hausdorff, topology against each kind");
   e->add_option("--report-json", ev->report_json, "The organ-by-organ report as JSON");

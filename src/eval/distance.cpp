@@ -27,10 +27,19 @@ OneSided one_sided(const SurfaceSamples& from, const SurfaceDistance& to) {
 }
 }  // namespace
 
+const core::OptionTable<DistanceOptions>& distance_option_table() {
+  using O = DistanceOptions;
+  static const core::OptionTable<O> table = {
+      {"samples", &O::samples, 1, 1e8, "", "Points sampled on each surface"},
+      {"seed", &O::seed, 0, 0, "", "Sampling seed"},
+  };
+  return table;
+}
+
 DistanceReport compare_meshes(const core::TriangleMesh& truth, const core::TriangleMesh& other, const DistanceOptions& opt) {
   if (truth.empty()) throw InputError("compare: the truth mesh has no triangles");
   if (other.empty()) throw InputError("compare: the other mesh has no triangles");
-  if (opt.samples < 1) throw InputError("compare: samples = " + std::to_string(opt.samples) + " is below 1");
+  core::check_options(opt, distance_option_table(), "compare: ");
   truth.check("truth mesh");
   other.check("other mesh");
   core::Random rng_t(opt.seed, 1), rng_o(opt.seed, 2);

@@ -7,6 +7,7 @@
 
 #include "core/closest_point.h"
 #include "core/mesh.h"
+#include "core/options.h"
 #include "core/random.h"
 #include "core/sampling.h"
 
@@ -26,10 +27,14 @@ double point_triangle_distance(const Vec3& p, const Vec3& a, const Vec3& b, cons
 /// point_triangle_distance over its triangles, found by core's AABB-tree query.
 using SurfaceDistance = core::SurfaceQuery;
 
+/// Ranges are in distance_option_table().
 struct DistanceOptions {
   int samples = 100000;  ///< points drawn on each mesh
   uint64_t seed = 1;     ///< sampling seed
 };
+
+/// The numbers of DistanceOptions with their ranges and help.
+const core::OptionTable<DistanceOptions>& distance_option_table();
 
 /// One direction: from samples of `from` to the surface of `to`.
 struct OneSided {
