@@ -18,6 +18,8 @@ function(anthesis_test name)
 endfunction()
 
 anthesis_test(test_architecture)
+# GCC 12 with the sanitizers reports false -Wmaybe-uninitialized inside std::regex's automaton.
+set_source_files_properties(test_architecture.cpp PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)
 anthesis_test(test_core anthesis::core)
 target_sources(test_core PRIVATE test_core_shared.cpp)
 target_sources(test_core PRIVATE test_core_numerics.cpp)
