@@ -6,6 +6,7 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <memory>
 
 #include "core/closest_point.h"
 #include "core/mesh_edges.h"
@@ -111,13 +112,26 @@ std::vector<Vec3> coincident_vertices(const TriangleMesh& m) {
 std::vector<std::optional<TriangleMesh>> organ_struts(const flower::Plant& plant, const std::vector<TriangleMesh>& joined,
                                                        const core::Mat4& to_mm, double wall) {
   const size_t n = plant.organs.size();
-  std::vector<std::optional<TriangleMesh>> strut_of(n);
+  std::vector<char> apart(n, 0);  // organs that do not touch their parent
   tbb::parallel_for(size_t{0}, n, [&](size_t i) {
     const int p = plant.organs[i].parent;
     if (p < 0 || joined[i].empty() || joined[p].empty()) return;
-    if (solids_touch(joined[i], joined[p])) return;
+    apart[i] = solids_touch(joined[i], joined[p]) ? 0 : 1;
+  });
+  // One query a parent, however many of its organs stand apart (a receptacle's petals).
+  std::vector<char> is_parent(n, 0);
+  for (size_t i = 0; i < n; ++i)
+    if (apart[i]) is_parent[static_cast<size_t>(plant.organs[i].parent)] = 1;
+  std::vector<std::unique_ptr<core::SurfaceQuery>> query(n);
+  tbb::parallel_for(size_t{0}, n, [&](size_t p) {
+    if (is_parent[p]) query[p] = std::make_unique<core::SurfaceQuery>(joined[p]);
+  });
+  std::vector<std::optional<TriangleMesh>> strut_of(n);
+  tbb::parallel_for(size_t{0}, n, [&](size_t i) {
+    if (!apart[i]) return;
     const Vec3 origin = (to_mm * plant.world_matrix(static_cast<int>(i)) * core::Vec4(0, 0, 0, 1)).head<3>();
-    const Vec3 b = core::SurfaceQuery(joined[p]).closest(origin).point, a = core::SurfaceQuery(joined[i]).closest(b).point;
+    const Vec3 b = query[static_cast<size_t>(plant.organs[i].parent)]->closest(origin).point;
+    const Vec3 a = core::SurfaceQuery(joined[i]).closest(b).point;
     strut_of[i] = strut(a, b, std::max(0.75 * wall, 0.04 * joined[i].bounds().diagonal()));
   });
   return strut_of;
