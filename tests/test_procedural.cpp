@@ -442,7 +442,7 @@ TEST(Flower, PetalsOfALayerShareOneMeshInTheGlb) {
 
 TEST(Bloom, FirstAndLastFramesAreTheClosedAndOpenFlowers) {
   ParamSet params = preset_params("tulip");
-  params.set("sepals.num", {3});
+  params.set("sepals.num", 3);
   const flower::Plant bloom = generate_bloom(params, 5);
   ASSERT_EQ(bloom.animations.size(), 1u);
   const flower::Animation& a = bloom.animations[0];

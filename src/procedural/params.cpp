@@ -14,7 +14,6 @@ namespace anthesis::procedural {
 namespace {
 
 using T = ParamType;
-constexpr double kPi = 3.14159265358979323846;
 
 /// The components: Tables 1-5 of paper 004 (petal, receptacle, stamen, leaf, animation).
 std::vector<ParamSpec> component_specs() {

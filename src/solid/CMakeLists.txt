@@ -4,4 +4,4 @@ anthesis_module(solid
   PRIVATE anthesis::volume CGAL::CGAL TBB::tbb)
 # GCC 12 with the sanitizers reports false -Wmaybe-uninitialized inside CGAL's kernel headers
 # (boost::optional and std::pair of CGAL objects) in this file's instantiations.
-set_source_files_properties(boolean.cpp cleanup.cpp PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)
+set_source_files_properties(boolean.cpp cleanup.cpp PROPERTIES COMPILE_OPTIONS $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)

@@ -31,8 +31,16 @@ std::vector<float> gaussian_kernel(double sigma_voxels, double truncate) {
   return w;
 }
 
-// GCC's vector extension: 8 floats, at any float's alignment, read through float pointers.
-using Lanes8 = float __attribute__((vector_size(32), aligned(4), may_alias));
+// The vector extension of GCC and Clang: 8 floats, read and written where floats lie, at any
+// float's alignment, through a packed wrapper (Clang ignores a vector typedef's lowered
+// alignment, so a cast vector pointer would promise 32 bytes; and a function returning a vector
+// would change the ABI of code built without AVX, hence macros).
+using Lanes8 = float __attribute__((vector_size(32)));
+struct __attribute__((packed, may_alias)) Unaligned8 {
+  Lanes8 v;
+};
+#define ANTHESIS_LOAD8(p) (reinterpret_cast<const Unaligned8*>(p)->v)
+#define ANTHESIS_STORE8(p, x) (reinterpret_cast<Unaligned8*>(p)->v = (x))
 
 // dst[i] = sum over taps t of w[t] * rows[t][i], for a symmetric kernel of 2 r + 1 taps: the
 // mirrored rows are added before they are weighed, and 16 outputs at a time are summed in
@@ -45,17 +53,16 @@ void weigh_rows(const float* const* __restrict rows, const float* __restrict w, 
   const float wm = w[radius];
   int64_t i = 0;
   for (; i + 16 <= n; i += 16) {
-    using In = const Lanes8*;
-    Lanes8 a0 = wm * *In(mid + i), a1 = wm * *In(mid + i + 8);
+    Lanes8 a0 = wm * ANTHESIS_LOAD8(mid + i), a1 = wm * ANTHESIS_LOAD8(mid + i + 8);
     for (int t = 0; t < radius; ++t) {
       const float* lo = rows[t] + i;
       const float* hi = rows[2 * radius - t] + i;
       const float wt = w[t];
-      a0 += wt * (*In(lo) + *In(hi));
-      a1 += wt * (*In(lo + 8) + *In(hi + 8));
+      a0 += wt * (ANTHESIS_LOAD8(lo) + ANTHESIS_LOAD8(hi));
+      a1 += wt * (ANTHESIS_LOAD8(lo + 8) + ANTHESIS_LOAD8(hi + 8));
     }
-    *reinterpret_cast<Lanes8*>(dst + i) = a0;
-    *reinterpret_cast<Lanes8*>(dst + i + 8) = a1;
+    ANTHESIS_STORE8(dst + i, a0);
+    ANTHESIS_STORE8(dst + i + 8, a1);
   }
   for (; i < n; ++i) {
     float acc = wm * mid[i];
@@ -147,10 +154,9 @@ __attribute__((target_clones("arch=x86-64-v3", "default")))
 bool edt_lines_window(const float* __restrict f, int64_t stride, float* __restrict d, int64_t d_stride, int64_t n,
                       const float* __restrict kk, int64_t budget) {
   static_assert(kBlock == 32, "four vectors of eight lanes");
-  using In = const Lanes8*;
   for (int64_t c = 0; c < n; ++c) {
     const float* at = f + c * stride;
-    Lanes8 b0 = *In(at), b1 = *In(at + 8), b2 = *In(at + 16), b3 = *In(at + 24);
+    Lanes8 b0 = ANTHESIS_LOAD8(at), b1 = ANTHESIS_LOAD8(at + 8), b2 = ANTHESIS_LOAD8(at + 16), b3 = ANTHESIS_LOAD8(at + 24);
     const int64_t both = std::min(c, n - 1 - c), reach = std::max(c, n - 1 - c);
     int64_t k = 1;
     bool closed = false;
@@ -167,10 +173,10 @@ bool edt_lines_window(const float* __restrict f, int64_t stride, float* __restri
       }
       const float* lo = at - k * stride;
       const float* hi = at + k * stride;
-      take_nearer(b0, *In(lo), *In(hi), step);
-      take_nearer(b1, *In(lo + 8), *In(hi + 8), step);
-      take_nearer(b2, *In(lo + 16), *In(hi + 16), step);
-      take_nearer(b3, *In(lo + 24), *In(hi + 24), step);
+      take_nearer(b0, ANTHESIS_LOAD8(lo), ANTHESIS_LOAD8(hi), step);
+      take_nearer(b1, ANTHESIS_LOAD8(lo + 8), ANTHESIS_LOAD8(hi + 8), step);
+      take_nearer(b2, ANTHESIS_LOAD8(lo + 16), ANTHESIS_LOAD8(hi + 16), step);
+      take_nearer(b3, ANTHESIS_LOAD8(lo + 24), ANTHESIS_LOAD8(hi + 24), step);
     }
     for (const int64_t side = c - both > 0 ? -stride : stride; !closed && k <= reach; ++k) {  // then on one side only
       const float step = kk[k];
@@ -180,16 +186,16 @@ bool edt_lines_window(const float* __restrict f, int64_t stride, float* __restri
         if (budget < 0) return false;
       }
       const float* p = at + k * side;
-      take_min(b0, *In(p) + step);
-      take_min(b1, *In(p + 8) + step);
-      take_min(b2, *In(p + 16) + step);
-      take_min(b3, *In(p + 24) + step);
+      take_min(b0, ANTHESIS_LOAD8(p) + step);
+      take_min(b1, ANTHESIS_LOAD8(p + 8) + step);
+      take_min(b2, ANTHESIS_LOAD8(p + 16) + step);
+      take_min(b3, ANTHESIS_LOAD8(p + 24) + step);
     }
     float* out = d + c * d_stride;
-    *reinterpret_cast<Lanes8*>(out) = b0;
-    *reinterpret_cast<Lanes8*>(out + 8) = b1;
-    *reinterpret_cast<Lanes8*>(out + 16) = b2;
-    *reinterpret_cast<Lanes8*>(out + 24) = b3;
+    ANTHESIS_STORE8(out, b0);
+    ANTHESIS_STORE8(out + 8, b1);
+    ANTHESIS_STORE8(out + 16, b2);
+    ANTHESIS_STORE8(out + 24, b3);
   }
   return true;
 }
@@ -199,10 +205,9 @@ bool edt_lines_window(const float* __restrict f, int64_t stride, float* __restri
 // before it (their answers are the same).
 __attribute__((target_clones("arch=x86-64-v3", "default")))
 bool edt_row_window(const float* __restrict f, float* __restrict d, int64_t n, const float* __restrict kk, int64_t budget) {
-  using In = const Lanes8*;
   for (int64_t c0 = 0; c0 < n; c0 += kBlock) {
     const int64_t c = std::min(c0, n - kBlock);
-    Lanes8 b0 = *In(f + c), b1 = *In(f + c + 8), b2 = *In(f + c + 16), b3 = *In(f + c + 24);
+    Lanes8 b0 = ANTHESIS_LOAD8(f + c), b1 = ANTHESIS_LOAD8(f + c + 8), b2 = ANTHESIS_LOAD8(f + c + 16), b3 = ANTHESIS_LOAD8(f + c + 24);
     const int64_t reach = std::max(c + kBlock - 1, n - 1 - c);
     for (int64_t k = 1; k <= reach; ++k) {
       const float step = kk[k];
@@ -211,10 +216,10 @@ bool edt_row_window(const float* __restrict f, float* __restrict d, int64_t n, c
         budget -= 4;
         if (budget < 0) return false;
       }
-      take_nearer(b0, *In(f + c - k), *In(f + c + k), step);
-      take_nearer(b1, *In(f + c - k + 8), *In(f + c + k + 8), step);
-      take_nearer(b2, *In(f + c - k + 16), *In(f + c + k + 16), step);
-      take_nearer(b3, *In(f + c - k + 24), *In(f + c + k + 24), step);
+      take_nearer(b0, ANTHESIS_LOAD8(f + c - k), ANTHESIS_LOAD8(f + c + k), step);
+      take_nearer(b1, ANTHESIS_LOAD8(f + c - k + 8), ANTHESIS_LOAD8(f + c + k + 8), step);
+      take_nearer(b2, ANTHESIS_LOAD8(f + c - k + 16), ANTHESIS_LOAD8(f + c + k + 16), step);
+      take_nearer(b3, ANTHESIS_LOAD8(f + c - k + 24), ANTHESIS_LOAD8(f + c + k + 24), step);
     }
     for (int t = 0; t < 8; ++t) d[c + t] = std::sqrt(b0[t]);
     for (int t = 0; t < 8; ++t) d[c + 8 + t] = std::sqrt(b1[t]);

@@ -7,6 +7,9 @@
 
 #include <unistd.h>
 
+// Before any ITK header: under Clang it stands in for ITK's GCC-only compiler detection.
+#include "volume/itk_clang.h"
+
 #include <itkGDCMImageIO.h>
 #include <itkGDCMSeriesFileNames.h>
 #include <itkImage.h>
@@ -178,6 +181,7 @@ std::string repaired_nrrd_header(const std::string& path, std::string& note) {
 }
 
 AnyVolume read_itk_file(const std::string& path, const std::string& shown, VolumeFileInfo& info) {
+  if (info.format == VolumeFormat::metaimage) check_metaimage_header(path);
   itk::ImageIOBase::Pointer io =
       itk::ImageIOFactory::CreateImageIO(path.c_str(), itk::ImageIOFactory::IOFileModeEnum::ReadMode);
   if (!io) throw FormatError(shown + ": not a volume file ITK can read (malformed header?)");

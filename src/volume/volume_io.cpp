@@ -84,7 +84,11 @@ Vec3 vec3_of(const nlohmann::json& j, const std::string& key, const std::string&
 }
 
 AnyVolume read_raw(const std::string& path, VolumeFileInfo& info) {
-  auto [data_path, sidecar] = raw_pair(path);
+  // Named variables, not a structured binding: the lambdas below capture them (Clang 14
+  // cannot capture a binding).
+  const auto paths = raw_pair(path);
+  fs::path data_path = paths.first;
+  const fs::path sidecar = paths.second;
   if (!fs::exists(sidecar)) {
     throw IoError(path + ": raw voxels need a JSON sidecar " + sidecar.filename().string() +
                   " giving type, dims, spacing_mm and origin_mm (see docs/FORMATS.md)");
@@ -162,7 +166,11 @@ AnyVolume read_raw(const std::string& path, VolumeFileInfo& info) {
 }
 
 void write_raw(const AnyVolume& v, const std::string& path) {
-  auto [data_path, sidecar] = raw_pair(path);
+  // Named variables, not a structured binding: the lambdas below capture them (Clang 14
+  // cannot capture a binding).
+  const auto paths = raw_pair(path);
+  fs::path data_path = paths.first;
+  const fs::path sidecar = paths.second;
   const Grid& g = grid_of(v);
   nlohmann::json j;
   j["format"] = kRawFormat;
@@ -224,16 +232,17 @@ std::string to_string(VolumeFormat f) {
     case VolumeFormat::tiff_slices: return "tiff-slices";
     case VolumeFormat::dicom_series: return "dicom";
     case VolumeFormat::raw: return "raw";
+    case VolumeFormat::vtk: return "vtk";
   }
   return "?";
 }
 
 VolumeFormat volume_format_from_string(const std::string& s) {
-  for (VolumeFormat f : {VolumeFormat::nrrd, VolumeFormat::nifti, VolumeFormat::metaimage, VolumeFormat::tiff,
+  for (VolumeFormat f : {VolumeFormat::nrrd, VolumeFormat::nifti, VolumeFormat::metaimage, VolumeFormat::vtk, VolumeFormat::tiff,
                          VolumeFormat::tiff_slices, VolumeFormat::dicom_series, VolumeFormat::raw}) {
     if (s == to_string(f)) return f;
   }
-  throw InputError("volume format '" + s + "' is not one of nrrd, nifti, metaimage, tiff, tiff-slices, dicom, raw");
+  throw InputError("volume format '" + s + "' is not one of nrrd, nifti, metaimage, vtk, tiff, tiff-slices, dicom, raw");
 }
 
 VolumeFormat format_of_path(const std::string& path, bool for_reading) {
@@ -241,6 +250,7 @@ VolumeFormat format_of_path(const std::string& path, bool for_reading) {
   if (ends_with(p, ".nii.gz") || ends_with(p, ".nii")) return VolumeFormat::nifti;
   if (ends_with(p, ".nrrd") || ends_with(p, ".nhdr")) return VolumeFormat::nrrd;
   if (ends_with(p, ".mha") || ends_with(p, ".mhd")) return VolumeFormat::metaimage;
+  if (ends_with(p, ".vtk")) return VolumeFormat::vtk;
   if (ends_with(p, ".tif") || ends_with(p, ".tiff")) return VolumeFormat::tiff;
   if (ends_with(p, ".raw") || ends_with(p, ".json")) return VolumeFormat::raw;
   if (ends_with(p, ".dcm")) return VolumeFormat::dicom_series;
@@ -253,7 +263,7 @@ VolumeFormat format_of_path(const std::string& path, bool for_reading) {
     if (detail::folder_has_dicom(path)) return VolumeFormat::dicom_series;
     throw FormatError(path + ": the folder holds neither TIFF slices nor DICOM files");
   }
-  throw InputError(path + ": unknown volume extension; use .nrrd, .nhdr, .nii, .nii.gz, .mha, .mhd, .tif, .raw (with a "
+  throw InputError(path + ": unknown volume extension; use .nrrd, .nhdr, .nii, .nii.gz, .mha, .mhd, .vtk, .tif, .raw (with a "
                           ".json sidecar), a .dcm file or a folder of TIFF or DICOM slices");
 }
 
@@ -267,6 +277,7 @@ AnyVolume read_volume(const std::string& path, VolumeFileInfo* info) {
     case VolumeFormat::nrrd:
     case VolumeFormat::nifti:
     case VolumeFormat::metaimage:
+    case VolumeFormat::vtk:
       return detail::read_itk(path, out);
     case VolumeFormat::tiff: return detail::read_tiff(path, out);
     case VolumeFormat::tiff_slices: return detail::read_tiff_slices(tiff_files_in(path), out);
@@ -291,6 +302,7 @@ void write_volume(const AnyVolume& v, const std::string& path, VolumeFormat form
     case VolumeFormat::nrrd:
     case VolumeFormat::nifti:
     case VolumeFormat::metaimage:
+    case VolumeFormat::vtk:
       staged_files(target, [&](const std::string& p) { detail::write_itk(v, p, opt.compress); });
       return;
     case VolumeFormat::tiff:
