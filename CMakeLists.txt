@@ -13,13 +13,15 @@ option(ANTHESIS_WERROR "Treat warnings as errors" ON)
 option(ANTHESIS_SANITIZE "Build with -fsanitize=address,undefined" OFF)
 option(ANTHESIS_BUILD_TESTS "Build the tests" ON)
 option(ANTHESIS_BUILD_BENCH "Build the benchmarks" ON)
+option(ANTHESIS_FUZZ "Build the libFuzzer targets (Clang only, with the sanitizers)" OFF)
 
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 
 add_library(anthesis_warnings INTERFACE)
-target_compile_options(anthesis_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow=local
+target_compile_options(anthesis_warnings INTERFACE -Wall -Wextra -Wpedantic
+  $<$<CXX_COMPILER_ID:GNU>:-Wshadow=local> $<$<CXX_COMPILER_ID:Clang>:-Wshadow-uncaptured-local>
   -Wnon-virtual-dtor -Wcast-align -Woverloaded-virtual
   # GCC 12 at -O3 reports false -Wrestrict/-Wstringop-overflow in std::string and vector code.
   $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict -Wno-stringop-overflow>)
@@ -29,6 +31,14 @@ endif()
 if(ANTHESIS_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+endif()
+if(ANTHESIS_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "ANTHESIS_FUZZ needs Clang (libFuzzer): configure with CXX=clang++ CC=clang")
+  endif()
+  # Coverage for libFuzzer in every library; only the fuzz targets link its driver, so the
+  # tests of this build are plain sanitizer tests.
+  add_compile_options(-fsanitize=fuzzer-no-link)
 endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
@@ -63,6 +73,7 @@ add_subdirectory(src/solid)
 add_subdirectory(src/volume)
 add_subdirectory(src/synth)
 add_subdirectory(apps/anthesis)
+add_subdirectory(fuzz)
 
 if(ANTHESIS_BUILD_TESTS)
   enable_testing()

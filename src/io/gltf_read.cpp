@@ -22,6 +22,9 @@ using core::Vec2;
 using core::Vec3;
 using core::Vec4;
 
+/// An accessor without a bufferView is zeros; more of them than this is no mesh.
+constexpr size_t kMaxZeroElements = size_t{1} << 24;
+
 /// Reads accessor data with full bounds checks, converting to doubles.
 class AccessorReader {
  public:
@@ -38,18 +41,24 @@ class AccessorReader {
     if (a.sparse.isSparse) fail(std::string(role) + " accessor " + std::to_string(index) + " is sparse (not supported)");
     const int csize = tinygltf::GetComponentSizeInBytes(a.componentType);
     if (csize <= 0) fail(std::string(role) + " accessor has an unknown component type");
-    std::vector<double> out(a.count * comps, 0.0);
-    if (a.count == 0) return out;
-    if (a.bufferView < 0) return out;  // all zeros, as the spec says
+    // Every size is checked before anything is allocated, without overflow: a count is what
+    // the file claims, and a claim of 10^11 elements must not become an allocation.
+    const std::string name = std::string(role) + " accessor " + std::to_string(index);
+    if (a.count == 0) return {};
+    if (a.bufferView < 0) {  // all zeros, as the spec says; no real mesh holds millions of them
+      if (a.count > kMaxZeroElements) fail(name + " claims " + std::to_string(a.count) + " elements without a bufferView");
+      return std::vector<double>(a.count * comps, 0.0);
+    }
     if (a.bufferView >= static_cast<int>(m_.bufferViews.size())) fail(std::string(role) + " accessor's bufferView does not exist");
     const tinygltf::BufferView& v = m_.bufferViews[a.bufferView];
     if (v.buffer < 0 || v.buffer >= static_cast<int>(m_.buffers.size())) fail("bufferView's buffer does not exist");
     const auto& buf = m_.buffers[v.buffer].data;
     const size_t elem = static_cast<size_t>(csize) * comps;
     const size_t stride = v.byteStride ? v.byteStride : elem;
-    const size_t need = a.byteOffset + stride * (a.count - 1) + elem;
-    if (v.byteOffset + v.byteLength > buf.size() || need > v.byteLength)
-      fail(std::string(role) + " accessor " + std::to_string(index) + " reads past the end of its buffer");
+    if (v.byteOffset > buf.size() || v.byteLength > buf.size() - v.byteOffset || a.byteOffset > v.byteLength ||
+        elem > v.byteLength - a.byteOffset || stride < elem || (a.count - 1) > (v.byteLength - a.byteOffset - elem) / stride)
+      fail(name + " (" + std::to_string(a.count) + " elements) reads past the end of its buffer");
+    std::vector<double> out(a.count * comps, 0.0);
     const uint8_t* base = buf.data() + v.byteOffset + a.byteOffset;
     for (size_t i = 0; i < a.count; ++i)
       for (int k = 0; k < comps; ++k) {

@@ -1,13 +1,13 @@
-# ITK reads and writes NRRD, NIfTI, MetaImage and DICOM; ITK_USE_FILE registers those IO
+# ITK reads and writes NRRD, NIfTI, MetaImage, legacy VTK and DICOM; ITK_USE_FILE registers those IO
 # factories (without it no reader is found). ITK's headers stay in itk_io.cpp.
-find_package(ITK REQUIRED COMPONENTS ITKCommon ITKIOImageBase ITKIONRRD ITKIONIFTI ITKIOMeta ITKIOGDCM)
+find_package(ITK REQUIRED COMPONENTS ITKCommon ITKIOImageBase ITKIONRRD ITKIONIFTI ITKIOMeta ITKIOVTK ITKIOGDCM)
 include(${ITK_USE_FILE})
 find_package(TIFF REQUIRED)
 # OpenVDB ships a find module, not a config file; it also sets BUILD_SHARED_LIBS in this scope.
 list(APPEND CMAKE_MODULE_PATH /usr/lib/x86_64-linux-gnu/cmake/OpenVDB)
 find_package(OpenVDB REQUIRED)
 anthesis_module(volume
-  SOURCES volume.cpp filters.cpp slice.cpp volume_io.cpp itk_io.cpp tiff_io.cpp level_set.cpp
+  SOURCES volume.cpp filters.cpp slice.cpp volume_io.cpp itk_io.cpp header_check.cpp tiff_io.cpp level_set.cpp
   PUBLIC anthesis::core
   PRIVATE ${ITK_LIBRARIES} TIFF::TIFF OpenVDB::openvdb TBB::tbb nlohmann_json::nlohmann_json)
 target_include_directories(anthesis_volume SYSTEM PRIVATE ${ITK_INCLUDE_DIRS})

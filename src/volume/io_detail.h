@@ -9,6 +9,10 @@
 namespace anthesis::volume::detail {
 
 AnyVolume read_itk(const std::string& path, VolumeFileInfo& info);
+/// Throws FormatError (or InputError for a size over kMaxVoxels) for a MetaImage header whose
+/// counts MetaIO would trust: NDims outside 1-4, DimSize not NDims whole numbers, too many
+/// channels (header_check.cpp).
+void check_metaimage_header(const std::string& path);
 void write_itk(const AnyVolume& v, const std::string& path, bool compress);
 AnyVolume read_dicom_series(const std::string& folder, VolumeFileInfo& info);
 void write_dicom_series(const AnyVolume& v, const std::string& folder);

@@ -1,6 +1,6 @@
 #pragma once
-/// Volume files: NRRD (.nrrd, .nhdr), NIfTI (.nii, .nii.gz), MetaImage (.mha, .mhd) and DICOM
-/// series through ITK; TIFF stacks (one multipage file, or a folder of single-slice files)
+/// Volume files: NRRD (.nrrd, .nhdr), NIfTI (.nii, .nii.gz), MetaImage (.mha, .mhd), legacy
+/// VTK structured points (.vtk) and DICOM series through ITK; TIFF stacks (one multipage file, or a folder of single-slice files)
 /// through libtiff with ImageJ's spacing convention; raw voxels with a JSON sidecar. Spacing,
 /// origin and direction are kept wherever the format can hold them (TIFF holds spacing and
 /// origin in its ImageJ description, not a direction). Writes go to temporary files that are
@@ -11,9 +11,9 @@
 
 namespace anthesis::volume {
 
-enum class VolumeFormat { nrrd, nifti, metaimage, tiff, tiff_slices, dicom_series, raw };
+enum class VolumeFormat { nrrd, nifti, metaimage, tiff, tiff_slices, dicom_series, raw, vtk };
 std::string to_string(VolumeFormat f);
-/// Parses a format name: nrrd, nifti, metaimage, tiff, tiff-slices, dicom, raw.
+/// Parses a format name: nrrd, nifti, metaimage, vtk, tiff, tiff-slices, dicom, raw.
 VolumeFormat volume_format_from_string(const std::string& s);
 /// The format a path names: by extension, or a folder of TIFF slices or DICOM files (for reading,
 /// by its contents; for writing, tiff-slices, also for a name without extension). Throws

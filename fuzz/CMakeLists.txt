@@ -1,0 +1,27 @@
+# The readers as fuzz targets (targets.cpp) with seeds from Anthesis's own writers (seeds.cpp).
+# tests/test_fuzz.cpp replays the seeds and the regression corpus (fuzz/corpus) in every build;
+# the sanitizer build (ANTHESIS_FUZZ, Clang) also links one libFuzzer driver a target, and
+# ctest runs each over its corpus for a few seconds (`make fuzz` runs them longer).
+add_library(anthesis_fuzz_targets STATIC targets.cpp seeds.cpp)
+target_include_directories(anthesis_fuzz_targets PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(anthesis_fuzz_targets PUBLIC anthesis::core
+  PRIVATE anthesis_warnings anthesis::flower anthesis::io anthesis::procedural anthesis::structure anthesis::volume)
+
+if(ANTHESIS_FUZZ)
+  add_executable(anthesis_fuzz_seeds write_seeds.cpp)
+  target_link_libraries(anthesis_fuzz_seeds PRIVATE anthesis_warnings anthesis_fuzz_targets)
+  foreach(t plant_json sketch_json floral_json inflorescence_json params_json ct_session photo_session scan_session
+            gltf obj ply stl threemf nrrd nifti metaimage vtk raw_sidecar tiff image)
+    add_executable(fuzz_${t} fuzz_main.cpp)
+    target_compile_definitions(fuzz_${t} PRIVATE ANTHESIS_FUZZ_TARGET="${t}")
+    target_link_libraries(fuzz_${t} PRIVATE anthesis_warnings anthesis_fuzz_targets)
+    target_link_options(fuzz_${t} PRIVATE -fsanitize=fuzzer)
+    if(ANTHESIS_BUILD_TESTS)
+      # Replays the seeds and the regression corpus, then mutates for a few seconds.
+      add_test(NAME fuzz_${t}
+               COMMAND ${PROJECT_SOURCE_DIR}/scripts/fuzz --bin $<TARGET_FILE_DIR:fuzz_${t}> --work ${CMAKE_CURRENT_BINARY_DIR}/work
+                       --seconds 6 ${t})
+      set_tests_properties(fuzz_${t} PROPERTIES TIMEOUT 240)
+    endif()
+  endforeach()
+endif()
