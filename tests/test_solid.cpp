@@ -504,19 +504,22 @@ TEST(Solid, AFlowerReadFromItsGltfUnitesLikeThePlant) {
   EXPECT_NEAR(r.mesh.volume(), direct.mesh.volume(), 1e-3 * direct.mesh.volume());
 }
 
-TEST(Solid, EveryPresetBecomesOneSolid) {
-#if defined(__SANITIZE_ADDRESS__)
-  // Ten times slower under the sanitizers: three presets there; the release tests unite all.
-  const std::vector<std::string> names = {"default", "lily", "plumeria"};
-#else
-  std::vector<std::string> names;
-  for (const procedural::Preset& pr : procedural::presets()) names.push_back(pr.name);
-#endif
-  for (const std::string& name : names) expect_printable(procedural::generate_flower(procedural::preset_params(name)), name);
+// Three presets in `make test` (a plain flower, long filaments, a spiral of thick petals);
+// every preset in `make test-long`.
+TEST(Solid, ThreePresetsBecomeOneSolid) {
+  for (const std::string name : {"default", "lily", "plumeria"})
+    expect_printable(procedural::generate_flower(procedural::preset_params(name)), name);
+}
+
+TEST(SolidLong, EveryPresetBecomesOneSolid) {
+  for (const procedural::Preset& pr : procedural::presets())
+    expect_printable(procedural::generate_flower(procedural::preset_params(pr.name)), pr.name);
 }
 
 /// 100 random parameter sets in 10 shards (one ctest each, so they run side by side): a third
 /// of a preset's petal, leaf and stamen values drawn anew, as the generator's own tests do.
+/// Shards 0 and 1 run in `make test` (under the sanitizers one set each), the rest in
+/// `make test-long`.
 /// The sunflower and gerbera (hundreds of florets, 3-40 s a solid) are left to EveryPreset.
 class RandomSolid : public ::testing::TestWithParam<int> {};
 
@@ -525,7 +528,7 @@ TEST_P(RandomSolid, BecomesOneSolid) {
   // The bud (petals pressed together, 0.4-70 s a random set) is left to EveryPreset.
   const std::vector<std::string> names = {"default", "tulip", "poppy", "camellia", "cosmos", "lily", "magnolia", "plumeria", "rose", "daisy"};
 #if defined(__SANITIZE_ADDRESS__)
-  const int count = shard < 2 ? 1 : 0;  // ten times slower: two sets there
+  const int count = 1;  // ten times slower: one set a shard there
 #else
   const int count = 10;
 #endif
@@ -546,17 +549,17 @@ TEST_P(RandomSolid, BecomesOneSolid) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Sets, RandomSolid, ::testing::Range(0, 10));
+INSTANTIATE_TEST_SUITE_P(Sets, RandomSolid, ::testing::Range(0, 2));
+INSTANTIATE_TEST_SUITE_P(LongSets, RandomSolid, ::testing::Range(2, 10));
 
-TEST(Solid, SketchedFlowersBecomeOneSolid) {
-#if defined(__SANITIZE_ADDRESS__)
-  const std::vector<std::string> names = {"lily"};
-#else
-  const std::vector<std::string> names = structure::example_sketch_names();
-#endif
-  // All exact: the bellflower raceme's rounded union had two needles whose flips crossed a
-  // neighbour, and it went down the volumetric path (984k triangles against 190k).
-  for (const std::string& name : names)
+// All exact: the bellflower raceme's rounded union had two needles whose flips crossed a
+// neighbour, and it went down the volumetric path (984k triangles against 190k).
+TEST(Solid, SketchedLilyBecomesOneSolid) {
+  expect_printable(structure::build_plant(structure::example_sketch("lily")), "sketch lily", {}, true);
+}
+
+TEST(SolidLong, SketchedFlowersBecomeOneSolid) {
+  for (const std::string& name : structure::example_sketch_names())
     expect_printable(structure::build_plant(structure::example_sketch(name)), "sketch " + name, {}, true);
 }
 

@@ -2,5 +2,5 @@
 add_executable(anthesis main.cpp cli.cpp common.cpp procedural_commands.cpp model_commands.cpp structure_commands.cpp
                         volume_commands.cpp synth_commands.cpp)
 target_link_libraries(anthesis PRIVATE anthesis_warnings anthesis::procedural anthesis::io
-  anthesis::render anthesis::eval anthesis::solid anthesis::structure anthesis::volume anthesis::synth CLI11::CLI11 nlohmann_json::nlohmann_json)
+  anthesis::render anthesis::eval anthesis::solid anthesis::structure anthesis::volume anthesis::synth CLI11::CLI11 nlohmann_json::nlohmann_json TBB::tbb)
 target_compile_definitions(anthesis PRIVATE ANTHESIS_VERSION="${PROJECT_VERSION}")

@@ -1,6 +1,10 @@
 // anthesis: the command-line tool. Each command group registers its subcommands (one file a
 // group); this file parses the line, runs the one given and turns errors into one line.
+#include <tbb/global_control.h>
+
+#include <cstdlib>
 #include <iostream>
+#include <memory>
 
 #include "cli.h"
 #include "core/error.h"
@@ -18,6 +22,12 @@ int main(int argc, char** argv) {
   CLI::App app{"Anthesis: 3D flowers, made, reconstructed, written out.", "anthesis"};
   app.set_version_flag("--version", std::string("anthesis ") + ANTHESIS_VERSION);
   app.require_subcommand(1);
+  // Every output is the same bytes at any thread count (tests/test_threads), so this only
+  // bounds how many cores a run takes: a cluster job passes its allocation.
+  int threads = 0;
+  if (const char* env = std::getenv("ANTHESIS_THREADS")) threads = std::atoi(env);
+  app.add_option("--threads", threads, "Worker threads, 0 = every core (also ANTHESIS_THREADS)")
+      ->check(CLI::Range(0, 1024));
   cli::Commands commands;
   cli::add_procedural_commands(app, commands);
   cli::add_model_commands(app, commands);
@@ -29,6 +39,10 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& err) {
     return app.exit(err);
   }
+  if (threads < 0 || threads > 1024) return fail("ANTHESIS_THREADS must be 0-1024, got " + std::to_string(threads));
+  std::unique_ptr<tbb::global_control> limit;
+  if (threads > 0)
+    limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, static_cast<size_t>(threads));
   try {
     for (const cli::Command& c : commands)
       if (c.app->parsed()) return c.run();

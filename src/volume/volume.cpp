@@ -162,7 +162,9 @@ Stats stats(const Volume<T>& v) {
     double sum = 0;
     int64_t nonzero = 0;
   };
-  const Acc acc = tbb::parallel_reduce(
+  // Deterministic reduce: the same chunks summed in the same tree at any thread count, so the
+  // mean is the same bits on one core or many.
+  const Acc acc = tbb::parallel_deterministic_reduce(
       tbb::blocked_range<size_t>(0, v.data.size(), 1 << 16), Acc{},
       [&](const tbb::blocked_range<size_t>& r, Acc a) {
         double partial = 0;
