@@ -4,7 +4,7 @@ ASAN_BUILD ?= build-asan
 JOBS ?= $(shell nproc)
 ANTHESIS := $(BUILD)/bin/anthesis
 
-.PHONY: all deps build test test-asan demo bench clean
+.PHONY: all deps build build-asan test test-long test-asan fuzz demo bench clean
 
 all: build
 
@@ -17,14 +17,32 @@ $(BUILD)/build.ninja: | deps
 build: deps $(BUILD)/build.ninja
 	cmake --build $(BUILD) -j $(JOBS)
 
+# Every test but those labelled long (every preset's solid, 80 more random solids, every
+# sketch's solid): `make test-long` runs those, before a change to solids.
 test: build
-	ctest --test-dir $(BUILD) --output-on-failure -j $(JOBS)
+	ctest --test-dir $(BUILD) --output-on-failure -j $(JOBS) -LE long
 
-# The tests built with AddressSanitizer and UndefinedBehaviorSanitizer (run by CI too).
-test-asan: deps
-	cmake -S . -B $(ASAN_BUILD) -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DANTHESIS_SANITIZE=ON -DANTHESIS_BUILD_BENCH=OFF
+test-long: build
+	ctest --test-dir $(BUILD) --output-on-failure -j $(JOBS) -L long
+
+# The tests built with Clang's AddressSanitizer and UndefinedBehaviorSanitizer, and the
+# libFuzzer targets with them (run by CI too). -O1 with line tables: half the build time of
+# -O2 -g, and every report still names file and line.
+$(ASAN_BUILD)/build.ninja: | deps
+	CC=clang CXX=clang++ cmake -S . -B $(ASAN_BUILD) -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+	  "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -gline-tables-only -DNDEBUG" "-DCMAKE_C_FLAGS_RELWITHDEBINFO=-O1 -gline-tables-only -DNDEBUG" \
+	  -DANTHESIS_SANITIZE=ON -DANTHESIS_FUZZ=ON -DANTHESIS_BUILD_BENCH=OFF
+
+build-asan: deps $(ASAN_BUILD)/build.ninja
 	cmake --build $(ASAN_BUILD) -j $(JOBS)
-	ASAN_OPTIONS=detect_leaks=1 LSAN_OPTIONS=suppressions=$(CURDIR)/tests/lsan.supp UBSAN_OPTIONS=print_stacktrace=1 ctest --test-dir $(ASAN_BUILD) --output-on-failure -j $(JOBS)
+
+test-asan: build-asan
+	ASAN_OPTIONS=detect_leaks=1 LSAN_OPTIONS=suppressions=$(CURDIR)/tests/lsan.supp UBSAN_OPTIONS=print_stacktrace=1 ctest --test-dir $(ASAN_BUILD) --output-on-failure -j $(JOBS) -LE long
+
+# Each libFuzzer target for FUZZ_SECONDS (default 60) from its seeds and regression corpus.
+FUZZ_SECONDS ?= 60
+fuzz: build-asan
+	scripts/fuzz --bin $(ASAN_BUILD)/bin --work $(ASAN_BUILD)/fuzz --seconds $(FUZZ_SECONDS)
 
 demo: build
 	@mkdir -p out/gallery

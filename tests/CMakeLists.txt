@@ -8,18 +8,28 @@ target_include_directories(anthesis_test_main PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
 # A test that runs longer than its timeout fails; ANTHESIS_TEST_TIMEOUT (seconds) is read when
 # a suite is added.
 set(ANTHESIS_TEST_TIMEOUT 300)
+# WITH_LONG: the suite's tests whose names hold "Long" (LongSets/..., SolidLong.*) get the
+# label "long": `make test` and `make test-asan` leave them out, `make test-long` runs them.
 function(anthesis_test name)
+  cmake_parse_arguments(T "WITH_LONG" "" "" ${ARGN})
   add_executable(${name} ${name}.cpp)
-  target_link_libraries(${name} PRIVATE anthesis_warnings anthesis_test_main ${ARGN})
+  target_link_libraries(${name} PRIVATE anthesis_warnings anthesis_test_main ${T_UNPARSED_ARGUMENTS})
   target_compile_definitions(${name} PRIVATE ANTHESIS_BIN="$<TARGET_FILE:anthesis>"
                              ANTHESIS_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data"
                              ANTHESIS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT ${ANTHESIS_TEST_TIMEOUT})
+  if(T_WITH_LONG)
+    gtest_discover_tests(${name} TEST_FILTER "-*Long*" TEST_LIST ${name}_short DISCOVERY_TIMEOUT 60
+                         PROPERTIES TIMEOUT ${ANTHESIS_TEST_TIMEOUT})
+    gtest_discover_tests(${name} TEST_FILTER "*Long*" TEST_LIST ${name}_long DISCOVERY_TIMEOUT 60
+                         PROPERTIES TIMEOUT ${ANTHESIS_TEST_TIMEOUT} LABELS long)
+  else()
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT ${ANTHESIS_TEST_TIMEOUT})
+  endif()
 endfunction()
 
 anthesis_test(test_architecture)
 # GCC 12 with the sanitizers reports false -Wmaybe-uninitialized inside std::regex's automaton.
-set_source_files_properties(test_architecture.cpp PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)
+set_source_files_properties(test_architecture.cpp PROPERTIES COMPILE_OPTIONS $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
 anthesis_test(test_core anthesis::core)
 target_sources(test_core PRIVATE test_core_shared.cpp)
 target_sources(test_core PRIVATE test_core_numerics.cpp)
@@ -46,9 +56,13 @@ endif()
 # A shard of random solids holds one wavy rose whose exact union takes 150 s alone and near
 # 230 s beside another shard on two cores.
 set(ANTHESIS_TEST_TIMEOUT 600)
-anthesis_test(test_solid anthesis::solid anthesis::procedural anthesis::structure anthesis::eval anthesis::io)
+anthesis_test(test_solid WITH_LONG anthesis::solid anthesis::procedural anthesis::structure anthesis::eval anthesis::io)
 set(ANTHESIS_TEST_TIMEOUT 300)
 anthesis_test(test_structure anthesis::structure anthesis::eval)
 anthesis_test(test_volume anthesis::volume)
 target_sources(test_volume PRIVATE test_level_set.cpp)
+anthesis_test(test_fuzz anthesis_fuzz_targets)
+anthesis_test(test_bounds anthesis::procedural anthesis::synth anthesis::io)
+add_dependencies(test_bounds anthesis)
+anthesis_test(test_threads WITH_LONG anthesis::procedural anthesis::solid anthesis::synth anthesis::io TBB::tbb)
 anthesis_test(test_synth anthesis::synth anthesis::procedural anthesis::eval anthesis::io)

@@ -20,23 +20,8 @@
 using namespace anthesis;
 
 namespace {
-struct CliRun {
-  int status;
-  std::string out;  ///< stdout and stderr together
-};
-
-CliRun run(const std::string& args) {
-  const std::string cmd = std::string(ANTHESIS_BIN) + " " + args + " 2>&1";
-  CliRun r{0, ""};
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return {-1, "popen failed"};
-  std::array<char, 4096> buf;
-  size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
-  const int s = pclose(p);
-  r.status = WIFEXITED(s) ? WEXITSTATUS(s) : -1;
-  return r;
-}
+using test::CliRun;
+CliRun run(const std::string& args) { return test::run_cli(args); }
 }  // namespace
 
 TEST(Cli, VersionAndHelp) {

@@ -6,8 +6,10 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
+#include "core/check.h"
 #include "core/error.h"
 #include "core/file_io.h"
+#include "flower/recognise.h"
 #include "io/mesh_io.h"
 #include "procedural/assembly.h"
 #include "procedural/presets.h"
@@ -51,11 +53,29 @@ void write_model(const flower::Plant& plant, const std::string& path) {
 }
 
 flower::Plant plant_from(const std::string& input, const ParamArgs& params, uint64_t seed, const std::string& unit) {
-  const double metres = unit == "m" ? 1.0 : unit == "cm" ? 0.01 : unit == "mm" ? 0.001 : unit == "in" ? 0.0254 : 0.0;
+  const double metres = unit.empty() || unit == "m" ? 1.0 : unit == "cm" ? 0.01 : unit == "mm" ? 0.001 : unit == "in" ? 0.0254 : 0.0;
   if (metres == 0.0) throw InputError("--unit = '" + unit + "' is not one of m, cm, mm, in");
   if (input.empty()) return procedural::generate_flower(load_params(params), seed);
   flower::Plant p = read_model(input);
   if (metres != 1.0) p.scale_uniformly(metres);
+  // Read as metres without being told: a size no plant has suggests the file's unit.
+  if (const std::string likely = unit.empty() ? flower::likely_unit(p) : ""; !likely.empty()) {
+    std::fprintf(stderr, "anthesis: warning: %s is %s m across: if it is in %s, pass --unit %s\n", input.c_str(),
+                 core::format_rounded(p.bounds().extent().maxCoeff(), 3).c_str(), likely.c_str(), likely.c_str());
+  }
+  // A foreign file whose parts name no organ kinds: the organs are recognised by shape.
+  if (flower::needs_recognition(p)) {
+    flower::Recognition r;
+    flower::Plant recognised = flower::recognise_organs(p, &r);
+    if (r.recognised == 0) {
+      std::fprintf(stderr, "anthesis: warning: %s names no organ kinds, and none of its %d parts has an organ's shape\n",
+                   input.c_str(), r.parts);
+    } else {
+      std::fprintf(stderr, "anthesis: %s names no organ kinds; recognised by shape: %s (of %d parts)\n", input.c_str(),
+                   r.summary.c_str(), r.parts);
+      p = std::move(recognised);
+    }
+  }
   return p;
 }
 

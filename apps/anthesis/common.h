@@ -23,14 +23,14 @@ procedural::ParamSet load_params(const ParamArgs& a);
 /// or a flower generated from the parameters and seed.
 struct PlantSource {
   std::string input;
-  std::string unit = "m";
+  std::string unit;  ///< "" reads metres, and warns when the size suggests cm or mm
   ParamArgs params;
   uint64_t seed = 1;  ///< of a generated flower, and of the command's own randomness
 };
 
 /// The plant of a command: read from `input` (its lengths in `unit`: m, cm, mm or in), or
 /// generated from the parameters.
-flower::Plant plant_from(const std::string& input, const ParamArgs& params, uint64_t seed, const std::string& unit = "m");
+flower::Plant plant_from(const std::string& input, const ParamArgs& params, uint64_t seed, const std::string& unit = "");
 inline flower::Plant plant_from(const PlantSource& s) { return plant_from(s.input, s.params, s.seed, s.unit); }
 /// Throws IoError when the folder `path` would be written into does not exist.
 void check_output_folder(const std::string& path);

@@ -147,6 +147,8 @@ int run_synth_photo(SynthPhotoArgs a) {
   ProgressBar bar("synth photo");
   o.progress = bar.callback();
   const synth::Photo photo = synth::simulate_photo(plant, o);
+  if (photo.petals.empty())
+    std::fprintf(stderr, "anthesis: warning: the plant has no petal or sepal, so no petal masks are written\n");
   staged_output(a.output, [&](const fs::path& dir) {
     core::write_png(photo.image, (dir / "photo.png").string());
     for (size_t n = 0; n < photo.petals.size(); ++n) {
@@ -202,7 +204,7 @@ void add_synth_commands(CLI::App& app, Commands& out) {
   auto* sc = syn->add_subcommand("ct", "Simulated X-ray CT: volume, label volume, organ volumes, the CT method's session");
   add_source(sc, sct->source, "Random seed of a generated flower and of the noise");
   sc->add_option("-o,--output", sct->output, "Output folder")->required();
-  add_fields(sc, sct->options, synth::ct_option_table(), {"voxel", "noise", "psf_sigma:psf", "contact"});
+  add_fields(sc, sct->options, synth::ct_option_table(), {"voxel", "noise", "psf_sigma:psf", "contact", "max_dim"});
   sc->add_flag("--whole", sct->whole, "Scan stems and leaves too, not only the flower head");
   sc->add_option("--volume-format", sct->extension, "Volume files: nrrd (default), nii.gz, nii, mha, tif");
   out.push_back({sc, [sct] { return run_synth_ct(*sct); }});
@@ -220,7 +222,7 @@ void add_synth_commands(CLI::App& app, Commands& out) {
   auto* ss = syn->add_subcommand("scan", "Simulated part scans (paper 003): reference scan, parts cut, bent, scanned one-sided, placed");
   add_source(ss, ssc->source, "Random seed of a generated flower, the noise and the placements");
   ss->add_option("-o,--output", ssc->output, "Output folder")->required();
-  add_fields(ss, ssc->options, synth::scan_option_table(), {"spacing", "noise", "views", "bend"});
+  add_fields(ss, ssc->options, synth::scan_option_table(), {"spacing", "noise", "views", "bend", "max_rays"});
   out.push_back({ss, [ssc] { return run_synth_scan(*ssc); }});
 }
 

@@ -22,6 +22,12 @@ std::string format_number(double v) {
   return buf;
 }
 
+std::string format_rounded(double v, int digits) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.*g", std::clamp(digits, 1, 17), v);
+  return buf;
+}
+
 void require_range(const std::string& name, double value, double lo, double hi) {
   if (!(value >= lo && value <= hi))
     throw InputError(name + " = " + format_number(value) + " is outside [" + format_number(lo) + ", " + format_number(hi) + "]");

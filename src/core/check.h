@@ -8,6 +8,8 @@ namespace anthesis::core {
 
 /// The shortest text that reads back as `v` ("0.9", "1e-05", "nan", "inf").
 std::string format_number(double v);
+/// `v` to `digits` significant digits, for sizes in messages ("2.13e+11", "51.2").
+std::string format_rounded(double v, int digits);
 
 /// Throws InputError "<name> = <value> is outside [<lo>, <hi>]" unless lo <= value <= hi;
 /// NaN is always outside.

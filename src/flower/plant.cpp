@@ -1,8 +1,8 @@
 #include "flower/plant.h"
 
-#include <string>
-
 #include <cmath>
+#include <string>
+#include <utility>
 
 #include "core/error.h"
 
@@ -98,6 +98,24 @@ core::Bounds Plant::bounds() const {
   core::Bounds b;
   for (int i = 0; i < static_cast<int>(organs.size()); ++i) b.add(world_mesh(i).bounds());
   return b;
+}
+
+std::string likely_unit(const Plant& plant) {
+  const core::Bounds b = plant.bounds();
+  if (b.empty()) return "";
+  const double size = b.extent().maxCoeff();
+  if (size <= 5.0 || !std::isfinite(size)) return "";
+  // Of the units that make it 1 cm to 5 m, the one that makes it nearest a typical flower
+  // model's 30 cm (in ratio): a 206 m lily is a 21 cm lily in mm rather than a 2 m one in cm.
+  std::string best;
+  double best_ratio = 0;
+  for (const auto& [unit, metres] : {std::pair<const char*, double>{"cm", 0.01}, {"mm", 0.001}}) {
+    const double in_unit = size * metres;
+    if (in_unit < 0.01 || in_unit > 5.0) continue;
+    const double ratio = std::abs(std::log(in_unit / 0.3));
+    if (best.empty() || ratio < best_ratio) best = unit, best_ratio = ratio;
+  }
+  return best;
 }
 
 void Plant::check() const {

@@ -71,4 +71,10 @@ struct Plant {
   void check() const;
 };
 
+/// The length unit a model read as metres was more likely written in, judged by its largest
+/// extent: plants people model stand between a centimetre and a few metres, so one over 5 m
+/// gives "cm" or "mm", of those that fit that range the one nearest 30 cm; "" when it looks
+/// like metres (or like nothing).
+std::string likely_unit(const Plant& plant);
+
 }  // namespace anthesis::flower

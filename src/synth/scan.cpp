@@ -109,6 +109,7 @@ const core::OptionTable<ScanOptions>& scan_option_table() {
       {"bend", &O::bend, 0, 2, "", "Droop of a cut part's tip, fraction of its length"},
       {"max_angle", &O::max_angle, 0, 180, "degrees", "Initial placement: rotation bound"},
       {"max_offset", &O::max_offset, 0, 1000, "mm", "Initial placement: offset bound of the part's centre"},
+      {"max_rays", &O::max_rays, 1000, 2'000'000'000, "rays", "Refuse a scan that would cast more rays"},
       {"seed", &O::seed, 0, 0, "", "Noise and placement seed"},
   };
   return table;
@@ -116,17 +117,35 @@ const core::OptionTable<ScanOptions>& scan_option_table() {
 
 namespace {
 
-// The reference scan: perspective views on a ring and one from above, each at twice the
-// plant's radius (the scanner's working range is what its field of view needs), rays spaced
-// so neighbouring samples lie `spacing` apart at the plant's centre.
+// The reference views' geometry: each at 2.5 times the plant's radius (the scanner's working
+// range is what its field of view needs), n x n rays spaced so neighbouring samples lie
+// `spacing` apart at the plant's centre.
+struct ReferenceViews {
+  double radius, dist, half;
+  double n;  // rays along a side; a double, as a plant in the wrong unit makes it huge
+};
+ReferenceViews reference_views(const core::Bounds& all, const ScanOptions& o) {
+  ReferenceViews r;
+  r.radius = std::max(0.5 * all.diagonal(), 1.0);
+  r.dist = 2.5 * r.radius;
+  r.half = std::asin(r.radius / r.dist);
+  r.n = std::max(8.0, std::ceil(2 * std::tan(r.half) * r.dist / o.spacing));
+  return r;
+}
+
+// The one-sided scan of a cut part: orthographic rays `spacing` apart over its box.
+std::pair<double, double> part_grid(const core::Bounds& b, const ScanOptions& o) {
+  return {std::ceil(b.extent().x() / o.spacing) + 1, std::ceil(b.extent().y() / o.spacing) + 1};
+}
+
+// The reference scan: perspective views on a ring and one from above.
 void reference_scan(const std::vector<core::TriangleMesh>& meshes, const core::Bounds& all, const ScanOptions& o, const core::Random& rng,
                     PlantScan& scan) {
   const core::RayCaster caster(meshes);
   const Vec3 centre = all.center();
-  const double radius = std::max(0.5 * all.diagonal(), 1.0);
-  const double dist = 2.5 * radius;
-  const double half = std::asin(radius / dist);
-  const int n = std::clamp(static_cast<int>(std::ceil(2 * std::tan(half) * dist / o.spacing)), 8, 4000);
+  const ReferenceViews views = reference_views(all, o);
+  const double dist = views.dist, half = views.half;
+  const int n = static_cast<int>(views.n);
   std::vector<Vec3> eyes;
   for (int v = 0; v < o.views; ++v) {
     const double az = 2 * core::kPi * v / o.views, el = core::deg_to_rad(o.elevation);
@@ -158,9 +177,9 @@ void reference_scan(const std::vector<core::TriangleMesh>& meshes, const core::B
   }
 }
 
-/// Part `i` cut off, bent by its own weight, scanned from one side and placed casually.
-PartScan scan_part(const flower::Plant& plant, const std::vector<core::TriangleMesh>& meshes, int i, int cut_order, const ScanOptions& o,
-                   const core::Random& rng) {
+/// Part `i` cut off, bent by its own weight and placed casually; scanned by scan_cut_part.
+PartScan cut_part(const flower::Plant& plant, const std::vector<core::TriangleMesh>& meshes, int i, int cut_order, const ScanOptions& o,
+                  const core::Random& rng) {
   PartScan part;
   part.organ = i;
   part.name = plant.organ_name(i);
@@ -182,22 +201,6 @@ PartScan scan_part(const flower::Plant& plant, const std::vector<core::TriangleM
     const double s = (v.x() - x0) / std::max(part.length_mm, 1e-9);
     v.z() -= o.bend * part.length_mm * s * s;
   }
-  // One-sided scan from above the table (+z), orthographic rays `spacing` apart.
-  {
-    std::vector<core::TriangleMesh> one{part.deformed};
-    const core::RayCaster caster(one);
-    const core::Bounds b = part.deformed.bounds();
-    const int na = std::clamp(static_cast<int>(std::ceil(b.extent().x() / o.spacing)) + 1, 1, 20000);
-    const int nb = std::clamp(static_cast<int>(std::ceil(b.extent().y() / o.spacing)) + 1, 1, 20000);
-    const double top = b.max.z() + 10.0;
-    const auto hits = cast_grid(
-        caster, na, nb, [&](int a, int bb) { return Vec3(b.min.x() + a * o.spacing, b.min.y() + bb * o.spacing, top); },
-        [&](int, int) { return Vec3(0, 0, -1); }, o.grazing, o.noise, rng.fork(5000 + static_cast<uint64_t>(i)));
-    for (const Hit& h : hits) {
-      part.points.positions.push_back(h.p);
-      part.points.normals.push_back(h.n);
-    }
-  }
   // A casual placement: the true pose turned about the part's centre by a random axis and an
   // angle up to max_angle, and moved up to max_offset.
   core::Random r = rng.fork(9000 + static_cast<uint64_t>(i));
@@ -214,6 +217,37 @@ PartScan scan_part(const flower::Plant& plant, const std::vector<core::TriangleM
   back.block<3, 1>(0, 3) = -c;
   part.initial = about * turn * back * part.pose;
   return part;
+}
+
+/// The cut part scanned from one side, from above the table (+z).
+void scan_cut_part(PartScan& part, const ScanOptions& o, const core::Random& rng) {
+  std::vector<core::TriangleMesh> one{part.deformed};
+  const core::RayCaster caster(one);
+  const core::Bounds b = part.deformed.bounds();
+  const auto [ga, gb] = part_grid(b, o);
+  const double top = b.max.z() + 10.0;
+  const auto hits = cast_grid(
+      caster, static_cast<int>(ga), static_cast<int>(gb), [&](int a, int bb) { return Vec3(b.min.x() + a * o.spacing, b.min.y() + bb * o.spacing, top); },
+      [&](int, int) { return Vec3(0, 0, -1); }, o.grazing, o.noise, rng.fork(5000 + static_cast<uint64_t>(part.organ)));
+  for (const Hit& h : hits) {
+    part.points.positions.push_back(h.p);
+    part.points.normals.push_back(h.n);
+  }
+}
+
+/// Refuses, before a ray is cast, a scan over max_rays.
+void check_ray_budget(const core::Bounds& all, const std::vector<PartScan>& parts, const ScanOptions& o) {
+  const ReferenceViews views = reference_views(all, o);
+  double rays = views.n * views.n * (o.views + 1);
+  for (const PartScan& p : parts) {
+    const auto [ga, gb] = part_grid(p.deformed.bounds(), o);
+    rays += ga * gb;
+  }
+  if (rays <= o.max_rays) return;
+  const Vec3 size = all.extent() / kMm;
+  throw InputError("scan: " + core::format_rounded(rays, 3) + " rays for a plant " + core::format_rounded(size.maxCoeff(), 3) +
+                   " m across at scan.spacing = " + core::format_number(o.spacing) + " mm exceed scan.max_rays = " +
+                   core::format_number(o.max_rays) + "; raise scan.spacing or scan.max_rays, or check the model's unit");
 }
 
 }  // namespace
@@ -233,6 +267,15 @@ PlantScan simulate_scan(const flower::Plant& plant, const ScanOptions& o) {
   const core::Random rng(o.seed);
   PlantScan scan;
 
+  // Every organ but stems and receptacles is cut off and bent first (cheap), so the rays of
+  // the whole scan are counted before any is cast.
+  std::vector<int> part_organs;
+  for (int i = 0; i < static_cast<int>(meshes.size()); ++i) {
+    if (is_part(plant.organs[static_cast<size_t>(i)].kind) && !meshes[static_cast<size_t>(i)].empty()) part_organs.push_back(i);
+  }
+  for (int i : part_organs) scan.parts.push_back(cut_part(plant, meshes, i, 0, o, rng));
+  check_ray_budget(all, scan.parts, o);
+
   const core::Progress progress(o.progress);
   reference_scan(meshes, all, o, rng, scan);
   progress.report(0.5);
@@ -241,18 +284,13 @@ PlantScan simulate_scan(const flower::Plant& plant, const ScanOptions& o) {
   // goes first, as a person cuts what is in reach.
   std::vector<int> seen(meshes.size(), 0);
   for (int organ : scan.reference_organ) ++seen[static_cast<size_t>(organ)];
-  std::vector<int> part_organs;
-  for (int i = 0; i < static_cast<int>(meshes.size()); ++i) {
-    if (is_part(plant.organs[static_cast<size_t>(i)].kind) && !meshes[static_cast<size_t>(i)].empty()) part_organs.push_back(i);
-  }
   std::vector<int> by_exposure = part_organs;
   auto exposure = [&](int i) { return seen[static_cast<size_t>(i)] / std::max(1e-9, meshes[static_cast<size_t>(i)].area()); };
   std::stable_sort(by_exposure.begin(), by_exposure.end(), [&](int a, int b) { return exposure(a) > exposure(b); });
-
-  for (int i : part_organs) {
-    scan.parts.push_back(scan_part(plant, meshes, i, static_cast<int>(std::find(by_exposure.begin(), by_exposure.end(), i) - by_exposure.begin()),
-                                   o, rng));
-    progress.report(0.5 + 0.5 * static_cast<double>(scan.parts.size()) / static_cast<double>(part_organs.size()));
+  for (size_t k = 0; k < part_organs.size(); ++k) {
+    scan.parts[k].cut_order = static_cast<int>(std::find(by_exposure.begin(), by_exposure.end(), part_organs[k]) - by_exposure.begin());
+    scan_cut_part(scan.parts[k], o, rng);
+    progress.report(0.5 + 0.5 * static_cast<double>(k + 1) / static_cast<double>(part_organs.size()));
   }
   progress.report(1.0);
   return scan;

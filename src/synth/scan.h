@@ -26,6 +26,9 @@ struct ScanOptions {
   double bend = 0.15;           ///< droop of a cut part's tip, fraction of its length (a smooth, gravity-like bend)
   double max_angle = 15;        ///< initial placement: rotation bound, degrees
   double max_offset = 8;        ///< initial placement: offset bound of the part's centre, mm
+  /// Refuse a scan that would cast more rays than this (reference views and parts together),
+  /// counted before any is cast: about 60 bytes a hit, so the default bounds the scan near 2 GiB.
+  int max_rays = 32'000'000;
   uint64_t seed = 1;
   core::ProgressFn progress = {};  ///< told the fraction done; returning false cancels (core::Cancelled)
 };
@@ -61,7 +64,8 @@ struct PlantScan {
 };
 
 /// Scans a plant. Every organ but stems and receptacles is a part. Throws InputError for bad
-/// options or a plant without triangles.
+/// options, a plant without triangles, or a scan over max_rays (naming the count, the plant's
+/// size and the options to change).
 PlantScan simulate_scan(const flower::Plant& plant, const ScanOptions& opt = {});
 
 }  // namespace anthesis::synth
