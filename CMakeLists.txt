@@ -36,9 +36,9 @@ if(ANTHESIS_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
     message(FATAL_ERROR "ANTHESIS_FUZZ needs Clang (libFuzzer): configure with CXX=clang++ CC=clang")
   endif()
-  # Coverage for libFuzzer in every library; only the fuzz targets link its driver, so the
-  # tests of this build are plain sanitizer tests.
-  add_compile_options(-fsanitize=fuzzer-no-link)
+  # Coverage for libFuzzer in the readers (fuzz/coverage.txt); only the fuzz targets link its
+  # driver, so the tests of this build are plain sanitizer tests.
+  add_compile_options(-fsanitize=fuzzer-no-link -fsanitize-coverage-allowlist=${PROJECT_SOURCE_DIR}/fuzz/coverage.txt)
 endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
@@ -73,10 +73,12 @@ add_subdirectory(src/solid)
 add_subdirectory(src/volume)
 add_subdirectory(src/synth)
 add_subdirectory(apps/anthesis)
-add_subdirectory(fuzz)
 
 if(ANTHESIS_BUILD_TESTS)
   enable_testing()
+endif()
+add_subdirectory(fuzz)  # after enable_testing: it adds the fuzz runs to ctest
+if(ANTHESIS_BUILD_TESTS)
   add_subdirectory(tests)
 endif()
 if(ANTHESIS_BUILD_BENCH)

@@ -17,6 +17,10 @@ function(anthesis_test name)
   target_compile_definitions(${name} PRIVATE ANTHESIS_BIN="$<TARGET_FILE:anthesis>"
                              ANTHESIS_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data"
                              ANTHESIS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  # Tests that run fewer cases under the sanitizers test this (GCC and Clang name it apart).
+  if(ANTHESIS_SANITIZE)
+    target_compile_definitions(${name} PRIVATE ANTHESIS_SANITIZED=1)
+  endif()
   if(T_WITH_LONG)
     gtest_discover_tests(${name} TEST_FILTER "-*Long*" TEST_LIST ${name}_short DISCOVERY_TIMEOUT 60
                          PROPERTIES TIMEOUT ${ANTHESIS_TEST_TIMEOUT})

@@ -16,14 +16,8 @@ using namespace anthesis;
 
 namespace {
 
-#if defined(__SANITIZE_ADDRESS__)
+#if defined(ANTHESIS_SANITIZED)
 constexpr double kSlowdown = 6;  // the sanitizer build runs a few times slower
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer)
-constexpr double kSlowdown = 6;
-#else
-constexpr double kSlowdown = 1;
-#endif
 #else
 constexpr double kSlowdown = 1;
 #endif

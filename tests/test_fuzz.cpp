@@ -101,8 +101,11 @@ TEST_P(FuzzTarget, ReplaysTheRegressionCorpus) {
   size_t n = 0;
   for (const auto& entry : fs::directory_iterator(dir)) {
     if (!entry.is_regular_file()) continue;
+    // Each is a malformed file that once crashed, hung or allocated without bound: now refused
+    // by name.
     std::string message;
-    (void)accepts(t, read_bytes(entry.path()), &message);
+    EXPECT_FALSE(accepts(t, read_bytes(entry.path()), &message)) << entry.path();
+    EXPECT_FALSE(message.empty()) << entry.path();
     ++n;
   }
   EXPECT_GT(n, 0u);

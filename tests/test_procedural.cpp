@@ -388,7 +388,7 @@ TEST_P(RandomSets, AreValidFlowers) {
   // 200 sets a preset, every one checked for crossing petals; 8 under the sanitizers, which
   // run about ten times slower (ANTHESIS_RANDOM_SETS sets another count). One test a preset,
   // so ctest runs them side by side.
-#if defined(__SANITIZE_ADDRESS__)
+#if defined(ANTHESIS_SANITIZED)
   int sets = 8;
 #else
   int sets = 200;

@@ -527,7 +527,7 @@ TEST_P(RandomSolid, BecomesOneSolid) {
   const int shard = GetParam();
   // The bud (petals pressed together, 0.4-70 s a random set) is left to EveryPreset.
   const std::vector<std::string> names = {"default", "tulip", "poppy", "camellia", "cosmos", "lily", "magnolia", "plumeria", "rose", "daisy"};
-#if defined(__SANITIZE_ADDRESS__)
+#if defined(ANTHESIS_SANITIZED)
   const int count = 1;  // ten times slower: one set a shard there
 #else
   const int count = 10;
@@ -569,7 +569,7 @@ TEST(SolidLong, SketchedFlowersBecomeOneSolid) {
 class InflorescenceSolid : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(InflorescenceSolid, BecomesOneSolid) {
-#if defined(__SANITIZE_ADDRESS__)
+#if defined(ANTHESIS_SANITIZED)
   if (GetParam() != "raceme") GTEST_SKIP() << "one type under the sanitizers";
 #endif
   structure::SketchDocument doc = structure::example_sketch("bellflower-raceme");

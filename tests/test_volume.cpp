@@ -360,7 +360,7 @@ struct FormatCase {
 const std::vector<FormatCase> kFiles = {
     {"v.nrrd", true, true},  {"v.nhdr", true, true}, {"v.nii", true, true},  {"v.nii.gz", true, true},
     {"v.mha", true, true},   {"v.mhd", true, true},  {"v.tif", false, true}, {"v.raw", true, true},
-    {"slices/", false, true}, {"dicom/", true, false},
+    {"v.vtk", false, true},  {"slices/", false, true}, {"dicom/", true, false},
 };
 
 TEST(VolumeIo, EveryFormatRoundTripsValuesSpacingOriginAndDirection) {
@@ -413,6 +413,8 @@ TEST(VolumeIo, RefusesWhatAFormatCannotHold) {
   Grid g = small_grid(4, 4, 4);
   g.direction = rotation();
   EXPECT_THROW(write_volume(Volume<uint8_t>(g), dir.file("r.tif")), InputError);
+  EXPECT_THROW(write_volume(Volume<uint8_t>(g), dir.file("r.vtk")), InputError);
+  EXPECT_FALSE(fs::exists(dir.file("r.vtk")));
   EXPECT_THROW(write_volume(Volume<float>(small_grid(4, 4, 4)), dir.file("d"), VolumeFormat::dicom_series), InputError);
   EXPECT_THROW(write_volume(Volume<float>(small_grid(4, 4, 4)), dir.file("v.xyz")), InputError);
   // A folder output that already holds files is refused, and its files are kept.

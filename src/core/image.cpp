@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "core/error.h"
 #include "core/file_io.h"
@@ -68,7 +69,15 @@ std::vector<uint8_t> encode_png(const Image& image) {
 
 Image decode_image(const std::vector<uint8_t>& bytes, const std::string& what) {
   if (bytes.empty()) throw FormatError(what + ": empty image data");
+  if (bytes.size() > static_cast<size_t>(std::numeric_limits<int>::max())) throw FormatError(what + ": over 2 GiB of image data");
   int w = 0, h = 0, c = 0;
+  // The size a header claims, before stb allocates it: a few bytes of PNG can claim 10^9 pixels.
+  if (!stbi_info_from_memory(bytes.data(), static_cast<int>(bytes.size()), &w, &h, &c))
+    throw FormatError(what + ": cannot decode image (" + stbi_failure_reason() + ")");
+  if (w <= 0 || h <= 0 || static_cast<int64_t>(w) * h > kMaxImagePixels)
+    throw FormatError(what + ": the image claims " + std::to_string(w) + " x " + std::to_string(h) + " pixels, over the " +
+                      std::to_string(kMaxImagePixels) + " Anthesis reads");
+  check_png_inflation(bytes, what);
   unsigned char* data = stbi_load_from_memory(bytes.data(), static_cast<int>(bytes.size()), &w, &h, &c, 4);
   if (!data) throw FormatError(what + ": cannot decode image (" + stbi_failure_reason() + ")");
   Image img;

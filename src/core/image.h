@@ -50,7 +50,13 @@ struct Image {
 
 /// PNG bytes of the image.
 std::vector<uint8_t> encode_png(const Image& image);
-/// Decodes PNG, JPEG, BMP or TGA bytes to RGBA; throws FormatError naming `what`.
+/// Throws FormatError when PNG bytes' image data inflates past the size their header gives
+/// (a deflate stream can ask for any amount); does nothing for other formats.
+void check_png_inflation(const std::vector<uint8_t>& bytes, const std::string& what);
+/// The most pixels decode_image reads (2^27: 16k x 8k, 512 MiB as RGBA).
+inline constexpr int64_t kMaxImagePixels = int64_t{1} << 27;
+/// Decodes PNG, JPEG, BMP or TGA bytes to RGBA; throws FormatError naming `what`, also for an
+/// image claiming more than kMaxImagePixels (checked before anything is decoded).
 Image decode_image(const std::vector<uint8_t>& bytes, const std::string& what = "image");
 /// Writes a PNG atomically (temporary file, then rename).
 void write_png(const Image& image, const std::string& path);

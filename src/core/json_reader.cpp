@@ -41,6 +41,12 @@ nlohmann::json parse_json(const std::string& text, const std::string& what) {
     const size_t tag = detail.find("] ");
     if (tag != std::string::npos) detail = detail.substr(tag + 2);
     throw FormatError(what + ": not valid JSON at byte " + std::to_string(e.byte) + ": " + detail);
+  } catch (const nlohmann::json::exception& e) {
+    // A number past a double's range ("1E5446053") is out_of_range, not a parse error.
+    std::string detail = e.what();
+    const size_t tag = detail.find("] ");
+    if (tag != std::string::npos) detail = detail.substr(tag + 2);
+    throw FormatError(what + ": not valid JSON: " + detail);
   }
 }
 

@@ -6,6 +6,7 @@
 
 #include "core/base64.h"
 #include "core/error.h"
+#include "core/json_reader.h"
 #include "core/file_io.h"
 
 namespace anthesis::flower {
@@ -351,12 +352,7 @@ void read_animations(const Reader& r, const json& root, Plant& plant) {
 }  // namespace
 
 Plant plant_from_json(const std::string& text, const std::string& what) {
-  json root;
-  try {
-    root = json::parse(text);
-  } catch (const json::parse_error& e) {
-    throw FormatError(what + ": not valid JSON (" + e.what() + ")");
-  }
+  const json root = core::parse_json(text, what);
   Reader r{what};
   if (!root.is_object()) r.fail("(root)", "is not an object");
   const json& format = r.member(root, "format", "(root)");

@@ -12,6 +12,7 @@
 #include <optional>
 
 #include "core/error.h"
+#include "core/image.h"
 #include "core/file_io.h"
 
 namespace anthesis::io {
@@ -303,11 +304,31 @@ struct GltfImporter {
   }
 };
 
+// Textures decoded by core::decode_image, which checks the size a header claims before it
+// allocates (tinygltf's own stb call would allocate whatever a few bytes of PNG claim).
+bool load_texture(tinygltf::Image* image, const int index, std::string* err, std::string*, int, int, const unsigned char* bytes,
+                  int size, void*) {
+  try {
+    const core::Image img = core::decode_image(std::vector<uint8_t>(bytes, bytes + size), "image " + std::to_string(index));
+    image->width = img.width;
+    image->height = img.height;
+    image->component = 4;
+    image->bits = 8;
+    image->pixel_type = TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE;
+    image->image = img.rgba;
+    return true;
+  } catch (const FormatError& e) {
+    if (err) *err += e.what();
+    return false;
+  }
+}
+
 }  // namespace
 
 flower::Plant gltf_from_bytes(const std::vector<uint8_t>& bytes, const std::string& what, const std::string& base_dir) {
   if (bytes.size() < 4) throw FormatError(what + ": file is too short to be glTF");
   tinygltf::TinyGLTF loader;
+  loader.SetImageLoader(load_texture, nullptr);
   tinygltf::Model model;
   std::string err, warn;
   bool ok;

@@ -8,6 +8,7 @@
 
 #include "core/check.h"
 #include "core/error.h"
+#include "core/json_reader.h"
 
 namespace anthesis::procedural {
 
@@ -343,12 +344,7 @@ void ParamSet::set_assignment(std::string_view a) {
 }
 
 void ParamSet::merge_json(const std::string& text, const std::string& what) {
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::parse_error& e) {
-    throw FormatError(what + ": not valid JSON (" + e.what() + ")");
-  }
+  const nlohmann::json j = core::parse_json(text, what);
   if (!j.is_object()) throw FormatError(what + ": parameters must be a JSON object");
   std::function<void(const nlohmann::json&, const std::string&)> walk = [&](const nlohmann::json& o, const std::string& prefix) {
     for (const auto& [k, v] : o.items()) {

@@ -39,7 +39,7 @@ using Lanes8 = float __attribute__((vector_size(32)));
 struct __attribute__((packed, may_alias)) Unaligned8 {
   Lanes8 v;
 };
-#define ANTHESIS_LOAD8(p) (reinterpret_cast<const Unaligned8*>(p)->v)
+#define ANTHESIS_LOAD8(p) (Lanes8(reinterpret_cast<const Unaligned8*>(p)->v))  // a copy: a reference would be misaligned
 #define ANTHESIS_STORE8(p, x) (reinterpret_cast<Unaligned8*>(p)->v = (x))
 
 // dst[i] = sum over taps t of w[t] * rows[t][i], for a symmetric kernel of 2 r + 1 taps: the
