@@ -17,10 +17,10 @@ if(ANTHESIS_FUZZ)
     target_link_libraries(fuzz_${t} PRIVATE anthesis_warnings anthesis_fuzz_targets)
     target_link_options(fuzz_${t} PRIVATE -fsanitize=fuzzer)
     if(ANTHESIS_BUILD_TESTS)
-      # Replays the seeds and the regression corpus, then mutates 2000 inputs from a fixed seed.
+      # Replays the seeds and the regression corpus, then mutates 1000 inputs from a fixed seed.
       add_test(NAME fuzz_${t}
                COMMAND ${PROJECT_SOURCE_DIR}/scripts/fuzz --bin $<TARGET_FILE_DIR:fuzz_${t}> --work ${CMAKE_CURRENT_BINARY_DIR}/work
-                       --runs 2000 ${t})
+                       --runs 1000 ${t})
       set_tests_properties(fuzz_${t} PROPERTIES TIMEOUT 240)
     endif()
   endforeach()

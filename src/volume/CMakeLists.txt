@@ -3,13 +3,14 @@
 find_package(ITK REQUIRED COMPONENTS ITKCommon ITKIOImageBase ITKIONRRD ITKIONIFTI ITKIOMeta ITKIOVTK ITKIOGDCM)
 include(${ITK_USE_FILE})
 find_package(TIFF REQUIRED)
+find_package(ZLIB REQUIRED)  # a .nii.gz header read before ITK reads it (header_check.cpp)
 # OpenVDB ships a find module, not a config file; it also sets BUILD_SHARED_LIBS in this scope.
 list(APPEND CMAKE_MODULE_PATH /usr/lib/x86_64-linux-gnu/cmake/OpenVDB)
 find_package(OpenVDB REQUIRED)
 anthesis_module(volume
   SOURCES volume.cpp filters.cpp slice.cpp volume_io.cpp itk_io.cpp header_check.cpp tiff_io.cpp level_set.cpp
   PUBLIC anthesis::core
-  PRIVATE ${ITK_LIBRARIES} TIFF::TIFF OpenVDB::openvdb TBB::tbb nlohmann_json::nlohmann_json)
+  PRIVATE ${ITK_LIBRARIES} TIFF::TIFF ZLIB::ZLIB OpenVDB::openvdb TBB::tbb nlohmann_json::nlohmann_json)
 target_include_directories(anthesis_volume SYSTEM PRIVATE ${ITK_INCLUDE_DIRS})
 # weigh_rows is built for AVX2 and for the baseline (target_clones): without contraction both
 # round alike, so a volume smooths to the same bits on every processor.

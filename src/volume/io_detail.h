@@ -13,6 +13,9 @@ AnyVolume read_itk(const std::string& path, VolumeFileInfo& info);
 /// counts MetaIO would trust: NDims outside 1-4, DimSize not NDims whole numbers, too many
 /// channels (header_check.cpp).
 void check_metaimage_header(const std::string& path);
+/// Throws FormatError for a NIfTI-1 (or Analyze) header whose voxel sizes or orientation are not
+/// finite numbers: ITK builds a matrix of them and vnl aborts the process on one.
+void check_nifti_header(const std::string& path);
 void write_itk(const AnyVolume& v, const std::string& path, bool compress);
 AnyVolume read_dicom_series(const std::string& folder, VolumeFileInfo& info);
 void write_dicom_series(const AnyVolume& v, const std::string& folder);

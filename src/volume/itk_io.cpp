@@ -182,6 +182,7 @@ std::string repaired_nrrd_header(const std::string& path, std::string& note) {
 
 AnyVolume read_itk_file(const std::string& path, const std::string& shown, VolumeFileInfo& info) {
   if (info.format == VolumeFormat::metaimage) check_metaimage_header(path);
+  if (info.format == VolumeFormat::nifti) check_nifti_header(path);
   itk::ImageIOBase::Pointer io =
       itk::ImageIOFactory::CreateImageIO(path.c_str(), itk::ImageIOFactory::IOFileModeEnum::ReadMode);
   if (!io) throw FormatError(shown + ": not a volume file ITK can read (malformed header?)");
