@@ -1,6 +1,7 @@
 // NRRD, NIfTI, MetaImage and DICOM through ITK. ITK stays inside this file.
 #include <algorithm>
 #include <atomic>
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -28,6 +29,7 @@ namespace anthesis::volume::detail {
 namespace {
 
 using ItkGrid = itk::ImageBase<3>;
+using core::Mat3;
 
 std::string short_message(const itk::ExceptionObject& e) {
   std::string s = e.GetDescription();
@@ -119,8 +121,23 @@ void check_header(itk::ImageIOBase& io, const std::string& path) {
     for (unsigned d = 3; d < io.GetNumberOfDimensions(); ++d) extra = extra || io.GetDimensions(d) > 1;
     if (extra) throw FormatError(path + ": a " + std::to_string(io.GetNumberOfDimensions()) + "D image; Anthesis reads 3D volumes");
   }
+  // ITK inverts the grid's matrix, and vnl aborts the process on a non-finite or singular one
+  // (fuzzing: a VTK header's SPACING); such a header is refused first.
+  const unsigned dims = std::min(3u, io.GetNumberOfDimensions());
+  Mat3 m = Mat3::Identity();
+  for (unsigned d = 0; d < dims; ++d) {
+    const double sp = io.GetSpacing(d), o = io.GetOrigin(d);
+    if (!std::isfinite(sp) || std::abs(sp) < 1e-20 || std::abs(sp) > 1e20 || !std::isfinite(o) || std::abs(o) > 1e20)
+      throw FormatError(path + ": the header's spacing or origin along axis " + std::to_string(d) + " is not a usable number");
+    const std::vector<double> dir = io.GetDirection(d);
+    for (unsigned r = 0; r < std::min<size_t>(3, dir.size()); ++r) {
+      if (!std::isfinite(dir[r])) throw FormatError(path + ": the header's direction is not finite");
+      m(r, d) = dir[r];
+    }
+  }
+  if (dims == 3 && std::abs(m.determinant()) < 1e-9) throw FormatError(path + ": the header's direction is singular");
   int64_t count = 1;
-  for (unsigned d = 0; d < std::min(3u, io.GetNumberOfDimensions()); ++d) {
+  for (unsigned d = 0; d < dims; ++d) {
     const auto n = static_cast<int64_t>(io.GetDimensions(d));
     if (n <= 0 || count > kMaxVoxels / n) throw InputError(path + ": the volume is larger than the 2^31 voxels Anthesis accepts");
     count *= n;
