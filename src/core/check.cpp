@@ -3,6 +3,7 @@
 #include "core/error.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -31,6 +32,12 @@ std::string format_rounded(double v, int digits) {
 void require_range(const std::string& name, double value, double lo, double hi) {
   if (!(value >= lo && value <= hi))
     throw InputError(name + " = " + format_number(value) + " is outside [" + format_number(lo) + ", " + format_number(hi) + "]");
+}
+
+std::string lower_case(std::string_view s) {
+  std::string out(s);
+  for (char& c : out) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return out;
 }
 
 size_t edit_distance(std::string_view a, std::string_view b) {

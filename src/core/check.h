@@ -15,6 +15,9 @@ std::string format_rounded(double v, int digits);
 /// NaN is always outside.
 void require_range(const std::string& name, double value, double lo, double hi);
 
+/// `s` in lower case (ASCII), for names and extensions compared case-insensitively.
+std::string lower_case(std::string_view s);
+
 /// Levenshtein distance (insertions, deletions, substitutions), for did-you-mean messages.
 size_t edit_distance(std::string_view a, std::string_view b);
 

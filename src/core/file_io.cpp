@@ -1,5 +1,7 @@
 #include "core/file_io.h"
 
+#include "core/check.h"
+
 #include <unistd.h>
 
 #include <algorithm>
@@ -62,8 +64,7 @@ void write_file_atomic(const std::string& path, std::string_view text) {
 std::string file_extension(const std::string& path) {
   std::string ext = std::filesystem::path(path).extension().string();
   if (!ext.empty() && ext[0] == '.') ext.erase(0, 1);
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return ext;
+  return lower_case(ext);
 }
 
 void write_folder_atomic(const std::string& path, const std::function<void(const std::string&)>& write, bool replace) {

@@ -1,5 +1,7 @@
 #include "flower/organ.h"
 
+#include "core/check.h"
+
 #include <cctype>
 #include <string>
 #include <utility>
@@ -28,8 +30,7 @@ std::optional<OrganKind> organ_kind_from_name(std::string_view name) {
 }
 
 std::optional<OrganKind> organ_kind_guess(std::string_view name) {
-  std::string low(name);
-  for (char& c : low) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  const std::string low = core::lower_case(name);
   // Longer and more specific words first, so "petiole" is a stem before "pet" could matter and
   // "stamen" is not read as "stem".
   static const std::pair<const char*, OrganKind> words[] = {

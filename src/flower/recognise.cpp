@@ -7,14 +7,12 @@
 #include <limits>
 #include <map>
 
-#include <Eigen/Eigenvalues>
-
 #include "core/mesh_edges.h"
+#include "core/point_cloud.h"
 
 namespace anthesis::flower {
 namespace {
 
-using core::Mat3;
 using core::TriangleMesh;
 
 enum class Shape { Shaft, Sheet, Body };
@@ -32,25 +30,19 @@ struct Part {
   OrganKind kind = OrganKind::Other;
 };
 
-// Extents along the principal axes of the vertices (the covariance's eigenvectors).
+// Extents along the principal axes of the vertices, longest first.
 void measure(Part& p) {
   const auto& v = p.mesh.positions;
-  Vec3 c = Vec3::Zero();
-  for (const Vec3& x : v) c += x;
-  c /= static_cast<double>(v.size());
-  Mat3 cov = Mat3::Zero();
-  for (const Vec3& x : v) cov += (x - c) * (x - c).transpose();
-  const Eigen::SelfAdjointEigenSolver<Mat3> eig(cov);
+  const core::PrincipalAxes pa = core::principal_axes(v);
   Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
   for (const Vec3& x : v) {
-    const Vec3 q = eig.eigenvectors().transpose() * (x - c);
+    const Vec3 q = pa.axes.transpose() * (x - pa.centroid);
     lo = lo.cwiseMin(q);
     hi = hi.cwiseMax(q);
   }
-  const Vec3 e = hi - lo;  // ascending eigenvalues: index 2 is the longest axis
-  p.centroid = c;
-  p.axis = eig.eigenvectors().col(2);
-  p.extent = Vec3(e[2], e[1], e[0]);
+  p.centroid = pa.centroid;
+  p.axis = pa.axes.col(0);
+  p.extent = hi - lo;
   p.low = std::numeric_limits<double>::infinity();
   p.high = -p.low;
   for (const Vec3& x : v) {

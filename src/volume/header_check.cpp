@@ -13,6 +13,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "core/check.h"
 #include "core/error.h"
 #include "volume/io_detail.h"
 
@@ -24,11 +25,6 @@ std::string trim(std::string s) {
   size_t b = 0;
   while (b < s.size() && std::isspace(static_cast<unsigned char>(s[b]))) ++b;
   return s.substr(b);
-}
-
-std::string lower(std::string s) {
-  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return s;
 }
 
 // A whole number in [lo, hi] written as the value, else FormatError naming the field.
@@ -55,7 +51,7 @@ void check_metaimage_header(const std::string& path) {
   for (int n = 0; n < 1000 && std::getline(in, line); ++n) {
     const auto eq = line.find('=');
     if (eq == std::string::npos) continue;
-    const std::string key = lower(trim(line.substr(0, eq))), value = trim(line.substr(eq + 1));
+    const std::string key = core::lower_case(trim(line.substr(0, eq))), value = trim(line.substr(eq + 1));
     if (key == "ndims") dims = whole(value, "NDims", 1, 4, path);
     if (key == "dimsize") sizes = value;
     if (key == "elementnumberofchannels") (void)whole(value, "ElementNumberOfChannels", 1, 64, path);
@@ -77,10 +73,11 @@ void check_metaimage_header(const std::string& path) {
   }
   // LOCAL or one file beside the header: MetaIO misreads a name it cannot open (fuzzing: a
   // heap overflow), and lists and numbered patterns of slices are not read here.
+  std::string kind;
   {
     namespace fs = std::filesystem;
     if (data_file.empty()) throw FormatError(path + ": MetaImage header without ElementDataFile");
-    const std::string kind = lower(data_file);
+    kind = core::lower_case(data_file);
     if (kind == "list" || kind.rfind("list ", 0) == 0 || data_file.find('%') != std::string::npos)
       throw FormatError(path + ": MetaImage ElementDataFile '" + data_file.substr(0, 40) + "': lists and patterns of files are not read");
     std::error_code ec;
@@ -90,7 +87,7 @@ void check_metaimage_header(const std::string& path) {
   // MetaIO allocates the compressed size it is told: no more than the file holding the data.
   if (compressed >= 0) {
     namespace fs = std::filesystem;
-    const fs::path data = lower(data_file) == "local" ? fs::path(path) : fs::path(path).parent_path() / data_file;
+    const fs::path data = kind == "local" ? fs::path(path) : fs::path(path).parent_path() / data_file;
     std::error_code ec;
     const auto have = fs::file_size(data, ec);
     if (ec || static_cast<uint64_t>(compressed) > have)

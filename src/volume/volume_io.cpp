@@ -9,6 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "core/check.h"
 #include "core/error.h"
 #include "core/file_io.h"
 #include "volume/io_detail.h"
@@ -16,11 +17,6 @@
 namespace anthesis::volume {
 namespace fs = std::filesystem;
 namespace {
-
-std::string lower(std::string s) {
-  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return s;
-}
 
 bool ends_with(const std::string& s, const std::string& tail) {
   return s.size() >= tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0;
@@ -53,7 +49,7 @@ bool natural_less(const std::string& a, const std::string& b) {
 std::vector<std::string> tiff_files_in(const std::string& folder) {
   std::vector<std::string> names;
   for (const auto& e : fs::directory_iterator(folder)) {
-    const std::string ext = lower(e.path().extension().string());
+    const std::string ext = core::lower_case(e.path().extension().string());
     if (e.is_regular_file() && (ext == ".tif" || ext == ".tiff")) names.push_back(e.path().filename().string());
   }
   std::sort(names.begin(), names.end(), natural_less);
@@ -69,7 +65,7 @@ size_t bytes_of(VoxelType t) { return t == VoxelType::u8 ? 1 : t == VoxelType::u
 
 std::pair<fs::path, fs::path> raw_pair(const std::string& path) {
   fs::path p(path);
-  if (lower(p.extension().string()) == ".json") return {fs::path(p).replace_extension(".raw"), p};
+  if (core::lower_case(p.extension().string()) == ".json") return {fs::path(p).replace_extension(".raw"), p};
   return {p, fs::path(p).replace_extension(".json")};
 }
 
@@ -246,7 +242,7 @@ VolumeFormat volume_format_from_string(const std::string& s) {
 }
 
 VolumeFormat format_of_path(const std::string& path, bool for_reading) {
-  const std::string p = lower(path);
+  const std::string p = core::lower_case(path);
   if (ends_with(p, ".nii.gz") || ends_with(p, ".nii")) return VolumeFormat::nifti;
   if (ends_with(p, ".nrrd") || ends_with(p, ".nhdr")) return VolumeFormat::nrrd;
   if (ends_with(p, ".mha") || ends_with(p, ".mhd")) return VolumeFormat::metaimage;
