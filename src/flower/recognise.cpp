@@ -216,7 +216,9 @@ Plant recognise_organs(const Plant& plant, Recognition* report) {
       if (it == counts.end() || k == OrganKind::Other) continue;
       report->recognised += it->second;
       if (!report->summary.empty()) report->summary += ", ";
-      report->summary += std::to_string(it->second) + " " + std::string(organ_kind_name(k)) + (it->second > 1 ? "s" : "");
+      const std::string name(organ_kind_name(k));
+      const std::string plural = k == OrganKind::Leaf ? "leaves" : name + "s";
+      report->summary += std::to_string(it->second) + " " + (it->second > 1 ? plural : name);
     }
   }
   return out;
