@@ -177,13 +177,13 @@ void reference_scan(const std::vector<core::TriangleMesh>& meshes, const core::B
   }
 }
 
-/// Part `i` cut off, bent by its own weight and placed casually; scanned by scan_cut_part.
-PartScan cut_part(const flower::Plant& plant, const std::vector<core::TriangleMesh>& meshes, int i, int cut_order, const ScanOptions& o,
+/// Part `i` cut off, bent by its own weight and placed casually; scanned by scan_cut_part. Its
+/// cut_order is set once the reference scan shows which parts lie outermost.
+PartScan cut_part(const flower::Plant& plant, const std::vector<core::TriangleMesh>& meshes, int i, const ScanOptions& o,
                   const core::Random& rng) {
   PartScan part;
   part.organ = i;
   part.name = plant.organ_name(i);
-  part.cut_order = cut_order;
   part.in_place = meshes[static_cast<size_t>(i)];
   // Where it was cut: the organ's own origin, where it attaches to its parent.
   const Vec3 base = apply(plant.world_matrix(i), Vec3::Zero()) * kMm;
@@ -273,7 +273,7 @@ PlantScan simulate_scan(const flower::Plant& plant, const ScanOptions& o) {
   for (int i = 0; i < static_cast<int>(meshes.size()); ++i) {
     if (is_part(plant.organs[static_cast<size_t>(i)].kind) && !meshes[static_cast<size_t>(i)].empty()) part_organs.push_back(i);
   }
-  for (int i : part_organs) scan.parts.push_back(cut_part(plant, meshes, i, 0, o, rng));
+  for (int i : part_organs) scan.parts.push_back(cut_part(plant, meshes, i, o, rng));
   check_ray_budget(all, scan.parts, o);
 
   const core::Progress progress(o.progress);
