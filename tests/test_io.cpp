@@ -255,9 +255,10 @@ TEST(ThreeMf, RoundTripKeepsTheMeshAndTheUnit) {
   EXPECT_EQ(bytes[0], 'P');
   EXPECT_EQ(bytes[1], 'K');
   EXPECT_NE(std::string(bytes.begin(), bytes.end()).find("3D/3dmodel.model"), std::string::npos);
-  // Read as a plant, 3MF millimetres become metres.
+  // Read as a plant, 3MF millimetres become metres and its +Z up becomes +Y up.
   const core::TriangleMesh asm_m = io::read_mesh(dir.file("box.3mf"));
-  EXPECT_NEAR(asm_m.bounds().extent().z(), 0.03, 1e-9);
+  EXPECT_NEAR(asm_m.bounds().extent().y(), 0.03, 1e-9);
+  EXPECT_NEAR(asm_m.bounds().extent().z(), 0.02, 1e-9);
   // Not a package, and nothing to write.
   core::write_file_atomic(dir.file("junk.3mf"), std::string_view("PK but not really"));
   EXPECT_THROW(io::read_3mf(dir.file("junk.3mf")), FormatError);

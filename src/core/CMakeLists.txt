@@ -6,7 +6,7 @@ find_package(ZLIB REQUIRED)
 anthesis_module(core
   SOURCES mesh.cpp mesh_edges.cpp polyline.cpp bspline.cpp shapes.cpp laplacian.cpp random.cpp
           transform.cpp image.cpp png_check.cpp file_io.cpp base64.cpp skinning.cpp simplify.cpp planar_mesh.cpp self_intersection.cpp check.cpp
-          progress.cpp camera.cpp raycast.cpp topology.cpp
+          progress.cpp camera.cpp raycast.cpp topology.cpp wall_thickness.cpp
           json_reader.cpp
           graph.cpp sparse_solve.cpp optimize.cpp rigid_fit.cpp
           curve_fit.cpp nurbs.cpp point_cloud.cpp sampling.cpp closest_point.cpp

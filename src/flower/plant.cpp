@@ -57,6 +57,32 @@ void Plant::scale_uniformly(double factor) {
   }
 }
 
+void Plant::rotate(const core::Quat& q) {
+  const core::Quat r = q.normalized();
+  for (Organ& o : organs) {
+    if (o.parent >= 0) continue;
+    o.local.translation = r * o.local.translation;
+    o.local.rotation = (r * o.local.rotation).normalized();
+  }
+  for (Animation& a : animations) {
+    for (AnimationChannel& c : a.channels) {
+      if (c.organ < 0 || organs[static_cast<size_t>(c.organ)].parent >= 0) continue;
+      if (c.path == AnimationChannel::Path::Translation) {
+        for (size_t k = 0; k + 2 < c.values.size(); k += 3) {
+          const core::Vec3 t = r * core::Vec3(c.values[k], c.values[k + 1], c.values[k + 2]);
+          for (int j = 0; j < 3; ++j) c.values[k + j] = t[j];
+        }
+      } else if (c.path == AnimationChannel::Path::Rotation) {
+        for (size_t k = 0; k + 3 < c.values.size(); k += 4) {
+          const core::Quat key(c.values[k + 3], c.values[k], c.values[k + 1], c.values[k + 2]);
+          const core::Quat turned = (r * key).normalized();
+          c.values[k] = turned.x(), c.values[k + 1] = turned.y(), c.values[k + 2] = turned.z(), c.values[k + 3] = turned.w();
+        }
+      }
+    }
+  }
+}
+
 std::vector<core::TriangleMesh> Plant::world_meshes() const {
   std::vector<core::TriangleMesh> out;
   out.reserve(organs.size());
@@ -100,17 +126,19 @@ core::Bounds Plant::bounds() const {
   return b;
 }
 
-std::string likely_unit(const Plant& plant) {
+std::string likely_unit(const Plant& plant, double read_metres_per_unit) {
   const core::Bounds b = plant.bounds();
-  if (b.empty()) return "";
+  if (b.empty() || !(read_metres_per_unit > 0.0)) return "";
   const double size = b.extent().maxCoeff();
-  if (size <= 5.0 || !std::isfinite(size)) return "";
+  if ((size <= 5.0 && size >= 0.002) || !std::isfinite(size)) return "";
   // Of the units that make it 1 cm to 5 m, the one that makes it nearest a typical flower
   // model's 30 cm (in ratio): a 206 m lily is a 21 cm lily in mm rather than a 2 m one in cm.
+  const double in_file = size / read_metres_per_unit;
   std::string best;
   double best_ratio = 0;
-  for (const auto& [unit, metres] : {std::pair<const char*, double>{"cm", 0.01}, {"mm", 0.001}}) {
-    const double in_unit = size * metres;
+  for (const auto& [unit, metres] : {std::pair<const char*, double>{"m", 1.0}, {"cm", 0.01}, {"mm", 0.001}}) {
+    if (std::abs(metres / read_metres_per_unit - 1.0) < 1e-9) continue;  // the unit it was read in
+    const double in_unit = in_file * metres;
     if (in_unit < 0.01 || in_unit > 5.0) continue;
     const double ratio = std::abs(std::log(in_unit / 0.3));
     if (best.empty() || ratio < best_ratio) best = unit, best_ratio = ratio;

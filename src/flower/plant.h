@@ -56,6 +56,9 @@ struct Plant {
   /// e.g. by 0.01 for a model made in centimetres. Root translation and scale keyframes scale
   /// with it.
   void scale_uniformly(double factor);
+  /// Turns the whole plant about the origin (through its root organs' transforms and their
+  /// translation and rotation keyframes), e.g. from a file's +Z up to +Y up.
+  void rotate(const core::Quat& q);
   /// Organ frame -> plant frame, as a 4x4 matrix.
   core::Mat4 world_matrix(int index) const;
   /// The organ's mesh in plant coordinates.
@@ -71,10 +74,10 @@ struct Plant {
   void check() const;
 };
 
-/// The length unit a model read as metres was more likely written in, judged by its largest
-/// extent: plants people model stand between a centimetre and a few metres, so one over 5 m
-/// gives "cm" or "mm", of those that fit that range the one nearest 30 cm; "" when it looks
-/// like metres (or like nothing).
-std::string likely_unit(const Plant& plant);
+/// The length unit a model read in a unit of `read_metres_per_unit` metres was more likely
+/// written in, judged by its largest extent: plants people model stand between a centimetre
+/// and a few metres, so one over 5 m or under 2 mm gives another of m, cm and mm, of those that
+/// fit that range the one nearest 30 cm; "" when it looks right as read (or like nothing).
+std::string likely_unit(const Plant& plant, double read_metres_per_unit = 1.0);
 
 }  // namespace anthesis::flower

@@ -1,6 +1,7 @@
 #include "io/mesh_io.h"
 
 #include <filesystem>
+#include <numbers>
 
 #include "core/error.h"
 #include "core/file_io.h"
@@ -22,42 +23,63 @@ flower::Plant single_organ(core::TriangleMesh mesh, const std::string& path) {
 }
 }  // namespace
 
-flower::Plant read_plant(const std::string& path) {
+flower::Plant read_plant(const std::string& path, const FileFrame& frame) {
   const std::string ext = core::file_extension(path);
-  if (ext == "glb" || ext == "gltf") return read_gltf(path);
-  if (ext == "obj") return read_obj(path);
-  if (ext == "ply") return single_organ(read_ply(path), path);
-  if (ext == "stl") return single_organ(read_stl(path), path);
-  if (ext == "json") return flower::read_plant_json(path);
-  if (ext == "3mf") {  // a printable solid, in its unit: to metres
+  ResolvedFrame f = frame_of(path, frame);
+  flower::Plant p;
+  if (ext == "glb" || ext == "gltf") {
+    p = read_gltf(path);
+  } else if (ext == "obj") {
+    p = read_obj(path);
+  } else if (ext == "ply") {
+    p = single_organ(read_ply(path), path);
+  } else if (ext == "stl") {
+    p = single_organ(read_stl(path), path);
+  } else if (ext == "json") {
+    p = flower::read_plant_json(path);
+  } else if (ext == "3mf") {  // a printable solid in its declared unit, unless the user says otherwise
     ThreeMf t = read_3mf(path);
-    const double to_m = t.unit == "micron" ? 1e-6 : t.unit == "centimeter" ? 1e-2 : t.unit == "inch" ? 0.0254
-                      : t.unit == "foot" ? 0.3048 : t.unit == "meter" ? 1.0 : 1e-3;
-    for (core::Vec3& v : t.mesh.positions) v *= to_m;
-    return single_organ(std::move(t.mesh), path);
+    if (!f.unit_given) f.metres_per_unit = metres_per_unit(t.unit, path + ": 3MF unit");
+    p = single_organ(std::move(t.mesh), path);
+  } else {
+    throw InputError(path + ": unknown file type '." + ext + "' (expected .glb, .gltf, .obj, .ply, .stl, .3mf or .json)");
   }
-  throw InputError(path + ": unknown file type '." + ext + "' (expected .glb, .gltf, .obj, .ply, .stl, .3mf or .json)");
+  from_file_frame(p, f);
+  return p;
 }
 
-core::TriangleMesh read_mesh(const std::string& path, bool require_triangles) {
-  const flower::Plant p = read_plant(path);
+core::TriangleMesh read_mesh(const std::string& path, bool require_triangles, const FileFrame& frame) {
+  const flower::Plant p = read_plant(path, frame);
   core::TriangleMesh m = p.merged_mesh();
   if (require_triangles && m.empty()) throw FormatError(path + ": holds no triangles");
   return m;
 }
 
-void write_plant(const flower::Plant& plant, const std::string& path) {
+void write_plant(const flower::Plant& plant, const std::string& path, const FileFrame& frame) {
   const std::string ext = core::file_extension(path);
-  if (ext == "glb" || ext == "gltf") return write_gltf(plant, path);
-  if (ext == "obj") return write_obj(plant, path);
-  if (ext == "json") return flower::write_plant_json(plant, path);
-  if (ext == "ply" || ext == "stl") {
+  const ResolvedFrame f = frame_of(path, frame);
+  if (ext == "glb" || ext == "gltf" || ext == "json") {
+    if (f.metres_per_unit != 1.0 || f.up != Up::Y)
+      throw InputError(path + ": glTF and plant JSON are metres with +Y up by definition (drop --unit and --up)");
+    return ext == "json" ? flower::write_plant_json(plant, path) : write_gltf(plant, path);
+  }
+  if (ext == "obj") {
+    if (f.metres_per_unit == 1.0 && f.up == Up::Y) return write_obj(plant, path);
+    flower::Plant turned = plant;
+    if (f.up == Up::Z) turned.rotate(core::Quat(Eigen::AngleAxisd(std::numbers::pi / 2.0, core::Vec3::UnitX())));
+    turned.scale_uniformly(1.0 / f.metres_per_unit);
+    return write_obj(turned, path);
+  }
+  if (ext == "ply" || ext == "stl" || ext == "3mf") {
     plant.check();
     const core::TriangleMesh m = plant.merged_mesh(ext == "ply");
     if (m.empty()) throw InputError(path + ": the plant has no triangles to write");
-    return ext == "ply" ? write_ply(m, path) : write_stl(m, path);
+    const core::TriangleMesh out = to_file_frame(m, f, ext != "ply");
+    if (ext == "ply") return write_ply(out, path);
+    if (ext == "stl") return write_stl(out, path);
+    return write_3mf(out, path, plant.name, organ_materials(plant, organ_of_merged_triangles(plant)), unit_name_3mf(f.metres_per_unit));
   }
-  throw InputError(path + ": unknown output type '." + ext + "' (expected .glb, .gltf, .obj, .ply, .stl or .json)");
+  throw InputError(path + ": unknown output type '." + ext + "' (expected .glb, .gltf, .obj, .ply, .stl, .3mf or .json)");
 }
 
 }  // namespace anthesis::io

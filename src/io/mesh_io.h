@@ -4,6 +4,7 @@
 
 #include "core/mesh.h"
 #include "flower/plant.h"
+#include "io/frame.h"
 
 namespace anthesis::io {
 
@@ -24,13 +25,17 @@ core::TriangleMesh ply_from_bytes(const std::vector<uint8_t>& bytes, const std::
 core::TriangleMesh read_stl(const std::string& path);
 core::TriangleMesh stl_from_bytes(const std::vector<uint8_t>& bytes, const std::string& what);
 
-/// Any supported file as a plant (PLY, STL and 3MF give a single organ of kind Other; 3MF is
-/// converted from its unit to metres).
-flower::Plant read_plant(const std::string& path);
+/// Any supported file as a plant in Anthesis's frame (metres, +Y up). PLY, STL and 3MF give a
+/// single organ of kind Other. The file's unit and up axis are `frame`'s, else the format's
+/// (frame.h): STL is millimetres +Z up, 3MF its declared unit +Z up, the rest metres +Y up.
+flower::Plant read_plant(const std::string& path, const FileFrame& frame = {});
 /// Any supported file as one mesh in plant coordinates. Throws FormatError on a file without
 /// triangles when `require_triangles`.
-core::TriangleMesh read_mesh(const std::string& path, bool require_triangles = true);
-/// Writes a plant in the format the extension names (.glb .gltf .obj .ply .stl .json).
-void write_plant(const flower::Plant& plant, const std::string& path);
+core::TriangleMesh read_mesh(const std::string& path, bool require_triangles = true, const FileFrame& frame = {});
+/// Writes a plant in the format the extension names (.glb .gltf .obj .ply .stl .3mf .json), in
+/// `frame` or the format's own: STL and 3MF in millimetres, +Z up, the lowest point at z = 0,
+/// the 3MF with one colour per organ kind. glTF and plant JSON are metres +Y up by definition;
+/// another frame for them is refused.
+void write_plant(const flower::Plant& plant, const std::string& path, const FileFrame& frame = {});
 
 }  // namespace anthesis::io

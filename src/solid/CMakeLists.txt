@@ -1,5 +1,5 @@
 anthesis_module(solid
-  SOURCES inflate.cpp boolean.cpp cleanup.cpp volumetric.cpp pieces.cpp joins.cpp repair.cpp solid.cpp
+  SOURCES inflate.cpp boolean.cpp cleanup.cpp volumetric.cpp pieces.cpp joins.cpp repair.cpp solid.cpp labels.cpp
   PUBLIC anthesis::flower
   PRIVATE anthesis::volume CGAL::CGAL TBB::tbb)
 # GCC 12 with the sanitizers reports false -Wmaybe-uninitialized inside CGAL's kernel headers

@@ -43,7 +43,7 @@ const core::OptionTable<SolidOptions>& solid_option_table() {
   using O = SolidOptions;
   static const core::OptionTable<O> table = {
       {"scale", &O::scale, 1e-4, 1e4, "", "Print scale (1 = life size; output in millimetres)"},
-      {"min_thickness", &O::min_thickness, 0.0, 100.0, "mm", "Thinnest wall at print scale"},
+      {"min_thickness", &O::min_thickness, 0.05, 100.0, "mm", "Thinnest wall at print scale (a 0.4 mm nozzle prints about 0.8)"},
       {"inflation", &O::inflation, 0.01, 20.0, "", "Petal inflation ratio r (paper 002 Fig. 8)"},
       {"volumetric", &O::force_volumetric, 0, 0, "", "Use the level-set union instead of exact booleans"},
       {"voxel", &O::voxel, 0.0, 100.0, "mm", "Voxel size of the level-set union (default: a third of the min thickness)"},
