@@ -46,6 +46,7 @@ anthesis_test(test_render anthesis::render anthesis::io)
 anthesis_test(test_procedural anthesis::procedural anthesis::eval anthesis::io)
 target_compile_options(test_procedural PRIVATE -Wno-dangling-else)
 anthesis_test(test_cli anthesis::io anthesis::eval anthesis::volume nlohmann_json::nlohmann_json)
+target_sources(test_cli PRIVATE test_cli_conventions.cpp)
 add_dependencies(test_cli anthesis)
 
 # The Khronos glTF validator (npm gltf-validator) on what the CLI writes; skipped when the
@@ -70,3 +71,5 @@ anthesis_test(test_bounds anthesis::procedural anthesis::synth anthesis::io)
 add_dependencies(test_bounds anthesis)
 anthesis_test(test_threads WITH_LONG anthesis::procedural anthesis::solid anthesis::synth anthesis::io TBB::tbb)
 anthesis_test(test_synth anthesis::synth anthesis::procedural anthesis::eval anthesis::io)
+anthesis_test(test_print anthesis::io anthesis::procedural)
+add_dependencies(test_print anthesis)

@@ -44,14 +44,14 @@ TEST(Bounds, SynthCommandsMeetAModelThousandTimesTooLargeFastAndSmall) {
     const char* error;
   };
   // A photo's work is its pixels, whatever the plant's size: it is taken, with the warning.
-  for (const Case& c : {Case{"ct", true, "exceeds ct.max_dim = 640"}, Case{"scan", true, "exceed scan.max_rays = 32000000"},
+  for (const Case& c : {Case{"ct", true, "exceed max_dim (--max-dim) 640; the plant is"}, Case{"scan", true, "exceed max_rays (--max-rays) 32000000"},
                         Case{"photo --width 120 --height 120", false, "wrote"}}) {
     const std::string out = dir.file(std::string("out_") + std::string(c.command).substr(0, 4));
     const test::CliRun r = test::run_cli(std::string("synth ") + c.command + " " + model + " -o " + out);
     EXPECT_EQ(r.status, c.refused ? 1 : 0) << c.command << ": " << r.out;
     EXPECT_TRUE(has(r.out, c.error)) << c.command << ": " << r.out;
     // The size and the unit it suggests, before the work is refused or done.
-    EXPECT_TRUE(has(r.out, "m across: if it is in mm, pass --unit mm")) << c.command << ": " << r.out;
+    EXPECT_TRUE(has(r.out, "if it is in mm, pass --unit mm")) << c.command << ": " << r.out;
     // A refusal comes at once; the photo's time is its pixels' (bounded, not timed here: a test
     // beside others on two cores takes what it gets).
     if (c.refused) {
@@ -64,7 +64,8 @@ TEST(Bounds, SynthCommandsMeetAModelThousandTimesTooLargeFastAndSmall) {
   // Told the unit, the scan is the lily's usual size and goes through.
   const test::CliRun ok = test::run_cli("synth scan " + model + " --unit mm --spacing 4 -o " + dir.file("scan_mm"));
   EXPECT_EQ(ok.status, 0) << ok.out;
-  EXPECT_FALSE(has(ok.out, "warning")) << ok.out;
+  EXPECT_FALSE(has(ok.out, "pass --unit")) << ok.out;  // at 4 mm its parts are sparse, and that is said instead
+  EXPECT_TRUE(has(ok.out, "parts have under 100 points at --spacing 4 mm")) << ok.out;
 }
 
 TEST(Bounds, ScanCountsItsRaysBeforeCastingAny) {
@@ -77,8 +78,8 @@ TEST(Bounds, ScanCountsItsRaysBeforeCastingAny) {
   } catch (const InputError& e) {
     const std::string m = e.what();
     EXPECT_TRUE(has(m, "rays for a plant")) << m;
-    EXPECT_TRUE(has(m, "scan.spacing = 0.05 mm")) << m;
-    EXPECT_TRUE(has(m, "raise scan.spacing or scan.max_rays")) << m;
+    EXPECT_TRUE(has(m, "spacing (--spacing) 0.05 mm")) << m;
+    EXPECT_TRUE(has(m, "raise --spacing or --max-rays")) << m;
   }
   o.max_rays = 1000;
   o.spacing = 2;

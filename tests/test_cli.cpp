@@ -156,8 +156,8 @@ TEST(Cli, SolidWritesAPrintableThreeMfAndStlInMillimetres) {
   const CliRun h = run("solid " + dir.file("tulip.glb") + " --scale 0.5 -o " + dir.file("half.stl"));
   ASSERT_EQ(h.status, 0) << h.out;
   const core::TriangleMesh full = io::read_mesh(dir.file("tulip.3mf")), half = io::read_mesh(dir.file("half.stl"));
-  // 3MF says millimetres and reads back in metres; the STL holds millimetres as numbers.
-  EXPECT_NEAR(half.bounds().extent().y(), 0.5 * 1000.0 * full.bounds().extent().y(), 0.01 * half.bounds().extent().y());
+  // Both hold millimetres, +Z up, and read back in metres, +Y up.
+  EXPECT_NEAR(half.bounds().extent().y(), 0.5 * full.bounds().extent().y(), 0.01 * half.bounds().extent().y());
   EXPECT_EQ(run("validate --solid " + dir.file("half.stl")).status, 0);
   const CliRun bad = run("solid --preset tulip -o " + dir.file("t.glb"));
   EXPECT_EQ(bad.status, 1);

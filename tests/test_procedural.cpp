@@ -268,7 +268,7 @@ TEST(Params, SchemaHoldsThePaperAndNamesItsErrors) {
     p.set_assignment("petal.width=0.9");
     FAIL();
   } catch (const InputError& e) {
-    EXPECT_EQ(std::string(e.what()), "petal.width = 0.9 is outside [0.05, 0.4] unit");
+    EXPECT_EQ(std::string(e.what()), "petal.width = 0.9 is outside [0.05, 0.4] scene (scene units: a length of 1 is flower.scale metres, 0.1 m unless set, so 0.2 is 2 cm)");
   }
   EXPECT_THROW(p.set_assignment("petal.control_points=4.5"), InputError);
   EXPECT_THROW(p.set_assignment("petal.symmetry=maybe"), InputError);

@@ -14,10 +14,18 @@ void add_params(CLI::App* c, ParamArgs& p) {
   c->add_option("--set", p.sets, "Set one parameter, name=value (e.g. petal.width=0.3); repeatable");
 }
 
+void add_frame(CLI::App* c, io::FileFrame& frame, const std::string& what, const std::string& up_flag) {
+  c->add_option("--unit", frame.unit, "Length unit of " + what + ": m, cm, mm, in (default: mm for .stl, the declared one for .3mf, "
+                                      "m for the rest)")
+      ->check(CLI::IsMember({"m", "cm", "mm", "in"}));
+  c->add_option(up_flag, frame.up, "Up axis of " + what + ": y or z (default: z for .stl and .3mf, y for the rest)")
+      ->check(CLI::IsMember({"y", "z"}));
+}
+
 void add_source(CLI::App* c, PlantSource& src, const std::string& seed_help) {
-  c->add_option("input", src.input, "Model or plant (.glb .gltf .obj .ply .stl .json); without it, a flower from --preset/--params");
+  c->add_option("input", src.input, "Model or plant (.glb .gltf .obj .ply .stl .3mf .json); without it, a flower from --preset/--params");
   add_params(c, src.params);
-  c->add_option("--unit", src.unit, "Length unit of the input model: m (default), cm, mm, in");
+  add_frame(c, src.frame, "the input model");
   c->add_option("--seed", src.seed, seed_help);
 }
 

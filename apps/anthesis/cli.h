@@ -59,7 +59,10 @@ void add_fields(CLI::App* c, Options& o, const core::OptionTable<Options>& table
 
 /// --preset, --params and --set.
 void add_params(CLI::App* c, ParamArgs& p);
-/// A model file or a generated flower: input, --preset/--params/--set, --unit, --seed.
+/// --unit and --up (or `up_flag`, where --up names the output's) of a model file (`what` names it
+/// in the help).
+void add_frame(CLI::App* c, io::FileFrame& frame, const std::string& what, const std::string& up_flag = "--up");
+/// A model file or a generated flower: input, --preset/--params/--set, --unit, --up, --seed.
 void add_source(CLI::App* c, PlantSource& src, const std::string& seed_help);
 
 }  // namespace anthesis::cli

@@ -31,14 +31,14 @@ void check_output_folder(const std::string& path) {
     throw IoError(path + ": folder '" + parent.string() + "' does not exist");
 }
 
-flower::Plant read_model(const std::string& path) {
+flower::Plant read_model(const std::string& path, const io::FileFrame& frame) {
   if (core::file_extension(path) == "json") {
     const std::string text = core::read_text_file(path);
     // A sketch document (strokes and diagrams) builds its plant; other JSON is a plant file.
     const auto j = nlohmann::json::parse(text, nullptr, false);
     if (j.is_object() && j.contains("components")) return structure::build_plant(structure::sketch_from_json(text, path));
   }
-  return io::read_plant(path);
+  return io::read_plant(path, frame);
 }
 
 void write_model(const flower::Plant& plant, const std::string& path) {
@@ -52,17 +52,27 @@ void write_model(const flower::Plant& plant, const std::string& path) {
   }
 }
 
-flower::Plant plant_from(const std::string& input, const ParamArgs& params, uint64_t seed, const std::string& unit) {
-  const double metres = unit.empty() || unit == "m" ? 1.0 : unit == "cm" ? 0.01 : unit == "mm" ? 0.001 : unit == "in" ? 0.0254 : 0.0;
-  if (metres == 0.0) throw InputError("--unit = '" + unit + "' is not one of m, cm, mm, in");
-  if (input.empty()) return procedural::generate_flower(load_params(params), seed);
-  flower::Plant p = read_model(input);
-  if (metres != 1.0) p.scale_uniformly(metres);
-  // Read as metres without being told: a size no plant has suggests the file's unit.
-  if (const std::string likely = unit.empty() ? flower::likely_unit(p) : ""; !likely.empty()) {
-    std::fprintf(stderr, "anthesis: warning: %s is %s m across: if it is in %s, pass --unit %s\n", input.c_str(),
-                 core::format_rounded(p.bounds().extent().maxCoeff(), 3).c_str(), likely.c_str(), likely.c_str());
+flower::Plant read_model_in(const std::string& path, const io::FileFrame& frame) {
+  const io::ResolvedFrame f = io::frame_of(path, frame);
+  flower::Plant p = read_model(path, frame);
+  // Read in the format's unit without being told: a size no plant has suggests the file's unit.
+  // A 3MF says its unit itself.
+  if (const std::string likely = f.unit_given || core::file_extension(path) == "3mf" ? "" : flower::likely_unit(p, f.metres_per_unit);
+      !likely.empty()) {
+    const double size = p.bounds().extent().maxCoeff();
+    std::fprintf(stderr, "anthesis: warning: %s is %s across as read (in %s): if it is in %s, pass --unit %s\n", path.c_str(),
+                 size < 0.01 ? (core::format_rounded(size * 1000.0, 3) + " mm").c_str() : (core::format_rounded(size, 3) + " m").c_str(),
+                 io::default_unit(core::file_extension(path)).c_str(), likely.c_str(), likely.c_str());
   }
+  return p;
+}
+
+flower::Plant plant_from(const std::string& input, const ParamArgs& params, uint64_t seed, const io::FileFrame& frame) {
+  if (input.empty()) {
+    if (!frame.unit.empty() || !frame.up.empty()) throw InputError("--unit and --up describe an input model, and none was given");
+    return procedural::generate_flower(load_params(params), seed);
+  }
+  flower::Plant p = read_model_in(input, frame);
   // A foreign file whose parts name no organ kinds: the organs are recognised by shape.
   if (flower::needs_recognition(p)) {
     flower::Recognition r;

@@ -7,6 +7,7 @@
 
 #include "core/progress.h"
 #include "flower/plant.h"
+#include "io/frame.h"
 #include "procedural/params.h"
 
 namespace anthesis::cli {
@@ -19,23 +20,25 @@ struct ParamArgs {
 };
 procedural::ParamSet load_params(const ParamArgs& a);
 
-/// Where a command's plant comes from: a model file (its lengths in `unit`: m, cm, mm or in),
-/// or a flower generated from the parameters and seed.
+/// Where a command's plant comes from: a model file (its unit and up axis in `frame`, else the
+/// format's: io/frame.h), or a flower generated from the parameters and seed.
 struct PlantSource {
   std::string input;
-  std::string unit;  ///< "" reads metres, and warns when the size suggests cm or mm
+  io::FileFrame frame;  ///< an empty unit takes the format's, and warns when the size suggests another
   ParamArgs params;
   uint64_t seed = 1;  ///< of a generated flower, and of the command's own randomness
 };
 
-/// The plant of a command: read from `input` (its lengths in `unit`: m, cm, mm or in), or
-/// generated from the parameters.
-flower::Plant plant_from(const std::string& input, const ParamArgs& params, uint64_t seed, const std::string& unit = "");
-inline flower::Plant plant_from(const PlantSource& s) { return plant_from(s.input, s.params, s.seed, s.unit); }
+/// The plant of a command: read from `input` in `frame`, or generated from the parameters.
+flower::Plant plant_from(const std::string& input, const ParamArgs& params, uint64_t seed, const io::FileFrame& frame = {});
+inline flower::Plant plant_from(const PlantSource& s) { return plant_from(s.input, s.params, s.seed, s.frame); }
+/// A model file in `frame`, with a warning on standard error when its size suggests that the
+/// unit it was read in is not the one it was written in.
+flower::Plant read_model_in(const std::string& path, const io::FileFrame& frame);
 /// Throws IoError when the folder `path` would be written into does not exist.
 void check_output_folder(const std::string& path);
 /// A model, plant JSON or sketch document (JSON with "components").
-flower::Plant read_model(const std::string& path);
+flower::Plant read_model(const std::string& path, const io::FileFrame& frame = {});
 /// Any model format io::write_plant writes, or a PNG preview.
 void write_model(const flower::Plant& plant, const std::string& path);
 

@@ -22,6 +22,8 @@ int main(int argc, char** argv) {
   CLI::App app{"Anthesis: 3D flowers, made, reconstructed, written out.", "anthesis"};
   app.set_version_flag("--version", std::string("anthesis ") + ANTHESIS_VERSION);
   app.require_subcommand(1);
+  // Every --help shows each option's default; subcommands inherit this.
+  app.option_defaults()->always_capture_default();
   // Every output is the same bytes at any thread count (tests/test_threads), so this only
   // bounds how many cores a run takes: a cluster job passes its allocation.
   int threads = 0;
@@ -37,7 +39,8 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& err) {
-    return app.exit(err);
+    // --help and --version exit 0; a wrong option or value is a usage error: 2, as for any tool.
+    return app.exit(err) == 0 ? 0 : 2;
   }
   if (threads < 0 || threads > 1024) return fail("ANTHESIS_THREADS must be 0-1024, got " + std::to_string(threads));
   std::unique_ptr<tbb::global_control> limit;

@@ -6,6 +6,7 @@
 #include <memory>
 
 #include "cli.h"
+#include "core/check.h"
 #include "core/error.h"
 #include "core/file_io.h"
 #include "flower/scene.h"
@@ -25,7 +26,21 @@ struct GenerateArgs {
   std::vector<std::string> outputs;  ///< one or more of .glb .gltf .obj .ply .stl .json
   uint64_t seed = 1;
   int lod = 1;                       ///< levels of detail (files name_lod1.glb ...)
+  std::string up;                    ///< of the .stl .3mf .obj .ply outputs; "" the format's
 };
+
+int triangles_of(const flower::Plant& p) {
+  int n = 0;
+  for (const auto& o : p.organs) n += o.mesh.triangle_count();
+  return n;
+}
+
+/// The frame an output is written in: glTF and plant JSON have their own; --up is for the rest.
+io::FileFrame output_frame(const std::string& path, const std::string& up) {
+  const std::string ext = core::file_extension(path);
+  if (ext == "glb" || ext == "gltf" || ext == "json") return {};
+  return {"", up};
+}
 
 /// "out/f.glb", 2 -> "out/f_lod2.glb"
 std::string lod_path(const std::string& path, int level) {
@@ -39,13 +54,20 @@ int run_generate(const GenerateArgs& a) {
   const flower::Plant plant = procedural::generate_flower(params, a.seed);
   int vertices = 0;
   for (const auto& o : plant.organs) vertices += o.mesh.vertex_count();
+  const int triangles = triangles_of(plant);
+  std::vector<flower::Plant> levels;  // made once, written in every format
+  for (int level = 1; level < a.lod; ++level) levels.push_back(flower::level_of_detail(plant, std::pow(0.5, level)));
   for (const std::string& out : a.outputs) {
-    io::write_plant(plant, out);
-    std::cerr << "wrote " << out << " (" << plant.organs.size() << " organs, " << vertices << " vertices)\n";
+    io::write_plant(plant, out, output_frame(out, a.up));
+    std::cerr << "wrote " << out << " (" << plant.organs.size() << " organs, " << vertices << " vertices, " << triangles
+              << " triangles)\n";
     for (int level = 1; level < a.lod; ++level) {
-      const flower::Plant coarse = flower::level_of_detail(plant, std::pow(0.5, level));
-      io::write_plant(coarse, lod_path(out, level));
-      std::cerr << "wrote " << lod_path(out, level) << "\n";
+      const flower::Plant& coarse = levels[static_cast<size_t>(level - 1)];
+      io::write_plant(coarse, lod_path(out, level), output_frame(out, a.up));
+      const int t = triangles_of(coarse);
+      std::cerr << "wrote " << lod_path(out, level) << " (level " << level << ": " << t << " triangles, "
+                << core::format_rounded(100.0 * t / std::max(1, triangles), 3) << "% of the full flower's; asked "
+                << core::format_rounded(100.0 * std::pow(0.5, level), 3) << "%)\n";
     }
   }
   return 0;
@@ -84,6 +106,7 @@ int run_bloom(const BloomArgs& a) {
 }
 
 struct ParamsArgs {
+  std::vector<std::string> groups;  ///< filters: petal, leaves, ...
   bool json = false;
   bool markdown = false;
   ParamArgs params;  ///< with a preset or sets: print the resulting values as JSON
@@ -100,7 +123,7 @@ int run_params(const ParamsArgs& a) {
   else if (a.markdown)
     std::cout << procedural::schema_markdown();
   else
-    std::cout << procedural::schema_table();
+    std::cout << procedural::schema_table(a.groups);
   return 0;
 }
 
@@ -117,12 +140,26 @@ int run_presets(bool json) {
 struct GardenArgs {
   procedural::GardenOptions options;
   std::vector<std::string> presets;
+  std::vector<std::string> params_files;  ///< one species each
+  std::vector<std::string> sets;          ///< applied to every species
+  std::vector<double> mix;                ///< weights, presets then parameter files
   std::string output;
 };
 
 int run_garden(GardenArgs a) {
   check_output_folder(a.output);
   if (!a.presets.empty()) a.options.presets = a.presets;
+  // One's own flowers: each preset and each parameter file is a species; --set changes them all.
+  if (!a.params_files.empty() || !a.sets.empty() || !a.mix.empty()) {
+    std::vector<std::string> names = a.presets.empty() && !a.params_files.empty() ? std::vector<std::string>{} : a.options.presets;
+    for (const std::string& name : names) a.options.species.push_back({name, load_params({name, "", a.sets}), 1.0});
+    for (const std::string& file : a.params_files)
+      a.options.species.push_back({std::filesystem::path(file).stem().string(), load_params({"default", file, a.sets}), 1.0});
+    if (!a.mix.empty() && a.mix.size() != a.options.species.size())
+      throw InputError("--mix gives " + std::to_string(a.mix.size()) + " weights for " + std::to_string(a.options.species.size()) +
+                       " species (the presets, then the parameter files, in order)");
+    for (size_t i = 0; i < a.mix.size(); ++i) a.options.species[i].weight = a.mix[i];
+  }
   const flower::Scene scene = procedural::make_garden(a.options);
   io::write_scene_gltf(scene, a.output);
   std::cerr << "wrote " << a.output << " (" << a.options.count << " flowers from " << scene.prototypes.size() - 1
@@ -134,11 +171,14 @@ int run_garden(GardenArgs a) {
 
 void add_procedural_commands(CLI::App& app, Commands& out) {
   auto gen = std::make_shared<GenerateArgs>();
-  auto* g = app.add_subcommand("generate", "Make a flower from parameters and write it (.glb .gltf .obj .ply .stl .json)");
+  auto* g = app.add_subcommand("generate", "Make a flower from parameters and write it (.glb .gltf .obj .ply .stl .3mf .json)");
   add_params(g, gen->params);
   g->add_option("-o,--output", gen->outputs, "Output file; give several to write several formats")->required();
   g->add_option("--seed", gen->seed, "Random seed (same seed, same flower)");
-  g->add_option("--lod", gen->lod, "Levels of detail to write (name_lod1.glb halves the triangles, ...)")->check(CLI::Range(1, 8));
+  g->add_option("--lod", gen->lod, "Levels of detail to write, the full flower counted: 3 adds name_lod1 (about half the "
+                                   "triangles) and name_lod2 (about a quarter)")->check(CLI::Range(1, 8));
+  g->add_option("--up", gen->up, "Up axis of the .stl .3mf .obj .ply outputs: y or z (default z for .stl and .3mf, y for the "
+                                 "rest; glTF is always +Y up)")->check(CLI::IsMember({"y", "z"}));
   out.push_back({g, [gen] { return run_generate(*gen); }});
 
   auto bl = std::make_shared<BloomArgs>();
@@ -152,7 +192,8 @@ void add_procedural_commands(CLI::App& app, Commands& out) {
   out.push_back({b, [bl] { return run_bloom(*bl); }});
 
   auto pa = std::make_shared<ParamsArgs>();
-  auto* pr = app.add_subcommand("params", "List every parameter with type, range, default and meaning");
+  auto* pr = app.add_subcommand("params", "List every parameter with type, range, default and meaning, by group");
+  pr->add_option("groups", pa->groups, "Only these groups: petal (its shape, arrangement and colours), leaf, stamen, ...");
   pr->add_flag("--json", pa->json, "As JSON");
   pr->add_flag("--markdown", pa->markdown, "As a Markdown table");
   pr->add_flag("--values", pa->values, "Print the values a preset and --set give, as parameter JSON");
@@ -167,7 +208,12 @@ void add_procedural_commands(CLI::App& app, Commands& out) {
   auto ga = std::make_shared<GardenArgs>();
   auto* gd = app.add_subcommand("garden", "Lay out many varied flowers in blossom clusters on a ground patch, as one GLB");
   add_fields(gd, ga->options, procedural::garden_option_table(), {"count", "seed", "size", "variants"});
-  gd->add_option("--presets", ga->presets, "Presets to draw from (comma-separated)")->delimiter(',');
+  gd->add_option("--presets", ga->presets, "Presets to draw from (comma-separated); with --params, these and the files")->delimiter(',');
+  gd->add_option("--params", ga->params_files, "Parameter JSON of a species of one's own (on the default preset); repeatable")
+      ->check(CLI::ExistingFile);
+  gd->add_option("--set", ga->sets, "Set one parameter of every species, name=value; repeatable");
+  gd->add_option("--mix", ga->mix, "Share of each species, comma-separated weights: the presets, then the parameter files")
+      ->delimiter(',');
   gd->add_option("-o,--output", ga->output, "Output .glb or .gltf")->required();
   out.push_back({gd, [ga] { return run_garden(*ga); }});
 }

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli.h"
+#include "core/check.h"
 #include "core/error.h"
 #include "core/file_io.h"
 #include "core/image.h"
@@ -44,6 +45,21 @@ struct SynthCtArgs {
   std::string extension = "nrrd";  ///< volume file type: nrrd, nii.gz, mha, tif
 };
 
+/// Whether organ `i` lies "whole" in the scanned grid, is "cropped" by it, or is "outside".
+std::string in_scan(const flower::Plant& plant, int i, const volume::Grid& g) {
+  const core::TriangleMesh m = plant.world_mesh(i);
+  if (m.empty()) return "outside";
+  core::Bounds grid;
+  for (int c = 0; c < 8; ++c)
+    grid.add(g.point_of(core::Vec3(c & 1 ? g.dims[0] - 1 : 0, c & 2 ? g.dims[1] - 1 : 0, c & 4 ? g.dims[2] - 1 : 0)));
+  int inside = 0;
+  for (const core::Vec3& p : m.positions) {
+    const core::Vec3 mm = p * 1000.0;
+    inside += (mm.array() >= grid.min.array()).all() && (mm.array() <= grid.max.array()).all();
+  }
+  return inside == m.vertex_count() ? "whole" : inside == 0 ? "outside" : "cropped";
+}
+
 int run_synth_ct(SynthCtArgs a) {
   const std::string ext = a.extension;
   if (ext != "nrrd" && ext != "nii.gz" && ext != "nii" && ext != "mha" && ext != "tif") {
@@ -70,10 +86,14 @@ int run_synth_ct(SynthCtArgs a) {
 
     const volume::Grid& g = scan.ct.grid;
     nlohmann::json organs = nlohmann::json::array();
+    const double voxel_mm3 = o.voxel * o.voxel * o.voxel;
     for (const auto& t : scan.organs) {
+      // volume_mm3 is the whole organ's; labelled_volume_mm3 what the scan holds of it, which is
+      // less for an organ the scanned region crops (a stem below a head-only scan).
       organs.push_back({{"label", t.label}, {"name", t.name}, {"kind", std::string(flower::organ_kind_name(t.kind))},
-                        {"volume_mm3", t.volume_mm3}, {"labelled_voxels", t.voxels}, {"filled_voxels", t.filled},
-                        {"thickness_mm", t.thickness_mm}});
+                        {"volume_mm3", t.volume_mm3}, {"labelled_voxels", t.voxels},
+                        {"labelled_volume_mm3", static_cast<double>(t.voxels) * voxel_mm3}, {"filled_voxels", t.filled},
+                        {"in_scan", in_scan(scan.truth, t.label - 1, g)}, {"thickness_mm", t.thickness_mm}});
     }
     const nlohmann::json truth{{"format", "anthesis-ct-truth"},
                                {"ct", "ct." + ext},
@@ -124,9 +144,20 @@ int run_synth_ct(SynthCtArgs a) {
     core::write_png(volume::to_image(volume::plane_section(ct, side), lo, hi), (dir / "section_side.png").string());
   });
   const volume::Grid& g = scan.ct.grid;
-  std::printf("wrote %s: CT %lld x %lld x %lld at %.3g mm, %zu organs labelled, session and truth (%.2f s)\n", a.output.c_str(),
+  std::string missing;
+  int labelled = 0;
+  for (const auto& t : scan.organs) {
+    if (t.voxels > 0)
+      ++labelled;
+    else
+      missing += (missing.empty() ? "" : ", ") + t.name;
+  }
+  std::printf("wrote %s: CT %lld x %lld x %lld at %.3g mm, %d of %zu organs labelled, session and truth (%.2f s)\n", a.output.c_str(),
               static_cast<long long>(g.dims[0]), static_cast<long long>(g.dims[1]), static_cast<long long>(g.dims[2]), o.voxel,
-              scan.organs.size(), seconds);
+              labelled, scan.organs.size(), seconds);
+  if (!missing.empty())
+    std::printf("  no voxels (outside the scanned region, or thinner than half a voxel): %s%s\n", missing.c_str(),
+                o.head_only ? "; --whole scans the whole plant" : "");
   if (o.contact) std::printf("  %d petal vertices pressed into contact\n", scan.pressed_vertices);
   return 0;
 }
@@ -192,6 +223,18 @@ int run_synth_scan(SynthScanArgs a) {
   });
   std::printf("wrote %s: reference scan of %zu points from %d views, %zu parts scanned from one side\n", a.output.c_str(),
               scan.reference.positions.size(), o.views + 1, scan.parts.size());
+  // A part with few points cannot be reconstructed from them: say which, and what helps.
+  int sparse = 0;
+  const synth::PartScan* fewest = nullptr;
+  for (const auto& part : scan.parts) {
+    if (part.points.positions.size() >= 100) continue;
+    ++sparse;
+    if (!fewest || part.points.positions.size() < fewest->points.positions.size()) fewest = &part;
+  }
+  if (fewest)
+    std::fprintf(stderr, "anthesis: warning: %d of %zu parts have under 100 points at --spacing %s mm (fewest: %s, %zu); a "
+                 "smaller --spacing samples them densely enough to reconstruct\n", sparse, scan.parts.size(),
+                 core::format_rounded(o.spacing, 3).c_str(), fewest->name.c_str(), fewest->points.positions.size());
   return 0;
 }
 

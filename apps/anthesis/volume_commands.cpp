@@ -55,6 +55,8 @@ struct VolumeConvertArgs {
   std::string input;
   std::string output;
   std::string type;    ///< uint8, uint16 or float; empty keeps the type
+  std::vector<double> window;  ///< LO,HI mapped onto the type's range
+  bool clamp = false;  ///< values cast and clamped instead of rescaled
   std::string format;  ///< a format name for folder outputs (dicom); empty: by the output's extension
   bool no_compress = false;
 };
@@ -121,7 +123,25 @@ int run_volume_info(const VolumeInfoArgs& a) {
 int run_volume_convert(const VolumeConvertArgs& a) {
   if (!a.format.empty()) volume::volume_format_from_string(a.format);  // refuse a bad name before reading
   volume::AnyVolume v = volume::read_volume(a.input);
-  if (!a.type.empty()) v = volume::convert(v, volume::voxel_type_from_string(a.type));
+  if (!a.window.empty() && a.window.size() != 2) throw InputError("--window takes LO,HI");
+  if (!a.window.empty() && a.clamp) throw InputError("--window and --clamp: give one");
+  if (!a.window.empty() && a.type.empty()) throw InputError("--window needs --type (the type whose range it fills)");
+  if (!a.type.empty()) {
+    const volume::VoxelType to = volume::voxel_type_from_string(a.type);
+    const volume::Stats st = volume::stats(v);
+    const double top = to == volume::VoxelType::u8 ? 255.0 : to == volume::VoxelType::u16 ? 65535.0 : 0.0;
+    if (!a.window.empty()) {
+      v = volume::window(v, to, a.window[0], a.window[1]);
+      std::cout << "mapped [" << a.window[0] << ", " << a.window[1] << "] onto the range of " << a.type << "\n";
+    } else if (!a.clamp && top > 0.0 && (st.min < 0.0 || st.max > top) && st.max > st.min) {
+      // Values that do not fit the narrower type are rescaled, not clipped.
+      v = volume::window(v, to, std::min(0.0, st.min), st.max);
+      std::cout << "rescaled [" << std::min(0.0, st.min) << ", " << st.max << "] onto 0-" << top << " (--clamp to clip instead, "
+                << "--window LO,HI to choose)\n";
+    } else {
+      v = volume::convert(v, to);
+    }
+  }
   const volume::VolumeWriteOptions opt{!a.no_compress};
   if (a.format.empty()) {
     volume::write_volume(v, a.output, opt);
@@ -200,7 +220,11 @@ void add_volume_commands(CLI::App& app, Commands& out) {
   vc->add_option("input", vconv->input, "Volume: " + formats)->required();
   vc->add_option("output", vconv->output, "Output volume; a folder name writes TIFF slices (or DICOM with --format dicom)")
       ->required();
-  vc->add_option("--type", vconv->type, "Voxel type of the output: uint8, uint16, float (values clamped and rounded)");
+  vc->add_option("--type", vconv->type, "Voxel type of the output: uint8, uint16, float (values that do not fit are rescaled from "
+                                        "0-max onto the type's range)");
+  vc->add_option("--window", vconv->window, "LO,HI: map this range of values onto the type's whole range, clamping outside")
+      ->delimiter(',');
+  vc->add_flag("--clamp", vconv->clamp, "Cast and clamp values to the type instead of rescaling");
   vc->add_option("--format", vconv->format, "Output format: nrrd nifti metaimage tiff tiff-slices dicom raw");
   vc->add_flag("--no-compress", vconv->no_compress, "Write uncompressed data");
   out.push_back({vc, [vconv] { return run_volume_convert(*vconv); }});

@@ -28,19 +28,29 @@ const core::OptionTable<GardenOptions>& garden_option_table() {
 
 flower::Scene make_garden(const GardenOptions& opt) {
   core::check_options(opt, garden_option_table(), "garden: ");
-  if (opt.presets.empty()) throw InputError("garden: no presets given");
-  std::vector<ParamSet> params;
-  for (const std::string& p : opt.presets) params.push_back(preset_params(p));  // throws on unknown names
+  std::vector<GardenSpecies> species = opt.species;
+  if (species.empty())
+    for (const std::string& p : opt.presets) species.push_back({p, preset_params(p), 1.0});  // throws on unknown names
+  if (species.empty()) throw InputError("garden: no presets or species given");
+  double total = 0.0;
+  bool even = true;
+  for (const GardenSpecies& sp : species) {
+    if (!(sp.weight > 0.0) || !std::isfinite(sp.weight))
+      throw InputError("garden: species '" + sp.name + "' has weight " + std::to_string(sp.weight) + "; weights must be positive");
+    if (sp.name.empty()) throw InputError("garden: a species has no name");
+    total += sp.weight;
+    even = even && sp.weight == species.front().weight;
+  }
   flower::Scene scene;
   scene.name = "garden";
-  const int np = static_cast<int>(opt.presets.size());
+  const int np = static_cast<int>(species.size());
   const int nv = std::min(opt.variants, opt.count);
   scene.prototypes.resize(static_cast<size_t>(np) * nv + 1);
   // Prototypes are independent: generate them in parallel, each from its own seed.
   tbb::parallel_for(0, np * nv, [&](int k) {
     const int pi = k / nv, vi = k % nv;
-    flower::Plant p = generate_flower(params[pi], opt.seed * 1000003ULL + static_cast<uint64_t>(k) * 7919ULL + 1);
-    p.name = opt.presets[pi] + "." + std::to_string(vi);
+    flower::Plant p = generate_flower(species[pi].params, opt.seed * 1000003ULL + static_cast<uint64_t>(k) * 7919ULL + 1);
+    p.name = species[pi].name + "." + std::to_string(vi);
     scene.prototypes[k] = std::move(p);
   });
   const double side = opt.size > 0.0 ? opt.size : std::max(0.5, std::sqrt(static_cast<double>(opt.count)) * opt.spacing * 1.4);
@@ -70,7 +80,14 @@ flower::Scene make_garden(const GardenOptions& opt) {
   std::vector<int> cluster_preset(clusters);
   for (int c = 0; c < clusters; ++c) {
     centres[c] = Vec3(rng.uniform(-h + spread, h - spread), 0.0, rng.uniform(-h + spread, h - spread));
-    cluster_preset[c] = static_cast<int>(rng.below(static_cast<uint32_t>(np)));
+    if (even) {
+      cluster_preset[c] = static_cast<int>(rng.below(static_cast<uint32_t>(np)));
+    } else {  // by weight
+      double x = rng.uniform(0.0, total);
+      int pick = 0;
+      while (pick + 1 < np && x >= species[pick].weight) x -= species[pick++].weight;
+      cluster_preset[c] = pick;
+    }
   }
   for (int i = 0; i < opt.count; ++i) {
     const int c = i % clusters;
@@ -83,7 +100,7 @@ flower::Scene make_garden(const GardenOptions& opt) {
     inst.transform.translation = pos;
     inst.transform.rotation = core::Quat(Eigen::AngleAxisd(rng.uniform(0.0, 2.0 * core::kPi), Vec3::UnitY()));
     inst.transform.scale = Vec3::Constant(1.0 + rng.jitter(0.12));
-    inst.name = "flower." + std::to_string(i) + "." + opt.presets[pi];
+    inst.name = "flower." + std::to_string(i) + "." + species[pi].name;
     scene.instances.push_back(inst);
   }
   scene.check();

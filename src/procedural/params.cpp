@@ -21,28 +21,28 @@ std::vector<ParamSpec> component_specs() {
   // name, type, min, max, default, unit, help, source
   return {
       // Paper 004, Table 1: petal.
-      {"petal.width", T::Float, 0.05, 0.4, {0.24}, "unit", "width of petal", "004 Table 1 Width"},
-      {"petal.length", T::Float, 0.1, 0.5, {0.4}, "unit", "length of petal", "004 Table 1 Length"},
+      {"petal.width", T::Float, 0.05, 0.4, {0.24}, "scene", "width of petal", "004 Table 1 Width"},
+      {"petal.length", T::Float, 0.1, 0.5, {0.4}, "scene", "length of petal", "004 Table 1 Length"},
       {"petal.symmetry", T::Bool, 0, 1, {1}, "", "the two edge curves mirror each other", "004 Table 1 Symmetry"},
       {"petal.control_points", T::Int, 3, 10, {5}, "", "number of control points of an edge curve", "004 Table 1 ControlPoints"},
       // Paper 004, Table 2: receptacle (and the branch, i.e. the stem, which is a receptacle tube).
-      {"receptacle.min_width", T::Float, 0.03, 0.08, {0.05}, "unit", "min width of receptacle (at its base)", "004 Table 2 MinWidth"},
-      {"receptacle.max_width", T::Float, 0.05, 0.1, {0.08}, "unit", "max width of receptacle", "004 Table 2 MaxWidth"},
-      {"receptacle.height", T::Float, 0.02, 0.1, {0.06}, "unit", "height of receptacle", "004 Table 2 Height"},
+      {"receptacle.min_width", T::Float, 0.03, 0.08, {0.05}, "scene", "min width of receptacle (at its base)", "004 Table 2 MinWidth"},
+      {"receptacle.max_width", T::Float, 0.05, 0.1, {0.08}, "scene", "max width of receptacle", "004 Table 2 MaxWidth"},
+      {"receptacle.height", T::Float, 0.02, 0.1, {0.06}, "scene", "height of receptacle", "004 Table 2 Height"},
       {"receptacle.divide_extent", T::Int, 4, 7, {5}, "", "extent of subdivision (mesh resolution)", "004 Table 2 DivideExtent"},
       {"receptacle.branch_radius", T::Float, 0.02, 0.7, {0.6}, "", "radius of branch (stem), over the receptacle's max radius", "004 Table 2 BranchRadius"},
-      {"receptacle.branch_length", T::Float, 0, 2, {1.6}, "unit", "length of branch (stem); 0 for none", "004 Table 2 BranchLength"},
+      {"receptacle.branch_length", T::Float, 0, 2, {1.6}, "scene", "length of branch (stem); 0 for none", "004 Table 2 BranchLength"},
       {"receptacle.branch_curve", T::Float, 0, 1, {0.2}, "", "curve of branch: 0 straight, 1 bent by 60 degrees", "004 Table 2 BranchCurve"},
       // Paper 004, Table 3: stamen.
-      {"stamen.cylinder_height", T::Float, 0.01, 0.08, {0.024}, "unit", "height of the anther (cylinder in stamen)", "004 Table 3 CylinderHeight"},
-      {"stamen.cylinder_width", T::Float, 0.01, 0.05, {0.011}, "unit", "width of the anther", "004 Table 3 CylinderWidth"},
+      {"stamen.cylinder_height", T::Float, 0.01, 0.08, {0.024}, "scene", "height of the anther (cylinder in stamen)", "004 Table 3 CylinderHeight"},
+      {"stamen.cylinder_width", T::Float, 0.01, 0.05, {0.011}, "scene", "width of the anther", "004 Table 3 CylinderWidth"},
       {"stamen.divide_extent", T::Int, 4, 6, {4}, "", "extent of subdivision (mesh resolution)", "004 Table 3 DivideExtent"},
       {"stamen.tube_radius", T::Float, 0.02, 0.7, {0.3}, "", "radius of the filament (tube), over the anther width", "004 Table 3 TubeRadius"},
       {"stamen.tube_length", T::Float, 0, 2, {2.0}, "", "length of the filament, over the receptacle height", "004 Table 3 TubeLength"},
       {"stamen.tube_curve", T::Float, 0, 1, {0.3}, "", "curve of the filament: 0 straight, 1 bent by 90 degrees", "004 Table 3 TubeCurve"},
       // Paper 004, Table 4: leaf.
-      {"leaf.width", T::Float, 0.05, 0.4, {0.2}, "unit", "width of leaf", "004 Table 4 Width"},
-      {"leaf.length", T::Float, 0.1, 0.5, {0.5}, "unit", "length of leaf", "004 Table 4 Length"},
+      {"leaf.width", T::Float, 0.05, 0.4, {0.2}, "scene", "width of leaf", "004 Table 4 Width"},
+      {"leaf.length", T::Float, 0.1, 0.5, {0.5}, "scene", "length of leaf", "004 Table 4 Length"},
       {"leaf.symmetry", T::Bool, 0, 1, {1}, "", "the two edge curves mirror each other", "004 Table 4 Symmetry"},
       {"leaf.control_points", T::Int, 3, 10, {6}, "", "number of control points of an edge curve", "004 Table 4 ControlPoints"},
       {"leaf.serrate_mode", T::Bool, 0, 1, {0}, "", "serrated edges", "004 Table 4 SerrateMode"},
@@ -64,15 +64,15 @@ std::vector<ParamSpec> assembly_specs() {
       {"petals.layer_num", T::Int, 1, 5, {2}, "", "number of petal layers (1 is the innermost, highest)", "004 Table 6 LayerNum"},
       {"petals.layer_x_num", T::IntList, 1, 20, {3, 3, 5, 8, 13}, "", "number of petals in layer X", "004 Table 6 LayerXNum"},
       {"petals.layer_x_size", T::FloatList, 0.1, 1.2, {0.94, 1, 1, 1, 1}, "", "size of the petals in layer X", "004 Table 6 LayerXSize"},
-      {"petals.radius", T::Float, 0.02, 0.08, {0.03}, "unit", "radius of the circle of petal bases", "004 Table 6 Radius"},
-      {"petals.center_height", T::Float, -0.1, 0, {0}, "unit", "height of the petals of layer 1 (from the receptacle top)", "004 Table 6 CenterHeight"},
-      {"petals.delta_radius", T::Float, 0, 0.3, {0.006}, "unit", "radius difference between adjacent layers", "004 Table 6 DeltaRadius"},
-      {"petals.delta_center", T::Float, -0.3, 0, {-0.008}, "unit", "height difference between adjacent layers (collision interval)", "004 Table 6 DeltaCenter"},
-      {"petals.delta_center_in", T::Float, 0, 0.1, {0.001}, "unit", "height difference between adjacent petals of a layer (collision interval)", "004 Table 6 DeltaCenterIn"},
+      {"petals.radius", T::Float, 0.02, 0.08, {0.03}, "scene", "radius of the circle of petal bases", "004 Table 6 Radius"},
+      {"petals.center_height", T::Float, -0.1, 0, {0}, "scene", "height of the petals of layer 1 (from the receptacle top)", "004 Table 6 CenterHeight"},
+      {"petals.delta_radius", T::Float, 0, 0.3, {0.006}, "scene", "radius difference between adjacent layers", "004 Table 6 DeltaRadius"},
+      {"petals.delta_center", T::Float, -0.3, 0, {-0.008}, "scene", "height difference between adjacent layers (collision interval)", "004 Table 6 DeltaCenter"},
+      {"petals.delta_center_in", T::Float, 0, 0.1, {0.001}, "scene", "height difference between adjacent petals of a layer (collision interval)", "004 Table 6 DeltaCenterIn"},
       {"petals.delta_angle", T::Float, 0, 3.14, {1.047}, "rad", "rotation between adjacent layers, so lower petals show between upper ones", "004 Table 6 DeltaAngle"},
       {"petals.close_angle", T::Float, 15, 50, {20}, "deg", "angle between the petal's base and the axis when closed", "004 Table 6 CloseAngle"},
       {"petals.open_angle", T::Float, 40, 100, {58}, "deg", "angle between petal and axis when open (beta)", "004 Table 6 OpenAngle"},
-      {"petals.bud_radius", T::Float, 0.03, 0.2, {0.14}, "unit", "radius of the bud's maximum circle", "004 Table 6 BudRadius"},
+      {"petals.bud_radius", T::Float, 0.03, 0.2, {0.14}, "scene", "radius of the bud's maximum circle", "004 Table 6 BudRadius"},
       {"petals.bud_position", T::Float, 0, 0.95, {0.45}, "", "height of the maximum circle along the petal", "004 Table 6 BudPosition"},
       {"petals.central_curve", T::Float, 0, 1, {0.58}, "", "curve of the central vein: 0.5 straight, 0 bent inward, 1 outward (90 deg)", "004 Table 6 CentralCurve"},
       {"petals.weight", T::Float, -30, 30, {8}, "", "curvature weight omega (Fig. 6): 0 flat, > 0 edges curl up, < 0 down", "004 Table 6 Weight"},
@@ -96,12 +96,12 @@ std::vector<ParamSpec> assembly_specs() {
       {"leaves.layer_num", T::Int, 1, 5, {1}, "", "number of leaf layers", "004 Table 9 LayerNum"},
       {"leaves.layer_x_num", T::IntList, 0, 5, {2, 2, 2, 2, 2}, "", "number of leaves in layer X", "004 Table 9 LayerXNum"},
       {"leaves.layer_x_size", T::FloatList, 0.3, 1, {1, 0.85, 0.7, 0.6, 0.5}, "", "size of the leaves in layer X", "004 Table 9 LayerXSize"},
-      {"leaves.radius", T::Float, 0, 0.6, {0}, "unit", "radius of the circle of leaf bases around the stem", "004 Table 9 Radius"},
-      {"leaves.center_height", T::Float, -0.1, 0, {0}, "unit", "height offset of layer 1", "004 Table 9 CenterHeight"},
+      {"leaves.radius", T::Float, 0, 0.6, {0}, "scene", "radius of the circle of leaf bases around the stem", "004 Table 9 Radius"},
+      {"leaves.center_height", T::Float, -0.1, 0, {0}, "scene", "height offset of layer 1", "004 Table 9 CenterHeight"},
       {"leaves.delta_angle", T::Float, 0, 3.14, {1.571}, "rad", "rotation between adjacent layers", "004 Table 9 DeltaAngle"},
       {"leaves.rotate_angle", T::Float, 30, 150, {55}, "deg", "angle between leaf and stem", "004 Table 9 RotateAngle"},
-      {"leaves.interval_height", T::Float, 0.1, 0.5, {0.3}, "unit", "height between two layers", "004 Table 9 IntervalHeight"},
-      {"leaves.delta_height", T::Float, 0, 0.1, {0.05}, "unit", "height difference between adjacent leaves of a layer", "004 Table 9 DeltaHeight"},
+      {"leaves.interval_height", T::Float, 0.1, 0.5, {0.3}, "scene", "height between two layers", "004 Table 9 IntervalHeight"},
+      {"leaves.delta_height", T::Float, 0, 0.1, {0.05}, "scene", "height difference between adjacent leaves of a layer", "004 Table 9 DeltaHeight"},
       {"leaves.central_curve", T::Float, 0, 1, {0.72}, "", "curve of the leaf's vein: 0.5 straight, > 0.5 droops", "004 Table 9 CentralCurve"},
       {"leaves.weight", T::Float, -30, 30, {5}, "", "curvature weight omega of the leaves (Fig. 6)", "004 Table 9 Weight"},
       {"leaves.size_random", T::Float, 0, 0.2, {0.08}, "", "randomisation of leaf size", "004 Table 9 SizeRandom"},
@@ -149,13 +149,13 @@ std::vector<ParamSpec> texture_and_extra_specs() {
       {"leaf.saw_pattern", T::Int, 0, 3, {0}, "", "tooth pattern: 0 sharp, 1 round, 2 double, 3 crenate", "added"},
       {"leaves.start_height", T::Float, 0, 1, {0.3}, "", "height of the first leaf layer, over the stem length", "added"},
       {"sepals.num", T::Int, 0, 12, {5}, "", "number of sepals under the petals", "added"},
-      {"sepals.length", T::Float, 0.02, 0.5, {0.16}, "unit", "length of a sepal", "added"},
-      {"sepals.width", T::Float, 0.02, 0.4, {0.06}, "unit", "width of a sepal", "added"},
+      {"sepals.length", T::Float, 0.02, 0.5, {0.16}, "scene", "length of a sepal", "added"},
+      {"sepals.width", T::Float, 0.02, 0.4, {0.06}, "scene", "width of a sepal", "added"},
       {"sepals.open_angle", T::Float, 20, 170, {105}, "deg", "angle between sepal and axis in the open flower", "added"},
       {"sepals.close_angle", T::Float, 0, 170, {24}, "deg", "angle between sepal and axis in the closed bud, where sepals clasp it", "added"},
       {"sepals.color", T::Color, 0, 1, {0.22, 0.42, 0.12}, "", "colour of the sepals (linear RGB)", "added"},
-      {"pistil.length", T::Float, 0, 1, {0.17}, "unit", "length of the style; 0 for no pistil", "added"},
-      {"pistil.radius", T::Float, 0.001, 0.05, {0.008}, "unit", "radius of the style at its base", "added"},
+      {"pistil.length", T::Float, 0, 1, {0.17}, "scene", "length of the style; 0 for no pistil", "added"},
+      {"pistil.radius", T::Float, 0.001, 0.05, {0.008}, "scene", "radius of the style at its base", "added"},
       {"pistil.stigma_lobes", T::Int, 0, 6, {3}, "", "lobes of the stigma", "added"},
       {"pistil.color", T::Color, 0, 1, {0.55, 0.7, 0.25}, "", "colour of the pistil (linear RGB)", "added"},
       {"stamen_texture.filament_color", T::Color, 0, 1, {0.85, 0.8, 0.6}, "", "colour of the filaments (linear RGB)", "added"},
@@ -165,7 +165,7 @@ std::vector<ParamSpec> texture_and_extra_specs() {
       {"petal_texture.size", T::Int, 16, 1024, {128}, "px", "texture size a side", "added"},
       {"capitulum.enabled", T::Bool, 0, 1, {0}, "", "a flower head of disc florets (daisy, sunflower) instead of stamens", "added"},
       {"capitulum.florets", T::Int, 0, 3000, {400}, "", "number of disc florets, placed by Vogel's golden-angle model", "added"},
-      {"capitulum.radius", T::Float, 0.02, 1, {0.12}, "unit", "radius of the disc", "added"},
+      {"capitulum.radius", T::Float, 0.02, 1, {0.12}, "scene", "radius of the disc", "added"},
       {"capitulum.dome", T::Float, 0, 1, {0.25}, "", "height of the disc's dome, over its radius", "added"},
       {"capitulum.floret_color", T::Color, 0, 1, {0.2, 0.08, 0.02}, "", "colour of the disc florets (linear RGB)", "added"},
       {"capitulum.center_color", T::Color, 0, 1, {0.35, 0.45, 0.05}, "", "colour of the youngest florets at the centre (linear RGB)", "added"},
@@ -282,7 +282,8 @@ void ParamSet::set(std::string_view name, const std::vector<double>& value) {
     if (!std::isfinite(x)) throw InputError(s.name + " = " + format_value(s, value) + " is not a finite number");
     if (is_integral(s.type) && x != std::floor(x)) throw InputError(s.name + " = " + format_number(x) + " is not an integer");
     if (x < s.min || x > s.max)
-      throw InputError(s.name + " = " + format_value(s, value) + " is outside " + range_text(s) + (s.unit.empty() ? "" : " " + s.unit));
+      throw InputError(s.name + " = " + format_value(s, value) + " is outside " + range_text(s) + (s.unit.empty() ? "" : " " + s.unit) +
+                       (s.unit == "scene" ? " (scene units: a length of 1 is flower.scale metres, 0.1 m unless set, so 0.2 is 2 cm)" : ""));
   }
   values_[s.name] = std::move(v);
 }
@@ -424,12 +425,79 @@ std::string ParamSet::to_json(bool only_changed) const {
   return j.dump(2) + "\n";
 }
 
-std::string schema_table() {
+const std::vector<ParamGroup>& parameter_groups() {
+  static const std::vector<ParamGroup> groups = {
+      {"petal", "the shape of one petal", "004 Table 1"},
+      {"receptacle", "the receptacle and the stem below it", "004 Table 2"},
+      {"stamen", "the shape of one stamen", "004 Table 3"},
+      {"leaf", "the shape of one leaf", "004 Table 4"},
+      {"animation", "the blooming animation", "004 Table 5"},
+      {"petals", "how the petals are arranged, layer by layer", "004 Table 6"},
+      {"stamens", "how the stamens are arranged", "004 Table 7"},
+      {"leaf_texture", "the colours and veins of a leaf", "004 Table 8"},
+      {"leaves", "how the leaves are arranged on the stem", "004 Table 9"},
+      {"petal_texture", "the colours and veins of a petal", "004 Table 10"},
+      {"receptacle_texture", "the colour of the receptacle", "004 Table 11"},
+      {"stamen_texture", "the colours of a stamen", "004 Table 12"},
+      {"sepals", "the sepals under the petals", "added"},
+      {"pistil", "the pistil at the centre", "added"},
+      {"capitulum", "a capitulum's disc of florets (daisies, sunflowers)", "added"},
+      {"flower", "the whole flower: its scale and bloom state", "added"},
+  };
+  return groups;
+}
+
+namespace {
+std::string group_of(const std::string& name) {
+  const size_t dot = name.find('.');
+  return dot == std::string::npos ? "" : name.substr(0, dot);
+}
+/// "petals" and "petal", "leaves" and "leaf": one organ's name for both.
+std::string organ_stem(std::string g) {
+  if (const size_t t = g.find("_texture"); t != std::string::npos) g = g.substr(0, t);
+  if (g == "leaves") return "leaf";
+  if (g.size() > 1 && g.back() == 's') g.pop_back();
+  return g;
+}
+}  // namespace
+
+std::vector<std::string> matching_groups(const std::string& filter) {
+  std::vector<std::string> out;
+  const bool exact_texture = filter.find("_texture") != std::string::npos;
+  for (const ParamGroup& g : parameter_groups()) {
+    const bool match = exact_texture ? g.name == filter : organ_stem(g.name) == organ_stem(filter);
+    if (match) out.push_back(g.name);
+  }
+  if (out.empty()) {
+    std::vector<std::string> names;
+    std::string all;
+    for (const ParamGroup& g : parameter_groups()) {
+      names.push_back(g.name);
+      all += (all.empty() ? "" : ", ") + g.name;
+    }
+    throw InputError("no parameter group '" + filter + "'" + core::did_you_mean(filter, names) + "; the groups are " + all);
+  }
+  return out;
+}
+
+std::string schema_table(const std::vector<std::string>& filters) {
+  std::vector<std::string> wanted;
+  for (const std::string& f : filters)
+    for (const std::string& g : matching_groups(f)) wanted.push_back(g);
   std::ostringstream o;
   char line[512];
+  o << "Lengths in 'scene' units: a length of 1 is flower.scale metres (0.1 m unless set, so petal.width 0.24 is 2.4 cm).\n";
   std::snprintf(line, sizeof line, "%-32s %-8s %-22s %-26s %s\n", "name", "type", "range", "default", "meaning");
   o << line;
+  std::string last_group = "-";
   for (const ParamSpec& s : parameter_schema()) {
+    const std::string group = group_of(s.name);
+    if (!wanted.empty() && std::find(wanted.begin(), wanted.end(), group) == wanted.end()) continue;
+    if (group != last_group) {
+      last_group = group;
+      for (const ParamGroup& g : parameter_groups())
+        if (g.name == group) o << "\n" << g.name << ": " << g.meaning << " (" << (g.source == "added" ? "added to the paper's" : g.source) << ")\n";
+    }
     const std::string range = range_text(s) + (s.unit.empty() ? "" : " " + s.unit);
     std::snprintf(line, sizeof line, "%-32s %-8s %-22s %-26s %s%s\n", s.name.c_str(), std::string(param_type_name(s.type)).c_str(),
                   range.c_str(), format_value(s, s.def).c_str(), s.help.c_str(), s.source == "added" ? " (added)" : "");

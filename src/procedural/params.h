@@ -29,7 +29,7 @@ struct ParamSpec {
   double min;              ///< per component
   double max;
   std::vector<double> def; ///< default: one value, three for a colour, five for a list
-  std::string unit;        ///< "unit" (scene units, see flower.scale), "deg", "m", ... or ""
+  std::string unit;        ///< "scene" (scene units: 1 is flower.scale metres), "deg", "m", ... or ""
   std::string help;        ///< one line
   std::string source;      ///< "004 Table 1 Width" for the paper's, "added" for ours
 };
@@ -72,7 +72,19 @@ class ParamSet {
 };
 
 /// The schema as a text table or as JSON (for `anthesis params`).
-std::string schema_table();
+/// A group of parameters (the part before the dot) and what it sets, with the paper's table.
+struct ParamGroup {
+  std::string name;
+  std::string meaning;
+  std::string source;  ///< "004 Table 6", or "added"
+};
+const std::vector<ParamGroup>& parameter_groups();
+/// The groups a filter names: "petal" and "petals" both give petal, petals and petal_texture
+/// (one organ's shape, their arrangement, their colours); "petal_texture" only itself. Throws
+/// InputError with a did-you-mean for a filter that names none.
+std::vector<std::string> matching_groups(const std::string& filter);
+/// The schema as a text table under group headings, of the groups `filters` name (all when empty).
+std::string schema_table(const std::vector<std::string>& filters = {});
 std::string schema_json();
 /// The schema as a Markdown table (docs/PARAMETERS.md).
 std::string schema_markdown();

@@ -381,9 +381,15 @@ volume::Grid scan_grid(const flower::Plant& plant, const std::vector<core::Trian
   for (int a = 0; a < 3; ++a) {
     const double n = std::ceil((region.max[a] - region.min[a]) / o.voxel) + 1;
     if (n > o.max_dim) {
-      throw InputError("ct: " + std::to_string(static_cast<long>(n)) + " voxels along axis " + std::to_string(a) +
-                       " at ct.voxel = " + std::to_string(o.voxel) + " mm exceeds ct.max_dim = " + std::to_string(o.max_dim) +
-                       "; use a larger voxel");
+      // Options named as the CLI spells them (--voxel, --max-dim); a size far beyond a plant's
+      // is more likely a model in the wrong unit than a voxel too fine.
+      const double across = region.max[a] - region.min[a];
+      throw InputError("ct: " + std::to_string(static_cast<long>(n)) + " voxels along axis " + std::to_string(a) + " (" +
+                       core::format_rounded(across, 3) + " mm) at voxel (--voxel) " + core::format_rounded(o.voxel, 3) +
+                       " mm exceed max_dim (--max-dim) " + std::to_string(o.max_dim) + "; " +
+                       (across > 5000.0 ? "the plant is " + core::format_rounded(across / 1000.0, 3) +
+                                              " m across: check the model's unit (--unit mm if it is in millimetres)"
+                                        : std::string("raise --voxel or --max-dim")));
     }
     g.dims[static_cast<size_t>(a)] = static_cast<int64_t>(n);
   }

@@ -246,8 +246,8 @@ void check_ray_budget(const core::Bounds& all, const std::vector<PartScan>& part
   if (rays <= o.max_rays) return;
   const Vec3 size = all.extent() / kMm;
   throw InputError("scan: " + core::format_rounded(rays, 3) + " rays for a plant " + core::format_rounded(size.maxCoeff(), 3) +
-                   " m across at scan.spacing = " + core::format_number(o.spacing) + " mm exceed scan.max_rays = " +
-                   core::format_number(o.max_rays) + "; raise scan.spacing or scan.max_rays, or check the model's unit");
+                   " m across at spacing (--spacing) " + core::format_number(o.spacing) + " mm exceed max_rays (--max-rays) " +
+                   core::format_number(o.max_rays) + "; raise --spacing or --max-rays, or check the model's unit (--unit)");
 }
 
 }  // namespace

@@ -240,4 +240,36 @@ AnyVolume convert(const AnyVolume& v, VoxelType to) {
       v);
 }
 
+namespace {
+template <typename To, typename From>
+Volume<To> windowed(const Volume<From>& v, double lo, double hi) {
+  Volume<To> out;
+  out.grid = v.grid;
+  out.data.resize(v.data.size());
+  const double top = std::is_floating_point_v<To> ? 1.0 : static_cast<double>(std::numeric_limits<To>::max());
+  const double k = top / (hi - lo);
+  for (size_t n = 0; n < v.data.size(); ++n) {
+    const double x = static_cast<double>(v.data[n]);
+    const double y = std::isnan(x) ? 0.0 : std::clamp((x - lo) * k, 0.0, top);
+    out.data[n] = static_cast<To>(std::is_floating_point_v<To> ? y : std::round(y));
+  }
+  return out;
+}
+}  // namespace
+
+AnyVolume window(const AnyVolume& v, VoxelType to, double lo, double hi) {
+  if (!std::isfinite(lo) || !std::isfinite(hi) || !(hi > lo))
+    throw InputError("window [" + std::to_string(lo) + ", " + std::to_string(hi) + "] must be two finite values, low below high");
+  return std::visit(
+      [&](const auto& x) -> AnyVolume {
+        switch (to) {
+          case VoxelType::u8: return windowed<uint8_t>(x, lo, hi);
+          case VoxelType::u16: return windowed<uint16_t>(x, lo, hi);
+          case VoxelType::f32: return windowed<float>(x, lo, hi);
+        }
+        return windowed<float>(x, lo, hi);
+      },
+      v);
+}
+
 }  // namespace anthesis::volume

@@ -135,6 +135,10 @@ Volume<float> to_float(const AnyVolume& v);
 /// Converts to another type; values outside the target's range are clamped and fractions
 /// rounded to the nearest integer (that is what converting a float field to uint8 asks for).
 AnyVolume convert(const AnyVolume& v, VoxelType to);
+/// Converts to another type with the values in [lo, hi] mapped linearly onto the target's whole
+/// range (0-255, 0-65535; [0, 1] for float), those outside clamped: a CT's 0-3653 into 8 bits
+/// keeps its order and contrast. Throws InputError unless lo < hi, both finite.
+AnyVolume window(const AnyVolume& v, VoxelType to, double lo, double hi);
 
 extern template struct Volume<uint8_t>;
 extern template struct Volume<uint16_t>;

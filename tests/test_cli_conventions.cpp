@@ -1,0 +1,162 @@
+// What a new user meets first, end to end: defaults in every --help, usage errors exit 2, errors
+// that name options that exist, gardens of one's own flowers, parameter groups, levels of detail
+// that say what they wrote, volumes narrowed without clipping, and truth files that add up.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <regex>
+
+#include "core/file_io.h"
+#include "io/gltf.h"
+#include "test_util.h"
+#include "volume/volume_io.h"
+
+#include <nlohmann/json.hpp>
+
+using namespace anthesis;
+
+namespace {
+test::CliRun run(const std::string& args) { return test::run_cli(args); }
+bool has(const std::string& s, const std::string& what) { return s.find(what) != std::string::npos; }
+}  // namespace
+
+TEST(CliConventions, EveryHelpShowsDefaults) {
+  // Each option with a default shows it as "=value" (CLI11's notation).
+  const struct {
+    const char* command;
+    const char* shows;
+  } cases[] = {{"generate", "--seed UINT=1"},       {"generate", "--preset TEXT=default"}, {"solid", "=0.8"},
+               {"solid", "--up TEXT:{y,z}=z"},      {"synth ct", "=0.2"},                  {"garden", "=60"},
+               {"render", "--width INT:INT in [16 - 8192]=800"},                  {"validate", "--nozzle FLOAT=0.4"},    {"volume slice", "--axis TEXT=z"},
+               {"eval", "=100000"}};
+  for (const auto& c : cases) {
+    const test::CliRun h = run(std::string(c.command) + " --help");
+    EXPECT_EQ(h.status, 0) << c.command;
+    EXPECT_TRUE(has(h.out, c.shows)) << c.command << " --help lacks " << c.shows << ":\n" << h.out;
+  }
+}
+
+TEST(CliConventions, UsageErrorsExitTwo) {
+  test::ScratchDir dir;
+  for (const char* bad : {"generate --seed minus -o x.glb", "generate", "solid --up w -o x.stl", "render --width 0 a.glb -o a.png",
+                          "no-such-command", "generate --no-such-flag -o x.glb"}) {
+    const test::CliRun r = run(bad);
+    EXPECT_EQ(r.status, 2) << bad << ": " << r.out;
+  }
+  EXPECT_EQ(run("--help").status, 0);
+  // A value the library refuses is an input error: 1, with the option named.
+  const test::CliRun v = run("synth ct --voxel 0.01 -o " + dir.file("ct"));
+  EXPECT_EQ(v.status, 1) << v.out;
+  EXPECT_TRUE(has(v.out, "raise --voxel or --max-dim")) << v.out;
+}
+
+TEST(CliConventions, ParameterGroupsAndScaleExplained) {
+  const test::CliRun p = run("params petal");
+  ASSERT_EQ(p.status, 0) << p.out;
+  // petal and petals alike: the petal's shape, their arrangement and their colours, nothing else.
+  EXPECT_TRUE(has(p.out, "petal: the shape of one petal (004 Table 1)")) << p.out;
+  EXPECT_TRUE(has(p.out, "petals.open_angle"));
+  EXPECT_TRUE(has(p.out, "petal_texture."));
+  EXPECT_FALSE(has(p.out, "leaf.width"));
+  EXPECT_EQ(run("params petals").out, p.out);
+  EXPECT_TRUE(has(run("params leaves").out, "leaf.width"));
+  const test::CliRun bad = run("params petl");
+  EXPECT_EQ(bad.status, 1);
+  EXPECT_TRUE(has(bad.out, "did you mean 'petal'")) << bad.out;
+  const test::CliRun range = run("generate --set petal.width=0.9 -o /dev/null.glb");
+  EXPECT_TRUE(has(range.out, "a length of 1 is flower.scale metres")) << range.out;
+}
+
+TEST(CliConventions, GardensOfOnesOwnFlowers) {
+  test::ScratchDir dir;
+  core::write_file_atomic(dir.file("blue.json"), std::string_view(R"({"petal_texture": {"color": [0.1, 0.2, 0.9]}})"));
+  const test::CliRun g = run("garden --count 1200 --presets tulip --params " + dir.file("blue.json") + " --mix 1,3 --set petal.width=0.3 -o " +
+                             dir.file("g.glb"));
+  ASSERT_EQ(g.status, 0) << g.out;
+  const std::string json = core::read_text_file(dir.file("g.glb"));  // the GLB's JSON chunk names the nodes
+  EXPECT_TRUE(has(json, "blue.0")) << "a prototype of the parameter file's species";
+  EXPECT_TRUE(has(json, "tulip.0"));
+  int blue = 0, tulip = 0;
+  const std::regex instance(R"(flower\.[0-9]+\.(blue|tulip))");
+  for (std::sregex_iterator it(json.begin(), json.end(), instance), end; it != end; ++it)
+    ((*it)[1] == "blue" ? blue : tulip)++;
+  EXPECT_EQ(blue + tulip, 1200);
+  EXPECT_GT(blue, 2 * tulip) << "weights 1:3";
+  const test::CliRun w = run("garden --presets tulip,daisy --mix 1 -o " + dir.file("h.glb"));
+  EXPECT_EQ(w.status, 1);
+  EXPECT_TRUE(has(w.out, "--mix gives 1 weights for 2 species")) << w.out;
+}
+
+TEST(CliConventions, LevelsOfDetailSayWhatTheyWrote) {
+  test::ScratchDir dir;
+  const test::CliRun g = run("generate --lod 3 -o " + dir.file("f.glb"));
+  ASSERT_EQ(g.status, 0) << g.out;
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(g.out, m, std::regex(R"(f\.glb \(32 organs, [0-9]+ vertices, ([0-9]+) triangles\))"))) << g.out;
+  const int full = std::stoi(m[1]);
+  ASSERT_TRUE(std::regex_search(g.out, m, std::regex(R"(level 2: ([0-9]+) triangles)"))) << g.out;
+  const int lod2 = std::stoi(m[1]);
+  EXPECT_NEAR(static_cast<double>(lod2) / full, 0.25, 0.05);
+  int counted = 0;
+  for (const auto& o : io::read_gltf(dir.file("f_lod2.glb")).organs) counted += o.mesh.triangle_count();
+  EXPECT_EQ(counted, lod2);
+}
+
+TEST(CliConventions, NarrowingAVolumeRescalesInsteadOfClipping) {
+  test::ScratchDir dir;
+  volume::Grid g;
+  g.dims = {32, 4, 4};
+  volume::Volume<uint16_t> v(g, 0);
+  for (int64_t i = 0; i < 32; ++i)
+    for (int64_t j = 0; j < 4; ++j)
+      for (int64_t k = 0; k < 4; ++k) v.at(i, j, k) = static_cast<uint16_t>(i * 3653 / 31);  // 0 to 3653, like a CT
+  volume::write_volume(v, dir.file("ct.nrrd"));
+  const test::CliRun c = run("volume convert " + dir.file("ct.nrrd") + " " + dir.file("u8.nrrd") + " --type uint8");
+  ASSERT_EQ(c.status, 0) << c.out;
+  EXPECT_TRUE(has(c.out, "rescaled")) << c.out;
+  const auto u8 = std::get<volume::Volume<uint8_t>>(volume::read_volume(dir.file("u8.nrrd")));
+  EXPECT_EQ(u8.at(0, 0, 0), 0);
+  EXPECT_EQ(u8.at(31, 0, 0), 255);  // all of 0-255 used
+  for (int64_t i = 1; i < 32; ++i) EXPECT_GT(u8.at(i, 0, 0), u8.at(i - 1, 0, 0)) << "order kept at " << i;
+  // A window: [1000, 2000] onto 0-255, clamped outside.
+  ASSERT_EQ(run("volume convert " + dir.file("ct.nrrd") + " " + dir.file("w.nrrd") + " --type uint8 --window 1000,2000").status, 0);
+  const auto w = std::get<volume::Volume<uint8_t>>(volume::read_volume(dir.file("w.nrrd")));
+  EXPECT_EQ(w.at(0, 0, 0), 0);
+  EXPECT_EQ(w.at(31, 0, 0), 255);
+  EXPECT_EQ(w.at(12, 0, 0), static_cast<uint8_t>(std::lround((12 * 3653 / 31 - 1000) * 255.0 / 1000.0)));
+  // The old clipping on request.
+  ASSERT_EQ(run("volume convert " + dir.file("ct.nrrd") + " " + dir.file("c.nrrd") + " --type uint8 --clamp").status, 0);
+  EXPECT_EQ(std::get<volume::Volume<uint8_t>>(volume::read_volume(dir.file("c.nrrd"))).at(31, 0, 0), 255);
+  EXPECT_EQ(std::get<volume::Volume<uint8_t>>(volume::read_volume(dir.file("c.nrrd"))).at(1, 0, 0), 117);  // 117 fits: kept
+  EXPECT_EQ(run("volume convert " + dir.file("ct.nrrd") + " " + dir.file("x.nrrd") + " --type uint8 --window 5,5").status, 1);
+}
+
+TEST(CliConventions, CtTruthSaysWhatTheScanHolds) {
+  test::ScratchDir dir;
+  const test::CliRun r = run("synth ct --voxel 0.4 -o " + dir.file("ct"));
+  ASSERT_EQ(r.status, 0) << r.out;
+  const auto truth = nlohmann::json::parse(core::read_text_file(dir.file("ct/truth.json")));
+  int labelled = 0, empty = 0;
+  for (const auto& o : truth["organs"]) {
+    const std::string in = o["in_scan"];
+    if (o["labelled_voxels"].get<int64_t>() > 0) {
+      ++labelled;
+      EXPECT_NE(in, "outside") << o["name"];
+    } else {
+      ++empty;
+    }
+    EXPECT_NEAR(o["labelled_volume_mm3"].get<double>(), o["labelled_voxels"].get<double>() * 0.064, 1e-6);
+    if (o["name"] == "stem.0") {
+      EXPECT_EQ(in, "cropped");  // a head-only scan holds the top of the stem
+      EXPECT_LT(o["labelled_volume_mm3"].get<double>(), 0.5 * o["volume_mm3"].get<double>());
+    }
+  }
+  // The summary counts the organs that have voxels, and names those that have none.
+  EXPECT_TRUE(has(r.out, std::to_string(labelled) + " of " + std::to_string(labelled + empty) + " organs labelled")) << r.out;
+  if (empty > 0) {
+    EXPECT_TRUE(has(r.out, "no voxels")) << r.out;
+  }
+  const test::CliRun s = run("synth scan -o " + dir.file("scan"));
+  ASSERT_EQ(s.status, 0) << s.out;
+  EXPECT_TRUE(has(s.out, "parts have under 100 points")) << s.out;
+}
