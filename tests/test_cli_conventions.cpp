@@ -7,6 +7,7 @@
 #include <regex>
 
 #include "core/file_io.h"
+#include "flower/organ.h"
 #include "io/gltf.h"
 #include "test_util.h"
 #include "volume/volume_io.h"
@@ -151,6 +152,12 @@ TEST(CliConventions, CtTruthSaysWhatTheScanHolds) {
       EXPECT_LT(o["labelled_volume_mm3"].get<double>(), 0.5 * o["volume_mm3"].get<double>());
     }
   }
+  // The label volume names its labels, and a colour table lies beside it.
+  const std::string header = core::read_text_file(dir.file("ct/labels.nrrd")).substr(0, 4096);
+  EXPECT_TRUE(has(header, "label_1:=stem.0")) << header.substr(0, 600);
+  const std::string table = core::read_text_file(dir.file("ct/labels.ctbl"));
+  EXPECT_EQ(static_cast<size_t>(std::count(table.begin(), table.end(), '\n')), truth["organs"].size() + 2);
+  EXPECT_TRUE(has(table, "\n1 stem.0 ")) << table;
   // The summary counts the organs that have voxels, and names those that have none.
   EXPECT_TRUE(has(r.out, std::to_string(labelled) + " of " + std::to_string(labelled + empty) + " organs labelled")) << r.out;
   if (empty > 0) {
@@ -159,4 +166,31 @@ TEST(CliConventions, CtTruthSaysWhatTheScanHolds) {
   const test::CliRun s = run("synth scan -o " + dir.file("scan"));
   ASSERT_EQ(s.status, 0) << s.out;
   EXPECT_TRUE(has(s.out, "parts have under 100 points")) << s.out;
+}
+
+TEST(CliConventions, AFlowerMayLackOrgansAndEditsAreOneChange) {
+  test::ScratchDir dir;
+  ASSERT_EQ(run("sketch --example lily --write-strokes " + dir.file("s.json") + " -o " + dir.file("s.glb")).status, 0);
+  auto doc = nlohmann::json::parse(core::read_text_file(dir.file("s.json")));
+  nlohmann::json kept = nlohmann::json::array();
+  for (const auto& c : doc["components"])
+    if (c["kind"] == "petal" || c["kind"] == "stem") kept.push_back(c);
+  doc["components"] = kept;
+  core::write_file_atomic(dir.file("petals.json"), doc.dump());
+  const test::CliRun s = run("sketch " + dir.file("petals.json") + " -o " + dir.file("p.glb"));
+  ASSERT_EQ(s.status, 0) << s.out;
+  EXPECT_TRUE(has(s.out, "no stamen, pistil component was drawn")) << s.out;
+  const flower::Plant p = io::read_gltf(dir.file("p.glb"));
+  EXPECT_EQ(p.count(flower::OrganKind::Stamen), 0);
+  EXPECT_GT(p.count(flower::OrganKind::Petal), 0);
+  // N=8 alone does not fit the default stem; with a taller stem it does, in either order.
+  EXPECT_EQ(run("diagram --edit N=8 -o " + dir.file("d.json")).status, 1);
+  for (const char* edits : {"--edit N=8 --edit Hs=0.6", "--edit Hs=0.6 --edit N=8"}) {
+    const test::CliRun d = run(std::string("diagram ") + edits + " -o " + dir.file("d.json"));
+    ASSERT_EQ(d.status, 0) << edits << ": " << d.out;
+    EXPECT_TRUE(has(d.out, "8 flowers")) << d.out;
+  }
+  const test::CliRun bad = run("diagram --edit N=8 --edit Hs=0.2 -o " + dir.file("d.json"));
+  EXPECT_EQ(bad.status, 1);
+  EXPECT_TRUE(has(bad.out, "each tried after the other edits too")) << bad.out;
 }

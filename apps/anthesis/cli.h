@@ -22,7 +22,8 @@ struct Command {
 using Commands = std::vector<Command>;
 
 void add_procedural_commands(CLI::App& app, Commands& out);  ///< generate, bloom, params, presets, garden
-void add_model_commands(CLI::App& app, Commands& out);       ///< render, eval, validate, solid
+void add_model_commands(CLI::App& app, Commands& out);       ///< render, validate, solid
+void add_measure_commands(CLI::App& app, Commands& out);     ///< eval, traits
 void add_structure_commands(CLI::App& app, Commands& out);   ///< diagram, sketch
 void add_volume_commands(CLI::App& app, Commands& out);      ///< volume info, convert, slice
 void add_synth_commands(CLI::App& app, Commands& out);       ///< synth ct, photo, scan

@@ -33,6 +33,7 @@ int main(int argc, char** argv) {
   cli::Commands commands;
   cli::add_procedural_commands(app, commands);
   cli::add_model_commands(app, commands);
+  cli::add_measure_commands(app, commands);
   cli::add_structure_commands(app, commands);
   cli::add_volume_commands(app, commands);
   cli::add_synth_commands(app, commands);

@@ -1,4 +1,4 @@
-// render, eval, validate, solid: previews, measures and printable solids of any model.
+// render, validate, solid: previews, print checks and printable solids of any model.
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -13,8 +13,7 @@
 #include "core/file_io.h"
 #include "core/topology.h"
 #include "core/wall_thickness.h"
-#include "eval/distance.h"
-#include "eval/organs.h"
+#include "flower/animation.h"
 #include "io/mesh_io.h"
 #include "io/threemf.h"
 #include "render/render.h"
@@ -31,12 +30,27 @@ struct RenderArgs {
   std::string output;
   render::RenderOptions options;
   std::string projection = "perspective";
-  std::string background = "#f5f5f0";
+  std::string background = "auto";
+  std::vector<double> target;  ///< X,Y,Z metres
+  double time = -1.0;          ///< seconds into the animation; < 0: the rest pose
+  int frame_index = -1;        ///< key of the animation; < 0: by time
+  int turntable = 0;           ///< frames round the plant; 0: one image
 };
+
+/// "out/f.png", 3 -> "out/f_003.png"
+std::string numbered(const std::string& path, int k) {
+  const std::filesystem::path p(path);
+  char n[16];
+  std::snprintf(n, sizeof n, "_%03d", k);
+  return (p.parent_path() / (p.stem().string() + n + p.extension().string())).string();
+}
 
 int run_render(const RenderArgs& a) {
   if (core::file_extension(a.output) != "png") throw InputError(a.output + ": the preview is written as PNG (.png)");
   check_output_folder(a.output);
+  if (a.time >= 0.0 && a.frame_index >= 0) throw InputError("--time and --frame both choose the moment: give one");
+  if (!a.target.empty() && a.target.size() != 3) throw InputError("--target takes X,Y,Z in metres");
+  if (a.turntable < 0 || a.turntable > 3600) throw InputError("--turntable = " + std::to_string(a.turntable) + " is outside [0, 3600]");
   render::RenderOptions o = a.options;
   if (a.projection == "perspective")
     o.projection = render::Projection::Perspective;
@@ -44,40 +58,35 @@ int run_render(const RenderArgs& a) {
     o.projection = render::Projection::Orthographic;
   else
     throw InputError("--projection = " + a.projection + " is not perspective or orthographic");
-  o.background = render::parse_color(a.background);
-  const flower::Plant plant = read_model_in(a.input, a.frame);
+  if (!a.target.empty()) {
+    o.has_target = true;
+    o.target = core::Vec3(a.target[0], a.target[1], a.target[2]);
+  }
+  flower::Plant plant = read_model_in(a.input, a.frame);
+  // A moment of the animation: by time, or by key.
+  if (a.time >= 0.0 || a.frame_index >= 0) {
+    if (plant.animations.empty()) throw InputError(a.input + " has no animation: --time and --frame show a moment of one (bloom writes one)");
+    const flower::Animation& anim = plant.animations.front();
+    if (a.frame_index >= static_cast<int>(anim.times.size()))
+      throw InputError("--frame " + std::to_string(a.frame_index) + ": the animation has " + std::to_string(anim.times.size()) + " keys");
+    const double t = a.frame_index >= 0 ? anim.times[static_cast<size_t>(a.frame_index)] : a.time;
+    plant = flower::posed_at(plant, t);
+  }
+  o.background = a.background == "auto" ? render::contrasting_background(plant) : render::parse_color(a.background);
   ProgressBar bar("render");
   o.progress = bar.callback();
-  core::write_png(render::render_plant(plant, o), a.output);
-  std::cerr << "wrote " << a.output << " (" << o.width << " x " << o.height << ")\n";
-  return 0;
-}
-
-struct EvalArgs {
-  std::string truth;
-  std::string other;
-  eval::DistanceOptions options;
-  std::string report;       ///< organ-by-organ Markdown report
-  std::string report_json;  ///< the same as JSON
-};
-
-int run_eval(const EvalArgs& a) {
-  if (!a.report.empty()) check_output_folder(a.report);
-  if (!a.report_json.empty()) check_output_folder(a.report_json);
-  const core::TriangleMesh truth = io::read_mesh(a.truth);
-  const core::TriangleMesh other = io::read_mesh(a.other);
-  std::cout << eval::distance_report_json(eval::compare_meshes(truth, other, a.options));
-  if (!a.report.empty() || !a.report_json.empty()) {
-    eval::OrganEvalOptions eo;
-    eo.whole_samples = a.options.samples;
-    eo.samples = std::max(1000, a.options.samples / 5);
-    eo.seed = a.options.seed;
-    const eval::OrganEvaluation e = eval::evaluate_organs(io::read_plant(a.truth), io::read_plant(a.other), eo);
-    const std::string title = std::filesystem::path(a.other).filename().string() + " against " +
-                              std::filesystem::path(a.truth).filename().string();
-    if (!a.report.empty()) core::write_file_atomic(a.report, e.to_markdown(title));
-    if (!a.report_json.empty()) core::write_file_atomic(a.report_json, e.to_json() + "\n");
+  if (a.turntable == 0) {
+    core::write_png(render::render_plant(plant, o), a.output);
+    std::cerr << "wrote " << a.output << " (" << o.width << " x " << o.height << ")\n";
+    return 0;
   }
+  for (int k = 0; k < a.turntable; ++k) {
+    render::RenderOptions ok = o;
+    ok.azimuth = o.azimuth + 360.0 * k / a.turntable;
+    core::write_png(render::render_plant(plant, ok), numbered(a.output, k));
+  }
+  std::cerr << "wrote " << a.turntable << " frames " << numbered(a.output, 0) << " to " << numbered(a.output, a.turntable - 1) << " ("
+            << o.width << " x " << o.height << ", " << core::format_rounded(360.0 / a.turntable, 3) << " degrees apart)\n";
   return 0;
 }
 
@@ -254,19 +263,15 @@ void add_model_commands(CLI::App& app, Commands& out) {
   add_fields(r, ren->options, render::render_option_table(), {"width", "height", "azimuth", "elevation"});
   r->add_option("--projection", ren->projection, "perspective or orthographic")->check(CLI::IsMember({"perspective", "orthographic"}));
   add_fields(r, ren->options, render::render_option_table(), {"fov"});
-  r->add_option("--background", ren->background, "#rrggbb, #rrggbbaa, or none for transparent");
-  add_fields(r, ren->options, render::render_option_table(), {"antialias", "ao_samples", "seed", "frame_flowers"});
+  r->add_option("--background", ren->background, "#rrggbb, #rrggbbaa, none for transparent, or auto (light, or slate behind a "
+                                                 "light plant)");
+  add_fields(r, ren->options, render::render_option_table(), {"antialias", "ao_samples", "seed", "frame_flowers", "zoom"});
+  r->add_option("--target", ren->target, "Look at this point, X,Y,Z metres (default: the framed plant's centre)")->delimiter(',');
+  r->add_option("--time", ren->time, "Show the animation (a bloom) at this many seconds");
+  r->add_option("--frame", ren->frame_index, "Show the animation at this key (0 is the first)");
+  r->add_option("--turntable", ren->turntable, "Write this many frames round the plant (out_000.png ...), azimuth stepping from "
+                                               "--azimuth");
   out.push_back({r, [ren] { return run_render(*ren); }});
-
-  auto ev = std::make_shared<EvalArgs>();
-  auto* e = app.add_subcommand("eval", "Chamfer and Hausdorff distances between two models (JSON), organ by organ with --report");
-  e->add_option("truth", ev->truth, "Reference model")->required();
-  e->add_option("other", ev->other, "Model to measure")->required();
-  add_fields(e, ev->options, eval::distance_option_table(), {"samples", "seed"});
-  e->add_option("--report", ev->report, "Also write an organ-by-organ Markdown report: matched organs, unit-cube Chamfer and "
-                                        "Hausdorff, topology against each kind");
-  e->add_option("--report-json", ev->report_json, "The organ-by-organ report as JSON");
-  out.push_back({e, [ev] { return run_eval(*ev); }});
 
   auto val = std::make_shared<ValidateArgs>();
   auto* v = app.add_subcommand("validate", "Topology and print report: closed, manifold, oriented, self-intersections, size in mm, "

@@ -64,12 +64,11 @@ int run_diagram(const DiagramArgs& a) {
   } else if (!floral) {
     inf = structure::named_inflorescence("raceme");
   }
-  for (const std::string& e : a.edits) {
-    if (floral)
-      fl = structure::apply_edit(fl, e);
-    else
-      inf = structure::apply_edit(inf, e, resolve_diagram);
-  }
+  // The edits are one change: applied in whatever order the diagram allows.
+  if (floral)
+    fl = structure::apply_edits(fl, a.edits);
+  else
+    inf = structure::apply_edits(inf, a.edits, resolve_diagram);
 
   std::optional<structure::SketchDocument> comps;
   if (!a.components.empty()) comps = load_components(a.components);
@@ -122,6 +121,12 @@ int run_sketch(const SketchArgs& a) {
     std::cerr << "wrote " << a.write_strokes << "\n";
   }
   const flower::Plant plant = structure::build_plant(doc);
+  for (const auto& o : plant.organs)  // a flower may lack organs: the diagram's rings without one are left out, and said
+    if (const auto it = o.attributes.find("rings_left_out"); it != o.attributes.end()) {
+      std::fprintf(stderr, "anthesis: note: no %s component was drawn: the floral diagram's places for them are left empty\n",
+                   std::get<std::string>(it->second).c_str());
+      break;
+    }
   int triangles = 0;
   for (const auto& o : plant.organs) triangles += o.mesh.triangle_count();
   for (const std::string& out : a.outputs) {

@@ -1,6 +1,7 @@
 // synth ct, photo, scan: a flower as a simulated instrument sees it, with everything a test of
 // the matching reconstruction pipeline needs beside it.
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -78,7 +79,23 @@ int run_synth_ct(SynthCtArgs a) {
 
   staged_output(a.output, [&](const fs::path& dir) {
     volume::write_volume(scan.ct, (dir / ("ct." + ext)).string());
-    volume::write_volume(scan.labels, (dir / ("labels." + ext)).string());
+    // Each label's name in the header (NRRD key/values, MetaImage fields) and a colour table
+    // beside it (3D Slicer's .ctbl: "value name r g b a"), so a viewer names what it shows.
+    volume::VolumeWriteOptions label_options;
+    std::string table = "# Anthesis label colours: value name r g b a\n0 background 0 0 0 0\n";
+    for (const auto& t : scan.organs) {
+      label_options.keys.emplace_back("label_" + std::to_string(t.label), t.name);
+      const core::Vec4 c = t.label - 1 < static_cast<int>(scan.truth.organs.size())
+                               ? scan.truth.organs[static_cast<size_t>(t.label - 1)].material.base_color
+                               : core::Vec4(0.8, 0.8, 0.8, 1.0);
+      char line[160];
+      std::snprintf(line, sizeof line, "%d %s %d %d %d 255\n", t.label, t.name.c_str(),
+                    static_cast<int>(std::lround(255.0 * core::linear_to_srgb(c[0]))), static_cast<int>(std::lround(255.0 * core::linear_to_srgb(c[1]))),
+                    static_cast<int>(std::lround(255.0 * core::linear_to_srgb(c[2]))));
+      table += line;
+    }
+    volume::write_volume(scan.labels, (dir / ("labels." + ext)).string(), label_options);
+    core::write_file_atomic((dir / "labels.ctbl").string(), table);
     io::write_plant(scan.truth, (dir / "truth.glb").string());
     flower::CtSession session = scan.session;
     session.volume = "ct." + ext;
@@ -98,6 +115,7 @@ int run_synth_ct(SynthCtArgs a) {
     const nlohmann::json truth{{"format", "anthesis-ct-truth"},
                                {"ct", "ct." + ext},
                                {"labels", "labels." + ext},
+                               {"label_colors", "labels.ctbl"},
                                {"model", "truth.glb"},
                                {"session", "session.json"},
                                {"dims", {g.dims[0], g.dims[1], g.dims[2]}},

@@ -57,11 +57,38 @@ struct DistanceReport {
   double chamfer_unit_cube() const { return chamfer / truth_max_extent; }
   double hausdorff_unit_cube() const { return hausdorff / truth_max_extent; }
   int samples = 0;
+  bool truth_points = false;  ///< the truth was a point cloud (its points, not surface samples)
+  bool other_points = false;
 };
 
 /// Chamfer and Hausdorff distances between `truth` and `other`.
 DistanceReport compare_meshes(const core::TriangleMesh& truth, const core::TriangleMesh& other,
                               const DistanceOptions& opt = {});
+
+/// Like compare_meshes, where either may be a point cloud (a scan: positions, no triangles): a
+/// cloud's samples are its points (every k-th beyond `samples`), and distances to it are to its
+/// nearest point. Two surfaces give compare_meshes' figures exactly.
+DistanceReport compare_geometry(const core::TriangleMesh& truth, const core::TriangleMesh& other, const DistanceOptions& opt = {});
+
+struct AlignOptions {
+  int iterations = 50;
+  int samples = 20000;      ///< points of `other` matched each iteration
+  double tolerance = 1e-7;  ///< stop when the RMS falls by less than this, over the truth's diagonal
+  uint64_t seed = 1;
+};
+
+struct Alignment {
+  core::Mat4 transform = core::Mat4::Identity();  ///< other -> truth's frame
+  double rms = 0.0;                               ///< of the pairs matched last, before its step, metres
+  int iterations = 0;
+};
+
+/// The rigid transform that brings `other` onto `truth` (ICP from where it is, point-to-plane
+/// against a surface, point-to-point against a cloud: a rough initial overlap is assumed).
+/// Either may be a point cloud.
+Alignment align_rigid(const core::TriangleMesh& truth, const core::TriangleMesh& other, const AlignOptions& opt = {});
+/// `m` with every position (and normal) moved by `t`.
+core::TriangleMesh transformed(const core::TriangleMesh& m, const core::Mat4& t);
 
 /// The report as a JSON object (metres and both normalisations).
 std::string distance_report_json(const DistanceReport& r);

@@ -1,4 +1,4 @@
 anthesis_module(flower
-  SOURCES organ.cpp plant.cpp plant_json.cpp recognise.cpp scene.cpp session.cpp
+  SOURCES organ.cpp plant.cpp animation.cpp plant_json.cpp recognise.cpp scene.cpp session.cpp
   PUBLIC anthesis::core
   PRIVATE nlohmann_json::nlohmann_json)

@@ -127,11 +127,71 @@ struct GltfImporter {
   AccessorReader reader;
   flower::Plant plant;
   std::map<int, std::shared_ptr<const core::Image>> images;
+  std::map<int, int> node_organ;  ///< node -> the organ its transform is
   int depth_limit = 64;
 
-  /// The triangle primitives of a mesh, each with its material.
-  std::vector<std::pair<core::TriangleMesh, flower::Material>> primitives(int index) {
-    std::vector<std::pair<core::TriangleMesh, flower::Material>> out;
+  /// The file's animations whose channels target organs, on the first sampler's times (other
+  /// samplers' keys interpolated onto them; cubic splines by their values).
+  void read_animations() {
+    for (const tinygltf::Animation& ga : model.animations) {
+      if (ga.samplers.empty() || ga.channels.empty()) continue;
+      flower::Animation a;
+      a.name = ga.name;
+      const auto times = reader.read(ga.samplers.front().input, 1, "animation input");
+      if (times.empty()) continue;
+      for (size_t k = 1; k < times.size(); ++k)
+        if (!(times[k] > times[k - 1])) reader.fail("animation '" + ga.name + "' has times that do not increase");
+      a.times = times;
+      for (const tinygltf::AnimationChannel& gc : ga.channels) {
+        const auto it = node_organ.find(gc.target_node);
+        if (it == node_organ.end() || gc.sampler < 0 || gc.sampler >= static_cast<int>(ga.samplers.size())) continue;
+        flower::AnimationChannel c;
+        c.organ = it->second;
+        const std::string& path = gc.target_path;
+        int width = 0;
+        if (path == "translation") c.path = flower::AnimationChannel::Path::Translation, width = 3;
+        else if (path == "rotation") c.path = flower::AnimationChannel::Path::Rotation, width = 4;
+        else if (path == "scale") c.path = flower::AnimationChannel::Path::Scale, width = 3;
+        else if (path == "weights") c.path = flower::AnimationChannel::Path::Weights,
+                                    width = static_cast<int>(plant.organs[static_cast<size_t>(c.organ)].morph_targets.size());
+        if (width == 0) continue;
+        const tinygltf::AnimationSampler& gs = ga.samplers[static_cast<size_t>(gc.sampler)];
+        const auto in = gs.input == ga.samplers.front().input ? times : reader.read(gs.input, 1, "animation input");
+        const int comps = tinygltf::GetNumComponentsInType(model.accessors.at(static_cast<size_t>(gs.output)).type);
+        auto out = reader.read(gs.output, comps, "animation output");
+        const size_t per = gs.interpolation == "CUBICSPLINE" ? 3 : 1;  // in-tangent, value, out-tangent
+        if (in.empty() || out.size() != in.size() * per * static_cast<size_t>(width)) continue;
+        auto value = [&](size_t k, int j) { return out[(k * per + (per == 3 ? 1 : 0)) * static_cast<size_t>(width) + static_cast<size_t>(j)]; };
+        for (const double t : a.times) {  // onto the shared times, linearly (normalised for rotations)
+          const size_t hi = std::min(in.size() - 1, static_cast<size_t>(std::upper_bound(in.begin(), in.end(), t) - in.begin()));
+          const size_t lo = hi == 0 ? 0 : hi - 1;
+          const double span = in[hi] - in[lo];
+          const double f = gs.interpolation == "STEP" || !(span > 0.0) ? (t >= in[hi] ? 1.0 : 0.0) : std::clamp((t - in[lo]) / span, 0.0, 1.0);
+          std::vector<double> v(static_cast<size_t>(width));
+          for (int j = 0; j < width; ++j) v[static_cast<size_t>(j)] = (1.0 - f) * value(lo, j) + f * value(hi, j);
+          if (width == 4 && c.path == flower::AnimationChannel::Path::Rotation) {
+            double norm = 0.0;
+            for (double x : v) norm += x * x;
+            norm = std::sqrt(norm);
+            if (norm > 0.0)
+              for (double& x : v) x /= norm;
+          }
+          c.values.insert(c.values.end(), v.begin(), v.end());
+        }
+        a.channels.push_back(std::move(c));
+      }
+      if (!a.channels.empty()) plant.animations.push_back(std::move(a));
+    }
+  }
+
+  /// The triangle primitives of a mesh, each with its material and morph targets.
+  struct Primitive {
+    core::TriangleMesh first;
+    flower::Material second;
+    std::vector<flower::MorphTarget> targets;
+  };
+  std::vector<Primitive> primitives(int index) {
+    std::vector<Primitive> out;
     const tinygltf::Mesh& gm = model.meshes[index];
     for (const tinygltf::Primitive& p : gm.primitives) {
       if (p.mode != TINYGLTF_MODE_TRIANGLES && p.mode != -1) continue;  // points and lines are not surfaces
@@ -177,7 +237,27 @@ struct GltfImporter {
       }
       flower::Material material;
       if (p.material >= 0 && p.material < static_cast<int>(model.materials.size())) material = read_material(model.materials[p.material]);
-      out.emplace_back(std::move(m), material);
+      std::vector<flower::MorphTarget> targets;
+      for (size_t ti = 0; ti < p.targets.size(); ++ti) {
+        flower::MorphTarget t;
+        t.name = ti < gm.extras.Get("targetNames").ArrayLen() ? gm.extras.Get("targetNames").Get(static_cast<int>(ti)).Get<std::string>()
+                                                                : "target." + std::to_string(ti);
+        const auto& attrs = p.targets[ti];
+        if (auto it = attrs.find("POSITION"); it != attrs.end()) {
+          const auto d = reader.read(it->second, 3, "morph POSITION");
+          if (d.size() != pos.size()) reader.fail("mesh " + std::to_string(index) + " has a morph target of another vertex count");
+          for (size_t i = 0; i < n; ++i) t.positions.emplace_back(d[3 * i], d[3 * i + 1], d[3 * i + 2]);
+        } else {
+          t.positions.assign(n, Vec3::Zero());
+        }
+        if (auto it = attrs.find("NORMAL"); it != attrs.end() && m.has_normals()) {
+          const auto d = reader.read(it->second, 3, "morph NORMAL");
+          if (d.size() == pos.size())
+            for (size_t i = 0; i < n; ++i) t.normals.emplace_back(d[3 * i], d[3 * i + 1], d[3 * i + 2]);
+        }
+        targets.push_back(std::move(t));
+      }
+      out.push_back({std::move(m), material, std::move(targets)});
     }
     return out;
   }
@@ -276,6 +356,12 @@ struct GltfImporter {
         if (pi == 0) o.skeleton = skeleton;
         o.mesh = std::move(prims[pi].first);
         o.material = prims[pi].second;
+        o.morph_targets = std::move(prims[pi].targets);
+        if (!o.morph_targets.empty()) {
+          const std::vector<double>& w = !n.weights.empty() ? n.weights : model.meshes[n.mesh].weights;
+          o.morph_weights.assign(o.morph_targets.size(), 0.0);
+          for (size_t k = 0; k < w.size() && k < o.morph_weights.size(); ++k) o.morph_weights[k] = w[k];
+        }
         o.kind = kind.value_or(flower::OrganKind::Other);
         if (!n.name.empty() && !kind) o.attributes["source_name"] = n.name;
         if (pi == 0) {
@@ -297,6 +383,8 @@ struct GltfImporter {
           for (Vec3& v : o.mesh.normals) v = v.norm() > 0 ? Vec3(v.normalized()) : Vec3(Vec3::UnitY());
         const int added = plant.add(std::move(o));
         if (pi == 0) organ_index = added;
+        // An animation of this node moves this organ, when nothing above it was folded in.
+        if (pi == 0 && !baked && pending.isIdentity()) node_organ[node_index] = added;
       }
       child_pending = core::Mat4::Identity();
     }
@@ -344,7 +432,7 @@ flower::Plant gltf_from_bytes(const std::vector<uint8_t>& bytes, const std::stri
       if (c == '\n') c = ' ';
     throw FormatError(what + ": not a valid glTF file (" + (err.empty() ? std::string("unknown error") : err) + ")");
   }
-  GltfImporter imp{model, AccessorReader(model, what), {}, {}};
+  GltfImporter imp{model, AccessorReader(model, what), {}, {}, {}};
   std::vector<int> roots;
   const int scene = model.defaultScene >= 0 ? model.defaultScene : 0;
   if (scene < static_cast<int>(model.scenes.size())) {
@@ -358,6 +446,7 @@ flower::Plant gltf_from_bytes(const std::vector<uint8_t>& bytes, const std::stri
       if (!child[i]) roots.push_back(static_cast<int>(i));
   }
   for (int r : roots) imp.visit(r, -1, core::Mat4::Identity(), 0);
+  imp.read_animations();
   if (scene < static_cast<int>(model.scenes.size()) && !model.scenes[scene].name.empty())
     imp.plant.name = model.scenes[scene].name;
   imp.plant.check();

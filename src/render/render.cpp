@@ -116,20 +116,31 @@ Frame frame_scene(const Scene& sc, const RenderOptions& opt) {
   }
   const double aspect = static_cast<double>(opt.width) / opt.height;
   const double half_h = std::max({(y1 - y0) / 2.0, (x1 - x0) / 2.0 / aspect, 1e-9}) * opt.margin;
-  const Vec3 look = frame_bounds.center() + right * (x0 + x1) / 2.0 + up * (y0 + y1) / 2.0;
+  Vec3 look = frame_bounds.center() + right * (x0 + x1) / 2.0 + up * (y0 + y1) / 2.0;
+  double fit_h = half_h;
+  if (opt.has_target) {  // the same extent, centred on the target
+    const Vec3 shift = opt.target - look;
+    fit_h = half_h + std::max(std::abs(shift.dot(up)), std::abs(shift.dot(right)) / aspect) * opt.margin;
+    look = opt.target;
+  }
+  fit_h /= opt.zoom;
   const double tan_half = std::tan(core::deg_to_rad(opt.fov) / 2.0);
   Frame f;
   f.toward_eye = d;
   f.scene_radius = std::max(sc.bounds.diagonal() / 2.0, 1e-9);
   // Perspective: the frame fits at the plane through the nearest point of the plant.
-  const double dist = half_h / tan_half + z1;
+  const double dist = fit_h / tan_half + z1;
   Camera& cam = f.cam;
   cam.projection = opt.projection;
   cam.eye = look + d * (opt.projection == Projection::Perspective ? dist : z1 + f.scene_radius);
   cam.forward = fwd;
   cam.right = right;
   cam.up = up;
-  cam.half_height = opt.projection == Projection::Perspective ? tan_half : half_h;
+  cam.half_height = opt.projection == Projection::Perspective ? tan_half : fit_h;
+  // Framing the flowers, a leaf or stem between them and the eye would hide them: the near
+  // plane lies just in front of the nearest flower (a close-up photograph's depth of field
+  // does the same), so nothing nearer is seen.
+  if (opt.frame_flowers) cam.near = 0.9 * (opt.projection == Projection::Perspective ? dist - z1 : f.scene_radius);
   cam.width = opt.width;
   cam.height = opt.height;
   return f;
@@ -234,7 +245,7 @@ void record_organs(const Scene& sc, const RayCaster& caster, const Camera& cam, 
   Vec3 o, dir;
   cam.ray(px + 0.5, py + 0.5, o, dir);
   const size_t at = static_cast<size_t>(py) * cam.width + px;
-  double t0 = 0.0;
+  double t0 = cam.near_t(dir);
   int found = 0;
   for (int guard = 0; guard < 64; ++guard) {
     const RayHit rh = caster.intersect(o + dir * t0, dir, kFar);
@@ -266,6 +277,7 @@ const core::OptionTable<RenderOptions>& render_option_table() {
       {"id_layers", &O::id_layers, 0, 16, "", "Organs recorded along each pixel's centre ray"},
       {"seed", &O::seed, 0, 0, "", "Sampling seed"},
       {"frame_flowers", &O::frame_flowers, 0, 0, "", "Fit the view to the flowers, not the stems and leaves"},
+      {"zoom", &O::zoom, 0.05, 50.0, "", "Move in (> 1) or out (< 1) from the frame that fits"},
   };
   return table;
 }
@@ -305,7 +317,7 @@ RenderOutput render_plant_output(const flower::Plant& plant, const RenderOptions
           const double jx = opt.jitter ? rng.uniform() : 0.5, jy = opt.jitter ? rng.uniform() : 0.5;
           Vec3 origin, dir;
           cam.ray(px + (sx + jx) / aa, py + (sy + jy) / aa, origin, dir);
-          const RayHit rh = caster.intersect(origin, dir, kFar);
+          const RayHit rh = caster.intersect(origin, dir, kFar, cam.near_t(dir));
           if (!rh.hit) {
             if (!transparent) sum += bg_lin;
             continue;
@@ -328,6 +340,32 @@ RenderOutput render_plant_output(const flower::Plant& plant, const RenderOptions
     progress.report(static_cast<double>(++rows) / opt.height);
   });
   return out_all;
+}
+
+Vec4 contrasting_background(const flower::Plant& plant) {
+  const RenderOptions defaults;
+  // Mean luminance of the organs' colours (linear base colour, texture ignored), by area.
+  double lum = 0.0, area = 0.0;
+  for (int i = 0; i < static_cast<int>(plant.organs.size()); ++i) {
+    const flower::Organ& o = plant.organs[static_cast<size_t>(i)];
+    if (o.mesh.triangles.empty()) continue;
+    const double a = plant.world_mesh(i).area();
+    double l = 0.2126 * o.material.base_color[0] + 0.7152 * o.material.base_color[1] + 0.0722 * o.material.base_color[2];
+    if (o.material.texture && !o.material.texture->empty()) {
+      const core::Image& t = *o.material.texture;
+      double sum = 0.0;
+      const size_t n = t.rgba.size() / 4, step = std::max<size_t>(1, n / 4096);
+      size_t used = 0;
+      for (size_t p = 0; p < n; p += step, ++used)
+        sum += 0.2126 * core::srgb_to_linear(t.rgba[4 * p] / 255.0) + 0.7152 * core::srgb_to_linear(t.rgba[4 * p + 1] / 255.0) +
+               0.0722 * core::srgb_to_linear(t.rgba[4 * p + 2] / 255.0);
+      l *= used ? sum / static_cast<double>(used) : 1.0;
+    }
+    lum += a * l;
+    area += a;
+  }
+  if (area > 0.0 && lum / area > 0.35) return Vec4(0.36, 0.39, 0.42, 1.0);  // slate
+  return defaults.background;
 }
 
 Vec4 parse_color(const std::string& text) {

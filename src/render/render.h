@@ -25,7 +25,10 @@ struct RenderOptions {
   Projection projection = Projection::Perspective;
   double fov = 30.0;                 ///< vertical field of view, degrees (perspective)
   double margin = 1.06;              ///< frame size over the tight fit of the plant
-  bool frame_flowers = false;        ///< fit the frame to the flowers only (not stems and leaves)
+  bool frame_flowers = false;        ///< fit the frame to the flowers only (not stems and leaves); nearer leaves are clipped
+  double zoom = 1.0;                 ///< > 1 moves in (the frame that fits, divided by it)
+  bool has_target = false;           ///< look at `target` instead of the framed plant's centre
+  core::Vec3 target = core::Vec3::Zero();  ///< metres
   core::Vec4 background = core::Vec4(0.96, 0.96, 0.94, 1.0);  ///< sRGB + alpha; alpha 0 is transparent
   int antialias = 2;                 ///< primary rays per pixel along each axis
   int ao_samples = 16;               ///< sky-light rays per primary hit
@@ -52,6 +55,10 @@ RenderOutput render_plant_output(const flower::Plant& plant, const RenderOptions
 
 /// Throws InputError for out-of-range options or a plant without triangles.
 core::Image render_plant(const flower::Plant& plant, const RenderOptions& opt = {});
+
+/// A background the plant stands out on: the default light one, unless the plant's mean colour
+/// is light too (white petals, a grey solid), then a slate grey.
+core::Vec4 contrasting_background(const flower::Plant& plant);
 
 /// Parses "#rrggbb", "#rrggbbaa", "none" or "transparent" into sRGB + alpha; InputError otherwise.
 core::Vec4 parse_color(const std::string& text);

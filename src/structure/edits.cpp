@@ -132,4 +132,39 @@ FloralDiagram apply_edit(const FloralDiagram& d, std::string_view edit_view) {
   }
 }
 
+namespace {
+/// Passes over the edits not yet applied, applying each the diagram allows, until none is left
+/// or a pass applies none: then the first still refused throws, tried after the others.
+template <class Diagram, class Apply>
+Diagram apply_together(Diagram d, const std::vector<std::string>& edits, const Apply& apply) {
+  std::vector<std::string> left = edits;
+  while (!left.empty()) {
+    std::vector<std::string> refused;
+    std::string errors;
+    for (const std::string& e : left) {
+      try {
+        d = apply(d, e);
+      } catch (const InputError& err) {
+        errors += (errors.empty() ? "" : "; ") + std::string(err.what());
+        refused.push_back(e);
+      }
+    }
+    if (refused.size() == left.size()) {
+      if (edits.size() > 1) errors += " (each tried after the other edits too)";
+      throw InputError(errors);
+    }
+    left = std::move(refused);
+  }
+  return d;
+}
+}  // namespace
+
+InflorescenceDiagram apply_edits(const InflorescenceDiagram& d, const std::vector<std::string>& edits, const DiagramResolver& resolve) {
+  return apply_together(d, edits, [&](const InflorescenceDiagram& x, const std::string& e) { return apply_edit(x, e, resolve); });
+}
+
+FloralDiagram apply_edits(const FloralDiagram& d, const std::vector<std::string>& edits) {
+  return apply_together(d, edits, [](const FloralDiagram& x, const std::string& e) { return apply_edit(x, e); });
+}
+
 }  // namespace anthesis::structure

@@ -4,6 +4,7 @@
 #include <functional>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "structure/floral_diagram.h"
 #include "structure/inflorescence.h"
@@ -30,5 +31,12 @@ InflorescenceDiagram apply_edit(const InflorescenceDiagram& d, std::string_view 
 /// "stamen[2].rotation=40" (G), "ring0.down_angle=-30" (I), "petal.count=5",
 /// "pistil.size=0.01" (E), "center=dx,dz" (D).
 FloralDiagram apply_edit(const FloralDiagram& d, std::string_view edit);
+
+/// Several edits as one change: each is applied when the diagram allows it, so their order does
+/// not matter ("N=8" with "Hs=0.6" works whichever comes first: the branches fit once the stem
+/// is taller). An edit no order allows throws its own error, saying it was tried after the rest.
+InflorescenceDiagram apply_edits(const InflorescenceDiagram& d, const std::vector<std::string>& edits,
+                                 const DiagramResolver& resolve = named_inflorescence);
+FloralDiagram apply_edits(const FloralDiagram& d, const std::vector<std::string>& edits);
 
 }  // namespace anthesis::structure

@@ -134,12 +134,13 @@ flower::Plant map_flower_lod(const ComponentSet& set, const FloralDiagram& flora
   ro.local.scale = Vec3::Constant(sr);
   plant.add(std::move(ro));
   const Mat4 rec_inv = plant.world_matrix(0).inverse();
+  std::string left_out;  // rings of the diagram no drawn component fills: a flower may lack organs
   for (const FloralSite& site0 : sites) {
     const Component* c = component_for(set, site0.kind);
     if (!c) {
-      if (site0.kind == OrganKind::Pistil) continue;  // a flower may have no pistil drawn
-      throw InputError("floral diagram: a " + std::string(flower::organ_kind_name(site0.kind)) + " ring, but no " +
-                       std::string(flower::organ_kind_name(site0.kind)) + " component was drawn");
+      const std::string kind(flower::organ_kind_name(site0.kind));
+      if (left_out.find(kind) == std::string::npos) left_out += (left_out.empty() ? "" : ", ") + kind;
+      continue;
     }
     FloralSite site = site0;
     site.base.y() = top_at(Vec3(site.base.x(), 0, site.base.z()).norm()) - opt.sink * height;
@@ -154,6 +155,8 @@ flower::Plant map_flower_lod(const ComponentSet& set, const FloralDiagram& flora
     }
     plant.add(std::move(o));
   }
+  // Said on the receptacle, for the tool to tell: "the diagram's stamen ring was left out".
+  if (!left_out.empty()) plant.organs[0].attributes["rings_left_out"] = left_out;
   return plant;
 }
 

@@ -16,7 +16,8 @@ void check_metaimage_header(const std::string& path);
 /// Throws FormatError for a NIfTI-1 (or Analyze) header whose voxel sizes or orientation are not
 /// finite numbers: ITK builds a matrix of them and vnl aborts the process on one.
 void check_nifti_header(const std::string& path);
-void write_itk(const AnyVolume& v, const std::string& path, bool compress);
+void write_itk(const AnyVolume& v, const std::string& path, bool compress,
+               const std::vector<std::pair<std::string, std::string>>& keys = {});
 AnyVolume read_dicom_series(const std::string& folder, VolumeFileInfo& info);
 void write_dicom_series(const AnyVolume& v, const std::string& folder);
 /// True when the folder holds at least one file that GDCM recognises as DICOM.

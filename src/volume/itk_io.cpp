@@ -254,14 +254,16 @@ AnyVolume read_itk(const std::string& path, VolumeFileInfo& info) {
   }
 }
 
-void write_itk(const AnyVolume& v, const std::string& path, bool compress) {
+void write_itk(const AnyVolume& v, const std::string& path, bool compress, const std::vector<std::pair<std::string, std::string>>& keys) {
   try {
     std::visit(
         [&](const auto& vol) {
           using T = typename std::decay_t<decltype(vol)>::value_type;
           auto writer = itk::ImageFileWriter<itk::Image<T, 3>>::New();
           writer->SetFileName(path);
-          writer->SetInput(to_itk(vol));
+          auto image = to_itk(vol);
+          for (const auto& [key, value] : keys) itk::EncapsulateMetaData<std::string>(image->GetMetaDataDictionary(), key, value);
+          writer->SetInput(image);
           writer->SetUseCompression(compress);
           writer->Update();
         },

@@ -301,7 +301,7 @@ void write_volume(const AnyVolume& v, const std::string& path, VolumeFormat form
     case VolumeFormat::vtk:
       if (format == VolumeFormat::vtk && !g.direction.isIdentity(1e-9))
         throw InputError("legacy VTK cannot hold a volume's direction; write NRRD, NIfTI or MetaImage for a rotated volume");
-      staged_files(target, [&](const std::string& p) { detail::write_itk(v, p, opt.compress); });
+      staged_files(target, [&](const std::string& p) { detail::write_itk(v, p, opt.compress, opt.keys); });
       return;
     case VolumeFormat::tiff:
       staged_files(target, [&](const std::string& p) { detail::write_tiff(v, p, opt.compress); });

@@ -6,6 +6,7 @@
 /// origin in its ImageJ description, not a direction). Writes go to temporary files that are
 /// renamed into place, so a failed write leaves nothing half-written.
 #include <string>
+#include <utility>
 
 #include "volume/volume.h"
 
@@ -36,6 +37,9 @@ AnyVolume read_volume(const std::string& path, VolumeFileInfo* info = nullptr);
 
 struct VolumeWriteOptions {
   bool compress = true;  ///< gzip NRRD/MetaImage data, deflate TIFF (a .nii.gz is always gzipped)
+  /// Key/value pairs for the header, where the format has them (NRRD "key:=value", MetaImage):
+  /// a label volume's names. Other formats drop them.
+  std::vector<std::pair<std::string, std::string>> keys = {};
 };
 /// Writes a volume in the format of the path (format_of_path), or in `format`. DICOM holds
 /// integer voxels only (uint8, uint16). A folder output (tiff-slices, dicom) must not exist or
