@@ -202,3 +202,22 @@ TEST(Print, PrusaSlicerSlicesThemStandingUp) {
     EXPECT_NE(out.find("manifold = yes"), std::string::npos) << name << ": " << out;
   }
 }
+
+TEST(Print, TheVolumetricSolidIsSimplifiedWithinItsTolerance) {
+  test::ScratchDir dir;
+  const test::CliRun r = run("solid --volumetric -o " + dir.file("v.stl"));
+  ASSERT_EQ(r.status, 0) << r.out;
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(r.out, m, std::regex(R"(simplified from ([0-9]+) triangles: every vertex within ([0-9.e-]+) mm)"))) << r.out;
+  const int before = std::stoi(m[1]);
+  const double within = std::stod(m[2]);
+  const core::TriangleMesh s = raw_stl(dir.file("v.stl"));
+  EXPECT_LT(s.triangle_count(), before / 10) << "a level set has far more triangles than its shape needs";
+  EXPECT_LE(within, 0.5 * 0.8 / 3.0 + 1e-9);  // half the default voxel (a third of the 0.8 mm wall)
+  EXPECT_EQ(run("validate --solid " + dir.file("v.stl")).status, 0);
+  // Not simplified when asked not to: the level set's own triangles.
+  const test::CliRun full = run("solid --volumetric --simplify-tolerance 0 -o " + dir.file("f.stl"));
+  ASSERT_EQ(full.status, 0) << full.out;
+  EXPECT_EQ(full.out.find("simplified"), std::string::npos);
+  EXPECT_EQ(raw_stl(dir.file("f.stl")).triangle_count(), before);
+}

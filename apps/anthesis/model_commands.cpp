@@ -243,6 +243,9 @@ int run_solid(SolidArgs a) {
                 shrink < 0.999 || shrink > 1.001 ? (", walls scaled by " + core::format_rounded(shrink, 3) + " to fit").c_str() : "");
   if (r.repaired > 0) std::printf("  %d parts were not clean (degenerate or self-crossing) and were repaired or remeshed\n", r.repaired);
   if (!r.fallback_reason.empty() && r.method == "volumetric") std::printf("  volumetric because %s\n", r.fallback_reason.c_str());
+  if (r.unsimplified_triangles > 0)
+    std::printf("  simplified from %d triangles: every vertex within %s mm of the level set's surface (--simplify-tolerance)\n",
+                r.unsimplified_triangles, core::format_rounded(r.simplified_within, 3).c_str());
   // Does it fit a common printer, standing as written (or turned a quarter about the up axis)?
   const int h = up == io::Up::Z ? 2 : 1, w = 0, d = up == io::Up::Z ? 1 : 2;
   const bool fits = size[h] <= kBed[2] && ((size[w] <= kBed[0] && size[d] <= kBed[1]) || (size[d] <= kBed[0] && size[w] <= kBed[1]));
@@ -291,7 +294,7 @@ void add_model_commands(CLI::App& app, Commands& out) {
   add_params(sd, so->source.params);
   sd->add_option("--seed", so->source.seed, "Random seed of a generated flower");
   sd->add_option("-o,--output", so->output, "Output .stl, .3mf or .ply")->required();
-  add_fields(sd, so->options, solid::solid_option_table(), {"scale", "min_thickness", "inflation", "volumetric", "voxel"});
+  add_fields(sd, so->options, solid::solid_option_table(), {"scale", "min_thickness", "inflation", "volumetric", "voxel", "simplify_tolerance"});
   sd->add_option("--up", so->up, "Up axis of the output: z (printers' convention) or y")->check(CLI::IsMember({"y", "z"}));
   sd->add_option("--fit", so->fit, "Scale the solid to fit a build volume X,Y,Z mm (the largest that fits)")->delimiter(',');
   sd->add_option("--height", so->height, "Scale the solid to this height along the up axis, mm");

@@ -10,7 +10,10 @@
 #include <string>
 
 #include "core/error.h"
+#include "core/closest_point.h"
 #include "core/mesh_edges.h"
+#include "core/simplify.h"
+#include "core/topology.h"
 #include "solid/boolean.h"
 #include "solid/cleanup.h"
 #include "solid/joins.h"
@@ -47,6 +50,8 @@ const core::OptionTable<SolidOptions>& solid_option_table() {
       {"inflation", &O::inflation, 0.01, 20.0, "", "Petal inflation ratio r (paper 002 Fig. 8)"},
       {"volumetric", &O::force_volumetric, 0, 0, "", "Use the level-set union instead of exact booleans"},
       {"voxel", &O::voxel, 0.0, 100.0, "mm", "Voxel size of the level-set union (default: a third of the min thickness)"},
+      {"simplify_tolerance", &O::simplify_tolerance, -1.0, 100.0, "mm",
+       "Largest deviation of the simplified level-set surface (default -1: half a voxel; 0: not simplified)"},
   };
   return table;
 }
@@ -198,6 +203,39 @@ void volumetric_path(std::vector<TriangleMesh>& parts, const SolidOptions& opt, 
   res.mesh = printable(res.mesh, ctx.diag);
   res.method = "volumetric";
   res.voxel = voxel;
+  // A level set's surface has a vertex a voxel edge: far more triangles than its shape needs.
+  // Simplified within the tolerance, and kept only when it is still a clean solid.
+  const double tol = opt.simplify_tolerance < 0.0 ? 0.5 * voxel : opt.simplify_tolerance;
+  if (tol > 0.0 && res.mesh.triangle_count() > 1000) {
+    const double diag = res.mesh.bounds().diagonal();
+    // meshoptimizer finds how far an error bound (half the tolerance, then a quarter) lets
+    // the count fall; CGAL's edge collapse (quadric cost, link condition, bounded normal
+    // change: it keeps the surface manifold) then makes that many triangles, and the result is
+    // measured against the tolerance.
+    core::SimplifyOptions so;
+    so.ratio = 0.02;
+    so.lock_border = false;
+    for (const double share : {0.5, 0.25}) {
+      so.max_error = share * tol / diag;
+      const size_t target = static_cast<size_t>(core::simplify(res.mesh, so).mesh.triangle_count());
+      if (target >= static_cast<size_t>(res.mesh.triangle_count())) break;
+      std::optional<TriangleMesh> collapsed = simplify_closed(res.mesh, target);
+      if (!collapsed) break;
+      TriangleMesh simpler = printable(*collapsed, ctx.diag);
+      simpler.normals.clear();
+      if (!check_solid(simpler).ok() || core::split_components(simpler).size() != core::split_components(res.mesh).size()) continue;
+      // The bound is meshoptimizer's; what CGAL made is measured: every vertex of each surface
+      // within the tolerance of the other.
+      const core::SurfaceQuery to_simpler(simpler), to_level_set(res.mesh);
+      const std::vector<double> d1 = to_simpler.distances(res.mesh.positions), d2 = to_level_set.distances(simpler.positions);
+      const double dev = std::max(*std::max_element(d1.begin(), d1.end()), *std::max_element(d2.begin(), d2.end()));
+      if (dev > tol) continue;
+      res.simplified_within = dev;
+      res.unsimplified_triangles = res.mesh.triangle_count();
+      res.mesh = std::move(simpler);
+      break;
+    }
+  }
   const Check c = check_solid(res.mesh);
   res.problems = c.problems;
   if (!c.ok())

@@ -21,6 +21,9 @@ struct SolidOptions {
   bool volumetric_fallback = true;  ///< false: a plant the exact path cannot unite fails
   bool force_volumetric = false;    ///< the level-set union only
   double voxel = 0.0;  ///< mm for the volumetric path; 0: a third of min_thickness, coarser if the grid would pass 2000 voxels a side
+  /// mm: the volumetric path's surface is simplified while it stays within this of the level
+  /// set's (every vertex of either within this of the other); < 0: half a voxel, 0: not simplified.
+  double simplify_tolerance = -1.0;
   core::ProgressFn progress = {};  ///< told the fraction done; returning false cancels (core::Cancelled)
 };
 
@@ -41,6 +44,8 @@ struct SolidResult {
   /// the source organs leaves out.
   core::TriangleMesh joins;
   double voxel = 0.0;           ///< mm, when volumetric
+  int unsimplified_triangles = 0;  ///< the volumetric surface's triangles before simplification (0: not simplified)
+  double simplified_within = 0.0;  ///< mm: the largest distance of a vertex of either surface from the other, when simplified
   /// Empty for a solid; else why neither path gave one (the mesh is then not a solid).
   std::string failure;
   core::Problems problems;      ///< what the final check found in `mesh` (none for a solid)
