@@ -49,6 +49,7 @@ demo: build
 	$(ANTHESIS) generate -o out/flower.glb -o out/flower.obj -o out/flower.stl
 	$(ANTHESIS) render out/flower.glb -o out/flower.png --elevation 20
 	$(ANTHESIS) render out/flower.glb -o out/flower_head.png --frame-flowers --elevation 35
+	$(ANTHESIS) traits out/flower.glb -o out/flower_traits.csv
 	@for p in $$($(ANTHESIS) presets | awk '{print $$1}'); do \
 	  $(ANTHESIS) generate --preset $$p -o out/gallery/$$p.glb && \
 	  $(ANTHESIS) render out/gallery/$$p.glb -o out/gallery/$$p.png --frame-flowers --elevation 40 \

@@ -55,6 +55,9 @@ PetalTextureParams petal_texture_params(const ParamSet& P) {
   tp.root_mix = P.num("petal_texture.root_mix");
   tp.streak_num = P.integer("petal_texture.streak_num");
   tp.size = P.integer("petal_texture.size");
+  tp.spot_num = P.integer("petal_texture.spot_num");
+  tp.spot_color = P.color("petal_texture.spot_color");
+  tp.spot_size = P.num("petal_texture.spot_size");
   return tp;
 }
 

@@ -433,6 +433,29 @@ core::Image petal_texture(const FlatSheet& s, const PetalTextureParams& p, core:
     dens = {};
     streak = {};
   }
+  // Spots: soft discs of the spot colour over the inner half of the petal, denser toward the
+  // midrib and the base (a lily's papillae), drawn last; their own random stream, so a petal
+  // without spots is the same texture as before.
+  if (p.spot_num > 0) {
+    core::Random srng(rng.below(0xffffffffu), 0x5907);
+    const double r_px = std::max(0.8, p.spot_size * N);
+    for (int k = 0; k < p.spot_num; ++k) {
+      const double along = srng.uniform(0.12, 0.55), across = 0.5 * srng.uniform(-0.55, 0.55) * (1.0 - along);
+      const double cx = (0.5 + across) * N, cy = (1.0 - along) * N, rad = r_px * srng.uniform(0.6, 1.3);
+      const int x0 = std::max(0, static_cast<int>(cx - rad - 1)), x1 = std::min(N - 1, static_cast<int>(cx + rad + 1));
+      const int y0 = std::max(0, static_cast<int>(cy - rad - 1)), y1 = std::min(N - 1, static_cast<int>(cy + rad + 1));
+      for (int y = y0; y <= y1; ++y)
+        for (int x = x0; x <= x1; ++x) {
+          const double d = std::hypot(x + 0.5 - cx, y + 0.5 - cy) / rad;
+          if (d >= 1.0) continue;
+          const double w = 1.0 - smoothstep(0.55, 1.0, d);
+          uint8_t* px = img.pixel(x, y);
+          core::Vec3 c;
+          for (int j = 0; j < 3; ++j) c[j] = (1.0 - w) * core::srgb_to_linear(px[j] / 255.0) + w * p.spot_color[j];
+          img.set_linear(x, y, c);
+        }
+    }
+  }
   return img;
 }
 

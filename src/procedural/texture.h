@@ -24,6 +24,9 @@ struct PetalTextureParams {  ///< paper 004 Table 10, plus root_color, root_mix,
   double root_mix = 0.6;
   int streak_num = 9;
   int size = 128;
+  int spot_num = 0;  ///< dark spots scattered over the inner half (lilies, foxgloves)
+  core::Vec3 spot_color = core::Vec3(0.2, 0.01, 0.04);
+  double spot_size = 0.03;  ///< radius over the petal width
 };
 
 struct LeafTextureParams {  ///< paper 004 Table 8
