@@ -7,9 +7,11 @@
 #include <regex>
 
 #include "core/file_io.h"
+#include "core/image.h"
 #include "flower/organ.h"
 #include "io/gltf.h"
 #include "test_util.h"
+#include "volume/slice.h"
 #include "volume/volume_io.h"
 
 #include <nlohmann/json.hpp>
@@ -45,6 +47,11 @@ TEST(CliConventions, UsageErrorsExitTwo) {
     EXPECT_EQ(r.status, 2) << bad << ": " << r.out;
   }
   EXPECT_EQ(run("--help").status, 0);
+  // An output folder that does not exist is found before anything is written.
+  const test::CliRun b = run("bloom --frames 4 --frame-meshes " + dir.file("nowhere") + " -o " + dir.file("b.glb"));
+  EXPECT_EQ(b.status, 1);
+  EXPECT_TRUE(has(b.out, "folder does not exist")) << b.out;
+  EXPECT_FALSE(std::filesystem::exists(dir.file("b.glb")));
   // A value the library refuses is an input error: 1, with the option named.
   const test::CliRun v = run("synth ct --voxel 0.01 -o " + dir.file("ct"));
   EXPECT_EQ(v.status, 1) << v.out;
@@ -152,6 +159,31 @@ TEST(CliConventions, CtTruthSaysWhatTheScanHolds) {
       EXPECT_LT(o["labelled_volume_mm3"].get<double>(), 0.5 * o["volume_mm3"].get<double>());
     }
   }
+  // The CT frame: LPS with the plant's up along superior, said by the NRRD's space directions.
+  const auto ct = volume::read_volume(dir.file("ct/ct.nrrd"));
+  const volume::Grid& g = volume::grid_of(ct);
+  EXPECT_NEAR(g.direction(0, 0), 1.0, 1e-12);
+  EXPECT_NEAR(g.direction(2, 1), 1.0, 1e-12);   // j, the plant's up, runs superior
+  EXPECT_NEAR(g.direction(1, 2), -1.0, 1e-12);  // k runs anterior
+  const std::string nrrd = core::read_text_file(dir.file("ct/ct.nrrd")).substr(0, 2048);
+  EXPECT_TRUE(has(nrrd, "space: left-posterior-superior")) << nrrd.substr(0, 600);
+  EXPECT_TRUE(has(nrrd, "space directions: (0.4") && has(nrrd, ") (0,0,0.4") && has(nrrd, ") (0,-0.4")) << nrrd.substr(0, 600);
+  // A slice across k shows the plant upright: the petals above the receptacle they rise from.
+  const auto labels = volume::read_volume(dir.file("ct/labels.nrrd"));
+  const volume::Section side = volume::axis_slice(labels, 2, volume::grid_of(labels).dims[2] / 2);
+  double petal_row = 0, receptacle_row = 0;
+  int petal_n = 0, receptacle_n = 0;
+  for (int y = 0; y < side.height; ++y)
+    for (int x = 0; x < side.width; ++x) {
+      const int label = static_cast<int>(side.value(x, y));
+      if (label <= 0) continue;
+      const std::string name = truth["organs"][static_cast<size_t>(label - 1)]["name"];
+      if (name.rfind("petal", 0) == 0) petal_row += y, ++petal_n;
+      if (name.rfind("receptacle", 0) == 0) receptacle_row += y, ++receptacle_n;
+    }
+  ASSERT_GT(petal_n, 0);
+  ASSERT_GT(receptacle_n, 0);
+  EXPECT_LT(petal_row / petal_n, receptacle_row / receptacle_n) << "rows run down from superior: the petals are above";
   // The label volume names its labels, and a colour table lies beside it.
   const std::string header = core::read_text_file(dir.file("ct/labels.nrrd")).substr(0, 4096);
   EXPECT_TRUE(has(header, "label_1:=stem.0")) << header.substr(0, 600);
@@ -193,4 +225,21 @@ TEST(CliConventions, AFlowerMayLackOrgansAndEditsAreOneChange) {
   const test::CliRun bad = run("diagram --edit N=8 --edit Hs=0.2 -o " + dir.file("d.json"));
   EXPECT_EQ(bad.status, 1);
   EXPECT_TRUE(has(bad.out, "each tried after the other edits too")) << bad.out;
+}
+
+TEST(CliConventions, DiagramAndSketchPngsTakeTheCameraAndAFloralDiagramIsAPlan) {
+  test::ScratchDir dir;
+  const test::CliRun f = run("diagram --floral --width 300 -o " + dir.file("plan.png"));
+  ASSERT_EQ(f.status, 0) << f.out;
+  EXPECT_TRUE(has(f.out, "the floral diagram, 300 x 300")) << f.out;
+  EXPECT_EQ(core::read_image(dir.file("plan.png")).width, 300);
+  const test::CliRun f3 = run("diagram --floral --render-3d --width 120 --height 90 -o " + dir.file("f3.png"));
+  ASSERT_EQ(f3.status, 0) << f3.out;
+  EXPECT_TRUE(has(f3.out, "organs")) << f3.out;
+  EXPECT_EQ(core::read_image(dir.file("f3.png")).height, 90);
+  const test::CliRun s = run("sketch --example lily --width 200 --height 100 --azimuth 90 --frame-flowers -o " + dir.file("s.png"));
+  ASSERT_EQ(s.status, 0) << s.out;
+  const core::Image img = core::read_image(dir.file("s.png"));
+  EXPECT_EQ(img.width, 200);
+  EXPECT_EQ(img.height, 100);
 }

@@ -492,7 +492,7 @@ TEST(SynthSessions, CtSessionReadsBackAndLiesOnTheTruth) {
     ASSERT_GE(index, 0) << sheet.organ;
     EXPECT_EQ(sheet.kind, plant.organs[static_cast<size_t>(index)].kind);
     core::TriangleMesh m = plant.world_mesh(index);
-    for (Vec3& v : m.positions) v *= 1000.0;
+    for (Vec3& v : m.positions) v = synth::ct_point(v);
     EXPECT_EQ(static_cast<int>(sheet.beam_curves.size()), o.beam_curves) << sheet.organ;
     for (const flower::CtBeamCurve& c : sheet.beam_curves) {
       EXPECT_EQ(static_cast<int>(c.points.size()), o.beam_points);
@@ -509,7 +509,7 @@ TEST(SynthSessions, CtSessionReadsBackAndLiesOnTheTruth) {
       const int index = organ_named(plant, sh.organ);
       ASSERT_GE(index, 0) << sh.organ;
       core::TriangleMesh m = plant.world_mesh(index);
-      for (Vec3& v : m.positions) v *= 1000.0;
+      for (Vec3& v : m.positions) v = synth::ct_point(v);
       const core::Bounds b = m.bounds();
       for (const Vec3& q : sh.control_points) EXPECT_LT((q - q.cwiseMax(b.min).cwiseMin(b.max)).norm(), o.voxel) << sh.organ;
       ASSERT_EQ(sh.head_seeds.size(), 1u);
@@ -517,8 +517,8 @@ TEST(SynthSessions, CtSessionReadsBackAndLiesOnTheTruth) {
   // The frame sits on the receptacle's top, b1 along its axis.
   Vec3 top, axis;
   synth::receptacle_top(scan.truth, top, axis);
-  EXPECT_LT((s.frame.receptacle_top - 1000.0 * top).norm(), 1e-9);
-  EXPECT_LT((s.frame.b1 - axis).norm(), 1e-12);
+  EXPECT_LT((s.frame.receptacle_top - synth::ct_point(top)).norm(), 1e-9);
+  EXPECT_LT((s.frame.b1 - synth::ct_vector(axis)).norm(), 1e-12);
   ASSERT_GE(s.stem.control_points.size(), 2u);
   EXPECT_LT((s.stem.control_points.back() - s.frame.receptacle_top).norm(), 1e-9);
 }

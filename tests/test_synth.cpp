@@ -143,7 +143,7 @@ TEST(SynthCt, PetalsPressedIntoContactLeaveNoAirBetween) {
     const auto& g = s.labels.grid;
     const double y0 = s.truth.organs[0].mesh.positions[220].y() * 1000, y1 = s.truth.organs[1].mesh.positions[220].y() * 1000;
     for (int n = 0; n <= 20; ++n) {
-      const Vec3 idx = g.index_of(Vec3(0.1, y0 + (y1 - y0) * n / 20.0, 0.1));
+      const Vec3 idx = g.index_of(synth::ct_point(Vec3(0.1, y0 + (y1 - y0) * n / 20.0, 0.1) / 1000.0));
       air += s.labels.at(std::lround(idx.x()), std::lround(idx.y()), std::lround(idx.z())) == 0 ? 1 : 0;
     }
     return air;
@@ -167,7 +167,7 @@ TEST(SynthCt, PetalsPressedIntoContactLeaveNoAirBetween) {
   double darkest = 1e9;
   const auto& g = real.ct.grid;
   for (double y = 0.1; y <= 0.9; y += 0.05) {
-    const Vec3 idx = g.index_of(Vec3(0.1, y, 0.1));
+    const Vec3 idx = g.index_of(synth::ct_point(Vec3(0.1, y, 0.1) / 1000.0));
     darkest = std::min(darkest, static_cast<double>(real.ct.at(std::lround(idx.x()), std::lround(idx.y()), std::lround(idx.z()))));
   }
   EXPECT_GT(darkest, (o.air + 0.5 * (o.petal_surface - o.air)) * o.full_scale);
@@ -198,7 +198,7 @@ TEST(SynthCt, SessionGivesShaftPointsBeamCurvesAndHeadSeedsOnTheOrgans) {
     }
     ASSERT_GE(index, 0) << pe.organ;
     core::TriangleMesh m = p.world_mesh(index);
-    for (Vec3& v : m.positions) v *= 1000.0;
+    for (Vec3& v : m.positions) v = synth::ct_point(v);  // the session is in the CT frame
     const eval::SurfaceDistance dist(m);
     EXPECT_EQ(pe.beam_curves.size(), 3u) << pe.organ;
     for (const auto& c : pe.beam_curves) {

@@ -297,7 +297,9 @@ TEST(Sections, AxisPlaneAndEllipsoid) {
   const Section x = axis_slice(v, 0, 7);
   EXPECT_EQ(x.width, 24);
   EXPECT_EQ(x.height, 28);
-  EXPECT_FLOAT_EQ(x.value(3, 4), std::get<Volume<float>>(v).at(7, 3, 4));
+  // k runs superior (+z of LPS): the rows run from the top slice down, so the volume stands upright.
+  EXPECT_FLOAT_EQ(x.value(3, 4), std::get<Volume<float>>(v).at(7, 3, 28 - 1 - 4));
+  EXPECT_GT((x.point(3, 0) - x.point(3, 1)).dot(Vec3::UnitZ()), 0.0) << "row 0 is the most superior";
   EXPECT_THROW(axis_slice(v, 2, 28), InputError);
   EXPECT_THROW(axis_slice(v, 3, 0), InputError);
 

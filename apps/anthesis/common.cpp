@@ -41,11 +41,16 @@ flower::Plant read_model(const std::string& path, const io::FileFrame& frame) {
   return io::read_plant(path, frame);
 }
 
-void write_model(const flower::Plant& plant, const std::string& path) {
+void write_model(const flower::Plant& plant, const std::string& path, const render::RenderOptions* view) {
   if (core::file_extension(path) == "png") {
     render::RenderOptions o;
-    o.width = 640;
-    o.height = 640;
+    if (view) {
+      o = *view;
+    } else {
+      o.width = 640;
+      o.height = 640;
+    }
+    o.background = render::contrasting_background(plant);
     core::write_png(render::render_plant(plant, o), path);
   } else {
     io::write_plant(plant, path);

@@ -9,6 +9,7 @@
 #include "flower/plant.h"
 #include "io/frame.h"
 #include "procedural/params.h"
+#include "render/render.h"
 
 namespace anthesis::cli {
 
@@ -39,8 +40,9 @@ flower::Plant read_model_in(const std::string& path, const io::FileFrame& frame)
 void check_output_folder(const std::string& path);
 /// A model, plant JSON or sketch document (JSON with "components").
 flower::Plant read_model(const std::string& path, const io::FileFrame& frame = {});
-/// Any model format io::write_plant writes, or a PNG preview.
-void write_model(const flower::Plant& plant, const std::string& path);
+/// Any model format io::write_plant writes, or a PNG preview (640 x 640 on a background the
+/// plant stands out on, unless `view` says otherwise).
+void write_model(const flower::Plant& plant, const std::string& path, const render::RenderOptions* view = nullptr);
 
 /// A progress bar on standard error when it is a terminal (nothing otherwise), for the
 /// callback of long work: `make_solid(plant, {.progress = bar.callback()})`.

@@ -86,12 +86,14 @@ int run_bloom(const BloomArgs& a) {
   check_output_folder(a.output);
   const std::string ext = core::file_extension(a.output);
   if (ext != "glb" && ext != "gltf") throw InputError(a.output + ": the bloom animation is written as glTF (.glb or .gltf)");
+  // Every output's folder is checked before anything is written.
+  if (!a.frames_dir.empty() && !std::filesystem::is_directory(a.frames_dir))
+    throw IoError(a.frames_dir + ": folder does not exist (--frame-meshes writes one GLB a frame into it)");
   const flower::Plant bloom = procedural::generate_bloom(params, a.seed, a.options);
   io::write_gltf(bloom, a.output);
   const auto& anim = bloom.animations.front();
   std::cerr << "wrote " << a.output << " (" << anim.times.size() << " frames, " << anim.times.back() << " s)\n";
   if (!a.frames_dir.empty()) {
-    if (!std::filesystem::is_directory(a.frames_dir)) throw IoError(a.frames_dir + ": folder does not exist");
     const std::vector<double> xs = procedural::bloom_schedule(static_cast<int>(anim.times.size()), params.num("animation.speed_curve"));
     for (size_t f = 0; f < xs.size(); ++f) {
       procedural::FlowerOptions fo;

@@ -7,12 +7,20 @@
 #include "cli.h"
 #include "core/error.h"
 #include "core/file_io.h"
+#include "core/image.h"
+#include "structure/diagram_image.h"
 #include "structure/document.h"
 #include "structure/edits.h"
 
 namespace anthesis::cli {
 
 namespace {
+
+render::RenderOptions png_view() {
+  render::RenderOptions o;
+  o.width = o.height = 640;
+  return o;
+}
 
 structure::InflorescenceDiagram resolve_diagram(const std::string& value) {
   if (core::file_extension(value) == "json") return structure::inflorescence_from_json(core::read_text_file(value), value);
@@ -32,6 +40,8 @@ struct DiagramArgs {
   std::vector<std::string> edits;   ///< edit operations, in order
   std::string components;           ///< sketch JSON or example name whose components are mapped
   std::vector<std::string> outputs; ///< .json (the diagram), a model (.glb ...), or .png
+  render::RenderOptions view = png_view();  ///< of .png outputs of a model
+  bool render_3d = false;           ///< a floral diagram's PNG as the 3D flower instead of the plan
 };
 
 struct SketchArgs {
@@ -40,6 +50,7 @@ struct SketchArgs {
   std::vector<std::string> outputs; ///< models (.glb .gltf .obj .ply .stl .json) or .png
   std::string write_strokes;        ///< also write the sketch document (strokes) here
   bool no_lod = false;
+  render::RenderOptions view = png_view();
 };
 
 int run_diagram(const DiagramArgs& a) {
@@ -78,6 +89,11 @@ int run_diagram(const DiagramArgs& a) {
       std::cerr << "wrote " << out << "\n";
       continue;
     }
+    if (floral && core::file_extension(out) == "png" && !a.render_3d) {  // the botanist's plan of the flower
+      core::write_png(structure::draw_floral_diagram(fl, a.view.width), out);
+      std::cerr << "wrote " << out << " (the floral diagram, " << a.view.width << " x " << a.view.width << ")\n";
+      continue;
+    }
     flower::Plant model;
     if (floral) {
       structure::SketchDocument doc = comps ? *comps : structure::example_sketch("lily");
@@ -94,7 +110,7 @@ int run_diagram(const DiagramArgs& a) {
     } else {
       model = structure::diagram_model(structure::layout(inf));
     }
-    write_model(model, out);
+    write_model(model, out, &a.view);
     std::cerr << "wrote " << out << " (" << model.organs.size() << " organs)\n";
   }
   if (floral) {
@@ -130,7 +146,7 @@ int run_sketch(const SketchArgs& a) {
   int triangles = 0;
   for (const auto& o : plant.organs) triangles += o.mesh.triangle_count();
   for (const std::string& out : a.outputs) {
-    write_model(plant, out);
+    write_model(plant, out, &a.view);
     std::cerr << "wrote " << out << " (" << plant.organs.size() << " organs, " << plant.inflorescence.flowers.size() << " flowers, "
               << triangles << " triangles)\n";
   }
@@ -151,7 +167,10 @@ void add_structure_commands(CLI::App& app, Commands& out) {
                   "move-bottom=DY, translate=X,Y,Z, drag-flower@B=X,Y,Z, engraft@B=PRESET|FILE. Floral: petal.size=V, "
                   "stamen[2].rotation=V, ring1.count=V, pistil.size=V, center=DX,DZ");
   dgc->add_option("--components", dg->components, "Sketch JSON or built-in sketch whose components are mapped onto the diagram");
-  dgc->add_option("-o,--output", dg->outputs, "Output: .json (the diagram), a model (.glb .gltf .obj .ply .stl) or .png")->required();
+  dgc->add_option("-o,--output", dg->outputs, "Output: .json (the diagram), a model (.glb .gltf .obj .ply .stl) or .png (a floral "
+                                              "diagram's: its plan, as botanists draw it)")->required();
+  add_fields(dgc, dg->view, render::render_option_table(), {"width", "height", "azimuth", "elevation", "frame_flowers", "zoom"});
+  dgc->add_flag("--render-3d", dg->render_3d, "Draw a floral diagram's PNG as the 3D flower instead of its plan");
 
   out.push_back({dgc, [dg] { return run_diagram(*dg); }});
 
@@ -160,6 +179,7 @@ void add_structure_commands(CLI::App& app, Commands& out) {
   skc->add_option("input", sk->input, "Sketch JSON: components' strokes, floral diagram, inflorescence")->check(CLI::ExistingFile);
   skc->add_option("--example", sk->example, "A built-in sketch: lily, lily-panicle, bellflower-raceme");
   skc->add_option("-o,--output", sk->outputs, "Output model (.glb .gltf .obj .ply .stl .json) or .png; repeatable")->required();
+  add_fields(skc, sk->view, render::render_option_table(), {"width", "height", "azimuth", "elevation", "frame_flowers", "zoom"});
   skc->add_option("--write-strokes", sk->write_strokes, "Also write the sketch document (strokes and diagrams) as JSON");
   skc->add_flag("--no-lod", sk->no_lod, "Do not simplify components by the size of their destination");
   out.push_back({skc, [sk] { return run_sketch(*sk); }});

@@ -55,7 +55,7 @@ std::string in_scan(const flower::Plant& plant, int i, const volume::Grid& g) {
     grid.add(g.point_of(core::Vec3(c & 1 ? g.dims[0] - 1 : 0, c & 2 ? g.dims[1] - 1 : 0, c & 4 ? g.dims[2] - 1 : 0)));
   int inside = 0;
   for (const core::Vec3& p : m.positions) {
-    const core::Vec3 mm = p * 1000.0;
+    const core::Vec3 mm = synth::ct_point(p);
     inside += (mm.array() >= grid.min.array()).all() && (mm.array() <= grid.max.array()).all();
   }
   return inside == m.vertex_count() ? "whole" : inside == 0 ? "outside" : "cropped";

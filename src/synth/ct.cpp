@@ -23,6 +23,7 @@
 namespace anthesis::synth {
 namespace {
 
+using core::Mat3;
 using core::Vec3;
 using flower::OrganKind;
 
@@ -503,6 +504,45 @@ volume::Volume<uint16_t> expose(volume::Volume<float>& att, const CtOptions& o) 
 
 }  // namespace
 
+Vec3 ct_point(const Vec3& plant_m) { return kMmPerMetre * ct_vector(plant_m); }
+
+Vec3 ct_vector(const Vec3& v) { return Vec3(v.x(), -v.z(), v.y()); }
+
+namespace {
+/// The scan, made in the plant's frame (mm), turned into the CT frame: the grids' origin and
+/// direction, and every point and direction of the session.
+void to_ct_frame(CtScan& scan) {
+  Mat3 turn;
+  turn << 1, 0, 0, 0, 0, -1, 0, 1, 0;  // (x, y, z) -> (x, -z, y)
+  for (volume::Grid* g : {&scan.ct.grid, &scan.labels.grid}) {
+    g->origin = turn * g->origin;
+    g->direction = turn * g->direction;
+  }
+  flower::CtSession& s = scan.session;
+  s.frame.receptacle_top = turn * s.frame.receptacle_top;
+  for (Vec3* v : {&s.frame.b1, &s.frame.b2, &s.frame.b3}) *v = turn * *v;
+  auto points = [&](std::vector<Vec3>& ps) {
+    for (Vec3& p : ps) p = turn * p;
+  };
+  points(s.stem.control_points);
+  for (auto* shafts : {&s.pistils, &s.stamens})
+    for (flower::CtShaft& sh : *shafts) {
+      points(sh.control_points);
+      points(sh.head_seeds);
+    }
+  for (flower::CtSheet& sh : s.petals) {
+    points(sh.sheet_top_points);
+    for (flower::CtBeamCurve& c : sh.beam_curves) {
+      points(c.points);
+      c.section.point = turn * c.section.point;
+      // A plane's normal turns; an ellipsoid has none (its radii lie along the frame's axes,
+      // which turned with it).
+      if (c.section.type == flower::CtSection::Type::Plane) c.section.normal = turn * c.section.normal;
+    }
+  }
+}
+}  // namespace
+
 CtScan simulate_ct(const flower::Plant& input, const CtOptions& o) {
   core::check_options(o, ct_option_table(), "ct.");
   input.check();
@@ -529,6 +569,7 @@ CtScan simulate_ct(const flower::Plant& input, const CtOptions& o) {
   scan.ct = expose(acc.att, o);
   scan.labels = std::move(acc.labels);
   scan.session = make_session(plant, meshes, g, o);
+  to_ct_frame(scan);
   progress.report(1.0);
   return scan;
 }

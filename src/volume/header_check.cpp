@@ -49,6 +49,10 @@ void check_metaimage_header(const std::string& path) {
   // The header is "Key = Value" lines up to ElementDataFile; MetaIO's own limit is 4096 bytes
   // a line, and no header has thousands of lines.
   for (int n = 0; n < 1000 && std::getline(in, line); ++n) {
+    // MetaIO reads a key as a C string, so "CompressedDataSize \0\0 = 99999999999" is that key
+    // to it (fuzzing: a 100 GB allocation) and not to a string compare: no header has a NUL.
+    if (line.find('\0') != std::string::npos)
+      throw FormatError(path + ": MetaImage header line " + std::to_string(n + 1) + " holds a NUL byte");
     const auto eq = line.find('=');
     if (eq == std::string::npos) continue;
     const std::string key = core::lower_case(trim(line.substr(0, eq))), value = trim(line.substr(eq + 1));

@@ -61,8 +61,10 @@ Section axis_slice(const AnyVolume& v, int axis, int64_t index) {
     throw InputError("slice " + std::to_string(index) + " across axis " + std::to_string(axis) +
                      " is outside [0, " + std::to_string(g.dims[axis] - 1) + "]");
   }
-  const int a = axis == 0 ? 1 : 0;  // the image's right
-  const int b = axis == 2 ? 1 : 2;  // the image's down
+  int a = axis == 0 ? 1 : 0;  // the image's right
+  int b = axis == 2 ? 1 : 2;  // the image's down
+  // Upright: of the two axes in the slice, the one nearer superior (LPS z) runs down the image.
+  if (std::abs(g.direction(2, a)) > std::abs(g.direction(2, b)) + 1e-9) std::swap(a, b);
   if (g.dims[a] > (1 << 20) || g.dims[b] > (1 << 20)) throw InputError("slice: the volume is too large for one image");
   check_size(static_cast<int>(g.dims[a]), static_cast<int>(g.dims[b]), "axis slice");
   Section s;
@@ -70,6 +72,8 @@ Section axis_slice(const AnyVolume& v, int axis, int64_t index) {
   s.height = static_cast<int>(g.dims[b]);
   s.values.resize(static_cast<size_t>(s.width) * s.height);
   s.points.resize(s.values.size());
+  // Superior up: when the down axis runs toward +z (superior in LPS), the rows run the other way.
+  const bool flip = g.direction(2, b) > 1e-9;
   std::visit(
       [&](const auto& vol) {
         for (int y = 0; y < s.height; ++y) {
@@ -77,7 +81,7 @@ Section axis_slice(const AnyVolume& v, int axis, int64_t index) {
             int64_t ijk[3];
             ijk[axis] = index;
             ijk[a] = x;
-            ijk[b] = y;
+            ijk[b] = flip ? s.height - 1 - y : y;
             const size_t n = static_cast<size_t>(y) * s.width + x;
             s.values[n] = static_cast<float>(vol.at(ijk[0], ijk[1], ijk[2]));
             s.points[n] = g.point_of(Vec3(static_cast<double>(ijk[0]), static_cast<double>(ijk[1]),

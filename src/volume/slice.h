@@ -22,7 +22,10 @@ struct Section {
 };
 
 /// The voxels of slice `index` across axis 0 (i), 1 (j) or 2 (k), unresampled. Axis 2 shows i
-/// to the right and j down, axis 1 i and k, axis 0 j and k.
+/// to the right and j down, axis 1 i and k, axis 0 j and k, but upright as a viewer shows a
+/// coronal or sagittal slice: of the two axes in the slice the one nearer superior (LPS +z, by
+/// the direction matrix) runs down the image, and superior is at the top. An axial slice (no
+/// axis toward superior) is as listed.
 Section axis_slice(const AnyVolume& v, int axis, int64_t index);
 
 /// A plane through `center` (mm) spanned by the unit directions `right` and `down`; `width` x
