@@ -29,6 +29,16 @@ double petal_width(const flower::Plant& p) {
   return b.extent().x();
 }
 
+/// A quick render of `size` pixels a side: one ray a pixel, one shadow ray, no sky rays.
+render::RenderOptions quick(int size) {
+  render::RenderOptions o;
+  o.width = o.height = size;
+  o.antialias = 1;
+  o.ao_samples = 0;
+  o.shadow_samples = 1;
+  return o;
+}
+
 std::map<flower::OrganKind, int> pixels_by_kind(const flower::Plant& p, const render::RenderOutput& r) {
   std::map<flower::OrganKind, int> n;
   for (const int o : r.organ)
@@ -39,11 +49,7 @@ std::map<flower::OrganKind, int> pixels_by_kind(const flower::Plant& p, const re
 
 TEST(RenderCamera, FramedFlowersAreWhollyInViewAndNotHiddenByLeaves) {
   const flower::Plant p = tulip();
-  render::RenderOptions o;
-  o.width = o.height = 96;
-  o.antialias = 1;
-  o.ao_samples = 0;
-  o.shadow_samples = 1;
+  render::RenderOptions o = quick(96);
   o.frame_flowers = true;
   for (const double azimuth : {0.0, 90.0, 180.0, 270.0}) {
     o.azimuth = azimuth;
@@ -69,11 +75,7 @@ TEST(RenderCamera, FramedFlowersAreWhollyInViewAndNotHiddenByLeaves) {
 
 TEST(RenderCamera, ZoomAndTargetMoveTheView) {
   const flower::Plant p = tulip();
-  render::RenderOptions o;
-  o.width = o.height = 64;
-  o.antialias = 1;
-  o.ao_samples = 0;
-  o.shadow_samples = 1;
+  render::RenderOptions o = quick(64);
   o.flat = true;
   const auto covered = [&](const render::RenderOptions& x) {
     int n = 0;
