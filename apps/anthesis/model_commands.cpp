@@ -217,12 +217,17 @@ int run_solid(SolidArgs a) {
   if (!r.ok()) throw FormatError("solid: " + r.failure);
   core::TriangleMesh out = io::mm_to_print_frame(r.mesh, up);
   // Walls add to the plant's extent: the solid is brought within the box exactly.
+  // (--height to exactly its height, --fit to the largest within the box).
   double shrink = 1.0;
   if (fitted) {
     const core::Vec3 size = out.bounds().extent();
-    for (int k = 0; k < 3; ++k)
-      if (std::isfinite(box[k]) && size[k] > 0.0) shrink = std::min(shrink, box[k] / size[k]);
-    if (a.height > 0.0) shrink = box[up == io::Up::Z ? 2 : 1] / size[up == io::Up::Z ? 2 : 1];
+    const int h = up == io::Up::Z ? 2 : 1;
+    if (a.height > 0.0) {
+      shrink = a.height / size[h];
+    } else {
+      for (int k = 0; k < 3; ++k)
+        if (size[k] > 0.0) shrink = std::min(shrink, box[k] / size[k]);
+    }
     if (shrink != 1.0) rescale_on_bed(out, shrink);
   }
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

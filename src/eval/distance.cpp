@@ -28,11 +28,6 @@ OneSided summary(const std::vector<double>& d) {
   return {sum / n, std::sqrt(sum2 / n), max};
 }
 
-OneSided one_sided(const SurfaceSamples& from, const SurfaceDistance& to) {
-  // Distances in parallel, sums in order: the same figures whatever the thread count.
-  return summary(to.distances(from.points));
-}
-
 /// A geometry as compared: its sample points, and the distance to it from anywhere.
 struct Side {
   std::vector<Vec3> samples;
@@ -74,27 +69,10 @@ const core::OptionTable<DistanceOptions>& distance_option_table() {
 DistanceReport compare_meshes(const core::TriangleMesh& truth, const core::TriangleMesh& other, const DistanceOptions& opt) {
   if (truth.empty()) throw InputError("compare: the truth mesh has no triangles");
   if (other.empty()) throw InputError("compare: the other mesh has no triangles");
-  core::check_options(opt, distance_option_table(), "compare: ");
-  truth.check("truth mesh");
-  other.check("other mesh");
-  core::Random rng_t(opt.seed, 1), rng_o(opt.seed, 2);
-  const SurfaceSamples st = sample_surface(truth, opt.samples, rng_t);
-  const SurfaceSamples so = sample_surface(other, opt.samples, rng_o);
-  const SurfaceDistance dt(truth), dother(other);
-  DistanceReport r;
-  r.truth_to_other = one_sided(st, dother);
-  r.other_to_truth = one_sided(so, dt);
-  r.chamfer = 0.5 * (r.truth_to_other.mean + r.other_to_truth.mean);
-  r.hausdorff = std::max(r.truth_to_other.max, r.other_to_truth.max);
-  const core::Bounds b = truth.bounds();
-  r.truth_diagonal = b.diagonal();
-  r.truth_max_extent = b.max_extent();
-  r.samples = opt.samples;
-  return r;
+  return compare_geometry(truth, other, opt);
 }
 
 DistanceReport compare_geometry(const core::TriangleMesh& truth, const core::TriangleMesh& other, const DistanceOptions& opt) {
-  if (!truth.triangles.empty() && !other.triangles.empty()) return compare_meshes(truth, other, opt);
   if (truth.positions.empty()) throw InputError("compare: the truth has no points or triangles");
   if (other.positions.empty()) throw InputError("compare: the other has no points or triangles");
   core::check_options(opt, distance_option_table(), "compare: ");
@@ -119,7 +97,7 @@ DistanceReport compare_geometry(const core::TriangleMesh& truth, const core::Tri
 Alignment align_rigid(const core::TriangleMesh& truth, const core::TriangleMesh& other, const AlignOptions& opt) {
   if (opt.iterations < 1) throw InputError("align: iterations must be at least 1");
   core::Random rng(opt.seed, 3);
-  const Side t = make_side(truth, opt.samples, rng);
+  const Side t = make_side(truth, 1, rng);  // its query only: one sample drawn
   core::Random rng_o(opt.seed, 4);
   const Side o = make_side(other, opt.samples, rng_o);
   // ICP from where it is: each sample of `other` matched to its nearest point of the truth.
@@ -129,8 +107,6 @@ Alignment align_rigid(const core::TriangleMesh& truth, const core::TriangleMesh&
   // McKay 1992, the rigid fit of the pairs).
   std::vector<Vec3> moved = o.samples;
   Alignment a;
-  std::unique_ptr<core::KdTree> truth_points;
-  if (!t.surface) truth_points = std::make_unique<core::KdTree>(truth.positions);
   const double diag = truth.bounds().diagonal();
   double last = std::numeric_limits<double>::infinity();
   for (a.iterations = 0; a.iterations < opt.iterations; ++a.iterations) {
@@ -161,7 +137,7 @@ Alignment align_rigid(const core::TriangleMesh& truth, const core::TriangleMesh&
     } else {
       std::vector<Vec3> target(moved.size());
       for (size_t i = 0; i < moved.size(); ++i) {
-        target[i] = truth.positions[static_cast<size_t>(truth_points->nearest(moved[i]).index)];
+        target[i] = truth.positions[static_cast<size_t>(t.points->nearest(moved[i]).index)];
         sum2 += (target[i] - moved[i]).squaredNorm();
       }
       step = core::fit_rigid(moved, target).matrix();

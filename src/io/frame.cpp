@@ -67,6 +67,11 @@ core::TriangleMesh mm_to_print_frame(const core::TriangleMesh& mesh_mm, Up up) {
   return to_file_frame(mesh_mm, f, true);
 }
 
+void to_file_frame(flower::Plant& plant, const ResolvedFrame& f) {
+  if (f.up == Up::Z) plant.rotate(y_to_z());
+  if (f.metres_per_unit != 1.0) plant.scale_uniformly(1.0 / f.metres_per_unit);
+}
+
 void from_file_frame(flower::Plant& plant, const ResolvedFrame& f) {
   if (f.up == Up::Z) plant.rotate(y_to_z().conjugate());
   if (f.metres_per_unit != 1.0) plant.scale_uniformly(f.metres_per_unit);

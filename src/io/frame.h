@@ -44,6 +44,9 @@ ResolvedFrame frame_of(const std::string& path, const FileFrame& frame);
 core::TriangleMesh to_file_frame(const core::TriangleMesh& mesh, const ResolvedFrame& f, bool on_bed);
 /// A mesh already in millimetres, Y up (a solid) to a printing file's frame.
 core::TriangleMesh mm_to_print_frame(const core::TriangleMesh& mesh_mm, Up up);
+/// A plant in Anthesis's frame turned and scaled into the file frame `f` (the inverse of
+/// from_file_frame), through its roots' transforms.
+void to_file_frame(flower::Plant& plant, const ResolvedFrame& f);
 /// A plant read from a file in frame `f` brought to Anthesis's: turned back to +Y up and scaled
 /// to metres (through its roots' transforms).
 void from_file_frame(flower::Plant& plant, const ResolvedFrame& f);

@@ -1,7 +1,6 @@
 #include "io/mesh_io.h"
 
 #include <filesystem>
-#include <numbers>
 
 #include "core/error.h"
 #include "core/file_io.h"
@@ -66,8 +65,7 @@ void write_plant(const flower::Plant& plant, const std::string& path, const File
   if (ext == "obj") {
     if (f.metres_per_unit == 1.0 && f.up == Up::Y) return write_obj(plant, path);
     flower::Plant turned = plant;
-    if (f.up == Up::Z) turned.rotate(core::Quat(Eigen::AngleAxisd(std::numbers::pi / 2.0, core::Vec3::UnitX())));
-    turned.scale_uniformly(1.0 / f.metres_per_unit);
+    to_file_frame(turned, f);
     return write_obj(turned, path);
   }
   if (ext == "ply" || ext == "stl" || ext == "3mf") {

@@ -215,6 +215,7 @@ void volumetric_path(std::vector<TriangleMesh>& parts, const SolidOptions& opt, 
     core::SimplifyOptions so;
     so.ratio = 0.02;
     so.lock_border = false;
+    const size_t pieces = core::split_components(res.mesh).size();
     for (const double share : {0.5, 0.25}) {
       so.max_error = share * tol / diag;
       const size_t target = static_cast<size_t>(core::simplify(res.mesh, so).mesh.triangle_count());
@@ -223,7 +224,7 @@ void volumetric_path(std::vector<TriangleMesh>& parts, const SolidOptions& opt, 
       if (!collapsed) break;
       TriangleMesh simpler = printable(*collapsed, ctx.diag);
       simpler.normals.clear();
-      if (!check_solid(simpler).ok() || core::split_components(simpler).size() != core::split_components(res.mesh).size()) continue;
+      if (!check_solid(simpler).ok() || core::split_components(simpler).size() != pieces) continue;
       // The bound is meshoptimizer's; what CGAL made is measured: every vertex of each surface
       // within the tolerance of the other.
       const core::SurfaceQuery to_simpler(simpler), to_level_set(res.mesh);
