@@ -31,7 +31,8 @@ std::string trim(std::string s) {
 int64_t whole(const std::string& value, const std::string& field, int64_t lo, int64_t hi, const std::string& path) {
   std::istringstream in(value);
   long double x = 0;
-  if (!(in >> x) || x != static_cast<long double>(static_cast<int64_t>(x)) || x < lo || x > hi) {
+  // The range comes first: converting a value outside int64_t (1e30, inf, NaN) is undefined.
+  if (!(in >> x) || !(x >= lo && x <= hi) || x != static_cast<long double>(static_cast<int64_t>(x))) {
     throw FormatError(path + ": MetaImage " + field + " = '" + value.substr(0, 40) + "' is not a whole number in [" +
                       std::to_string(lo) + ", " + std::to_string(hi) + "]");
   }
