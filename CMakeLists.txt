@@ -73,6 +73,7 @@ add_subdirectory(src/solid)
 add_subdirectory(src/volume)
 add_subdirectory(src/synth)
 add_subdirectory(apps/anthesis)
+add_subdirectory(apps/studio)
 
 if(ANTHESIS_BUILD_TESTS)
   enable_testing()

@@ -78,3 +78,19 @@ anthesis_test(test_threads WITH_LONG anthesis::procedural anthesis::solid anthes
 anthesis_test(test_synth anthesis::synth anthesis::procedural anthesis::eval anthesis::io)
 anthesis_test(test_print anthesis::io anthesis::procedural)
 add_dependencies(test_print anthesis)
+
+# The studio's server, in-process over HTTP (apps/studio).
+anthesis_test(test_studio anthesis_studio anthesis::procedural anthesis::io)
+add_dependencies(test_studio anthesis anthesis-studio)
+
+# The studio in a real browser: playwright-core driving Debian's Chromium (web/test). Not in the
+# sanitizer build: it tests the front end, and the server's code runs under the sanitizers in
+# test_studio. Skipped (77) when Chromium or the npm packages are missing.
+if(NOT ANTHESIS_SANITIZE AND TARGET studio_web)
+  find_program(NODE node)
+  if(NODE)
+    add_test(NAME studio_browser COMMAND ${NODE} ${PROJECT_SOURCE_DIR}/web/test/browser.test.mjs --studio $<TARGET_FILE:anthesis-studio>
+                                         --cli $<TARGET_FILE:anthesis> --out ${CMAKE_BINARY_DIR}/studio-test)
+    set_tests_properties(studio_browser PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
+  endif()
+endif()

@@ -93,6 +93,28 @@ TEST(Inflorescence, EveryNamedTypeBuildsWithFlowersOnAxisTips) {
   for (size_t i = 1; i < u.axes.size(); ++i) EXPECT_LT((u.axes[i].start - u.axes[0].end).norm(), 1e-12);
 }
 
+TEST(Inflorescence, EachNamedTypeIsNamedBackAndEditsChangeTheName) {
+  for (const std::string& name : inflorescence_names()) EXPECT_EQ(derived_type_name(named_inflorescence(name)), name);
+  // The gestures an editor makes: a raceme's branches shortened to nothing is a spike; lower
+  // branches lengthened until the flowers level off is a corymb; racemes engrafted make a
+  // compound raceme, umbels a raceme of umbels.
+  const InflorescenceDiagram raceme = named_inflorescence("raceme");
+  EXPECT_EQ(derived_type_name(apply_edit(raceme, "Lb=0")), "spike");
+  InflorescenceDiagram level = raceme;
+  const double top = level.params.stem_height;
+  for (int i = 0; i < level.params.degree; ++i) {
+    const double root = level.params.base_length + i * level.params.internode;
+    level = apply_edit(level, "Lb@" + std::to_string(i) + "=" + std::to_string((top - root) / std::cos(core::deg_to_rad(level.params.down_angle))));
+  }
+  EXPECT_EQ(derived_type_name(level), "corymb");
+  InflorescenceDiagram grafted = raceme;
+  for (int i = 0; i < grafted.params.degree; ++i) grafted = apply_edit(grafted, "engraft@" + std::to_string(i) + "=umbel");
+  EXPECT_EQ(derived_type_name(grafted), "raceme-of-umbels");
+  grafted.grafts.back().diagram = named_inflorescence("dichasium");
+  EXPECT_EQ(derived_type_name(grafted), "raceme of mixed inflorescences");
+  EXPECT_EQ(derived_type_name(apply_edit(named_inflorescence("drepanium"), "ar=180")), "cincinnus");
+}
+
 TEST(Inflorescence, RandomValidParametersBuild) {
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> U(0, 1);

@@ -3,6 +3,7 @@
 /// One node per organ named `kind.index` (`petal.3`), the organ tree as the node tree, PBR
 /// materials (double-sided for sheets), normals, UVs, vertex colours, embedded PNG textures.
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -14,6 +15,9 @@ namespace anthesis::io {
 struct GltfWriteOptions {
   bool binary = true;       ///< GLB when true, .gltf JSON with data URIs when false
   bool write_extras = true; ///< organ kind and attributes in node extras ("anthesis")
+  /// Encodes a texture as PNG; empty: core::encode_png. A caller writing many similar plants
+  /// (the studio's live preview) passes one that keeps the bytes of textures seen before.
+  std::function<std::vector<uint8_t>(const core::Image&)> encode_png = {};
 };
 
 /// The file's bytes. Throws InputError when the plant is invalid (Plant::check).

@@ -25,7 +25,8 @@ constexpr int kElementArrayBuffer = 34963;
 
 class Builder {
  public:
-  explicit Builder(tinygltf::Model& m) : model_(m) { model_.buffers.emplace_back(); }
+  using PngEncoder = std::function<std::vector<uint8_t>(const core::Image&)>;
+  explicit Builder(tinygltf::Model& m, PngEncoder encode = {}) : model_(m), encode_(std::move(encode)) { model_.buffers.emplace_back(); }
 
   int add_view(const void* data, size_t bytes, int target) {
     auto& buf = model_.buffers[0].data;
@@ -138,7 +139,7 @@ class Builder {
       s.wrapT = TINYGLTF_TEXTURE_WRAP_CLAMP_TO_EDGE;
       model_.samplers.push_back(s);
     }
-    const std::vector<uint8_t> png = core::encode_png(*img);
+    const std::vector<uint8_t> png = encode_ ? encode_(*img) : core::encode_png(*img);
     tinygltf::Image gi;
     gi.name = "texture." + std::to_string(model_.images.size());
     gi.mimeType = "image/png";
@@ -156,6 +157,7 @@ class Builder {
   tinygltf::Model& model_;
   std::vector<flower::Material> materials_;
   std::map<const core::Image*, int> textures_;
+  PngEncoder encode_;
 };
 
 tinygltf::Value attribute_value(const flower::AttributeValue& v) {
@@ -237,7 +239,7 @@ std::vector<uint8_t> gltf_bytes(const flower::Plant& plant, const GltfWriteOptio
   tinygltf::Model model;
   model.asset.version = "2.0";
   model.asset.generator = "Anthesis";
-  Builder b(model);
+  Builder b(model, opt.encode_png);
   tinygltf::Scene scene;
   scene.name = plant.name;
   const std::vector<int> rank = plant.kind_indices();

@@ -127,6 +127,10 @@ InflorescenceDiagram engraft(const InflorescenceDiagram& d, const std::string& l
 /// compound-raceme, compound-umbel, cincinnus, raceme-of-umbels, drepanium-of-dichasia.
 InflorescenceDiagram named_inflorescence(std::string_view name);
 std::vector<std::string> inflorescence_names();
+/// The type the diagram is, by the names above: a raceme whose branches are all sessile is a
+/// spike, one whose flowers reach one height a corymb, a raceme of racemes shrinking upward a
+/// panicle; other compounds "BASE-of-CHILDREN" ("raceme-of-umbels").
+std::string derived_type_name(const InflorescenceDiagram& d);
 
 // ---- Editing (Fig. 3b). Each returns the edited diagram, or throws InputError naming the
 // ---- broken constraint and leaves the input as it was.
