@@ -339,6 +339,18 @@ TEST(Base64, RoundTripAndErrors) {
   EXPECT_THROW(base64_decode("a=bc"), FormatError);
 }
 
+TEST(Image, MeanColorIsWeightedByAlphaInEitherSpace) {
+  core::Image img(2, 1);
+  img.set(0, 0, core::Vec4(1.0, 0.0, 0.0, 1.0));
+  img.set(1, 0, core::Vec4(0.0, 0.0, 1.0, 0.0));  // transparent: not counted
+  EXPECT_NEAR(core::mean_color(img)[0], 1.0, 1e-12);
+  EXPECT_NEAR(core::mean_color(img)[2], 0.0, 1e-12);
+  core::Image grey(4, 4, core::Vec4(0.5, 0.5, 0.5, 1.0));
+  EXPECT_NEAR(core::mean_color(grey)[1], 128.0 / 255.0, 1e-12);
+  EXPECT_NEAR(core::mean_color(grey, true)[1], core::srgb_to_linear(128.0 / 255.0), 1e-12);  // about 0.216
+  EXPECT_EQ(core::mean_color(core::Image(3, 3)), core::Vec3::Ones());  // nothing opaque
+}
+
 TEST(Image, PngRoundTripAndSampling) {
   Image img(4, 3, Vec4(0, 0, 0, 1));
   img.set(1, 2, Vec4(1, 0.5, 0.25, 1));

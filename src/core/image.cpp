@@ -1,6 +1,7 @@
 #include "core/image.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 
@@ -91,6 +92,22 @@ Image decode_image(const std::vector<uint8_t>& bytes, const std::string& what) {
 void write_png(const Image& image, const std::string& path) { write_file_atomic(path, encode_png(image)); }
 
 Image read_image(const std::string& path) { return decode_image(read_file(path), path); }
+
+Vec3 mean_color(const Image& image, bool linear) {
+  static const std::array<double, 256> to_linear = [] {
+    std::array<double, 256> t{};
+    for (int i = 0; i < 256; ++i) t[static_cast<size_t>(i)] = srgb_to_linear(i / 255.0);
+    return t;
+  }();
+  Vec3 sum = Vec3::Zero();
+  double weight = 0.0;
+  for (size_t p = 0; p + 3 < image.rgba.size(); p += 4) {
+    const double a = image.rgba[p + 3] / 255.0;
+    for (int k = 0; k < 3; ++k) sum[k] += a * (linear ? to_linear[image.rgba[p + k]] : image.rgba[p + k] / 255.0);
+    weight += a;
+  }
+  return weight > 0.0 ? Vec3(sum / weight) : Vec3::Ones();
+}
 
 double srgb_to_linear(double c) { return c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4); }
 double linear_to_srgb(double c) {

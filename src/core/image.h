@@ -62,6 +62,11 @@ Image decode_image(const std::vector<uint8_t>& bytes, const std::string& what = 
 void write_png(const Image& image, const std::string& path);
 Image read_image(const std::string& path);
 
+/// The image's mean colour weighted by alpha, in [0,1]: of the sRGB values, or with `linear`
+/// of the linear ones. White for an image without an opaque pixel. What a texture looks like
+/// from afar: a print colour, a background to stand out on.
+Vec3 mean_color(const Image& image, bool linear = false);
+
 /// sRGB <-> linear transfer functions (IEC 61966-2-1).
 double srgb_to_linear(double c);
 double linear_to_srgb(double c);

@@ -145,16 +145,7 @@ ThreeMfMaterials organ_materials(const flower::Plant& plant, const std::vector<i
     for (int k = 0; k < 3; ++k) c[k] = core::linear_to_srgb(o.material.base_color[k]);
     if (const core::Image* t = o.material.texture.get(); t && !t->empty()) {
       auto [it, fresh] = texture_mean.try_emplace(t, core::Vec3::Zero());
-      if (fresh) {
-        core::Vec3 sum = core::Vec3::Zero();
-        double weight = 0.0;
-        for (size_t p = 0; p + 3 < t->rgba.size(); p += 4) {
-          const double a = t->rgba[p + 3] / 255.0;
-          for (int k = 0; k < 3; ++k) sum[k] += a * t->rgba[p + k] / 255.0;
-          weight += a;
-        }
-        it->second = weight > 0.0 ? core::Vec3(sum / weight) : core::Vec3::Ones();
-      }
+      if (fresh) it->second = core::mean_color(*t);
       c = c.cwiseProduct(it->second);
     }
     return c;

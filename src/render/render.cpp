@@ -344,7 +344,7 @@ RenderOutput render_plant_output(const flower::Plant& plant, const RenderOptions
 
 Vec4 contrasting_background(const flower::Plant& plant) {
   const RenderOptions defaults;
-  // Mean luminance of the organs' colours (linear base colour, texture ignored), by area.
+  // Mean luminance of the organs' colours (linear base colour times the texture's mean), by area.
   double lum = 0.0, area = 0.0;
   for (int i = 0; i < static_cast<int>(plant.organs.size()); ++i) {
     const flower::Organ& o = plant.organs[static_cast<size_t>(i)];
@@ -352,14 +352,8 @@ Vec4 contrasting_background(const flower::Plant& plant) {
     const double a = plant.world_mesh(i).area();
     double l = 0.2126 * o.material.base_color[0] + 0.7152 * o.material.base_color[1] + 0.0722 * o.material.base_color[2];
     if (o.material.texture && !o.material.texture->empty()) {
-      const core::Image& t = *o.material.texture;
-      double sum = 0.0;
-      const size_t n = t.rgba.size() / 4, step = std::max<size_t>(1, n / 4096);
-      size_t used = 0;
-      for (size_t p = 0; p < n; p += step, ++used)
-        sum += 0.2126 * core::srgb_to_linear(t.rgba[4 * p] / 255.0) + 0.7152 * core::srgb_to_linear(t.rgba[4 * p + 1] / 255.0) +
-               0.0722 * core::srgb_to_linear(t.rgba[4 * p + 2] / 255.0);
-      l *= used ? sum / static_cast<double>(used) : 1.0;
+      const Vec3 m = core::mean_color(*o.material.texture, true);
+      l *= 0.2126 * m[0] + 0.7152 * m[1] + 0.0722 * m[2];
     }
     lum += a * l;
     area += a;
