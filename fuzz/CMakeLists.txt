@@ -10,16 +10,18 @@ target_link_libraries(anthesis_fuzz_targets PUBLIC anthesis::core
 if(ANTHESIS_FUZZ)
   add_executable(anthesis_fuzz_seeds write_seeds.cpp)
   target_link_libraries(anthesis_fuzz_seeds PRIVATE anthesis_warnings anthesis_fuzz_targets)
+  # One driver; each target is a link to it named fuzz_TARGET, which the driver reads.
+  add_executable(fuzz_readers fuzz_main.cpp)
+  target_link_libraries(fuzz_readers PRIVATE anthesis_warnings anthesis_fuzz_targets)
+  target_link_options(fuzz_readers PRIVATE -fsanitize=fuzzer)
   foreach(t plant_json sketch_json floral_json inflorescence_json params_json ct_session photo_session scan_session
             gltf obj ply stl threemf nrrd nifti metaimage vtk raw_sidecar tiff image)
-    add_executable(fuzz_${t} fuzz_main.cpp)
-    target_compile_definitions(fuzz_${t} PRIVATE ANTHESIS_FUZZ_TARGET="${t}")
-    target_link_libraries(fuzz_${t} PRIVATE anthesis_warnings anthesis_fuzz_targets)
-    target_link_options(fuzz_${t} PRIVATE -fsanitize=fuzzer)
+    add_custom_command(TARGET fuzz_readers POST_BUILD
+                       COMMAND ${CMAKE_COMMAND} -E create_symlink fuzz_readers $<TARGET_FILE_DIR:fuzz_readers>/fuzz_${t})
     if(ANTHESIS_BUILD_TESTS)
       # Replays the seeds and the regression corpus, then mutates 1000 inputs from a fixed seed.
       add_test(NAME fuzz_${t}
-               COMMAND ${PROJECT_SOURCE_DIR}/scripts/fuzz --bin $<TARGET_FILE_DIR:fuzz_${t}> --work ${CMAKE_CURRENT_BINARY_DIR}/work
+               COMMAND ${PROJECT_SOURCE_DIR}/scripts/fuzz --bin $<TARGET_FILE_DIR:fuzz_readers> --work ${CMAKE_CURRENT_BINARY_DIR}/work
                        --runs 1000 ${t})
       set_tests_properties(fuzz_${t} PROPERTIES TIMEOUT 240)
     endif()

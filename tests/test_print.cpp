@@ -208,8 +208,13 @@ TEST(Print, PrusaSlicerSlicesThemStandingUp) {
 
 TEST(Print, TheVolumetricSolidIsSimplifiedWithinItsTolerance) {
   test::ScratchDir dir;
-  // At 0.4 of life size: a tenth of the voxels, the same path.
-  const test::CliRun r = run("solid --volumetric --scale 0.4 -o " + dir.file("v.stl"));
+  // At 0.4 of life size: a tenth of the voxels, the same path (0.2 under the sanitizers).
+#if defined(ANTHESIS_SANITIZED)
+  const std::string scale = "0.2";
+#else
+  const std::string scale = "0.4";
+#endif
+  const test::CliRun r = run("solid --volumetric --scale " + scale + " -o " + dir.file("v.stl"));
   ASSERT_EQ(r.status, 0) << r.out;
   std::smatch m;
   ASSERT_TRUE(std::regex_search(r.out, m, std::regex(R"(simplified from ([0-9]+) triangles: every vertex within ([0-9.e-]+) mm)"))) << r.out;
@@ -220,7 +225,7 @@ TEST(Print, TheVolumetricSolidIsSimplifiedWithinItsTolerance) {
   EXPECT_LE(within, 0.5 * 0.8 / 3.0 + 1e-9);  // half the default voxel (a third of the 0.8 mm wall)
   EXPECT_EQ(run("validate --solid " + dir.file("v.stl")).status, 0);
   // Not simplified when asked not to: the level set's own triangles.
-  const test::CliRun full = run("solid --volumetric --scale 0.4 --simplify-tolerance 0 -o " + dir.file("f.stl"));
+  const test::CliRun full = run("solid --volumetric --scale " + scale + " --simplify-tolerance 0 -o " + dir.file("f.stl"));
   ASSERT_EQ(full.status, 0) << full.out;
   EXPECT_EQ(full.out.find("simplified"), std::string::npos);
   EXPECT_EQ(raw_stl(dir.file("f.stl")).triangle_count(), before);

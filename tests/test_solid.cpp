@@ -602,13 +602,18 @@ TEST(Solid, ScaleThicknessAndErrors) {
 TEST(Solid, VolumetricPathGivesTheSameFlowerWithinVoxels) {
   const flower::Plant p = procedural::generate_flower(procedural::preset_params("tulip"));
   const solid::SolidResult exact = solid::make_solid(p);
-  const solid::SolidResult vol = solid::make_solid(p, {.force_volumetric = true, .voxel = 0.3});
+#if defined(ANTHESIS_SANITIZED)
+  const double voxel = 0.6;  // an eighth of the voxels: the same path, six times faster there
+#else
+  const double voxel = 0.3;
+#endif
+  const solid::SolidResult vol = solid::make_solid(p, {.force_volumetric = true, .voxel = voxel});
   EXPECT_EQ(vol.method, "volumetric");
   expect_clean_solid(vol.mesh, "volumetric tulip");
   eval::DistanceOptions o;
   o.samples = 20000;
   const eval::DistanceReport d = eval::compare_meshes(exact.mesh, vol.mesh, o);
-  EXPECT_LT(d.chamfer, 0.3) << "mm";  // about a voxel
+  EXPECT_LT(d.chamfer, voxel) << "mm";  // about a voxel
   EXPECT_NEAR(vol.mesh.volume(), exact.mesh.volume(), 0.15 * exact.mesh.volume());
 }
 

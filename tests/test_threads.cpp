@@ -68,6 +68,10 @@ std::string test_name(const ::testing::TestParamInfo<std::string>& param) {
 class PresetThreads : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(PresetThreads, GlbAndBloomAreTheSameBytesOnOneAndTwoThreads) {
+#if defined(ANTHESIS_SANITIZED)
+  // Sameness of bytes needs no sanitizer; one preset keeps the threaded code under it.
+  if (GetParam() != "default") GTEST_SKIP() << "one preset under the sanitizers";
+#endif
   const procedural::ParamSet params = procedural::preset_params(GetParam());
   expect_same_bytes(GetParam() + " GLB", [&] { return io::gltf_bytes(procedural::generate_flower(params, 7)); }, {4});
   expect_same_bytes(GetParam() + " bloom", [&] {
@@ -81,6 +85,9 @@ INSTANTIATE_TEST_SUITE_P(Presets, PresetThreads, ::testing::ValuesIn(preset_name
 class SolidThreads : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(SolidThreads, SolidIsTheSameBytesOnOneAndTwoThreads) {
+#if defined(ANTHESIS_SANITIZED)
+  if (GetParam() != "default") GTEST_SKIP() << "one preset under the sanitizers";
+#endif
   const flower::Plant plant = procedural::generate_flower(procedural::preset_params(GetParam()), 7);
   expect_same_bytes(GetParam() + " solid", [&] {
     const solid::SolidResult r = solid::make_solid(plant);
