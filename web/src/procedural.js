@@ -223,6 +223,15 @@ export class ProceduralPanel {
   }
 
   async randomize() {
+    this.randomizing = true;
+    try {
+      return await this.drawRandom();
+    } finally {
+      this.randomizing = false;
+    }
+  }
+
+  async drawRandom() {
     this.remember();
     const rnd = (a, b) => a + Math.random() * (b - a);
     for (let attempt = 0; attempt < 6; ++attempt) {

@@ -40,7 +40,7 @@ const consoleErrors = [];
 page.on('pageerror', (e) => consoleErrors.push(String(e)));
 page.on('console', (m) => { if (m.type() === 'error') consoleErrors.push(m.text()); });
 const shot = (name) => page.screenshot({ path: path.join(out, `studio-${name}.png`) });
-const waitIdle = () => page.waitForFunction(() => !window.studio.procedural.inflight && !window.studio.procedural.queued);
+const waitIdle = () => page.waitForFunction(() => !window.studio.procedural.inflight && !window.studio.procedural.queued && !window.studio.procedural.randomizing);
 const validate = (file, ...more) => execFileSync(args.cli, ['validate', file, '--json', ...more], { encoding: 'utf8' });
 
 try {
@@ -87,6 +87,17 @@ try {
   check(picked && ['petal', 'stamen', 'pistil', 'receptacle', 'sepal'].includes(picked.kind), `a click on a petal picks ${picked ? picked.name : 'nothing'} (${JSON.stringify(target)})`);
   check(await page.isVisible('#pick'), 'the pick box shows the organ');
   await shot('procedural');
+
+  // Random: a new seed and new values within the ranges; a parameter file loaded from disk.
+  const seed0 = await page.evaluate(() => window.studio.procedural.seed);
+  await page.click('#random');
+  await waitIdle();
+  const seed1 = await page.evaluate(() => window.studio.procedural.seed);
+  check(seed1 !== seed0 && (await page.evaluate(() => window.studio.viewer.triangleCount())) > 1000, `random drew seed ${seed1} and a flower`);
+  await page.setInputFiles('input[type=file]', path.join(data, 'wide-petals.json'));
+  await page.waitForFunction(() => window.studio.procedural.values['petal.width'] === 0.34);
+  await waitIdle();
+  check(true, 'a parameter file sets petal.width to 0.34');
 
   // Wireframe and textures toggles reach the materials.
   await page.check('#wireframe');
@@ -267,5 +278,16 @@ try {
   await browser.close();
   server.kill('SIGTERM');
 }
+// Off loopback only when --host names the address, and then with a warning.
+const open = spawn(args.studio, ['--port', '0', '--host', '0.0.0.0'], { stdio: ['ignore', 'pipe', 'pipe'] });
+const warned = await new Promise((resolve) => {
+  let text = '';
+  open.stderr.on('data', (d) => { text += d; if (/anyone who can reach/.test(text)) resolve(text); });
+  setTimeout(() => resolve(text), 10000);
+});
+open.kill('SIGTERM');
+check(/warning: listening on 0\.0\.0\.0/.test(warned), 'a non-loopback --host is warned about');
+check(url.startsWith('http://127.0.0.1:'), `without --host the studio is at ${url}`);
+
 console.log(failures ? `${failures} checks failed; screenshots in ${out}` : `every check passed; screenshots in ${out}`);
 process.exit(failures ? 1 : 0);
