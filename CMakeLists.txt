@@ -72,6 +72,7 @@ add_subdirectory(src/structure)
 add_subdirectory(src/solid)
 add_subdirectory(src/volume)
 add_subdirectory(src/synth)
+add_subdirectory(src/ct)
 add_subdirectory(apps/anthesis)
 add_subdirectory(apps/studio)
 

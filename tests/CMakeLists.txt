@@ -54,9 +54,11 @@ target_sources(test_cli PRIVATE test_cli_conventions.cpp)
 add_dependencies(test_cli anthesis)
 
 # The Khronos glTF validator (npm gltf-validator) on what the CLI writes; skipped when the
-# validator is not installed (scripts/install-deps installs it into tools/node_modules).
+# validator is not installed (scripts/install-deps installs it into tools/node_modules). Not in
+# the sanitizer build: it checks the files, and the code that writes them runs sanitized in
+# test_io and test_cli.
 find_program(NODE_EXE node)
-if(NODE_EXE)
+if(NODE_EXE AND NOT ANTHESIS_SANITIZE)
   add_test(NAME gltf_validator_flower
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/gltf_validator_test.sh $<TARGET_FILE:anthesis> ${NODE_EXE}
                    ${PROJECT_SOURCE_DIR}/tools/gltf-validate.mjs ${CMAKE_CURRENT_BINARY_DIR}/gltf_validator)
@@ -94,3 +96,6 @@ if(NOT ANTHESIS_SANITIZE AND TARGET studio_web)
     set_tests_properties(studio_browser PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
   endif()
 endif()
+
+# The CT pipeline (paper 000): preprocessing, metrics, active curves.
+anthesis_test(test_ct anthesis::ct)

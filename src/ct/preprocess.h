@@ -1,0 +1,80 @@
+#pragma once
+/// Preprocessing of a CT volume for paper 000 (Sections 3.2, 4 and 6): intensities on the
+/// 8-bit scale the paper's values assume, the foreground V_f (a threshold AND Sauvola's
+/// binarisation), the distance d^b to V_f's boundary, the structure tensor T = G_sigma * (J^T J)
+/// (Eq. 3-4) with its eigen-decomposition, and the centeredness D (Eq. 7). Everything here is
+/// in voxel units (index space, one voxel pitch = 1), as the paper gives its parameters.
+#include <cstdint>
+#include <vector>
+
+#include "core/progress.h"
+#include "core/types.h"
+#include "volume/volume.h"
+
+namespace anthesis::ct {
+
+using core::Mat3;
+using core::Vec3;
+
+struct PreprocessOptions {
+  double threshold = -1.0;       ///< 8-bit intensity of the global threshold; < 0: Otsu's threshold of the histogram
+  double sauvola_k = 0.2;        ///< Sauvola's k (paper: 0.2)
+  int sauvola_radius = 5;        ///< voxels: the window is (2r+1)^3 (paper: 5)
+  double sauvola_range = 128.0;  ///< R, the dynamic range of the standard deviation (8-bit: 128)
+  double sigma = 1.5;            ///< voxels, the Gaussian of Eq. 4 (paper: 1.5 voxel pitches)
+  int centeredness_radius = 5;   ///< voxels, the window of I_max and I_min in Eq. 7 (paper: 5)
+  double min_centeredness = 0.01;  ///< D is clamped to [this, 1] so the metrics stay positive definite
+  int tensor_margin = 2;         ///< voxels around V_f where the tensor's eigen-decomposition is kept
+  core::ProgressFn progress = {};
+};
+
+/// The eigen-decomposition of T at one voxel: lambda[0] >= lambda[1] >= lambda[2] (all >= 1,
+/// since T = I + a structure tensor), e[0..2] the unit eigenvectors (index space).
+struct TensorFrame {
+  float lambda[3] = {1, 1, 1};
+  float e[3][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+  Vec3 axis(int i) const { return Vec3(e[i][0], e[i][1], e[i][2]); }
+  /// U = (e1, e2, e3) as columns.
+  Mat3 frame() const;
+};
+
+struct Preprocessed {
+  volume::Grid grid;                 ///< the input's grid (for physical positions)
+  volume::Volume<uint8_t> intensity;   ///< I on the 8-bit scale
+  volume::Volume<uint8_t> foreground;  ///< V_f: 1 inside
+  volume::Volume<float> boundary;      ///< d^b: voxels from V_f's boundary (0 on boundary voxels, 0 outside V_f)
+  volume::Volume<float> centeredness;  ///< D of Eq. 7 in [min_centeredness, 1]
+  std::vector<int32_t> tensor_slot;    ///< a voxel's index into `tensors`, -1 where not kept
+  std::vector<TensorFrame> tensors;    ///< T's eigen-decomposition within tensor_margin of V_f
+  double threshold = 0.0;              ///< the global threshold used (8-bit)
+  int64_t foreground_voxels = 0;
+  size_t bytes() const;                ///< memory held
+
+  bool inside(const Vec3& index) const;  ///< a continuous index within the volume
+  bool in_foreground(int64_t voxel) const { return foreground.data[static_cast<size_t>(voxel)] != 0; }
+  /// The tensor frame at the voxel nearest `index`; the identity frame where none is kept.
+  const TensorFrame& tensor_at(int64_t voxel) const;
+};
+
+/// I on the 8-bit scale: uint8 as it is, uint16 and float mapped linearly from [min, max]
+/// onto 0-255. Throws InputError for an empty, constant or non-finite volume.
+volume::Volume<uint8_t> intensity_8bit(const volume::AnyVolume& v);
+
+/// Sauvola and Pietikainen's binarisation in 3D: 1 where I > m (1 + k (s / R - 1)), m and s the
+/// mean and standard deviation of the (2r+1)^3 window (clipped at the border), from summed
+/// volumes in O(voxels).
+volume::Volume<uint8_t> sauvola(const volume::Volume<uint8_t>& v, double k, int radius, double range);
+
+/// Otsu's threshold of the 8-bit histogram (the one that maximises the between-class variance).
+int otsu_threshold(const volume::Volume<uint8_t>& v);
+
+/// The largest or smallest value within a (2r+1)^3 window of each voxel (separable running
+/// extrema, O(voxels) whatever r).
+volume::Volume<uint8_t> box_max(const volume::Volume<uint8_t>& v, int radius);
+volume::Volume<uint8_t> box_min(const volume::Volume<uint8_t>& v, int radius);
+
+/// Everything above for one volume. Throws InputError for a volume without foreground, or one
+/// of less than 3 voxels along an axis.
+Preprocessed preprocess(const volume::AnyVolume& v, const PreprocessOptions& opt = {});
+
+}  // namespace anthesis::ct
