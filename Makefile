@@ -11,8 +11,9 @@ all: build
 deps:
 	@scripts/install-deps
 
+# The benchmarks are built by `make bench` only (CI's half minute).
 $(BUILD)/build.ninja: | deps
-	cmake -S . -B $(BUILD) -G Ninja -DCMAKE_BUILD_TYPE=Release
+	cmake -S . -B $(BUILD) -G Ninja -DCMAKE_BUILD_TYPE=Release -DANTHESIS_BUILD_BENCH=OFF
 
 build: deps $(BUILD)/build.ninja
 	cmake --build $(BUILD) -j $(JOBS)
@@ -83,6 +84,8 @@ demo: build
 	@echo "      out/synth/scan_lily/: a lily's reference scan and its parts cut, bent and scanned from one side"
 
 bench: build
+	cmake -S . -B $(BUILD) -DANTHESIS_BUILD_BENCH=ON
+	cmake --build $(BUILD) -j $(JOBS) --target anthesis_bench
 	$(BUILD)/bin/anthesis_bench
 
 clean:

@@ -208,12 +208,9 @@ TEST(Print, PrusaSlicerSlicesThemStandingUp) {
 
 TEST(Print, TheVolumetricSolidIsSimplifiedWithinItsTolerance) {
   test::ScratchDir dir;
-  // At 0.4 of life size: a tenth of the voxels, the same path (0.2 under the sanitizers).
-#if defined(ANTHESIS_SANITIZED)
-  const std::string scale = "0.2";
-#else
+  // At 0.4 of life size: a tenth of the voxels, the same path. (At 0.2 the level set is too
+  // small to be simplified within the tolerance, so the sanitizer build runs 0.4 too.)
   const std::string scale = "0.4";
-#endif
   const test::CliRun r = run("solid --volumetric --scale " + scale + " -o " + dir.file("v.stl"));
   ASSERT_EQ(r.status, 0) << r.out;
   std::smatch m;

@@ -579,13 +579,22 @@ TEST_P(InflorescenceSolid, BecomesOneSolid) {
   expect_printable(p, GetParam());
 }
 
-INSTANTIATE_TEST_SUITE_P(Types, InflorescenceSolid, ::testing::ValuesIn(structure::inflorescence_names()),
-                         [](const ::testing::TestParamInfo<std::string>& i) {
-                           std::string n = i.param;
-                           for (char& c : n)
-                             if (c == '-') c = '_';
-                           return n;
-                         });
+// The compounds (each many flowers, 7-25 s a solid) run with `make test-long`; the basic and
+// derived types with `make test`.
+std::vector<std::string> inflorescence_types(bool compound) {
+  std::vector<std::string> out;
+  for (const std::string& n : structure::inflorescence_names())
+    if (!structure::named_inflorescence(n).grafts.empty() == compound) out.push_back(n);
+  return out;
+}
+std::string inflorescence_test_name(const ::testing::TestParamInfo<std::string>& i) {
+  std::string n = i.param;
+  for (char& c : n)
+    if (c == '-') c = '_';
+  return n;
+}
+INSTANTIATE_TEST_SUITE_P(Types, InflorescenceSolid, ::testing::ValuesIn(inflorescence_types(false)), inflorescence_test_name);
+INSTANTIATE_TEST_SUITE_P(LongTypes, InflorescenceSolid, ::testing::ValuesIn(inflorescence_types(true)), inflorescence_test_name);
 
 TEST(Solid, ScaleThicknessAndErrors) {
   const flower::Plant p = procedural::generate_flower(procedural::preset_params("tulip"));
