@@ -93,20 +93,6 @@ Grid index_grid(const Grid& g) {
   return u;
 }
 
-/// Central differences in index space (one-sided at the border).
-float diff(const Volume<float>& f, int64_t i, int64_t j, int64_t k, int axis) {
-  const int64_t n = f.grid.dims[static_cast<size_t>(axis)];
-  int64_t c[3] = {i, j, k};
-  const int64_t x = c[axis];
-  int64_t lo = x > 0 ? x - 1 : x, hi = x + 1 < n ? x + 1 : x;
-  if (lo == hi) return 0.0f;
-  c[axis] = hi;
-  const float a = f.at(c[0], c[1], c[2]);
-  c[axis] = lo;
-  const float b = f.at(c[0], c[1], c[2]);
-  return (a - b) / static_cast<float>(hi - lo);
-}
-
 }  // namespace
 
 Mat3 TensorFrame::frame() const {
@@ -256,17 +242,15 @@ Preprocessed preprocess(const volume::AnyVolume& input, const PreprocessOptions&
   // T = I + G_sigma * (grad I grad I^T) (Eq. 3-4), in index space.
   std::array<Volume<float>, 6> t;  // xx, xy, xz, yy, yz, zz
   {
+    // volume::gradient on the index-space grid: grey levels a voxel, central differences.
     Volume<float> f = Volume<float>::uninitialized(g);
     for (size_t i = 0; i < f.data.size(); ++i) f.data[i] = p.intensity.data[i];
+    const volume::Gradient d = volume::gradient(f);
     for (auto& c : t) c = Volume<float>::uninitialized(g);
-    tbb::parallel_for(int64_t{0}, g.dims[2], [&](int64_t k) {
-      for (int64_t j = 0; j < g.dims[1]; ++j)
-        for (int64_t i = 0; i < g.dims[0]; ++i) {
-          const float gx = diff(f, i, j, k, 0), gy = diff(f, i, j, k, 1), gz = diff(f, i, j, k, 2);
-          const size_t x = static_cast<size_t>(f.index(i, j, k));
-          t[0].data[x] = gx * gx, t[1].data[x] = gx * gy, t[2].data[x] = gx * gz;
-          t[3].data[x] = gy * gy, t[4].data[x] = gy * gz, t[5].data[x] = gz * gz;
-        }
+    tbb::parallel_for(size_t{0}, f.data.size(), [&](size_t x) {
+      const float gx = d.x.data[x], gy = d.y.data[x], gz = d.z.data[x];
+      t[0].data[x] = gx * gx, t[1].data[x] = gx * gy, t[2].data[x] = gx * gz;
+      t[3].data[x] = gy * gy, t[4].data[x] = gy * gz, t[5].data[x] = gz * gz;
     });
   }
   progress.report(0.5);
