@@ -123,7 +123,8 @@ TEST(Print, SolidStandsOnTheBedAndReadsBackAtItsSize) {
   EXPECT_NEAR(sb.extent().z(), height_mm, 0.05 * height_mm);  // walls add a little
   // validate reads it in mm and reports the print's size and walls (of the solid made from the
   // flower's own organs: one from a merged STL has organs recognised by shape, and some thinner walls).
-  ASSERT_EQ(run("solid -o " + solid).status, 0);
+  // (One union written twice: the 3MF is checked below.)
+  ASSERT_EQ(run("solid -o " + solid + " -o " + three).status, 0);
   const test::CliRun v = run("validate --solid " + solid);
   ASSERT_EQ(v.status, 0) << v.out;
   std::smatch m;
@@ -144,7 +145,6 @@ TEST(Print, SolidStandsOnTheBedAndReadsBackAtItsSize) {
   const test::CliRun w = run("solid " + dir.file("metres.stl") + " -o " + dir.file("tiny.stl"));
   EXPECT_NE(w.out.find("pass --unit m"), std::string::npos) << w.out;
   // 3MF of the solid: in colour, one material per organ kind.
-  ASSERT_EQ(run("solid -o " + three).status, 0);
   const io::ThreeMf t = io::read_3mf(three);
   EXPECT_EQ(t.materials.names.size(), 7u) << "stem receptacle pistil stamen petal sepal leaf";
   ASSERT_EQ(t.materials.triangle_material.size(), t.mesh.triangles.size());
@@ -182,8 +182,7 @@ TEST(Print, PrusaSlicerSlicesThemStandingUp) {
 #endif
   if (std::system("command -v prusa-slicer > /dev/null 2>&1") != 0) GTEST_SKIP() << "prusa-slicer is not installed";
   test::ScratchDir dir;
-  ASSERT_EQ(run("solid --height 120 -o " + dir.file("f.stl")).status, 0);
-  ASSERT_EQ(run("solid --height 120 -o " + dir.file("f.3mf")).status, 0);
+  ASSERT_EQ(run("solid --height 120 -o " + dir.file("f.stl") + " -o " + dir.file("f.3mf")).status, 0);
   ASSERT_EQ(run("sketch --example lily-panicle -o " + dir.file("p.glb")).status, 0);
   ASSERT_EQ(run("solid " + dir.file("p.glb") + " --fit 200,200,200 -o " + dir.file("p.3mf")).status, 0);
   for (const char* name : {"f.stl", "f.3mf", "p.3mf"}) {
@@ -221,7 +220,11 @@ TEST(Print, TheVolumetricSolidIsSimplifiedWithinItsTolerance) {
   EXPECT_LT(s.triangle_count(), before / 4) << "a level set has far more triangles than its shape needs";
   EXPECT_LE(within, 0.5 * 0.8 / 3.0 + 1e-9);  // half the default voxel (a third of the 0.8 mm wall)
   EXPECT_EQ(run("validate --solid " + dir.file("v.stl")).status, 0);
-  // Not simplified when asked not to: the level set's own triangles.
+  // Not simplified when asked not to: the level set's own triangles. (A second level set of
+  // the same path: the Release tests check it, the sanitizers have seen the path above.)
+#if defined(ANTHESIS_SANITIZED)
+  return;
+#endif
   const test::CliRun full = run("solid --volumetric --scale " + scale + " --simplify-tolerance 0 -o " + dir.file("f.stl"));
   ASSERT_EQ(full.status, 0) << full.out;
   EXPECT_EQ(full.out.find("simplified"), std::string::npos);

@@ -86,7 +86,7 @@ class SolidThreads : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(SolidThreads, SolidIsTheSameBytesOnOneAndTwoThreads) {
 #if defined(ANTHESIS_SANITIZED)
-  if (GetParam() != "default") GTEST_SKIP() << "one preset under the sanitizers";
+  GTEST_SKIP() << "the sanitizers see no threads' races (no ThreadSanitizer here); the unions run sanitized in test_solid";
 #endif
   const flower::Plant plant = procedural::generate_flower(procedural::preset_params(GetParam()), 7);
   expect_same_bytes(GetParam() + " solid", [&] {
@@ -107,6 +107,9 @@ INSTANTIATE_TEST_SUITE_P(Presets, SolidThreads, ::testing::Values("default", "tu
 INSTANTIATE_TEST_SUITE_P(LongPresets, SolidThreads, ::testing::ValuesIn(other_presets()), test_name);
 
 TEST(Threads, GardenIsTheSameBytesOnOneTwoAndFourThreads) {
+#if defined(ANTHESIS_SANITIZED)
+  GTEST_SKIP() << "24 flowers three times: the garden runs sanitized in test_procedural and test_cli";
+#endif
   expect_same_bytes("garden", [] { return io::scene_gltf_bytes(procedural::make_garden({.count = 24, .seed = 5})); }, {4});
 }
 

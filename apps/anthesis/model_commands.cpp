@@ -163,7 +163,7 @@ constexpr double kBed[3] = {250.0, 210.0, 210.0};
 
 struct SolidArgs {
   PlantSource source;
-  std::string output;
+  std::vector<std::string> outputs;  ///< one solid, written to each (.stl, .3mf, .ply)
   solid::SolidOptions options;
   std::string up = "z";
   std::vector<double> fit;  ///< X, Y, Z mm
@@ -185,9 +185,12 @@ void rescale_on_bed(core::TriangleMesh& m, double f) {
 }
 
 int run_solid(SolidArgs a) {
-  const std::string ext = std::filesystem::path(a.output).extension().string();
-  if (ext != ".stl" && ext != ".3mf" && ext != ".ply")
-    throw InputError(a.output + ": a solid is written as .stl, .3mf or .ply, not '" + ext + "'");
+  for (const std::string& output : a.outputs) {
+    const std::string ext = std::filesystem::path(output).extension().string();
+    if (ext != ".stl" && ext != ".3mf" && ext != ".ply")
+      throw InputError(output + ": a solid is written as .stl, .3mf or .ply, not '" + ext + "'");
+    check_output_folder(output);
+  }
   if (!a.fit.empty() && a.fit.size() != 3) throw InputError("--fit takes X,Y,Z in mm, got " + std::to_string(a.fit.size()) + " numbers");
   for (const double v : a.fit)
     if (!(v > 0.0) || !std::isfinite(v)) throw InputError("--fit: every size must be a positive number of mm");
@@ -196,7 +199,6 @@ int run_solid(SolidArgs a) {
   const bool fitted = !a.fit.empty() || a.height > 0.0;
   if (fitted && a.options.scale != 1.0) throw InputError("--scale and --fit/--height both set the scale: give one");
   const io::Up up = io::parse_up(a.up);
-  check_output_folder(a.output);
   const flower::Plant plant = plant_from(a.source);
   // The box to fit, in the print frame: --fit's, or --height along the up axis.
   core::Vec3 box = core::Vec3::Constant(std::numeric_limits<double>::infinity());
@@ -231,17 +233,22 @@ int run_solid(SolidArgs a) {
     if (shrink != 1.0) rescale_on_bed(out, shrink);
   }
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  if (ext == ".3mf") {
-    const std::vector<int> organ = solid::triangle_organs(plant, r.mesh, a.options.scale);
-    io::write_3mf(out, a.output, plant.name.empty() ? "flower" : plant.name, io::organ_materials(plant, organ));
-  } else if (ext == ".stl") {
-    io::write_stl(out, a.output);
-  } else {
-    io::write_ply(out, a.output);
+  std::string written;
+  for (const std::string& output : a.outputs) {
+    const std::string ext = std::filesystem::path(output).extension().string();
+    if (ext == ".3mf") {
+      const std::vector<int> organ = solid::triangle_organs(plant, r.mesh, a.options.scale);
+      io::write_3mf(out, output, plant.name.empty() ? "flower" : plant.name, io::organ_materials(plant, organ));
+    } else if (ext == ".stl") {
+      io::write_stl(out, output);
+    } else {
+      io::write_ply(out, output);
+    }
+    written += (written.empty() ? "" : ", ") + output;
   }
   const core::Vec3 size = out.bounds().extent();
   std::printf("wrote %s: one solid of %d triangles, %.1f x %.1f x %.1f mm, %.2f cm^3 (%s union of %d parts, %d struts, %.2f s)\n",
-              a.output.c_str(), out.triangle_count(), size.x(), size.y(), size.z(), out.volume() / 1000.0, r.method.c_str(),
+              written.c_str(), out.triangle_count(), size.x(), size.y(), size.z(), out.volume() / 1000.0, r.method.c_str(),
               r.parts, r.connectors, s);
   if (fitted)
     std::printf("  scale %.4g of life size%s\n", a.options.scale * shrink,
@@ -298,7 +305,7 @@ void add_model_commands(CLI::App& app, Commands& out) {
                                             "--preset/--params");
   add_params(sd, so->source.params);
   sd->add_option("--seed", so->source.seed, "Random seed of a generated flower");
-  sd->add_option("-o,--output", so->output, "Output .stl, .3mf or .ply")->required();
+  sd->add_option("-o,--output", so->outputs, "Output .stl, .3mf or .ply; give several to write the one solid in several formats")->required();
   add_fields(sd, so->options, solid::solid_option_table(), {"scale", "min_thickness", "inflation", "volumetric", "voxel", "simplify_tolerance"});
   sd->add_option("--up", so->up, "Up axis of the output: z (printers' convention) or y")->check(CLI::IsMember({"y", "z"}));
   sd->add_option("--fit", so->fit, "Scale the solid to fit a build volume X,Y,Z mm (the largest that fits)")->delimiter(',');
