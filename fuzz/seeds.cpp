@@ -82,7 +82,7 @@ flower::CtSession ct_session() {
   s.volume = "ct.nrrd";
   s.threshold = 90;
   s.stem.control_points = {{0, -10, 0}, {0, -5, 0.5}, {0, 0, 0}};
-  s.pistils.push_back({"pistil", {{0, 0, 0}, {0, 4, 0}}, {{0, 4.2, 0}}});
+  s.pistils.push_back({"pistil", {{0, 0, 0}, {0, 4, 0}}, {{0, 4.2, 0}}, std::nullopt});
   flower::CtSheet petal;
   petal.organ = "petal.0";
   petal.beam_curves.push_back({{}, {{0, 0, 0}, {3, 2, 0}, {6, 3, 0}}});

@@ -2,7 +2,7 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 add_library(anthesis_test_main STATIC test_main.cpp)
-target_link_libraries(anthesis_test_main PUBLIC GTest::gtest anthesis::core)
+target_link_libraries(anthesis_test_main PUBLIC GTest::gtest anthesis::core anthesis_driver_code)
 target_include_directories(anthesis_test_main PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 
 # A test that runs longer than its timeout fails; ANTHESIS_TEST_TIMEOUT (seconds) is read when
@@ -98,4 +98,5 @@ if(NOT ANTHESIS_SANITIZE AND TARGET studio_web)
 endif()
 
 # The CT pipeline (paper 000): preprocessing, metrics, active curves.
-anthesis_test(test_ct anthesis::ct)
+anthesis_test(test_ct anthesis::ct anthesis::synth anthesis::procedural anthesis::eval)
+target_sources(test_ct PRIVATE test_ct_organs.cpp)

@@ -145,9 +145,11 @@ TEST(Cli, BadInputGivesOneLineErrorsAndWritesNothing) {
 
 TEST(Cli, SolidWritesAPrintableThreeMfAndStlInMillimetres) {
   test::ScratchDir dir;
-  const CliRun s = run("solid --preset tulip -o " + dir.file("tulip.3mf"));
+  // One union written in two formats.
+  const CliRun s = run("solid --preset tulip -o " + dir.file("tulip.3mf") + " -o " + dir.file("tulip.ply"));
   ASSERT_EQ(s.status, 0) << s.out;
   EXPECT_NE(s.out.find("one solid of"), std::string::npos) << s.out;
+  EXPECT_EQ(io::read_mesh(dir.file("tulip.3mf")).triangle_count(), io::read_mesh(dir.file("tulip.ply")).triangle_count());
   const CliRun v = run("validate --solid " + dir.file("tulip.3mf"));
   EXPECT_EQ(v.status, 0) << v.out;
   EXPECT_NE(v.out.find("components 1"), std::string::npos) << v.out;
@@ -159,9 +161,11 @@ TEST(Cli, SolidWritesAPrintableThreeMfAndStlInMillimetres) {
   // Both hold millimetres, +Z up, and read back in metres, +Y up.
   EXPECT_NEAR(half.bounds().extent().y(), 0.5 * full.bounds().extent().y(), 0.01 * half.bounds().extent().y());
   EXPECT_EQ(run("validate --solid " + dir.file("half.stl")).status, 0);
-  const CliRun bad = run("solid --preset tulip -o " + dir.file("t.glb"));
+  // A bad output among good ones: refused before any work, nothing written.
+  const CliRun bad = run("solid --preset tulip -o " + dir.file("ok.stl") + " -o " + dir.file("t.glb"));
   EXPECT_EQ(bad.status, 1);
   EXPECT_NE(bad.out.find("a solid is written as .stl, .3mf or .ply"), std::string::npos) << bad.out;
+  EXPECT_FALSE(std::filesystem::exists(dir.file("ok.stl")));
   const CliRun neg = run("solid --preset tulip --min-thickness -1 -o " + dir.file("t.stl"));
   EXPECT_NE(neg.status, 0);
   EXPECT_FALSE(std::filesystem::exists(dir.file("t.stl")));
@@ -307,6 +311,27 @@ TEST(Cli, SynthCtWritesTheScanAndItsTruth) {
   EXPECT_TRUE(truth["contact"].get<bool>());
   const auto session = nlohmann::json::parse(core::read_text_file(out + "/session.json"));
   EXPECT_EQ(session["petals"].size(), 6u);
+  // ct fit rebuilds the shafts the session guides, with a label volume and a report; at 0.3 mm
+  // some filaments break apart in the threshold, and their paths bridge the gaps.
+  const CliRun fit = run("ct fit --session " + out + "/session.json -o " + dir.file("fit.glb") + " --labels " + dir.file("fit.nrrd") +
+                         " --report " + dir.file("fit.json"));
+  ASSERT_EQ(fit.status, 0) << fit.out;
+  EXPECT_NE(fit.out.find("petals and sepals in the session are not fitted yet"), std::string::npos) << fit.out;
+  const auto report = nlohmann::json::parse(core::read_text_file(dir.file("fit.json")));
+  EXPECT_EQ(report["organs"].size(), 1 + session["pistils"].size() + session["stamens"].size()) << "the receptacle and every shaft";
+  const flower::Plant fitted = io::read_plant(dir.file("fit.glb"));
+  EXPECT_EQ(fitted.organs.size(), report["organs"].size());
+  EXPECT_EQ(fitted.count(flower::OrganKind::Stamen), static_cast<int>(session["stamens"].size()));
+  EXPECT_TRUE(volume::grid_of(volume::read_volume(dir.file("fit.nrrd"))).same_as(volume::grid_of(ct), 1e-9));
+  for (const auto& o : report["organs"]) EXPECT_GT(o["voxels"].get<int64_t>(), 0) << o["name"];
+  // A session point outside the volume: named, nothing written.
+  auto moved = session;
+  moved["pistils"][0]["control_points"][0] = {1e4, 0, 0};
+  core::write_file_atomic(out + "/moved.json", moved.dump());
+  const CliRun off = run("ct fit --session " + out + "/moved.json -o " + dir.file("off.glb"));
+  EXPECT_EQ(off.status, 1);
+  EXPECT_NE(off.out.find("session.pistils[0].control_points[0]"), std::string::npos) << off.out;
+  EXPECT_FALSE(std::filesystem::exists(dir.file("off.glb")));
   // Bad input: a file where the folder should be, and nothing written.
   core::write_file_atomic(dir.file("file"), std::string("x"));
   const CliRun bad = run("synth ct --preset tulip -o " + dir.file("file"));

@@ -27,6 +27,7 @@ void add_measure_commands(CLI::App& app, Commands& out);     ///< eval, traits
 void add_structure_commands(CLI::App& app, Commands& out);   ///< diagram, sketch
 void add_volume_commands(CLI::App& app, Commands& out);      ///< volume info, convert, slice
 void add_synth_commands(CLI::App& app, Commands& out);       ///< synth ct, photo, scan
+void add_ct_commands(CLI::App& app, Commands& out);          ///< ct fit
 void add_studio_command(CLI::App& app, Commands& out);       ///< studio (runs anthesis-studio)
 
 /// "min_thickness" -> "--min-thickness".

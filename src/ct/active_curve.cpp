@@ -17,25 +17,6 @@ std::string describe(const Vec3& p) {
   return buf;
 }
 
-/// The 26 neighbour offsets.
-const std::array<std::array<int, 3>, 26>& offsets() {
-  static const auto table = [] {
-    std::array<std::array<int, 3>, 26> t{};
-    int n = 0;
-    for (int dz = -1; dz <= 1; ++dz)
-      for (int dy = -1; dy <= 1; ++dy)
-        for (int dx = -1; dx <= 1; ++dx)
-          if (dx || dy || dz) t[static_cast<size_t>(n++)] = {dx, dy, dz};
-    return t;
-  }();
-  return table;
-}
-
-Vec3 centre(const Preprocessed& pre, int64_t v) {
-  const auto& d = pre.grid.dims;
-  return Vec3(static_cast<double>(v % d[0]), static_cast<double>((v / d[0]) % d[1]), static_cast<double>(v / (d[0] * d[1])));
-}
-
 /// The V_f voxel nearest `p` within 3 voxels (of those the section allows), or -1.
 int64_t snap(const Metric& m, const Vec3& p, const Section* section) {
   const Preprocessed& pre = m.pre();
@@ -77,9 +58,9 @@ std::vector<Vec3> shortest_voxel_path(const Metric& m, const Vec3& from, const V
   const int64_t a = snap(m, from, section), b = snap(m, to, section);
   if (a < 0) throw InputError("control point " + describe(from) + " is not within 3 voxels of the foreground" + (section ? " on its section" : ""));
   if (b < 0) throw InputError("control point " + describe(to) + " is not within 3 voxels of the foreground" + (section ? " on its section" : ""));
-  if (a == b) return {centre(pre, a)};
+  if (a == b) return {pre.centre(a)};
   // The search box: the two points' box grown by the margin, clamped into the volume.
-  const Vec3 pa = centre(pre, a), pb = centre(pre, b);
+  const Vec3 pa = pre.centre(a), pb = pre.centre(b);
   const auto& d = pre.grid.dims;
   std::array<int64_t, 3> lo{}, hi{}, n{};
   for (int k = 0; k < 3; ++k) {
@@ -99,29 +80,35 @@ std::vector<Vec3> shortest_voxel_path(const Metric& m, const Vec3& from, const V
   };
   core::DijkstraOptions dopt;
   dopt.targets = {local(b)};
-  const core::ShortestPaths sp = core::dijkstra_implicit(
-      static_cast<int>(count), {local(a)},
-      [&](int v, auto&& emit) {
-        const int64_t g = global(v);
-        const int64_t i = g % d[0], j = (g / d[0]) % d[1], k = g / (d[0] * d[1]);
-        for (const auto& o : offsets()) {
-          const int64_t x = i + o[0], y = j + o[1], z = k + o[2];
-          if (x < lo[0] || y < lo[1] || z < lo[2] || x > hi[0] || y > hi[1] || z > hi[2]) continue;
-          const int64_t w = x + d[0] * (y + d[1] * z);
-          if (!pre.in_foreground(w)) continue;
-          const Vec3 q(static_cast<double>(x), static_cast<double>(y), static_cast<double>(z));
-          if (section && section->distance(q) >= section->band) continue;
-          emit(local(w), step_cost(m, g, w, Vec3(o[0], o[1], o[2]), opt.sqrt_cost));
-        }
-      },
-      dopt);
-  const std::vector<int> path = sp.path_to(local(b));
+  auto search = [&](bool bridge) {
+    return core::dijkstra_implicit(
+        static_cast<int>(count), {local(a)},
+        [&](int v, auto&& emit) {
+          const int64_t g = global(v);
+          const int64_t i = g % d[0], j = (g / d[0]) % d[1], k = g / (d[0] * d[1]);
+          for (const auto& o : neighbour_offsets()) {
+            const int64_t x = i + o[0], y = j + o[1], z = k + o[2];
+            if (x < lo[0] || y < lo[1] || z < lo[2] || x > hi[0] || y > hi[1] || z > hi[2]) continue;
+            const int64_t w = x + d[0] * (y + d[1] * z);
+            const Vec3 q(static_cast<double>(x), static_cast<double>(y), static_cast<double>(z));
+            if (section && section->distance(q) >= section->band) continue;
+            const Vec3 step(o[0], o[1], o[2]);
+            if (pre.in_foreground(w) && pre.in_foreground(g))
+              emit(local(w), step_cost(m, g, w, step, opt.sqrt_cost));
+            else if (bridge)
+              emit(local(w), opt.gap_cost * step.norm());
+          }
+        },
+        dopt);
+  };
+  std::vector<int> path = search(false).path_to(local(b));
+  if (path.empty() && opt.gap_cost > 0) path = search(true).path_to(local(b));
   if (path.empty())
     throw InputError("no path through the foreground joins " + describe(from) + " and " + describe(to) +
                      " (within " + std::to_string(static_cast<int>(opt.search_margin)) + " voxels of them)");
   std::vector<Vec3> out;
   out.reserve(path.size());
-  for (const int l : path) out.push_back(centre(pre, global(l)));
+  for (const int l : path) out.push_back(pre.centre(global(l)));
   return out;
 }
 

@@ -21,6 +21,11 @@ struct CurveOptions {
   /// (a length in the metric, which the text calls it).
   bool sqrt_cost = false;
   double search_margin = 24.0;  ///< voxels around the two points' box that a search may use
+  /// When no path through V_f joins two control points (a filament thinner than a voxel breaks
+  /// apart in the threshold), the search is run again over every voxel, a step off V_f costing
+  /// this times its length, so the path bridges the gap where it is shortest. 0: V_f only, as
+  /// the paper (an error names the two points).
+  double gap_cost = 1000.0;
 };
 
 /// A surface a beam curve lies on (a planar, ellipsoidal or cut-stroke section): voxels within
@@ -36,7 +41,8 @@ Section plane_section(const Vec3& point, const Vec3& normal);
 
 /// The voxel centres of the cheapest path from the voxel of `from` to that of `to` (both snapped
 /// to the nearest voxel of V_f within 3 voxels), in order. Throws InputError naming the point
-/// when it is not near V_f, or when no path joins them within the search box.
+/// when it is not near V_f, or when no path joins them within the search box (through V_f, or
+/// with gap_cost > 0 across it).
 std::vector<Vec3> shortest_voxel_path(const Metric& m, const Vec3& from, const Vec3& to, const CurveOptions& opt = {},
                                       const Section* section = nullptr);
 /// The path's cost by Eq. 11 (summed over its steps), as the search measured it.

@@ -106,6 +106,19 @@ size_t Preprocessed::bytes() const {
          4 * tensor_slot.size() + sizeof(TensorFrame) * tensors.size();
 }
 
+const std::array<std::array<int, 3>, 26>& neighbour_offsets() {
+  static const auto table = [] {
+    std::array<std::array<int, 3>, 26> t{};
+    int n = 0;
+    for (int dz = -1; dz <= 1; ++dz)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx)
+          if (dx || dy || dz) t[static_cast<size_t>(n++)] = {dx, dy, dz};
+    return t;
+  }();
+  return table;
+}
+
 bool Preprocessed::inside(const Vec3& p) const {
   for (int a = 0; a < 3; ++a)
     if (!(p[a] > -0.5 && p[a] < grid.dims[static_cast<size_t>(a)] - 0.5)) return false;
@@ -202,6 +215,10 @@ Preprocessed preprocess(const volume::AnyVolume& input, const PreprocessOptions&
   p.grid = grid;
   p.intensity = intensity_8bit(input);
   p.intensity.grid = index_grid(grid);
+  if (!std::holds_alternative<Volume<uint8_t>>(input)) {
+    const volume::Stats st = volume::stats(input);
+    p.input_min = st.min, p.input_max = st.max;
+  }
   const Grid& g = p.intensity.grid;
   progress.report(0.05);
   // V_f: the global threshold AND Sauvola's binarisation.

@@ -4,6 +4,7 @@
 /// binarisation), the distance d^b to V_f's boundary, the structure tensor T = G_sigma * (J^T J)
 /// (Eq. 3-4) with its eigen-decomposition, and the centeredness D (Eq. 7). Everything here is
 /// in voxel units (index space, one voxel pitch = 1), as the paper gives its parameters.
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -47,14 +48,27 @@ struct Preprocessed {
   std::vector<int32_t> tensor_slot;    ///< a voxel's index into `tensors`, -1 where not kept
   std::vector<TensorFrame> tensors;    ///< T's eigen-decomposition within tensor_margin of V_f
   double threshold = 0.0;              ///< the global threshold used (8-bit)
+  double input_min = 0.0, input_max = 255.0;  ///< the input's range that the 8-bit scale spans
+  /// A value in the input's own units (a session's threshold) on the 8-bit scale.
+  double to_8bit(double input_value) const {
+    return input_max > input_min ? (input_value - input_min) * 255.0 / (input_max - input_min) : input_value;
+  }
   int64_t foreground_voxels = 0;
   size_t bytes() const;                ///< memory held
 
   bool inside(const Vec3& index) const;  ///< a continuous index within the volume
   bool in_foreground(int64_t voxel) const { return foreground.data[static_cast<size_t>(voxel)] != 0; }
+  /// The index-space centre of a voxel.
+  Vec3 centre(int64_t voxel) const {
+    const auto& d = grid.dims;
+    return Vec3(static_cast<double>(voxel % d[0]), static_cast<double>((voxel / d[0]) % d[1]), static_cast<double>(voxel / (d[0] * d[1])));
+  }
   /// The tensor frame at the voxel nearest `index`; the identity frame where none is kept.
   const TensorFrame& tensor_at(int64_t voxel) const;
 };
+
+/// The offsets (di, dj, dk) of a voxel's 26 neighbours.
+const std::array<std::array<int, 3>, 26>& neighbour_offsets();
 
 /// I on the 8-bit scale: uint8 as it is, uint16 and float mapped linearly from [min, max]
 /// onto 0-255. Throws InputError for an empty, constant or non-finite volume.

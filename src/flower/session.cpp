@@ -169,6 +169,7 @@ ojson shaft_json(const CtShaft& s) {
   if (!s.organ.empty()) j["organ"] = s.organ;
   j["control_points"] = points(s.control_points);
   j["head_seeds"] = points(s.head_seeds);
+  if (s.head_threshold) j["head_threshold"] = *s.head_threshold;
   return j;
 }
 
@@ -201,12 +202,13 @@ CtSection read_section(const JsonReader& r) {
 }
 
 CtShaft read_shaft(const JsonReader& r) {
-  r.check_keys({"organ", "control_points", "head_seeds"});
+  r.check_keys({"organ", "control_points", "head_seeds", "head_threshold"});
   CtShaft s;
   s.organ = r.string_or("organ", "");
   // Sec. 4.1: "when at least two control points are placed" there is a shaft.
   s.control_points = r.at("control_points").vec3s(2, kMaxPoints);
   if (const auto h = r.find("head_seeds")) s.head_seeds = h->vec3s(0, kMaxPoints);
+  if (const auto t = r.find("head_threshold")) s.head_threshold = t->number(Interval::closed(0, 1e9));
   return s;
 }
 
@@ -247,10 +249,12 @@ CtSession read_ct(const JsonReader& r) {
   s.w_dist_mm = r.number_or("w_dist_mm", 0.0, Interval::closed(0, 1e5));
   s.frame = read_frame(r.at("frame"));
   if (const auto st = r.find("stem")) {
-    st->check_keys({"control_points"});
+    st->check_keys({"control_points", "split", "top_radius_mm"});
     const JsonReader cp = st->at("control_points");
     s.stem.control_points = cp.vec3s(0, kMaxPoints);
     if (s.stem.control_points.size() == 1) throw InputError(cp.path() + " has 1 point; a shaft passes through none or at least 2");
+    s.stem.split = st->number_or("split", 0.5, Interval::closed(0, 0.999));
+    if (const auto t = st->find("top_radius_mm")) s.stem.top_radius_mm = t->number(Interval::closed(0, 1e4));
   }
   s.pistils = read_shafts(r.find("pistils"), "pistils");
   s.stamens = read_shafts(r.find("stamens"), "stamens");
@@ -346,7 +350,8 @@ std::string ct_session_to_json(const CtSession& s) {
   if (s.threshold) j["threshold"] = *s.threshold;
   j["w_dist_mm"] = s.w_dist_mm;
   j["frame"] = {{"receptacle_top", vec(s.frame.receptacle_top)}, {"b1", vec(s.frame.b1)}, {"b2", vec(s.frame.b2)}, {"b3", vec(s.frame.b3)}};
-  j["stem"] = {{"control_points", points(s.stem.control_points)}};
+  j["stem"] = {{"control_points", points(s.stem.control_points)}, {"split", s.stem.split}};
+  if (s.stem.top_radius_mm) j["stem"]["top_radius_mm"] = *s.stem.top_radius_mm;
   j["pistils"] = ojson::array();
   for (const CtShaft& p : s.pistils) j["pistils"].push_back(shaft_json(p));
   j["stamens"] = ojson::array();

@@ -19,6 +19,20 @@ inline constexpr int kSessionVersion = 1;
 
 // ---- CT (paper 000): millimetres, the volume's physical frame -------------------------------
 
+/// The CT frame: millimetres in left-posterior-superior axes (what NRRD, NIfTI readers and 3D
+/// Slicer take a volume's space to be), the plant standing up along superior: a plant point p
+/// (metres, +Y up) lies at 1000 (p.x, -p.z, p.y), a right-handed quarter turn about x. The
+/// simulated CT writes its volumes and sessions in it; the CT reconstruction turns back from it.
+inline core::Vec3 ct_vector(const core::Vec3& plant_direction) {
+  return core::Vec3(plant_direction.x(), -plant_direction.z(), plant_direction.y());
+}
+inline core::Vec3 ct_point(const core::Vec3& plant_m) { return 1000.0 * ct_vector(plant_m); }
+/// The inverses: a CT direction, and a CT point (mm) as a plant point (metres, +Y up).
+inline core::Vec3 plant_vector_from_ct(const core::Vec3& ct_direction) {
+  return core::Vec3(ct_direction.x(), ct_direction.z(), -ct_direction.y());
+}
+inline core::Vec3 plant_point_from_ct(const core::Vec3& ct_mm) { return plant_vector_from_ct(ct_mm) / 1000.0; }
+
 /// The local frame at the top of the receptacle (Sec. 4, Fig. 4b) that the cross sections use.
 struct CtFrame {
   core::Vec3 receptacle_top = core::Vec3::Zero();  ///< mm
@@ -48,6 +62,12 @@ struct CtBeamCurve {
 /// The stem-and-receptacle shaft (Sec. 4.1): control points the axis passes through.
 struct CtStem {
   std::vector<core::Vec3> control_points;  ///< mm; none (not modelled yet) or at least 2
+  /// The slider of Sec. 4.1: the fraction of the axis' length, from the bottom, that is stem
+  /// (the rest is receptacle), in [0, 1). 0 for a scan of the flower head alone.
+  double split = 0.5;
+  /// The other slider: the receptacle's top hemi-ellipsoid, its half-height along the axis, mm;
+  /// empty: the receptacle's radius at the top (a hemisphere).
+  std::optional<double> top_radius_mm;
   bool operator==(const CtStem&) const = default;
 };
 
@@ -56,6 +76,10 @@ struct CtShaft {
   std::string organ;                       ///< the user's label (synth: the organ's name), may be empty
   std::vector<core::Vec3> control_points;  ///< mm, at least 2
   std::vector<core::Vec3> head_seeds;      ///< mm, seeds of the head's region growing (stigma, anther)
+  /// Sec. 4.2's "user-specified intensity threshold" of the head's region growing, in the
+  /// volume's own intensity units (how far from the region's mean a voxel may be); empty: the
+  /// fitter's default.
+  std::optional<double> head_threshold;
   bool operator==(const CtShaft&) const = default;
 };
 

@@ -272,6 +272,10 @@ flower::CtSession make_session(const flower::Plant& p, const std::vector<core::T
       // The head (anther, stigma) sits at the axis's far end; seeds go at its centre, as the
       // paper's user clicks inside the head on a cross section.
       e.head_seeds.push_back(axis.back());
+      // Sec. 4.2's threshold, as a careful user sets it: half the contrast between the head and
+      // the tissue it touches (the receptacle, a petal's centre), in the volume's units.
+      const double own = organ.kind == OrganKind::Pistil ? o.pistil : o.stamen;
+      e.head_threshold = 0.5 * std::min(std::abs(own - o.receptacle), std::abs(own - o.petal_center)) * o.full_scale;
       (organ.kind == OrganKind::Pistil ? s.pistils : s.stamens).push_back(std::move(e));
     } else if (flower::is_sheet(organ.kind) && scanned(organ.kind, o.head_only)) {
       // Beam curves: on ellipsoidal (spherical) sections about the receptacle top for petals
@@ -325,6 +329,14 @@ flower::CtSession make_session(const flower::Plant& p, const std::vector<core::T
   }
   if (stem_points.size() >= 2) stem_points = resample(stem_points, 5);
   s.stem.control_points = stem_points;
+  // Sec. 4.1's split slider: where the receptacle begins along the axis (0: all receptacle,
+  // as in a scan of the head alone).
+  if (stem_points.size() >= 2 && receptacle >= 0) {
+    double depth = 0;
+    for (const Vec3& v : meshes[static_cast<size_t>(receptacle)].positions) depth = std::max(depth, (top - v).dot(b1));
+    const double length = (stem_points.back() - stem_points.front()).dot(b1);
+    s.stem.split = length > 0 ? std::clamp(1.0 - depth / length, 0.0, 0.99) : 0.0;
+  }
   return s;
 }
 
@@ -503,10 +515,6 @@ volume::Volume<uint16_t> expose(volume::Volume<float>& att, const CtOptions& o) 
 }
 
 }  // namespace
-
-Vec3 ct_point(const Vec3& plant_m) { return kMmPerMetre * ct_vector(plant_m); }
-
-Vec3 ct_vector(const Vec3& v) { return Vec3(v.x(), -v.z(), v.y()); }
 
 namespace {
 /// The scan, made in the plant's frame (mm), turned into the CT frame: the grids' origin and

@@ -74,13 +74,10 @@ struct CtScan {
 /// or a grid over max_dim. The volumes and the session are in the CT frame (ct_point).
 CtScan simulate_ct(const flower::Plant& plant, const CtOptions& opt = {});
 
-/// The CT frame: millimetres in left-posterior-superior axes (what NRRD, NIfTI readers and 3D
-/// Slicer take a volume's space to be), the plant standing up along superior: a plant point p
-/// (metres, +Y up) lies at 1000 (p.x, -p.z, p.y), a right-handed quarter turn about x. Its
-/// voxels keep the plant's order (i along x, j up, k along z); the direction matrix says so.
-core::Vec3 ct_point(const core::Vec3& plant_m);
-/// A direction of the plant in the CT frame.
-core::Vec3 ct_vector(const core::Vec3& plant_direction);
+/// The CT frame is flower::ct_point's (flower/session.h): LPS millimetres, the plant up along
+/// superior.
+using flower::ct_point;
+using flower::ct_vector;
 
 /// Presses neighbouring petals, sepals and bracts into contact: a vertex whose nearest vertex on
 /// another such organ (among its 24 nearest) is closer than `reach` (mm) moves half the gap

@@ -23,6 +23,11 @@ struct LevelSet::Impl {
 
 namespace {
 
+void init_vdb() {
+  static std::once_flag init;
+  std::call_once(init, [] { openvdb::initialize(); });
+}
+
 openvdb::math::Transform::Ptr grid_transform(const core::TriangleMesh& mesh, const LevelSetOptions& o, const char* what) {
   if (!(o.voxel > 0.0) || !std::isfinite(o.voxel)) throw InputError(std::string(what) + ": voxel size must be positive");
   if (!(o.half_band > 0.0) || !std::isfinite(o.half_band)) throw InputError(std::string(what) + ": the band must be positive");
@@ -30,8 +35,7 @@ openvdb::math::Transform::Ptr grid_transform(const core::TriangleMesh& mesh, con
   if (!all.empty() && all.max_extent() / o.voxel > o.max_voxels_across)
     throw InputError(std::string(what) + ": " + std::to_string(static_cast<long>(all.max_extent() / o.voxel)) +
                      " voxels across exceeds " + std::to_string(o.max_voxels_across) + "; use a larger voxel");
-  static std::once_flag init;
-  std::call_once(init, [] { openvdb::initialize(); });
+  init_vdb();
   openvdb::math::Transform::Ptr xf = openvdb::math::Transform::createLinearTransform(o.voxel);
   if (o.origin != core::Vec3::Zero()) xf->postTranslate(openvdb::Vec3d(o.origin.x(), o.origin.y(), o.origin.z()));
   return xf;
@@ -74,11 +78,10 @@ LevelSet LevelSet::unsigned_distance(const core::TriangleMesh& mesh, const Level
 
 void LevelSet::unite(LevelSet&& other) { openvdb::tools::csgUnion(*impl_->grid, *other.impl_->grid); }
 
-core::TriangleMesh LevelSet::surface(double iso, double adaptivity) const {
-  std::vector<openvdb::Vec3s> points;
-  std::vector<openvdb::Vec3I> triangles;
-  std::vector<openvdb::Vec4I> quads;
-  openvdb::tools::volumeToMesh(*impl_->grid, points, triangles, quads, iso, adaptivity);
+namespace {
+/// OpenVDB's polygons as triangles, each quad split along its shorter diagonal.
+core::TriangleMesh from_vdb(const std::vector<openvdb::Vec3s>& points, const std::vector<openvdb::Vec3I>& triangles,
+                            const std::vector<openvdb::Vec4I>& quads) {
   core::TriangleMesh out;
   out.positions.reserve(points.size());
   for (const auto& p : points) out.positions.emplace_back(p.x(), p.y(), p.z());
@@ -94,6 +97,38 @@ core::TriangleMesh LevelSet::surface(double iso, double adaptivity) const {
     }
   }
   return out;
+}
+}  // namespace
+
+core::TriangleMesh LevelSet::surface(double iso, double adaptivity) const {
+  std::vector<openvdb::Vec3s> points;
+  std::vector<openvdb::Vec3I> triangles;
+  std::vector<openvdb::Vec4I> quads;
+  openvdb::tools::volumeToMesh(*impl_->grid, points, triangles, quads, iso, adaptivity);
+  return from_vdb(points, triangles, quads);
+}
+
+core::TriangleMesh iso_surface(const float* values, const std::array<int64_t, 3>& dims, double iso, float outside) {
+  if (dims[0] < 1 || dims[1] < 1 || dims[2] < 1 || values == nullptr)
+    throw InputError("iso_surface: no values, or a grid of " + std::to_string(dims[0]) + " x " + std::to_string(dims[1]) + " x " +
+                     std::to_string(dims[2]));
+  if (dims[0] > INT32_MAX / 2 || dims[1] > INT32_MAX / 2 || dims[2] > INT32_MAX / 2) throw InputError("iso_surface: the grid is too large");
+  init_vdb();
+  // Values go straight into the tree: a registered ValueAccessor would instantiate the tree's
+  // accessor registry here, and that copy, not libopenvdb's own, would then serve the library's
+  // mesh-to-volume code (seen as a misaligned registry walk under the sanitizers).
+  openvdb::FloatGrid grid(outside);
+  openvdb::FloatTree& tree = grid.tree();
+  size_t n = 0;
+  for (int64_t k = 0; k < dims[2]; ++k)
+    for (int64_t j = 0; j < dims[1]; ++j)
+      for (int64_t i = 0; i < dims[0]; ++i, ++n)
+        if (values[n] != outside) tree.setValue(openvdb::Coord(static_cast<int>(i), static_cast<int>(j), static_cast<int>(k)), values[n]);
+  std::vector<openvdb::Vec3s> points;
+  std::vector<openvdb::Vec3I> triangles;
+  std::vector<openvdb::Vec4I> quads;
+  openvdb::tools::volumeToMesh(grid, points, triangles, quads, iso, 0.0);
+  return from_vdb(points, triangles, quads);
 }
 
 void LevelSet::for_each_in_band(const std::function<void(int, int, int, float)>& f) const {

@@ -54,4 +54,10 @@ class LevelSet {
   std::unique_ptr<Impl> impl_;
 };
 
+/// The iso-surface at `iso` of a scalar field on a voxel grid (dims[0] * dims[1] * dims[2] values, i fastest) (marching cubes' job, done by
+/// OpenVDB's volumeToMesh, quads split along the shorter diagonal), in the field's continuous
+/// index space (voxel centres at integers). Voxels outside the grid count as `outside`. Not yet
+/// oriented: callers orient by the sign of the volume.
+core::TriangleMesh iso_surface(const float* values, const std::array<int64_t, 3>& dims, double iso, float outside = 0.0f);
+
 }  // namespace anthesis::volume

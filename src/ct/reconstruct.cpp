@@ -1,0 +1,227 @@
+#include "ct/reconstruct.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <string>
+
+#include "core/error.h"
+#include "ct/organ_mask.h"
+
+namespace anthesis::ct {
+namespace {
+
+using flower::OrganKind;
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+std::string describe(const Vec3& p) {
+  char buf[96];
+  std::snprintf(buf, sizeof buf, "(%.2f, %.2f, %.2f) mm", p.x(), p.y(), p.z());
+  return buf;
+}
+
+/// A session's points (mm) in index space; throws naming the field for one outside the volume.
+std::vector<Vec3> to_index(const Preprocessed& pre, const std::vector<Vec3>& mm, const std::string& field) {
+  std::vector<Vec3> out;
+  out.reserve(mm.size());
+  for (size_t i = 0; i < mm.size(); ++i) {
+    const Vec3 q = pre.grid.index_of(mm[i]);
+    if (!mm[i].allFinite() || !pre.inside(q))
+      throw InputError("session." + field + "[" + std::to_string(i) + "] " + describe(mm[i]) + " is outside the volume");
+    out.push_back(q);
+  }
+  return out;
+}
+
+/// CT shows no colour: each kind gets the false colour a segmentation viewer would give it.
+flower::Material material_for(OrganKind kind) {
+  flower::Material m;
+  switch (kind) {
+    case OrganKind::Stem: m.base_color = core::Vec4(0.30, 0.55, 0.25, 1); break;
+    case OrganKind::Receptacle: m.base_color = core::Vec4(0.45, 0.65, 0.30, 1); break;
+    case OrganKind::Pistil: m.base_color = core::Vec4(0.80, 0.75, 0.35, 1); break;
+    case OrganKind::Stamen: m.base_color = core::Vec4(0.90, 0.70, 0.20, 1); break;
+    default: m.base_color = core::Vec4(0.85, 0.55, 0.65, 1); break;
+  }
+  return m;
+}
+
+/// An index-space mesh as a plant organ: CT millimetres, then the plant's metres, +Y up.
+flower::Organ to_organ(const Preprocessed& pre, const OrganFit& fit) {
+  flower::Organ o;
+  o.kind = fit.kind;
+  o.mesh = fit.mesh;
+  for (Vec3& p : o.mesh.positions) p = flower::plant_point_from_ct(pre.grid.point_of(p));
+  // The turn from CT to the plant frame is a rotation: faces keep facing out.
+  o.mesh.compute_normals();
+  if (fit.axis.size() >= 2) {
+    core::Polyline axis;
+    for (const Vec3& p : fit.axis) axis.points.push_back(flower::plant_point_from_ct(pre.grid.point_of(p)));
+    o.skeleton = axis;
+  }
+  o.material = material_for(fit.kind);
+  o.attributes["source"] = std::string("ct");
+  o.attributes["label"] = fit.name;
+  if (fit.mean_radius > 0) o.attributes["mean_radius_mm"] = fit.mean_radius * pre.grid.spacing.mean();
+  return o;
+}
+
+/// The organs fitted so far, their mask, and what later fits need from them.
+struct Fitter {
+  const Preprocessed& pre;
+  const FitOptions& opt;
+  Metric shaft_metric;
+  OrganMask mask;
+  Reconstruction& out;
+  std::vector<float> dr;  ///< d^r, empty until a receptacle is fitted
+
+  Fitter(const Preprocessed& p, const FitOptions& o, const MetricOptions& mo, Reconstruction& r)
+      : pre(p), opt(o), shaft_metric(p, MetricKind::Shaft, mo), mask(p.grid.voxel_count()), out(r) {}
+
+  void add(OrganFit fit, const std::vector<int64_t>& voxels) {
+    fit.voxels = mask.add(voxels, static_cast<uint16_t>(out.organs.size() + 1));
+    out.plant.add(to_organ(pre, fit));
+    out.organs.push_back(std::move(fit));
+  }
+
+  /// Sec. 4.1: the stem and receptacle, control points sorted by height (the volume's superior
+  /// axis, along which the CT frame stands the plant), then d^r from the receptacle.
+  void stem(const flower::CtStem& s) {
+    const auto ts = Clock::now();
+    const std::vector<Vec3> control = to_index(pre, s.control_points, "stem.control_points");
+    const Vec3 up = pre.grid.direction.transpose() * flower::ct_vector(Vec3::UnitY());  // superior, index space
+    StemOptions so;
+    so.split = s.split;
+    so.top_radius = s.top_radius_mm ? *s.top_radius_mm / pre.grid.spacing.mean() : -1.0;
+    const StemModel model = fit_stem(shaft_metric, control, up, so, opt.shaft);
+    const double secs = seconds_since(ts);
+    const auto split = model.shaft.axis.begin() + static_cast<std::ptrdiff_t>(model.split_index);
+    if (!model.stem.triangles.empty()) {
+      OrganFit f;
+      f.name = "stem", f.kind = OrganKind::Stem, f.mesh = model.stem, f.seconds = secs;
+      f.axis.assign(model.shaft.axis.begin(), split + 1);
+      f.mean_radius = model.shaft.mean_radius();
+      add(f, voxels_of(f.mesh, pre.grid.dims));
+    }
+    OrganFit r;
+    r.name = "receptacle", r.kind = OrganKind::Receptacle, r.mesh = model.receptacle, r.seconds = secs;
+    r.axis.assign(split, model.shaft.axis.end());
+    r.mean_radius = model.shaft.mean_radius();
+    add(r, voxels_of(r.mesh, pre.grid.dims));
+    // "all voxels touching the receptacle" seed d^r: those inside it and a voxel about.
+    dr = distance_within_foreground(pre, voxels_of(model.receptacle, pre.grid.dims, 1.0));
+  }
+
+  double receptacle_distance(const Vec3& q) const {
+    if (dr.empty()) return 0.0;
+    const float d = dr[static_cast<size_t>(shaft_metric.voxel_of(q))];
+    return std::isfinite(d) ? static_cast<double>(d) : 1e30;
+  }
+
+  /// Sec. 4.2: a pistil's or stamen's shaft, control points sorted by d^r.
+  OrganFit shaft(const flower::CtShaft& s, bool pistil, size_t index, std::vector<int64_t>& voxels) const {
+    const std::string field = std::string(pistil ? "pistils" : "stamens") + "[" + std::to_string(index) + "]";
+    const auto ts = Clock::now();
+    std::vector<Vec3> control = to_index(pre, s.control_points, field + ".control_points");
+    std::stable_sort(control.begin(), control.end(),
+                     [&](const Vec3& a, const Vec3& b) { return receptacle_distance(a) < receptacle_distance(b); });
+    Shaft fitted;
+    try {
+      fitted = fit_shaft(shaft_metric, control, opt.shaft, &mask);
+    } catch (const InputError& e) {
+      throw InputError("session." + field + ": " + e.what());
+    }
+    OrganFit f;
+    f.kind = pistil ? OrganKind::Pistil : OrganKind::Stamen;
+    f.name = s.organ.empty() ? std::string(pistil ? "pistil." : "stamen.") + std::to_string(index) : s.organ;
+    f.mesh = shaft_mesh(fitted, opt.shaft.segments);
+    f.axis = fitted.axis;
+    f.mean_radius = fitted.mean_radius();
+    voxels = voxels_of(f.mesh, pre.grid.dims);
+    f.seconds = seconds_since(ts);
+    return f;
+  }
+
+  /// Every pistil and stamen: the shafts, then the heads grown together (competing, so touching
+  /// anthers split between their seeds), each head fused to its shaft as a second closed part
+  /// of the same organ's mesh (a solid unites the two).
+  void shafts(const flower::CtSession& session, const core::Progress& progress) {
+    std::vector<OrganFit> fits;
+    std::vector<std::vector<int64_t>> voxels;
+    std::vector<std::vector<Vec3>> seeds;
+    std::vector<HeadOptions> head_opt;
+    std::vector<size_t> with_head;
+    const size_t total = session.pistils.size() + session.stamens.size();
+    for (const bool pistil : {true, false}) {
+      const auto& group = pistil ? session.pistils : session.stamens;
+      for (size_t i = 0; i < group.size(); ++i) {
+        voxels.emplace_back();
+        fits.push_back(shaft(group[i], pistil, i, voxels.back()));
+        progress.report(0.8 * static_cast<double>(fits.size()) / static_cast<double>(total));
+        if (group[i].head_seeds.empty()) continue;
+        const std::string field = std::string(pistil ? "pistils" : "stamens") + "[" + std::to_string(i) + "].head_seeds";
+        seeds.push_back(to_index(pre, group[i].head_seeds, field));
+        HeadOptions ho = opt.head;
+        if (group[i].head_threshold) ho.threshold = pre.to_8bit(*group[i].head_threshold) - pre.to_8bit(0.0);
+        head_opt.push_back(ho);
+        with_head.push_back(fits.size() - 1);
+      }
+    }
+    if (!seeds.empty()) {
+      const auto th = Clock::now();
+      std::vector<Head> heads = grow_heads(pre, seeds, &mask, head_opt);
+      const double share = seconds_since(th) / static_cast<double>(heads.size());
+      for (size_t h = 0; h < heads.size(); ++h) {
+        OrganFit& f = fits[with_head[h]];
+        f.mesh.append(heads[h].mesh);
+        f.head_voxels = static_cast<int64_t>(heads[h].voxels.size());
+        f.head_capped = heads[h].capped;
+        f.seconds += share;
+        std::vector<int64_t>& v = voxels[with_head[h]];
+        v.insert(v.end(), heads[h].voxels.begin(), heads[h].voxels.end());
+      }
+    }
+    for (size_t k = 0; k < fits.size(); ++k) add(std::move(fits[k]), voxels[k]);
+    progress.report(1.0);
+  }
+};
+
+}  // namespace
+
+Reconstruction reconstruct(const volume::AnyVolume& input, const flower::CtSession& session, const FitOptions& opt) {
+  const core::Progress progress(opt.progress);
+  Reconstruction out;
+  const auto t0 = Clock::now();
+  PreprocessOptions pre_opt = opt.preprocess;
+  pre_opt.progress = progress.sub(0.0, 0.6).callback();
+  // The session's threshold is in the volume's own units; the preprocessing takes 8 bits.
+  if (session.threshold) {
+    const volume::Stats st = volume::stats(input);
+    const bool eight = std::holds_alternative<volume::Volume<uint8_t>>(input);
+    pre_opt.threshold = eight || st.max <= st.min ? *session.threshold : (*session.threshold - st.min) * 255.0 / (st.max - st.min);
+    pre_opt.threshold = std::clamp(pre_opt.threshold, 0.0, 255.0);
+  }
+  const Preprocessed pre = preprocess(input, pre_opt);
+  out.threshold_8bit = pre.threshold;
+  out.preprocess_seconds = seconds_since(t0);
+  MetricOptions metric_opt = opt.metric;
+  if (session.w_dist_mm > 0) metric_opt.w_dist = session.w_dist_mm / pre.grid.spacing.mean();
+  Fitter fitter(pre, opt, metric_opt, out);
+  if (session.stem.control_points.size() >= 2) fitter.stem(session.stem);
+  progress.report(0.7);
+  fitter.shafts(session, progress.sub(0.7, 1.0));
+  if (!session.petals.empty())
+    out.notes.push_back(std::to_string(session.petals.size()) +
+                        " petals and sepals in the session are not fitted yet: the sheet primitive (Sec. 4.3) is still to come");
+  if (out.organs.empty()) throw InputError("the session holds no organ that can be fitted (no stem, pistil or stamen control points)");
+  out.plant.name = session.volume.empty() ? "ct" : std::filesystem::path(session.volume).stem().string();
+  out.labels.grid = volume::grid_of(input);
+  out.labels.data.assign(fitter.mask.label.begin(), fitter.mask.label.end());
+  progress.report(1.0);
+  return out;
+}
+
+}  // namespace anthesis::ct

@@ -1,0 +1,53 @@
+#pragma once
+/// A flower from a CT volume and a CtSession (paper 000, Sec. 4): preprocessing, then the organs
+/// in the paper's order, each rasterised so the next sees it: the stem and receptacle, the
+/// receptacle distance d^r, then each pistil and stamen (shaft and head). The result is a
+/// flower::Plant in metres, +Y up (the CT frame turned back, flower::plant_point_from_ct), with
+/// the per-organ fits and a label volume.
+#include <string>
+#include <vector>
+
+#include "core/progress.h"
+#include "ct/head.h"
+#include "ct/shaft.h"
+#include "flower/plant.h"
+#include "flower/session.h"
+
+namespace anthesis::ct {
+
+struct FitOptions {
+  PreprocessOptions preprocess;  ///< its threshold is replaced by the session's when it has one
+  MetricOptions metric;          ///< its w_dist by the session's when that is set
+  ShaftOptions shaft;
+  HeadOptions head;              ///< its threshold by a shaft's head_threshold when that is set
+  core::ProgressFn progress = {};
+};
+
+/// One fitted organ, index space.
+struct OrganFit {
+  std::string name;                  ///< the session's label, or kind and rank ("stamen.2")
+  flower::OrganKind kind = flower::OrganKind::Other;
+  core::TriangleMesh mesh;           ///< the organ's closed surface(s), voxels
+  std::vector<Vec3> axis;            ///< shafts: the fitted axis, voxels
+  double mean_radius = 0.0;          ///< shafts: voxels
+  int64_t head_voxels = 0;           ///< pistils and stamens: the grown head
+  bool head_capped = false;          ///< the head's growth hit its voxel limit
+  int64_t voxels = 0;                ///< voxels rasterised for it (those no earlier organ held)
+  double seconds = 0.0;
+};
+
+struct Reconstruction {
+  flower::Plant plant;                ///< metres, +Y up
+  std::vector<OrganFit> organs;       ///< in the plant's organ order
+  volume::Volume<uint16_t> labels;    ///< organ index + 1 a voxel, on the input's grid
+  double threshold_8bit = 0.0;        ///< the foreground threshold used
+  std::vector<std::string> notes;     ///< what was not fitted and why (e.g. sheets, not yet)
+  double preprocess_seconds = 0.0;
+};
+
+/// Fits every organ the session holds. Throws InputError naming the session's field for a
+/// point outside the volume or off the foreground, and the volume's fault for one that cannot be
+/// preprocessed.
+Reconstruction reconstruct(const volume::AnyVolume& volume, const flower::CtSession& session, const FitOptions& opt = {});
+
+}  // namespace anthesis::ct
