@@ -32,21 +32,18 @@ if(ANTHESIS_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
-# Code that drives the libraries rather than computes: the tests, and under the sanitizers the
-# CLI and the studio's routes. It is built with less optimisation, since the work it calls runs
-# in the libraries at the build's own level: the tests at -O1 in an optimised build (a quarter
-# less compile time than -O3), and all of it at -O0 under the sanitizers (half the compile time
-# of -O1, and the checks see more). GCC at -O1 reports false -Wmaybe-uninitialized in Eigen.
+# Code that drives the libraries rather than computes: the tests, the CLI's commands and the
+# studio's routes (argument parsing, JSON, HTTP, checks). It is built with less optimisation,
+# since the work it calls runs in the libraries at the build's own level: -O1 in an optimised
+# build (a quarter less compile time than -O3, the same run time), -O0 under the sanitizers
+# (half the compile time of -O1, and the checks see more). GCC at -O1 reports false
+# -Wmaybe-uninitialized in Eigen.
 add_library(anthesis_driver_code INTERFACE)
 if(ANTHESIS_SANITIZE)
   target_compile_options(anthesis_driver_code INTERFACE -O0)
 else()
   target_compile_options(anthesis_driver_code INTERFACE $<$<CONFIG:Release,RelWithDebInfo,MinSizeRel>:-O1>
                          $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
-endif()
-add_library(anthesis_app_code INTERFACE)
-if(ANTHESIS_SANITIZE)
-  target_link_libraries(anthesis_app_code INTERFACE anthesis_driver_code)
 endif()
 if(ANTHESIS_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")

@@ -74,12 +74,15 @@ demo: build
 	@mkdir -p out/synth
 	$(ANTHESIS) synth ct --preset tulip --contact -o out/synth/ct_tulip
 	$(ANTHESIS) volume slice out/synth/ct_tulip/ct.nrrd --axis x -o out/synth/ct_tulip/slice_x.png
+	$(ANTHESIS) ct fit --session out/synth/ct_tulip/session.json -o out/synth/ct_tulip/fit.glb --report out/synth/ct_tulip/fit.json
+	$(ANTHESIS) render out/synth/ct_tulip/fit.glb -o out/synth/ct_tulip/fit.png --frame-flowers --elevation 30
 	$(ANTHESIS) synth photo --preset rose --elevation 60 --clutter -o out/synth/photo_rose
 	$(ANTHESIS) synth scan --preset lily -o out/synth/scan_lily
 	@echo "demo: wrote out/flower.{glb,obj,stl,png}, out/gallery/*.{glb,png}, out/bloom.glb, out/garden.{glb,png},"
 	@echo "      out/flower_solid.{3mf,stl,png} (one watertight solid, millimetres, life size),"
 	@echo "      out/sketch/: a flower sketched from strokes, a compound inflorescence (panicle) and their solids,"
 	@echo "      out/synth/ct_tulip/: a simulated CT of a tulip with petals pressed together, its labels and session,"
+	@echo "      and fit.{glb,png,json}: its receptacle, pistil and stamens fitted back from the session (ct fit),"
 	@echo "      out/synth/photo_rose/: a simulated photo of a rose on clutter, a mask a petal, occlusion truth,"
 	@echo "      out/synth/scan_lily/: a lily's reference scan and its parts cut, bent and scanned from one side"
 

@@ -1,5 +1,5 @@
 // The CT pipeline's groundwork (paper 000, Section 6's timings): preprocessing of a volume and
-// one shaft's active curve.
+// one shaft's active curve, the shaft primitive with its radii, and a session's shafts.
 #include <benchmark/benchmark.h>
 
 #include <sys/resource.h>
@@ -8,6 +8,11 @@
 
 #include "ct/active_curve.h"
 #include "ct/preprocess.h"
+#include "ct/reconstruct.h"
+#include "ct/shaft.h"
+#include "procedural/assembly.h"
+#include "procedural/presets.h"
+#include "synth/ct.h"
 #include "volume/filters.h"
 
 using namespace anthesis;
@@ -65,3 +70,37 @@ static void BM_CtShaftFit(benchmark::State& state) {
   state.counters["vertices"] = vertices;
 }
 BENCHMARK(BM_CtShaftFit)->Unit(benchmark::kMillisecond);
+
+// The shaft primitive: the active curve, its axis resampled at one voxel, 16 rays a point.
+static void BM_CtShaftPrimitive(benchmark::State& state) {
+  const int64_t n = 128;
+  const ct::Preprocessed p = ct::preprocess(stem_and_sheets(n));
+  const ct::Metric m(p, ct::MetricKind::Shaft);
+  const double c = n / 2.0;
+  int points = 0;
+  for (auto _ : state) {
+    const ct::Shaft s = ct::fit_shaft(m, {core::Vec3(c, c, 4), core::Vec3(c, c, 0.35 * n), core::Vec3(c, c, 0.68 * n)});
+    points = static_cast<int>(s.axis.size());
+    benchmark::DoNotOptimize(s.radii.data());
+  }
+  state.counters["axis_points"] = points;
+}
+BENCHMARK(BM_CtShaftPrimitive)->Unit(benchmark::kMillisecond);
+
+// A tulip's synthetic CT at 0.2 mm with the careful user's session: preprocessing, then the
+// receptacle, d^r, the pistil and six stamens with their heads (the sheets are not fitted yet).
+static void BM_CtSessionShafts(benchmark::State& state) {
+  synth::CtOptions o;
+  o.contact = true;
+  const synth::CtScan scan = synth::simulate_ct(procedural::generate_flower(procedural::preset_params("tulip")), o);
+  double pre = 0, organs = 0;
+  for (auto _ : state) {
+    const ct::Reconstruction r = ct::reconstruct(scan.ct, scan.session);
+    pre = r.preprocess_seconds;
+    organs = static_cast<double>(r.organs.size());
+  }
+  state.counters["preprocess_s"] = pre;
+  state.counters["organs"] = organs;
+  state.counters["voxels"] = static_cast<double>(scan.ct.grid.voxel_count());
+}
+BENCHMARK(BM_CtSessionShafts)->Unit(benchmark::kMillisecond)->Iterations(1);

@@ -311,17 +311,29 @@ TEST(Cli, SynthCtWritesTheScanAndItsTruth) {
   EXPECT_TRUE(truth["contact"].get<bool>());
   const auto session = nlohmann::json::parse(core::read_text_file(out + "/session.json"));
   EXPECT_EQ(session["petals"].size(), 6u);
-  // ct fit rebuilds the shafts the session guides, with a label volume and a report; at 0.3 mm
+  // ct fit rebuilds the organs the session guides, with a label volume and a report; at 0.3 mm
   // some filaments break apart in the threshold, and their paths bridge the gaps.
-  const CliRun fit = run("ct fit --session " + out + "/session.json -o " + dir.file("fit.glb") + " --labels " + dir.file("fit.nrrd") +
+  auto session_used = session;
+#if defined(ANTHESIS_SANITIZED)
+  // Under the sanitizers: one petal and two stamens, the same code at a fifth of the work.
+  session_used["petals"].erase(session_used["petals"].begin() + 1, session_used["petals"].end());
+  session_used["stamens"].erase(session_used["stamens"].begin() + 2, session_used["stamens"].end());
+#endif
+  core::write_file_atomic(out + "/used.json", session_used.dump());
+  const CliRun fit = run("ct fit --session " + out + "/used.json -o " + dir.file("fit.glb") + " --labels " + dir.file("fit.nrrd") +
                          " --report " + dir.file("fit.json"));
   ASSERT_EQ(fit.status, 0) << fit.out;
-  EXPECT_NE(fit.out.find("petals and sepals in the session are not fitted yet"), std::string::npos) << fit.out;
   const auto report = nlohmann::json::parse(core::read_text_file(dir.file("fit.json")));
-  EXPECT_EQ(report["organs"].size(), 1 + session["pistils"].size() + session["stamens"].size()) << "the receptacle and every shaft";
+  EXPECT_EQ(report["organs"].size(), 1 + session_used["pistils"].size() + session_used["stamens"].size() + session_used["petals"].size())
+      << "the receptacle, every shaft and every petal";
   const flower::Plant fitted = io::read_plant(dir.file("fit.glb"));
   EXPECT_EQ(fitted.organs.size(), report["organs"].size());
-  EXPECT_EQ(fitted.count(flower::OrganKind::Stamen), static_cast<int>(session["stamens"].size()));
+  EXPECT_EQ(fitted.count(flower::OrganKind::Stamen), static_cast<int>(session_used["stamens"].size()));
+  EXPECT_EQ(fitted.count(flower::OrganKind::Petal), static_cast<int>(session_used["petals"].size()));
+  for (const auto& o : report["organs"])
+    if (o["kind"] == "petal") {
+      EXPECT_GT(o["mean_thickness_mm"].get<double>(), 0.3) << o["name"];
+    }
   EXPECT_TRUE(volume::grid_of(volume::read_volume(dir.file("fit.nrrd"))).same_as(volume::grid_of(ct), 1e-9));
   for (const auto& o : report["organs"]) EXPECT_GT(o["voxels"].get<int64_t>(), 0) << o["name"];
   // A session point outside the volume: named, nothing written.

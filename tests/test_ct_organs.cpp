@@ -11,6 +11,7 @@
 #include "ct/organ_mask.h"
 #include "ct/reconstruct.h"
 #include "ct/shaft.h"
+#include "ct/sheet.h"
 #include "eval/distance.h"
 #include "procedural/assembly.h"
 #include "procedural/presets.h"
@@ -170,16 +171,79 @@ TEST(CtHead, RegionGrowingFindsTheBlobAndItsSurface) {
   EXPECT_TRUE(std::isinf(dr[0]));
 }
 
+// A curved petal (a cylindrical shell, 3 voxels thick, brighter at its mid-surface): three
+// beams and two sheet-top points give one disk-like sheet on the mid-surface, its thickness the
+// shell's, closed after inflation.
+TEST(CtSheet, ACurvedPetalIsOneSheetOnItsMidSurface) {
+  const int64_t n = 64;
+  const Vec3 axis(32, 0, 32);
+  const double radius = 22, span = 1.0;  // radians each side of +x
+  auto polar = [&](const Vec3& p) { return std::atan2(p.z() - axis.z(), p.x() - axis.x()); };
+  auto off_mid = [&](const Vec3& p) { return std::hypot(p.x() - axis.x(), p.z() - axis.z()) - radius; };
+  Volume<uint8_t> v = draw(n, [&](const Vec3& p) { return p.y() >= 6 && p.y() <= 54 && std::abs(polar(p)) <= span && std::abs(off_mid(p)) <= 1.5; });
+  for (int64_t k = 0; k < n; ++k)
+    for (int64_t j = 0; j < n; ++j)
+      for (int64_t i = 0; i < n; ++i)
+        if (v.at(i, j, k) == 200 && std::abs(off_mid(Vec3(double(i), double(j), double(k)))) > 0.8) v.at(i, j, k) = 150;  // faces dimmer
+  const Preprocessed pre = preprocess(v, quick());
+  const Metric beam(pre, MetricKind::Beam), bound(pre, MetricKind::Bound);
+  auto on = [&](double a, double y) { return Vec3(axis.x() + radius * std::cos(a), y, axis.z() + radius * std::sin(a)); };
+  std::vector<BeamInput> beams;
+  for (const double y : {14.0, 26.0, 38.0}) {
+    BeamInput b;
+    for (int k = 0; k < 6; ++k) b.points.push_back(on(-0.9 + 1.8 * k / 5.0, y));
+    b.section = plane_section(Vec3(0, y, 0), Vec3::UnitY());
+    beams.push_back(b);
+  }
+  SheetFrame frame;
+  frame.top = axis;
+  frame.b1 = Vec3::UnitY(), frame.b2 = Vec3::UnitX(), frame.b3 = Vec3::UnitY().cross(Vec3::UnitX());
+  frame.receptacle_distance = [](const Vec3& p) { return p.y(); };
+  const SheetFit f = fit_sheet(beam, bound, beam, beams, {on(0.85, 51), on(-0.85, 51)}, frame, nullptr);
+  ASSERT_EQ(f.beams.size(), 3u);
+  EXPECT_LT(f.beams[0][0].y(), f.beams[2][0].y()) << "sorted from the base";
+  // One disk: a single boundary loop, Euler characteristic 1.
+  const core::TriangleMesh& s = f.surface;
+  ASSERT_GT(s.positions.size(), 200u);
+  std::map<std::pair<int, int>, int> edges;
+  for (const core::Triangle& t : s.triangles)
+    for (int k = 0; k < 3; ++k) ++edges[{std::min(t[k], t[(k + 1) % 3]), std::max(t[k], t[(k + 1) % 3])}];
+  EXPECT_EQ(static_cast<int>(s.positions.size()) - static_cast<int>(edges.size()) + static_cast<int>(s.triangles.size()), 1);
+  for (const auto& [e, c] : edges) EXPECT_LE(c, 2);
+  // On the mid-surface, within the petal.
+  double mean = 0, worst = 0;
+  for (const Vec3& p : s.positions) {
+    const double d = std::abs(off_mid(p));
+    mean += d, worst = std::max(worst, d);
+  }
+  mean /= static_cast<double>(s.positions.size());
+  EXPECT_LT(mean, 0.5) << "voxels from the mid-surface, on average";
+  EXPECT_LT(worst, 2.0);
+  EXPECT_GT(f.iterations, 0);
+  // As thick as the shell (3 voxels, within a voxel), and closed.
+  double thick = 0;
+  for (size_t i = 0; i < f.front.size(); ++i) thick += f.front[i] + f.back[i];
+  EXPECT_NEAR(thick / static_cast<double>(f.front.size()), 3.0, 1.0);
+  std::map<std::pair<int, int>, int> directed;
+  for (const core::Triangle& t : f.solid.triangles)
+    for (int k = 0; k < 3; ++k) ++directed[{t[k], t[(k + 1) % 3]}];
+  for (const auto& [e, c] : directed) EXPECT_EQ(directed.count({e.second, e.first}), 1u) << "closed, consistently turned";
+  EXPECT_GT(f.solid.volume(), 0.0);
+  EXPECT_EQ(f.solid.uvs.size(), f.solid.positions.size());
+  EXPECT_THROW(fit_sheet(beam, bound, beam, {}, {}, frame, nullptr), InputError);
+}
+
 // The careful user's session on a simulated CT: every shaft fitted within a voxel of its true
 // axis, its radius within a voxel, its head on the true organ.
 TEST(CtReconstruct, TheCarefulSessionGivesEveryShaftOnItsTrueAxis) {
+#if defined(ANTHESIS_SANITIZED)
+  GTEST_SKIP() << "a measurement on a 29 M-voxel scan: the shaft code runs sanitized in CtShaft, CtHead and the CLI's ct fit";
+#endif
   const flower::Plant plant = procedural::generate_flower(procedural::preset_params("default"));
   synth::CtOptions o;
   o.voxel = 0.2;  // the synthetic CT's default; at 0.25 mm the thinnest filaments break apart
   synth::CtScan scan = synth::simulate_ct(plant, o);
-#if defined(ANTHESIS_SANITIZED)
-  scan.session.stamens.resize(4);  // the pistil and four stamens: the same code, a quarter of the fits
-#endif
+  scan.session.petals.clear();  // the sheets have their own test
   // The shafts' part of the scan: the box of the session's shaft points and seeds, 2 mm about
   // (a sixth of the volume; the petals around are not fitted yet).
   core::Bounds box;
@@ -198,7 +262,6 @@ TEST(CtReconstruct, TheCarefulSessionGivesEveryShaftOnItsTrueAxis) {
   EXPECT_EQ(r.organs[0].kind, flower::OrganKind::Stem);
   EXPECT_EQ(r.organs[1].kind, flower::OrganKind::Receptacle);
   EXPECT_EQ(r.plant.organs.size(), r.organs.size());
-  EXPECT_EQ(r.notes.size(), 1u) << "the petals are not fitted yet, and it says so";
   const Grid& g = scan.ct.grid;
   std::map<std::string, const synth::OrganTruth*> truth;
   for (const synth::OrganTruth& t : scan.organs) truth[t.name] = &t;
@@ -262,5 +325,43 @@ TEST(CtReconstruct, TheCarefulSessionGivesEveryShaftOnItsTrueAxis) {
     ADD_FAILURE() << "a point outside the volume was taken";
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("session.stamens[0].control_points[0]"), std::string::npos) << e.what();
+  }
+}
+
+// The careful user's petals on a tulip's simulated CT with its petals pressed into contact (the
+// paper's hard case): each petal one sheet near its true mid-surface, and no two merged.
+TEST(CtReconstruct, TheTulipsPressedPetalsAreFittedApart) {
+#if defined(ANTHESIS_SANITIZED)
+  GTEST_SKIP() << "a whole flower's sheets: the sheet code runs sanitized in CtSheet and in the CLI's ct fit";
+#endif
+  const flower::Plant plant = procedural::generate_flower(procedural::preset_params("tulip"));
+  synth::CtOptions o;
+  o.voxel = 0.25;
+  o.contact = true;
+  const synth::CtScan scan = synth::simulate_ct(plant, o);
+  flower::CtSession session = scan.session;
+  session.pistils.clear();
+  session.stamens.clear();
+  const Reconstruction r = reconstruct(scan.ct, session);
+  ASSERT_EQ(r.organs.size(), 1 + session.petals.size());
+  for (size_t i = 1; i < r.organs.size(); ++i) {
+    const OrganFit& f = r.organs[i];
+    SCOPED_TRACE(f.name);
+    int index = -1;
+    for (int k = 0; k < static_cast<int>(scan.truth.organs.size()); ++k)
+      if (scan.truth.organ_name(k) == f.name) index = k;
+    ASSERT_GE(index, 0);
+    // The true mid-surface in index space against the fitted active surface.
+    core::TriangleMesh t = scan.truth.organs[static_cast<size_t>(index)].mesh;
+    const core::Mat4 w = scan.truth.world_matrix(index);
+    for (Vec3& p : t.positions) p = scan.ct.grid.index_of(synth::ct_point((w * p.homogeneous()).head<3>()));
+    const eval::DistanceReport d = eval::compare_meshes(t, f.mid_surface, {});
+    std::printf("%s: fit->truth mean %.2f max %.2f, truth->fit mean %.2f max %.2f voxels, thickness %.2f voxels (true %.2f), %d vertices, %d iterations\n",
+                f.name.c_str(), d.other_to_truth.mean, d.other_to_truth.max, d.truth_to_other.mean, d.truth_to_other.max,
+                f.mean_thickness, o.petal_thickness / o.voxel, f.surface_vertices, f.iterations);
+    EXPECT_LT(d.other_to_truth.mean, 1.0) << "voxels: the fit lies on the true sheet";
+    EXPECT_LT(d.truth_to_other.mean, 2.5) << "voxels: it covers the petal from its lowest beam to its tip";
+    EXPECT_NEAR(f.mean_thickness, o.petal_thickness / o.voxel, 1.0) << "voxels";
+    EXPECT_GT(f.surface_vertices, 500);
   }
 }

@@ -45,6 +45,11 @@ nlohmann::json report_json(const ct::Reconstruction& r, const volume::Grid& g) {
       o["axis_length_mm"] = length;
     }
     if (f.head_voxels > 0) o["head_voxels"] = f.head_voxels, o["head_capped"] = f.head_capped;
+    if (f.surface_vertices > 0) {
+      o["surface_vertices"] = f.surface_vertices;
+      o["descent_iterations"] = f.iterations;
+      o["mean_thickness_mm"] = f.mean_thickness * voxel;
+    }
     organs.push_back(o);
   }
   return {{"format", "anthesis-ct-fit"}, {"version", 1}, {"threshold_8bit", r.threshold_8bit},
@@ -89,12 +94,12 @@ void add_ct_commands(CLI::App& app, Commands& out) {
   auto* ct = app.add_subcommand("ct", "Reconstruct a flower from an X-ray CT volume (paper 000's active curves and surfaces)");
   ct->require_subcommand(1);
   auto fit = std::make_shared<CtFitArgs>();
-  auto* f = ct->add_subcommand("fit", "Fit the organs a CT session's clicks guide (stem, receptacle, pistils, stamens) into a flower");
+  auto* f = ct->add_subcommand("fit", "Fit the organs a CT session's clicks guide (stem, receptacle, pistils, stamens, petals, sepals) into a flower");
   f->add_option("volume", fit->volume, "CT volume (NRRD, NIfTI, MetaImage, TIFF, DICOM folder, raw); default: the session's");
   f->add_option("--session", fit->session, "The session JSON (anthesis-ct-session): threshold, control points, seeds")->required();
   f->add_option("-o,--output", fit->outputs, "Output model (.glb .gltf .obj .ply .stl .json); repeatable")->required();
   f->add_option("--labels", fit->labels, "Also write the fitted organs as a label volume (organ index + 1 a voxel)");
-  f->add_option("--report", fit->report, "Also write a JSON report: each organ's voxels, radius, axis length and time");
+  f->add_option("--report", fit->report, "Also write a JSON report: each organ's voxels, radius, axis length, thickness and time");
   out.push_back({f, [fit] { return run_ct_fit(*fit); }});
 }
 

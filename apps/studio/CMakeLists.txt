@@ -5,11 +5,11 @@ pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 add_library(anthesis_studio STATIC server.cpp data_folders.cpp jobs.cpp api_model.cpp api_structure.cpp api_files.cpp api_jobs.cpp)
 target_include_directories(anthesis_studio PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(anthesis_studio PUBLIC anthesis::core PkgConfig::HTTPLIB nlohmann_json::nlohmann_json
-  PRIVATE anthesis_warnings anthesis_app_code anthesis::procedural anthesis::io anthesis::render anthesis::solid anthesis::structure)
+  PRIVATE anthesis_warnings anthesis_driver_code anthesis::procedural anthesis::io anthesis::render anthesis::solid anthesis::structure)
 target_compile_definitions(anthesis_studio PRIVATE ANTHESIS_VERSION="${PROJECT_VERSION}")
 
 add_executable(anthesis-studio main.cpp)
-target_link_libraries(anthesis-studio PRIVATE anthesis_warnings anthesis_app_code anthesis_studio CLI11::CLI11)
+target_link_libraries(anthesis-studio PRIVATE anthesis_warnings anthesis_driver_code anthesis_studio CLI11::CLI11)
 
 # The front end: plain ES modules in web/src, bundled with three.js into one file, so the
 # studio needs no network and no import map at run time.

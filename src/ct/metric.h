@@ -35,6 +35,9 @@ class Metric {
   /// The voxel nearest a continuous index, clamped into the volume.
   int64_t voxel_of(const Vec3& index) const;
   const Preprocessed& pre() const { return pre_; }
+  double a() const { return opt_.a; }
+  /// B is zero here (within w_dist of the receptacle).
+  bool surface_off(int64_t voxel) const { return near_receptacle(voxel); }
 
  private:
   const Preprocessed& pre_;

@@ -187,6 +187,78 @@ struct Fitter {
     for (size_t k = 0; k < fits.size(); ++k) add(std::move(fits[k]), voxels[k]);
     progress.report(1.0);
   }
+
+  /// A session's section (mm) in index space.
+  Section section(const flower::CtSection& cs, const flower::CtFrame& frame) const {
+    const volume::Grid& g = pre.grid;
+    const double pitch = g.spacing.mean();
+    const Vec3 c = g.index_of(cs.point);
+    if (cs.type == flower::CtSection::Type::Plane) return plane_section(c, g.direction.transpose() * cs.normal.normalized());
+    // An ellipsoid with semi-axes along b1, b2, b3: f(q) = |A (q - c)| is 1 on it; the distance
+    // is about |f - 1| / |grad f| and the projection radial from the centre.
+    Mat3 a;
+    const Vec3 axes[3] = {frame.b1, frame.b2, frame.b3};
+    for (int k = 0; k < 3; ++k) a.row(k) = (g.direction.transpose() * axes[k].normalized()).transpose() * pitch / cs.radii[k];
+    Section s;
+    s.distance = [a, c](const Vec3& q) {
+      const Vec3 u = a * (q - c);
+      const double f = u.norm();
+      if (f < 1e-12) return 1e30;
+      const double grad = (a.transpose() * u / f).norm();
+      return std::abs(f - 1.0) / std::max(grad, 1e-12);
+    };
+    s.project = [a, c](const Vec3& q) {
+      const double f = (a * (q - c)).norm();
+      return f < 1e-12 ? q : Vec3(c + (q - c) / f);
+    };
+    return s;
+  }
+
+  /// Sec. 4.3: each petal and sepal, as the session orders them, each seeing the ones before.
+  void sheets(const flower::CtSession& session, const MetricOptions& mo, const core::Progress& progress) {
+    if (session.petals.empty()) return;
+    Metric beam(pre, MetricKind::Beam, mo), bound(pre, MetricKind::Bound, mo), surface(pre, MetricKind::Beam, mo);
+    if (!dr.empty()) {
+      beam.set_receptacle_distance(&dr);
+      bound.set_receptacle_distance(&dr);
+      surface.set_receptacle_distance(&dr);
+    }
+    SheetFrame frame;
+    frame.top = pre.grid.index_of(session.frame.receptacle_top);
+    frame.b1 = (pre.grid.direction.transpose() * session.frame.b1).normalized();
+    frame.b2 = (pre.grid.direction.transpose() * session.frame.b2).normalized();
+    frame.b3 = frame.b1.cross(frame.b2).normalized();
+    frame.receptacle_distance = [this](const Vec3& q) { return receptacle_distance(q); };
+    for (size_t i = 0; i < session.petals.size(); ++i) {
+      const flower::CtSheet& sh = session.petals[i];
+      const std::string field = "petals[" + std::to_string(i) + "]";
+      const auto ts = Clock::now();
+      std::vector<BeamInput> beams;
+      for (size_t b = 0; b < sh.beam_curves.size(); ++b)
+        beams.push_back({to_index(pre, sh.beam_curves[b].points, field + ".beam_curves[" + std::to_string(b) + "].points"),
+                         section(sh.beam_curves[b].section, session.frame)});
+      const std::vector<Vec3> tops = to_index(pre, sh.sheet_top_points, field + ".sheet_top_points");
+      SheetFit fit;
+      try {
+        fit = fit_sheet(beam, bound, surface, beams, tops, frame, &mask, opt.sheet);
+      } catch (const InputError& e) {
+        throw InputError("session." + field + ": " + e.what());
+      }
+      OrganFit f;
+      f.kind = sh.kind;
+      f.name = sh.organ.empty() ? std::string(flower::organ_kind_name(sh.kind)) + "." + std::to_string(i) : sh.organ;
+      f.mesh = fit.solid;
+      f.mid_surface = fit.surface;
+      f.surface_vertices = static_cast<int>(fit.surface.positions.size());
+      f.iterations = fit.iterations;
+      double t = 0;
+      for (size_t v = 0; v < fit.front.size(); ++v) t += fit.front[v] + fit.back[v];
+      f.mean_thickness = fit.front.empty() ? 0.0 : t / static_cast<double>(fit.front.size());
+      f.seconds = seconds_since(ts);
+      add(f, voxels_of(f.mesh, pre.grid.dims));
+      progress.report(static_cast<double>(i + 1) / static_cast<double>(session.petals.size()));
+    }
+  }
 };
 
 }  // namespace
@@ -212,10 +284,8 @@ Reconstruction reconstruct(const volume::AnyVolume& input, const flower::CtSessi
   Fitter fitter(pre, opt, metric_opt, out);
   if (session.stem.control_points.size() >= 2) fitter.stem(session.stem);
   progress.report(0.7);
-  fitter.shafts(session, progress.sub(0.7, 1.0));
-  if (!session.petals.empty())
-    out.notes.push_back(std::to_string(session.petals.size()) +
-                        " petals and sepals in the session are not fitted yet: the sheet primitive (Sec. 4.3) is still to come");
+  fitter.shafts(session, progress.sub(0.7, 0.8));
+  fitter.sheets(session, metric_opt, progress.sub(0.8, 1.0));
   if (out.organs.empty()) throw InputError("the session holds no organ that can be fitted (no stem, pistil or stamen control points)");
   out.plant.name = session.volume.empty() ? "ct" : std::filesystem::path(session.volume).stem().string();
   out.labels.grid = volume::grid_of(input);

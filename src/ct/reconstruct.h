@@ -1,7 +1,8 @@
 #pragma once
 /// A flower from a CT volume and a CtSession (paper 000, Sec. 4): preprocessing, then the organs
 /// in the paper's order, each rasterised so the next sees it: the stem and receptacle, the
-/// receptacle distance d^r, then each pistil and stamen (shaft and head). The result is a
+/// receptacle distance d^r, then each pistil and stamen (shaft and head), then each petal and
+/// sepal (the sheet primitive), in the session's order. The result is a
 /// flower::Plant in metres, +Y up (the CT frame turned back, flower::plant_point_from_ct), with
 /// the per-organ fits and a label volume.
 #include <string>
@@ -10,6 +11,7 @@
 #include "core/progress.h"
 #include "ct/head.h"
 #include "ct/shaft.h"
+#include "ct/sheet.h"
 #include "flower/plant.h"
 #include "flower/session.h"
 
@@ -20,6 +22,7 @@ struct FitOptions {
   MetricOptions metric;          ///< its w_dist by the session's when that is set
   ShaftOptions shaft;
   HeadOptions head;              ///< its threshold by a shaft's head_threshold when that is set
+  SheetOptions sheet;
   core::ProgressFn progress = {};
 };
 
@@ -31,6 +34,10 @@ struct OrganFit {
   std::vector<Vec3> axis;            ///< shafts: the fitted axis, voxels
   double mean_radius = 0.0;          ///< shafts: voxels
   int64_t head_voxels = 0;           ///< pistils and stamens: the grown head
+  core::TriangleMesh mid_surface;    ///< sheets: the fitted active surface (voxels), before inflation
+  int surface_vertices = 0;          ///< sheets: the mid-surface's vertices
+  int iterations = 0;                ///< sheets: the surface's descent
+  double mean_thickness = 0.0;       ///< sheets: front + back offset, voxels, mean over vertices
   bool head_capped = false;          ///< the head's growth hit its voxel limit
   int64_t voxels = 0;                ///< voxels rasterised for it (those no earlier organ held)
   double seconds = 0.0;

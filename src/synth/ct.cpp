@@ -225,6 +225,55 @@ std::vector<Vec3> beam_points(std::vector<Vec3> pts, const Vec3& centre, const V
   return out;
 }
 
+/// A sheet's beam curves and sheet-top point as the careful user clicks them.
+flower::CtSheet sheet_session(const std::string& name, OrganKind kind, const core::TriangleMesh& mesh, const Vec3& top, const Vec3& b1,
+                              const CtOptions& o) {
+  // Beam curves: on ellipsoidal (spherical) sections about the receptacle top for petals
+  // that spread out, on planar sections across b1 for upright ones (a tulip's).
+  double rmin = 1e300, rmax = 0, hmin = 1e300, hmax = -1e300, radial = 0;
+  for (const Vec3& v : mesh.positions) {
+    rmin = std::min(rmin, (v - top).norm()), rmax = std::max(rmax, (v - top).norm());
+    hmin = std::min(hmin, (v - top).dot(b1)), hmax = std::max(hmax, (v - top).dot(b1));
+    radial = std::max(radial, ((v - top) - (v - top).dot(b1) * b1).norm());
+  }
+  const bool upright = hmax - hmin > radial;
+  flower::CtSheet e;
+  e.organ = name;
+  e.kind = kind;
+  for (int c = 0; c < o.beam_curves; ++c) {
+    // From near the base to near the tip, as a user who wants the whole petal clicks them.
+    const double u = o.beam_curves == 1 ? 0.5 : 0.15 + 0.7 * c / (o.beam_curves - 1);
+    flower::CtBeamCurve curve;
+    std::vector<Vec3> hits;
+    if (upright) {
+      const double h = hmin + u * (hmax - hmin);
+      hits = crossings(mesh, [&](const Vec3& v) { return (v - top).dot(b1) - h; });
+      curve.section.type = flower::CtSection::Type::Plane;
+      curve.section.point = top + h * b1;
+      curve.section.normal = b1;
+    } else {
+      const double r = rmin + u * (rmax - rmin);
+      hits = crossings(mesh, [&](const Vec3& v) { return (v - top).norm() - r; });
+      curve.section.type = flower::CtSection::Type::Ellipsoid;
+      curve.section.point = top;
+      curve.section.radii = Vec3(r, r, r);
+    }
+    curve.points = beam_points(hits, top, b1, o.beam_points);
+    if (curve.points.empty()) continue;
+    e.beam_curves.push_back(std::move(curve));
+  }
+  // Sec. 4.3's sheet-top point (Fig. 9): the tip, the vertex farthest out along the petal
+  // (up b1 for an upright petal, from the receptacle for one that spreads).
+  double far = -1e300;
+  Vec3 tip = Vec3::Zero();
+  for (const Vec3& v : mesh.positions) {
+    const double d = upright ? (v - top).dot(b1) : (v - top).norm();
+    if (d > far) far = d, tip = v;
+  }
+  e.sheet_top_points.push_back(tip);
+  return e;
+}
+
 flower::CtSession make_session(const flower::Plant& p, const std::vector<core::TriangleMesh>& meshes, const volume::Grid& g,
                                const CtOptions& o) {
   flower::CtSession s;
@@ -278,42 +327,7 @@ flower::CtSession make_session(const flower::Plant& p, const std::vector<core::T
       e.head_threshold = 0.5 * std::min(std::abs(own - o.receptacle), std::abs(own - o.petal_center)) * o.full_scale;
       (organ.kind == OrganKind::Pistil ? s.pistils : s.stamens).push_back(std::move(e));
     } else if (flower::is_sheet(organ.kind) && scanned(organ.kind, o.head_only)) {
-      // Beam curves: on ellipsoidal (spherical) sections about the receptacle top for petals
-      // that spread out, on planar sections across b1 for upright ones (a tulip's).
-      double rmin = 1e300, rmax = 0, hmin = 1e300, hmax = -1e300;
-      for (const Vec3& v : mesh.positions) {
-        rmin = std::min(rmin, (v - top).norm());
-        rmax = std::max(rmax, (v - top).norm());
-        hmin = std::min(hmin, (v - top).dot(b1));
-        hmax = std::max(hmax, (v - top).dot(b1));
-      }
-      double radial = 0;
-      for (const Vec3& v : mesh.positions) radial = std::max(radial, ((v - top) - (v - top).dot(b1) * b1).norm());
-      const bool upright = hmax - hmin > radial;
-      flower::CtSheet e;
-      e.organ = name;
-      e.kind = organ.kind;
-      for (int c = 0; c < o.beam_curves; ++c) {
-        const double u = o.beam_curves == 1 ? 0.5 : 0.3 + 0.5 * c / (o.beam_curves - 1);
-        flower::CtBeamCurve curve;
-        std::vector<Vec3> hits;
-        if (upright) {
-          const double h = hmin + u * (hmax - hmin);
-          hits = crossings(mesh, [&](const Vec3& v) { return (v - top).dot(b1) - h; });
-          curve.section.type = flower::CtSection::Type::Plane;
-          curve.section.point = top + h * b1;
-          curve.section.normal = b1;
-        } else {
-          const double r = rmin + u * (rmax - rmin);
-          hits = crossings(mesh, [&](const Vec3& v) { return (v - top).norm() - r; });
-          curve.section.type = flower::CtSection::Type::Ellipsoid;
-          curve.section.point = top;
-          curve.section.radii = Vec3(r, r, r);
-        }
-        curve.points = beam_points(hits, top, b1, o.beam_points);
-        if (curve.points.empty()) continue;
-        e.beam_curves.push_back(std::move(curve));
-      }
+      flower::CtSheet e = sheet_session(name, organ.kind, mesh, top, b1, o);
       if (!e.beam_curves.empty()) s.petals.push_back(std::move(e));
     }
   }

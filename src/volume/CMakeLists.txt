@@ -17,3 +17,9 @@ target_include_directories(anthesis_volume SYSTEM PRIVATE ${ITK_INCLUDE_DIRS})
 # The distance transform's square roots are vector instructions only when sqrt need not set errno
 # (nothing in Anthesis reads errno).
 set_source_files_properties(filters.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off;-fno-math-errno")
+# oneTBB's concurrent_hash_map (the accessor registry of OpenVDB's trees) marks buckets with small
+# integers cast to node pointers, which UBSan's alignment check reports. Instantiated here, those
+# functions also serve libopenvdb itself, so the check is off in this file alone.
+if(ANTHESIS_SANITIZE)
+  set_source_files_properties(level_set.cpp PROPERTIES COMPILE_OPTIONS -fno-sanitize=alignment)
+endif()
