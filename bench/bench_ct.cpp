@@ -88,8 +88,8 @@ static void BM_CtShaftPrimitive(benchmark::State& state) {
 BENCHMARK(BM_CtShaftPrimitive)->Unit(benchmark::kMillisecond);
 
 // A tulip's synthetic CT at 0.2 mm with the careful user's session: preprocessing, then the
-// receptacle, d^r, the pistil and six stamens with their heads (the sheets are not fitted yet).
-static void BM_CtSessionShafts(benchmark::State& state) {
+// receptacle, d^r, the pistil and six stamens with their heads, and the six petals.
+static void BM_CtSessionFit(benchmark::State& state) {
   synth::CtOptions o;
   o.contact = true;
   const synth::CtScan scan = synth::simulate_ct(procedural::generate_flower(procedural::preset_params("tulip")), o);
@@ -103,4 +103,4 @@ static void BM_CtSessionShafts(benchmark::State& state) {
   state.counters["organs"] = organs;
   state.counters["voxels"] = static_cast<double>(scan.ct.grid.voxel_count());
 }
-BENCHMARK(BM_CtSessionShafts)->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK(BM_CtSessionFit)->Unit(benchmark::kMillisecond)->Iterations(1);

@@ -313,12 +313,8 @@ TEST(Cli, SynthCtWritesTheScanAndItsTruth) {
   EXPECT_EQ(session["petals"].size(), 6u);
   // ct fit rebuilds the organs the session guides, with a label volume and a report; at 0.3 mm
   // some filaments break apart in the threshold, and their paths bridge the gaps.
+#if !defined(ANTHESIS_SANITIZED)  // a minute there; the CT code runs sanitized in test_ct (CtShaft, CtHead, CtSheet)
   auto session_used = session;
-#if defined(ANTHESIS_SANITIZED)
-  // Under the sanitizers: one petal and two stamens, the same code at a fifth of the work.
-  session_used["petals"].erase(session_used["petals"].begin() + 1, session_used["petals"].end());
-  session_used["stamens"].erase(session_used["stamens"].begin() + 2, session_used["stamens"].end());
-#endif
   core::write_file_atomic(out + "/used.json", session_used.dump());
   const CliRun fit = run("ct fit --session " + out + "/used.json -o " + dir.file("fit.glb") + " --labels " + dir.file("fit.nrrd") +
                          " --report " + dir.file("fit.json"));
@@ -344,6 +340,7 @@ TEST(Cli, SynthCtWritesTheScanAndItsTruth) {
   EXPECT_EQ(off.status, 1);
   EXPECT_NE(off.out.find("session.pistils[0].control_points[0]"), std::string::npos) << off.out;
   EXPECT_FALSE(std::filesystem::exists(dir.file("off.glb")));
+#endif
   // Bad input: a file where the folder should be, and nothing written.
   core::write_file_atomic(dir.file("file"), std::string("x"));
   const CliRun bad = run("synth ct --preset tulip -o " + dir.file("file"));
