@@ -52,6 +52,23 @@ Section plane_section(const Vec3& point, const Vec3& normal) {
   return s;
 }
 
+Section ellipsoid_section(const Vec3& centre, const std::array<Vec3, 3>& axes, const Vec3& radii) {
+  Mat3 a;
+  for (int k = 0; k < 3; ++k) a.row(k) = axes[static_cast<size_t>(k)].normalized().transpose() / radii[k];
+  Section s;
+  s.distance = [a, centre](const Vec3& q) {
+    const Vec3 u = a * (q - centre);
+    const double f = u.norm();
+    if (f < 1e-12) return 1e30;
+    return std::abs(f - 1.0) / std::max((a.transpose() * u / f).norm(), 1e-12);
+  };
+  s.project = [a, centre](const Vec3& q) {
+    const double f = (a * (q - centre)).norm();
+    return f < 1e-12 ? q : Vec3(centre + (q - centre) / f);
+  };
+  return s;
+}
+
 std::vector<Vec3> shortest_voxel_path(const Metric& m, const Vec3& from, const Vec3& to, const CurveOptions& opt,
                                       const Section* section) {
   const Preprocessed& pre = m.pre();

@@ -4,6 +4,7 @@
 /// Eq. 11, joined and resampled at interval h, then gradient descent on Eq. 10 (the bi-Laplacian
 /// smoothness with fixed ends and zero end Laplacians, plus the metric length, whose gradient is
 /// taken by central differences on the voxel grid). Points are in voxel index space.
+#include <array>
 #include <functional>
 #include <vector>
 
@@ -38,6 +39,11 @@ struct Section {
 
 /// A plane through `point` with unit `normal` as a Section.
 Section plane_section(const Vec3& point, const Vec3& normal);
+
+/// An ellipsoid about `centre` with semi-axes `radii[k]` along the unit `axes[k]` (Fig. 4g's
+/// ellipsoidal section) as a Section: f(q) = |A (q - c)| is 1 on it, the distance is about
+/// |f - 1| / |grad f|, and the projection radial from the centre.
+Section ellipsoid_section(const Vec3& centre, const std::array<Vec3, 3>& axes, const Vec3& radii);
 
 /// The voxel centres of the cheapest path from the voxel of `from` to that of `to` (both snapped
 /// to the nearest voxel of V_f within 3 voxels), in order. Throws InputError naming the point

@@ -44,6 +44,14 @@ int64_t OrganMask::add(const std::vector<int64_t>& voxels, uint16_t organ) {
   return n;
 }
 
+bool open_voxel(const Preprocessed& pre, const Vec3& p, const OrganMask* mask) {
+  const auto& d = pre.grid.dims;
+  const double i = std::round(p.x()), j = std::round(p.y()), k = std::round(p.z());
+  if (!(i >= 0 && j >= 0 && k >= 0 && i < d[0] && j < d[1] && k < d[2])) return false;
+  const int64_t v = static_cast<int64_t>(i) + d[0] * (static_cast<int64_t>(j) + d[1] * static_cast<int64_t>(k));
+  return pre.in_foreground(v) && !(mask && mask->taken(v));
+}
+
 std::vector<float> distance_within_foreground(const Preprocessed& pre, const std::vector<int64_t>& seeds) {
   const auto& d = pre.grid.dims;
   const int64_t n = pre.grid.voxel_count();

@@ -24,6 +24,10 @@ struct OrganMask {
   bool taken(int64_t voxel) const { return label[static_cast<size_t>(voxel)] != 0; }
 };
 
+/// The voxel nearest `index` lies in the volume and in V_f, and no organ of `mask` (may be null)
+/// holds it: where rays and surfaces may go.
+bool open_voxel(const Preprocessed& pre, const Vec3& index, const OrganMask* mask);
+
 /// d^r: the shortest distance (voxels; 26-neighbour steps of their Euclidean length) within V_f
 /// from the `seeds`, infinity outside V_f and where it does not reach.
 std::vector<float> distance_within_foreground(const Preprocessed& pre, const std::vector<int64_t>& seeds);

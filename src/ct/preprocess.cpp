@@ -131,7 +131,7 @@ const TensorFrame& Preprocessed::tensor_at(int64_t voxel) const {
   return s < 0 ? identity : tensors[static_cast<size_t>(s)];
 }
 
-volume::Volume<uint8_t> intensity_8bit(const volume::AnyVolume& v) {
+volume::Volume<uint8_t> intensity_8bit(const volume::AnyVolume& v, volume::Stats* range) {
   const Grid& g = volume::grid_of(v);
   if (g.empty()) throw InputError("the CT volume is empty");
   if (const auto* f = std::get_if<Volume<float>>(&v)) {
@@ -143,6 +143,7 @@ volume::Volume<uint8_t> intensity_8bit(const volume::AnyVolume& v) {
   const volume::Stats s = volume::stats(v);
   if (!std::isfinite(s.min) || !std::isfinite(s.max)) throw InputError("the CT volume holds values that are not finite numbers (NaN or infinity)");
   if (s.min == s.max) throw InputError("the CT volume is constant (every voxel " + std::to_string(s.min) + "): there is nothing to reconstruct");
+  if (range) *range = s;
   if (const auto* u8 = std::get_if<Volume<uint8_t>>(&v)) return *u8;
   return std::get<Volume<uint8_t>>(volume::window(v, volume::VoxelType::u8, s.min, s.max));
 }
@@ -213,16 +214,15 @@ Preprocessed preprocess(const volume::AnyVolume& input, const PreprocessOptions&
   const core::Progress progress(opt.progress);
   Preprocessed p;
   p.grid = grid;
-  p.intensity = intensity_8bit(input);
+  volume::Stats input_range;
+  p.intensity = intensity_8bit(input, &input_range);
   p.intensity.grid = index_grid(grid);
-  if (!std::holds_alternative<Volume<uint8_t>>(input)) {
-    const volume::Stats st = volume::stats(input);
-    p.input_min = st.min, p.input_max = st.max;
-  }
+  if (!std::holds_alternative<Volume<uint8_t>>(input)) p.input_min = input_range.min, p.input_max = input_range.max;
   const Grid& g = p.intensity.grid;
   progress.report(0.05);
   // V_f: the global threshold AND Sauvola's binarisation.
-  p.threshold = opt.threshold >= 0.0 ? opt.threshold : otsu_threshold(p.intensity);
+  p.threshold = opt.input_threshold ? std::clamp(p.to_8bit(*opt.input_threshold), 0.0, 255.0)
+                : opt.threshold >= 0.0 ? opt.threshold : otsu_threshold(p.intensity);
   if (p.threshold > 255.0) throw InputError("the CT threshold is on the 8-bit scale: 0-255, got " + std::to_string(p.threshold));
   p.foreground = sauvola(p.intensity, opt.sauvola_k, opt.sauvola_radius, opt.sauvola_range);
   int64_t kept = 0;

@@ -6,6 +6,7 @@
 /// in voxel units (index space, one voxel pitch = 1), as the paper gives its parameters.
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "core/progress.h"
@@ -19,6 +20,9 @@ using core::Vec3;
 
 struct PreprocessOptions {
   double threshold = -1.0;       ///< 8-bit intensity of the global threshold; < 0: Otsu's threshold of the histogram
+  /// The global threshold in the volume's own units (a session's), mapped onto the 8-bit scale
+  /// with the range the scale is made from; set, it takes the place of `threshold`.
+  std::optional<double> input_threshold;
   double sauvola_k = 0.2;        ///< Sauvola's k (paper: 0.2)
   int sauvola_radius = 5;        ///< voxels: the window is (2r+1)^3 (paper: 5)
   double sauvola_range = 128.0;  ///< R, the dynamic range of the standard deviation (8-bit: 128)
@@ -71,8 +75,9 @@ struct Preprocessed {
 const std::array<std::array<int, 3>, 26>& neighbour_offsets();
 
 /// I on the 8-bit scale: uint8 as it is, uint16 and float mapped linearly from [min, max]
-/// onto 0-255. Throws InputError for an empty, constant or non-finite volume.
-volume::Volume<uint8_t> intensity_8bit(const volume::AnyVolume& v);
+/// onto 0-255 (`range`, when given, receives that [min, max]). Throws InputError for an empty,
+/// constant or non-finite volume.
+volume::Volume<uint8_t> intensity_8bit(const volume::AnyVolume& v, volume::Stats* range = nullptr);
 
 /// Sauvola and Pietikainen's binarisation in 3D: 1 where I > m (1 + k (s / R - 1)), m and s the
 /// mean and standard deviation of the (2r+1)^3 window (clipped at the border), from summed

@@ -194,24 +194,9 @@ struct Fitter {
     const double pitch = g.spacing.mean();
     const Vec3 c = g.index_of(cs.point);
     if (cs.type == flower::CtSection::Type::Plane) return plane_section(c, g.direction.transpose() * cs.normal.normalized());
-    // An ellipsoid with semi-axes along b1, b2, b3: f(q) = |A (q - c)| is 1 on it; the distance
-    // is about |f - 1| / |grad f| and the projection radial from the centre.
-    Mat3 a;
-    const Vec3 axes[3] = {frame.b1, frame.b2, frame.b3};
-    for (int k = 0; k < 3; ++k) a.row(k) = (g.direction.transpose() * axes[k].normalized()).transpose() * pitch / cs.radii[k];
-    Section s;
-    s.distance = [a, c](const Vec3& q) {
-      const Vec3 u = a * (q - c);
-      const double f = u.norm();
-      if (f < 1e-12) return 1e30;
-      const double grad = (a.transpose() * u / f).norm();
-      return std::abs(f - 1.0) / std::max(grad, 1e-12);
-    };
-    s.project = [a, c](const Vec3& q) {
-      const double f = (a * (q - c)).norm();
-      return f < 1e-12 ? q : Vec3(c + (q - c) / f);
-    };
-    return s;
+    const Vec3 radii = cs.radii / pitch;
+    return ellipsoid_section(c, {g.direction.transpose() * frame.b1, g.direction.transpose() * frame.b2, g.direction.transpose() * frame.b3},
+                             radii);
   }
 
   /// Sec. 4.3: each petal and sepal, as the session orders them, each seeing the ones before.
@@ -269,13 +254,7 @@ Reconstruction reconstruct(const volume::AnyVolume& input, const flower::CtSessi
   const auto t0 = Clock::now();
   PreprocessOptions pre_opt = opt.preprocess;
   pre_opt.progress = progress.sub(0.0, 0.6).callback();
-  // The session's threshold is in the volume's own units; the preprocessing takes 8 bits.
-  if (session.threshold) {
-    const volume::Stats st = volume::stats(input);
-    const bool eight = std::holds_alternative<volume::Volume<uint8_t>>(input);
-    pre_opt.threshold = eight || st.max <= st.min ? *session.threshold : (*session.threshold - st.min) * 255.0 / (st.max - st.min);
-    pre_opt.threshold = std::clamp(pre_opt.threshold, 0.0, 255.0);
-  }
+  if (session.threshold) pre_opt.input_threshold = session.threshold;  // the volume's own units
   const Preprocessed pre = preprocess(input, pre_opt);
   out.threshold_8bit = pre.threshold;
   out.preprocess_seconds = seconds_since(t0);

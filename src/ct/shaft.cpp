@@ -25,15 +25,6 @@ double Shaft::mean_radius() const {
 
 namespace {
 
-/// The point's voxel is in V_f and in no organ of `mask`.
-bool open_at(const Preprocessed& pre, const Vec3& p, const OrganMask* mask) {
-  const auto& d = pre.grid.dims;
-  const double i = std::round(p.x()), j = std::round(p.y()), k = std::round(p.z());
-  if (!(i >= 0 && j >= 0 && k >= 0 && i < d[0] && j < d[1] && k < d[2])) return false;
-  const int64_t v = static_cast<int64_t>(i) + d[0] * (static_cast<int64_t>(j) + d[1] * static_cast<int64_t>(k));
-  return pre.in_foreground(v) && !(mask && mask->taken(v));
-}
-
 /// The tangent at axis point i by central differences (one-sided at the ends).
 Vec3 tangent_at(const std::vector<Vec3>& a, size_t i) {
   const size_t lo = i > 0 ? i - 1 : 0, hi = std::min(i + 1, a.size() - 1);
@@ -44,7 +35,7 @@ Vec3 tangent_at(const std::vector<Vec3>& a, size_t i) {
 }  // namespace
 
 double ray_radius(const Preprocessed& pre, const Vec3& p, const Vec3& tangent, const ShaftOptions& opt, const OrganMask* mask) {
-  if (!open_at(pre, p, nullptr)) return 0.0;
+  if (!open_voxel(pre, p, nullptr)) return 0.0;
   const Vec3 t = tangent.normalized();
   const Vec3 u = core::any_perpendicular(t), w = t.cross(u).normalized();
   double sum = 0.0;
@@ -53,7 +44,7 @@ double ray_radius(const Preprocessed& pre, const Vec3& p, const Vec3& tangent, c
     const Vec3 dir = std::cos(a) * u + std::sin(a) * w;
     double len = opt.max_ray;
     for (double s = opt.ray_step; s <= opt.max_ray; s += opt.ray_step)
-      if (!open_at(pre, p + s * dir, mask)) {
+      if (!open_voxel(pre, p + s * dir, mask)) {
         len = s - 0.5 * opt.ray_step;  // the boundary lies between the last sample inside and this one
         break;
       }
@@ -76,7 +67,7 @@ Shaft fit_shaft(const Metric& m, const std::vector<Vec3>& control, const ShaftOp
   // rays stop at once: those points take the radius of the nearest point outside it.
   if (mask) {
     std::vector<int> inside(s.axis.size(), 0);
-    for (size_t i = 0; i < s.axis.size(); ++i) inside[i] = !open_at(m.pre(), s.axis[i], mask) && open_at(m.pre(), s.axis[i], nullptr);
+    for (size_t i = 0; i < s.axis.size(); ++i) inside[i] = !open_voxel(m.pre(), s.axis[i], mask) && open_voxel(m.pre(), s.axis[i], nullptr);
     for (size_t i = 0; i < s.axis.size(); ++i) {
       if (!inside[i]) continue;
       for (size_t off = 1; off < s.axis.size(); ++off) {

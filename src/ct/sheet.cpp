@@ -142,16 +142,10 @@ std::array<std::vector<Vec3>, 3> thirds(const std::vector<Vec3>& p) {
           std::vector<Vec3>(fine.begin() + static_cast<std::ptrdiff_t>(b), fine.end())};
 }
 
-bool open_at(const Preprocessed& pre, const Metric& m, const Vec3& p, const OrganMask* mask) {
-  if (!pre.inside(p)) return false;
-  const int64_t v = m.voxel_of(p);
-  return pre.in_foreground(v) && !(mask && mask->taken(v));
-}
-
 /// How far a ray from p along d stays in V_f outside `mask`, up to the maximum.
-double ray_length(const Preprocessed& pre, const Metric& m, const Vec3& p, const Vec3& d, const OrganMask* mask, const SheetOptions& opt) {
+double ray_length(const Preprocessed& pre, const Vec3& p, const Vec3& d, const OrganMask* mask, const SheetOptions& opt) {
   for (double s = opt.ray_step; s <= opt.max_offset; s += opt.ray_step)
-    if (!open_at(pre, m, p + s * d, mask)) return std::max(opt.min_offset, s - 0.5 * opt.ray_step);
+    if (!open_voxel(pre, p + s * d, mask)) return std::max(opt.min_offset, s - 0.5 * opt.ray_step);
   return opt.max_offset;
 }
 
@@ -246,8 +240,8 @@ SheetFit fit_sheet(const Metric& beam_metric, const Metric& bound_metric, const 
   out.back.resize(n);
   for (size_t i = 0; i < n; ++i) {
     const Vec3 nrm = s.normals[i].normalized();
-    out.front[i] = ray_length(pre, beam_metric, s.positions[i], nrm, mask, opt);
-    out.back[i] = ray_length(pre, beam_metric, s.positions[i], -nrm, mask, opt);
+    out.front[i] = ray_length(pre, s.positions[i], nrm, mask, opt);
+    out.back[i] = ray_length(pre, s.positions[i], -nrm, mask, opt);
   }
   core::TriangleMesh& solid = out.solid;
   for (size_t i = 0; i < n; ++i) {
