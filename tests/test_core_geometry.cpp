@@ -16,6 +16,7 @@
 #include "core/random.h"
 #include "core/sampling.h"
 #include "core/shapes.h"
+#include "test_util.h"
 
 using namespace anthesis;
 using namespace anthesis::core;
@@ -485,6 +486,7 @@ TEST(Sampling, CountsFollowAreaAndPointsLieOnTheSurface) {
 
 TEST(SurfaceQuery, EqualsBruteForceOnRandomMeshesAndPoints) {
   for (const uint64_t seed : {1u, 2u, 3u}) {
+    if (test::kSanitized && seed > 1) break;  // the brute force is test code, unoptimised there
     Random rng(seed);
     TriangleMesh m = random_soup(rng, 300);
     TriangleMesh sphere = icosphere(0.4, 3, Vec3(0.2, -0.1, 0.3));

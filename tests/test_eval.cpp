@@ -7,6 +7,7 @@
 #include "eval/distance.h"
 #include "core/topology.h"
 #include "fixtures.h"
+#include "test_util.h"
 
 #include <algorithm>
 #include <nlohmann/json.hpp>
@@ -88,7 +89,7 @@ TEST(Distance, SamplesAreUniformByArea) {
 TEST(Distance, ConcentricSpheresMatchTheAnalyticDistance) {
   const core::TriangleMesh a = core::icosphere(1.0, 5), b = core::icosphere(1.1, 5);
   eval::DistanceOptions o;
-  o.samples = 50000;
+  o.samples = test::cases(50000, 15000);
   const eval::DistanceReport r = eval::compare_meshes(a, b, o);
   EXPECT_NEAR(r.chamfer, 0.1, 0.002);
   EXPECT_NEAR(r.hausdorff, 0.1, 0.002);

@@ -16,6 +16,7 @@
 #include "procedural/presets.h"
 #include "procedural/sheet.h"
 #include "procedural/texture.h"
+#include "test_util.h"
 
 using namespace anthesis;
 using namespace anthesis::procedural;
@@ -507,7 +508,10 @@ TEST(Bloom, EveryPresetClosesIntoABud) {
   // degrees, is what a bud circle too wide for the petal to climb used to give). Open, the
   // petals are the same whether or not the bud was made again, gathered: the bloom's petal
   // (its closed mesh plus its "open" morph target) is the open flower's petal, vertex by vertex.
+  // Under the sanitizers every third preset: the same code paths.
+  int index = 0;
   for (const Preset& pr : presets()) {
+    if (test::kSanitized && index++ % 3 != 0) continue;
     const ParamSet params = preset_params(pr.name);
     FlowerOptions closed_opt, open_opt;
     closed_opt.open = 0.0;
@@ -532,10 +536,13 @@ TEST(Bloom, EveryPresetClosesIntoABud) {
 
 TEST(Bloom, SepalsClaspTheBudAndOpenWithTheFlower) {
   // In the bud the sepals lie along the closed petals, clear of them; open, they turn out to
-  // sepals.open_angle. The angle between a sepal's chord and the axis follows x.
+  // sepals.open_angle. The angle between a sepal's chord and the axis follows x. Under the
+  // sanitizers every other flower with sepals.
+  int with_sepals = 0;
   for (const Preset& pr : presets()) {
     const ParamSet params = preset_params(pr.name);
     if (params.integer("sepals.num") == 0) continue;
+    if (test::kSanitized && with_sepals++ % 2 != 0) continue;
     for (double x : {0.0, 0.5, 1.0}) {
       FlowerOptions opt;
       opt.open = x;

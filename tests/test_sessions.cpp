@@ -526,15 +526,15 @@ TEST(SynthSessions, CtSessionReadsBackAndLiesOnTheTruth) {
 TEST(SynthSessions, PhotoSessionClicksTheTruthCentreAndBoxesTheHead) {
   const flower::Plant plant = procedural::generate_flower(procedural::preset_params("tulip"), 1);
   synth::PhotoOptions o;
-  o.width = 200;
-  o.height = 160;
+  o.width = test::cases(200, 100);
+  o.height = test::cases(160, 80);
   o.elevation = 70;
   const synth::Photo photo = synth::simulate_photo(plant, o);
   const flower::PhotoSession s = flower::photo_session_from_json(flower::photo_session_to_json(photo.session));
   EXPECT_TRUE(s == photo.session);
   EXPECT_EQ(s.image, "photo.png");
-  EXPECT_EQ(s.width, 200);
-  EXPECT_EQ(s.height, 160);
+  EXPECT_EQ(s.width, o.width);
+  EXPECT_EQ(s.height, o.height);
   EXPECT_EQ(s.centre, photo.centre_pixel);
   EXPECT_FALSE(s.flip_tilt);  // seen from above, the tulip faces the camera
   // The box holds every pixel of the head.
@@ -577,8 +577,8 @@ TEST(SynthSessions, PhotoLayerScribblesLieOnPetalsOfTheirLayer) {
     p.organs.push_back(petal);
   }
   synth::PhotoOptions o;
-  o.width = 300;
-  o.height = 300;
+  o.width = test::cases(300, 150);
+  o.height = test::cases(300, 150);
   o.elevation = 90;
   const synth::Photo photo = synth::simulate_photo(p, o);
   ASSERT_EQ(photo.petals.size(), 2u);

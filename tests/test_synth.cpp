@@ -79,6 +79,7 @@ TEST(SynthCt, LabelVoxelsMatchOrganVolumes) {
 
 TEST(SynthCt, EveryOrganOfAFlowerIsLabelledNearItsVolume) {
   for (const char* preset : {"tulip", "default"}) {
+    if (test::kSanitized && std::string(preset) != "tulip") continue;  // one flower is every code path
     const flower::Plant p = procedural::generate_flower(procedural::preset_params(preset), 1);
     CtOptions o = quiet();
     o.head_only = true;
@@ -268,8 +269,8 @@ flower::Plant id_coloured(const flower::Plant& p) {
 TEST(SynthPhoto, MasksAreExactlyTheRenderedPetals) {
   const flower::Plant p = procedural::generate_flower(procedural::preset_params("default"), 3);
   PhotoOptions o;
-  o.width = 240;
-  o.height = 200;
+  o.width = test::cases(240, 120);
+  o.height = test::cases(200, 100);
   o.elevation = 60;
   const Photo photo = simulate_photo(p, o);
   // The second render: flat colours, one ray a pixel through its centre.
@@ -318,8 +319,8 @@ TEST(SynthPhoto, CentrePixelProjectsTheReceptacleTop) {
   const flower::Plant p = procedural::generate_flower(procedural::preset_params("tulip"), 1);
   for (bool ortho : {true, false}) {
     PhotoOptions o;
-    o.width = 200;
-    o.height = 160;
+    o.width = test::cases(200, 100);
+    o.height = test::cases(160, 80);
     o.orthographic = ortho;
     o.elevation = 75;
     o.azimuth = 20;
@@ -347,8 +348,8 @@ TEST(SynthPhoto, OcclusionOrderAndVisibilityOfTwoPetals) {
   p.organs.push_back(organ(OrganKind::Petal, sheet(0.02, Vec3(-0.01, 0.002, 0), Vec3(0, 1, 0))));
   for (auto& o : p.organs) o.material.double_sided = true;
   PhotoOptions o;
-  o.width = 300;
-  o.height = 300;
+  o.width = test::cases(300, 150);
+  o.height = test::cases(300, 150);
   o.elevation = 90;
   const Photo photo = simulate_photo(p, o);
   ASSERT_EQ(photo.petals.size(), 2u);
@@ -369,8 +370,8 @@ TEST(SynthPhoto, OcclusionOrderAndVisibilityOfTwoPetals) {
 TEST(SynthPhoto, ClutterChangesOnlyTheBackground) {
   const flower::Plant p = procedural::generate_flower(procedural::preset_params("poppy"), 1);
   PhotoOptions o;
-  o.width = 160;
-  o.height = 160;
+  o.width = test::cases(160, 96);
+  o.height = test::cases(160, 96);
   const Photo plain = simulate_photo(p, o);
   o.clutter = true;
   const Photo busy = simulate_photo(p, o);
@@ -548,6 +549,7 @@ namespace anthesis::synth {
 namespace {
 
 TEST(SynthCt, AFileFromElsewhereScansWithItsPartsNamed) {
+  if (test::kSanitized) GTEST_SKIP() << "a 0.6 m plant in 1 mm voxels: the scanner runs sanitized in the other SynthCt tests, the OBJ reader in fuzz_obj";
   const std::string data = test::shared_data();
   if (data.empty()) GTEST_SKIP() << "the shared real data folder is absent";
   flower::Plant p = io::read_plant(data + "/real/meshes/orchids/orchids.obj");

@@ -15,6 +15,16 @@
 
 namespace anthesis::test {
 
+/// The sanitizer build (ANTHESIS_SANITIZED) runs a test's loop over fewer cases: the checks it
+/// adds need each code path once, and its test code runs unoptimised.
+#if defined(ANTHESIS_SANITIZED)
+inline constexpr bool kSanitized = true;
+#else
+inline constexpr bool kSanitized = false;
+#endif
+/// `full` cases in the Release build, `sanitized` under the sanitizers.
+constexpr int cases(int full, int sanitized) { return kSanitized ? sanitized : full; }
+
 /// A fresh folder under the system temp folder, removed when the object dies.
 class ScratchDir {
  public:
