@@ -7,12 +7,14 @@
 #include <map>
 
 #include "core/error.h"
+#include "ct/baseline.h"
 #include "ct/head.h"
 #include "ct/organ_mask.h"
 #include "ct/reconstruct.h"
 #include "ct/shaft.h"
 #include "ct/sheet.h"
 #include "eval/distance.h"
+#include "eval/segmentation.h"
 #include "procedural/assembly.h"
 #include "procedural/presets.h"
 #include "synth/ct.h"
@@ -363,5 +365,31 @@ TEST(CtReconstruct, TheTulipsPressedPetalsAreFittedApart) {
     EXPECT_LT(d.truth_to_other.mean, 2.5) << "voxels: it covers the petal from its lowest beam to its tip";
     EXPECT_NEAR(f.mean_thickness, o.petal_thickness / o.voxel, 1.0) << "voxels";
     EXPECT_GT(f.surface_vertices, 500);
+  }
+  // Fig. 15: the same volume segmented by the three baselines from the same session's strokes,
+  // each scored like the fit's labels: the fit keeps every petal apart and whole; they do not.
+  std::vector<eval::ScoredOrgan> sheets;
+  for (const synth::OrganTruth& t : scan.organs)
+    if (flower::is_sheet(t.kind)) sheets.push_back({t.label, t.name});
+  const auto print = [](const char* what, const eval::SegmentationScore& s) {
+    std::printf("%s: %zu sheets, %d found, %d merged, %d topology wrong, mean Dice %.3f\n", what, s.organs.size(), s.found, s.merged,
+                s.topology_wrong, s.mean_dice);
+  };
+  const eval::SegmentationScore ours = eval::score_segmentation(scan.labels, r.labels, sheets);
+  print("fit", ours);
+  std::printf("%s", ours.to_markdown("fit").c_str());
+  EXPECT_EQ(ours.organs.size(), session.petals.size()) << "the leaves lie outside the head's scan";
+  EXPECT_EQ(ours.found, static_cast<int>(ours.organs.size()));
+  EXPECT_EQ(ours.merged, 0);
+  EXPECT_LE(ours.topology_wrong, 1) << "one petal's voxels close a tunnel";
+  EXPECT_GT(ours.mean_dice, 0.8);
+  PreprocessOptions po;
+  po.input_threshold = session.threshold;
+  const Preprocessed pre = preprocess(scan.ct, po);
+  for (const BaselineMethod m : {BaselineMethod::IsoSurface, BaselineMethod::RegionGrowing, BaselineMethod::GraphCut}) {
+    const BaselineResult b = run_baseline(m, pre, session);
+    const eval::SegmentationScore s = eval::score_segmentation(scan.labels, b.labels, sheets);
+    print(baseline_method_name(m), s);
+    EXPECT_GT(s.merged + s.topology_wrong, ours.merged + ours.topology_wrong) << baseline_method_name(m);
   }
 }

@@ -1,5 +1,6 @@
-// anthesis ct fit: a flower from a CT volume and the session of clicks that guides paper 000's
-// active curves and surfaces.
+// anthesis ct fit | baseline: a flower from a CT volume and the session of clicks that guides
+// paper 000's active curves and surfaces, or the conventional segmentations it is compared with,
+// each optionally scored against a simulated scan's truth.
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -10,7 +11,10 @@
 #include "cli.h"
 #include "core/error.h"
 #include "core/file_io.h"
+#include "core/json_reader.h"
+#include "ct/baseline.h"
 #include "ct/reconstruct.h"
+#include "eval/segmentation.h"
 #include "io/mesh_io.h"
 #include "volume/volume_io.h"
 
@@ -25,7 +29,76 @@ struct CtFitArgs {
   std::vector<std::string> outputs;
   std::string labels;   ///< a label volume of the fitted organs
   std::string report;   ///< JSON: per organ
+  std::string score;    ///< an anthesis-ct-truth file: score the labels against its sheets
 };
+
+struct CtBaselineArgs {
+  std::string volume;
+  std::string session;
+  std::string method = "graph-cut";
+  std::vector<std::string> outputs;
+  std::string labels;
+  std::string report;
+  std::string score;
+};
+
+/// The session, and the volume it or the command line names.
+struct CtInput {
+  flower::CtSession session;
+  std::string path;
+  volume::AnyVolume volume;
+};
+CtInput read_ct_input(const std::string& volume_arg, const std::string& session_path) {
+  CtInput in;
+  in.session = flower::read_ct_session(session_path);
+  in.path = volume_arg;
+  if (in.path.empty()) {
+    if (in.session.volume.empty()) throw InputError(session_path + ": the session names no volume; give the volume as the first argument");
+    in.path = flower::session_file(session_path, in.session.volume);
+  }
+  in.volume = volume::read_volume(in.path);
+  return in;
+}
+
+/// The truth of a simulated scan (`anthesis synth ct`'s truth.json): its label volume and the
+/// sheets (petals, sepals, bracts, leaves) to score.
+struct CtTruth {
+  volume::Volume<uint16_t> labels;
+  std::vector<eval::ScoredOrgan> sheets;
+};
+CtTruth read_ct_truth(const std::string& path) {
+  const nlohmann::json j = core::parse_json(core::read_text_file(path), path);
+  const core::JsonReader r(j, fs::path(path).filename().string());
+  r.object();
+  if (r.at("format").string() != "anthesis-ct-truth") throw InputError(path + ": not an anthesis-ct-truth file (anthesis synth ct writes one)");
+  CtTruth t;
+  const std::string labels = flower::session_file(path, r.at("labels").string());
+  volume::AnyVolume v = volume::read_volume(labels);
+  auto* u16 = std::get_if<volume::Volume<uint16_t>>(&v);
+  if (!u16) throw InputError(labels + ": a label volume must hold 16-bit unsigned labels");
+  t.labels = std::move(*u16);
+  const core::JsonReader organs = r.at("organs");
+  for (size_t i = 0; i < organs.array_size(0, 65535, "organs"); ++i) {
+    const core::JsonReader o = organs.at(i);
+    const auto kind = flower::organ_kind_from_name(o.at("kind").string());
+    if (kind && flower::is_sheet(*kind)) t.sheets.push_back({static_cast<int>(o.at("label").integer(1, 65535)), o.at("name").string()});
+  }
+  return t;
+}
+
+/// Scores a label volume against a truth file, prints the summary, returns the report's JSON.
+nlohmann::json score_labels(const volume::Volume<uint16_t>& labels, const std::string& truth_path, const char* what) {
+  const CtTruth truth = read_ct_truth(truth_path);
+  const eval::SegmentationScore s = eval::score_segmentation(truth.labels, labels, truth.sheets);
+  std::printf("%s: %zu sheets, %d found, %d merged, %d with wrong topology, %d separated, mean Dice %.3f\n", what, s.organs.size(),
+              s.found, s.merged, s.topology_wrong, s.separated, s.mean_dice);
+  nlohmann::json organs = nlohmann::json::array();
+  for (const eval::OrganSegmentScore& o : s.organs)
+    organs.push_back({{"name", o.name}, {"segment", o.segment}, {"dice", o.dice}, {"found", o.found}, {"merged_with", o.merged_with},
+                      {"components", o.topology.components}, {"tunnels", o.topology.tunnels}, {"cavities", o.topology.cavities}});
+  return {{"sheets", s.organs.size()}, {"found", s.found}, {"merged", s.merged}, {"topology_wrong", s.topology_wrong},
+          {"separated", s.separated}, {"mean_dice", s.mean_dice}, {"organs", organs}};
+}
 
 nlohmann::json report_json(const ct::Reconstruction& r, const volume::Grid& g) {
   const double voxel = g.spacing.mean();
@@ -60,13 +133,10 @@ int run_ct_fit(const CtFitArgs& a) {
   for (const std::string& o : a.outputs) check_output_folder(o);
   if (!a.labels.empty()) check_output_folder(a.labels);
   if (!a.report.empty()) check_output_folder(a.report);
-  const flower::CtSession session = flower::read_ct_session(a.session);
-  std::string path = a.volume;
-  if (path.empty()) {
-    if (session.volume.empty()) throw InputError(a.session + ": the session names no volume; give the volume as the first argument");
-    path = flower::session_file(a.session, session.volume);
-  }
-  const volume::AnyVolume v = volume::read_volume(path);
+  const CtInput in = read_ct_input(a.volume, a.session);
+  const flower::CtSession& session = in.session;
+  const std::string& path = in.path;
+  const volume::AnyVolume& v = in.volume;
   ProgressBar bar("ct fit");
   ct::FitOptions opt;
   opt.progress = bar.callback();
@@ -80,11 +150,45 @@ int run_ct_fit(const CtFitArgs& a) {
     for (size_t i = 0; i < r.organs.size(); ++i) lo.keys.emplace_back("label_" + std::to_string(i + 1), r.organs[i].name);
     volume::write_volume(r.labels, a.labels, lo);
   }
-  if (!a.report.empty()) core::write_file_atomic(a.report, report_json(r, volume::grid_of(v)).dump(1) + "\n");
+  nlohmann::json report = report_json(r, volume::grid_of(v));
+  if (!a.score.empty()) report["segmentation"] = score_labels(r.labels, a.score, "ct fit");
+  if (!a.report.empty()) core::write_file_atomic(a.report, report.dump(1) + "\n");
   std::printf("fitted %zu organs from %s (%.2f s, preprocessing %.2f s):", r.organs.size(), path.c_str(), seconds, r.preprocess_seconds);
   for (const ct::OrganFit& f : r.organs) std::printf(" %s", f.name.c_str());
   std::printf("\n");
   for (const std::string& n : r.notes) std::fprintf(stderr, "anthesis: note: %s\n", n.c_str());
+  return 0;
+}
+
+int run_ct_baseline(const CtBaselineArgs& a) {
+  const auto method = ct::baseline_method_from(a.method);
+  if (!method) throw InputError("--method " + a.method + ": expected iso, region-growing or graph-cut");
+  for (const std::string& o : a.outputs) check_output_folder(o);
+  if (!a.labels.empty()) check_output_folder(a.labels);
+  if (!a.report.empty()) check_output_folder(a.report);
+  const CtInput in = read_ct_input(a.volume, a.session);
+  ProgressBar bar("ct baseline");
+  ct::BaselineOptions opt;
+  opt.progress = bar.callback();
+  ct::BaselineResult r = ct::run_baseline(*method, in.volume, in.session, opt);
+  r.plant.name = fs::path(in.path).stem().string() + "-" + a.method;
+  for (const std::string& o : a.outputs) io::write_plant(r.plant, o);
+  if (!a.labels.empty()) {
+    volume::VolumeWriteOptions lo;
+    for (size_t i = 0; i < r.segments.size(); ++i) lo.keys.emplace_back("label_" + std::to_string(i + 1), r.segments[i].name);
+    volume::write_volume(r.labels, a.labels, lo);
+  }
+  nlohmann::json segments = nlohmann::json::array();
+  for (size_t i = 0; i < r.segments.size(); ++i)
+    segments.push_back({{"label", i + 1}, {"name", r.segments[i].name}, {"voxels", r.segments[i].voxels},
+                        {"triangles", r.segments[i].mesh.triangle_count()}});
+  nlohmann::json report{{"format", "anthesis-ct-baseline"}, {"version", 1}, {"method", a.method}, {"threshold_8bit", r.threshold_8bit},
+                        {"constraints", r.constraints}, {"seconds", r.seconds}, {"segments", segments}};
+  if (r.sigma > 0) report["sigma_8bit"] = r.sigma;
+  std::printf("%s: %zu segments from %s (%lld constraint voxels, %.2f s)\n", a.method.c_str(), r.segments.size(), in.path.c_str(),
+              static_cast<long long>(r.constraints), r.seconds);
+  if (!a.score.empty()) report["segmentation"] = score_labels(r.labels, a.score, a.method.c_str());
+  if (!a.report.empty()) core::write_file_atomic(a.report, report.dump(1) + "\n");
   return 0;
 }
 
@@ -100,7 +204,19 @@ void add_ct_commands(CLI::App& app, Commands& out) {
   f->add_option("-o,--output", fit->outputs, "Output model (.glb .gltf .obj .ply .stl .json); repeatable")->required();
   f->add_option("--labels", fit->labels, "Also write the fitted organs as a label volume (organ index + 1 a voxel)");
   f->add_option("--report", fit->report, "Also write a JSON report: each organ's voxels, radius, axis length, thickness and time");
+  f->add_option("--score", fit->score, "Score the fitted organs' labels against a simulated scan's truth.json (anthesis synth ct): sheets found, merged, topology");
   out.push_back({f, [fit] { return run_ct_fit(*fit); }});
+
+  auto base = std::make_shared<CtBaselineArgs>();
+  auto* b = ct->add_subcommand("baseline", "Segment the volume as paper 000's baselines do (iso-surface, seeded region growing, graph cut), seeded by the session's strokes");
+  b->add_option("volume", base->volume, "CT volume; default: the session's");
+  b->add_option("--session", base->session, "The session JSON whose strokes seed the segmentation")->required();
+  b->add_option("--method", base->method, "iso, region-growing or graph-cut (default graph-cut)");
+  b->add_option("-o,--output", base->outputs, "Output model, one organ a segment (.glb .gltf .obj .ply .stl .json); repeatable");
+  b->add_option("--labels", base->labels, "Also write the segments as a label volume (segment index + 1 a voxel)");
+  b->add_option("--report", base->report, "Also write a JSON report: segments, constraints, time, and the score when --score is given");
+  b->add_option("--score", base->score, "Score the segments against a simulated scan's truth.json (anthesis synth ct)");
+  out.push_back({b, [base] { return run_ct_baseline(*base); }});
 }
 
 }  // namespace anthesis::cli

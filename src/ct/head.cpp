@@ -14,17 +14,17 @@ namespace anthesis::ct {
 
 namespace {
 
-/// The brightest open voxel within 2 voxels of a click (a click inside a head a few voxels
+/// The brightest open voxel within `reach` voxels of a click (a click inside a head a few voxels
 /// across lands on its rim, or on the filament's tip beside it, as easily as on its centre); of
 /// equally bright ones the nearest; -1 for none.
-int64_t seed_voxel(const Preprocessed& pre, const Vec3& s, const std::function<bool(int64_t)>& open) {
+int64_t seed_voxel(const Preprocessed& pre, const Vec3& s, int reach, const std::function<bool(int64_t)>& open) {
   if (!s.allFinite() || !pre.inside(s)) return -1;
   const auto& d = pre.grid.dims;
   int64_t best = -1;
   double best_d = 1e30;
-  for (int dz = -2; dz <= 2; ++dz)
-    for (int dy = -2; dy <= 2; ++dy)
-      for (int dx = -2; dx <= 2; ++dx) {
+  for (int dz = -reach; dz <= reach; ++dz)
+    for (int dy = -reach; dy <= reach; ++dy)
+      for (int dx = -reach; dx <= reach; ++dx) {
         const int64_t i = std::lround(s.x()) + dx, j = std::lround(s.y()) + dy, k = std::lround(s.z()) + dz;
         if (i < 0 || j < 0 || k < 0 || i >= d[0] || j >= d[1] || k >= d[2]) continue;
         const int64_t v = i + d[0] * (j + d[1] * k);
@@ -42,6 +42,7 @@ std::vector<Head> grow_heads(const Preprocessed& pre, const std::vector<std::vec
   for (const HeadOptions& o : opt) {
     if (!(o.threshold >= 0.0) || !std::isfinite(o.threshold)) throw InputError("a head's threshold must be a non-negative number");
     if (o.max_voxels < 1) throw InputError("a head's voxel limit must be positive");
+    if (o.seed_reach < 0 || o.seed_reach > 10) throw InputError("a head's seed reach must be 0-10 voxels");
   }
   const auto& d = pre.grid.dims;
   const int64_t n = pre.grid.voxel_count();
@@ -57,20 +58,25 @@ std::vector<Head> grow_heads(const Preprocessed& pre, const std::vector<std::vec
   };
   for (size_t r = 0; r < seeds.size(); ++r) {
     for (const Vec3& s : seeds[r]) {
-      const int64_t v = seed_voxel(pre, s, open);
+      const int64_t v = seed_voxel(pre, s, opt[r].seed_reach, open);
       if (v >= 0 && owner[static_cast<size_t>(v)] < 0) join(v, r);
     }
     if (heads[r].voxels.empty())
-      throw InputError("head " + std::to_string(r) + ": no seed lies within 2 voxels of a foreground voxel that no other organ holds");
+      throw InputError("head " + std::to_string(r) + ": no seed lies within " + std::to_string(opt[r].seed_reach) +
+                       " voxels of a foreground voxel that no other organ holds");
   }
   // One queue for every region (Adams and Bischof's sequentially sorted list): a voxel waits with
   // its distance from the mean of the region that queued it, and when it leaves the queue joins
-  // the neighbouring region whose mean it is nearest, if within that region's threshold.
+  // the neighbouring region whose mean it is nearest, if within that region's threshold. Equal
+  // distances leave in the order they came (the list's insertion order), so regions of one
+  // intensity grow breadth-first from their seeds instead of in the volume's raster order.
   struct Item {
     double delta;
+    int64_t order;
     int64_t voxel;
-    bool operator>(const Item& o) const { return delta > o.delta || (delta == o.delta && voxel > o.voxel); }
+    bool operator>(const Item& o) const { return delta > o.delta || (delta == o.delta && order > o.order); }
   };
+  int64_t pushed = 0;
   std::priority_queue<Item, std::vector<Item>, std::greater<>> queue;
   std::vector<uint8_t> queued(static_cast<size_t>(n), 0);
   static constexpr int kSix[6][3] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
@@ -84,7 +90,7 @@ std::vector<Head> grow_heads(const Preprocessed& pre, const std::vector<std::vec
       const int64_t v = neighbour(u, o);
       if (v < 0 || queued[static_cast<size_t>(v)] || owner[static_cast<size_t>(v)] >= 0 || !open(v)) continue;
       queued[static_cast<size_t>(v)] = 1;
-      queue.push({std::abs(pre.intensity.data[static_cast<size_t>(v)] - mean(r)), v});
+      queue.push({std::abs(pre.intensity.data[static_cast<size_t>(v)] - mean(r)), pushed++, v});
     }
   };
   for (size_t r = 0; r < heads.size(); ++r)

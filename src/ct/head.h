@@ -16,6 +16,7 @@ struct HeadOptions {
   double threshold = 40.0;
   int64_t max_voxels = 200000;  ///< a region that would grow larger stops there (a leak into the flower)
   double smoothing = 0.7;       ///< voxels, the Gaussian the region's indicator is smoothed by before meshing
+  int seed_reach = 2;           ///< voxels: a seed moves to the brightest open voxel this near (0: stays)
 };
 
 struct Head {
@@ -28,7 +29,8 @@ struct Head {
 /// Adams and Bischof's seeded region growing: the 6-neighbours of the region wait in a queue
 /// ordered by their intensity's distance from the region's running mean; the nearest joins,
 /// until the nearest is farther than the threshold. Only V_f voxels that no earlier organ holds
-/// (in `mask`, which may be null) join; a seed starts at the brightest such voxel within 2 voxels.
+/// (in `mask`, which may be null) join; a seed starts at the brightest such voxel within
+/// `seed_reach` voxels.
 /// Throws InputError when no seed has one.
 Head grow_head(const Preprocessed& pre, const std::vector<Vec3>& seeds, const OrganMask* mask, const HeadOptions& opt = {});
 

@@ -4,10 +4,13 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <map>
 #include <string>
 
+#include "core/closest_point.h"
 #include "core/error.h"
 #include "ct/organ_mask.h"
+#include "ct/session_index.h"
 
 namespace anthesis::ct {
 namespace {
@@ -17,54 +20,14 @@ using Clock = std::chrono::steady_clock;
 
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
-std::string describe(const Vec3& p) {
-  char buf[96];
-  std::snprintf(buf, sizeof buf, "(%.2f, %.2f, %.2f) mm", p.x(), p.y(), p.z());
-  return buf;
-}
-
-/// A session's points (mm) in index space; throws naming the field for one outside the volume.
-std::vector<Vec3> to_index(const Preprocessed& pre, const std::vector<Vec3>& mm, const std::string& field) {
-  std::vector<Vec3> out;
-  out.reserve(mm.size());
-  for (size_t i = 0; i < mm.size(); ++i) {
-    const Vec3 q = pre.grid.index_of(mm[i]);
-    if (!mm[i].allFinite() || !pre.inside(q))
-      throw InputError("session." + field + "[" + std::to_string(i) + "] " + describe(mm[i]) + " is outside the volume");
-    out.push_back(q);
-  }
-  return out;
-}
-
-/// CT shows no colour: each kind gets the false colour a segmentation viewer would give it.
-flower::Material material_for(OrganKind kind) {
-  flower::Material m;
-  switch (kind) {
-    case OrganKind::Stem: m.base_color = core::Vec4(0.30, 0.55, 0.25, 1); break;
-    case OrganKind::Receptacle: m.base_color = core::Vec4(0.45, 0.65, 0.30, 1); break;
-    case OrganKind::Pistil: m.base_color = core::Vec4(0.80, 0.75, 0.35, 1); break;
-    case OrganKind::Stamen: m.base_color = core::Vec4(0.90, 0.70, 0.20, 1); break;
-    default: m.base_color = core::Vec4(0.85, 0.55, 0.65, 1); break;
-  }
-  return m;
-}
-
 /// An index-space mesh as a plant organ: CT millimetres, then the plant's metres, +Y up.
 flower::Organ to_organ(const Preprocessed& pre, const OrganFit& fit) {
-  flower::Organ o;
-  o.kind = fit.kind;
-  o.mesh = fit.mesh;
-  for (Vec3& p : o.mesh.positions) p = flower::plant_point_from_ct(pre.grid.point_of(p));
-  // The turn from CT to the plant frame is a rotation: faces keep facing out.
-  o.mesh.compute_normals();
+  flower::Organ o = ct_organ(pre.grid, fit.mesh, fit.kind, fit.name);
   if (fit.axis.size() >= 2) {
     core::Polyline axis;
     for (const Vec3& p : fit.axis) axis.points.push_back(flower::plant_point_from_ct(pre.grid.point_of(p)));
     o.skeleton = axis;
   }
-  o.material = material_for(fit.kind);
-  o.attributes["source"] = std::string("ct");
-  o.attributes["label"] = fit.name;
   if (fit.mean_radius > 0) o.attributes["mean_radius_mm"] = fit.mean_radius * pre.grid.spacing.mean();
   return o;
 }
@@ -87,11 +50,39 @@ struct Fitter {
     out.organs.push_back(std::move(fit));
   }
 
+  /// The mid-surfaces of the sheets in the mask, by label.
+  std::map<uint16_t, core::SurfaceQuery> sheet_surfaces;
+
+  /// A sheet's voxels: those no organ holds, and those an earlier sheet holds but whose centre
+  /// is nearer this sheet's mid-surface. Where two pressed petals' solids overlap, the shared
+  /// voxels split along the middle between them instead of all going to the first, which
+  /// would leave holes in the second's label wherever the first's solid covers its mid-surface.
+  void add_sheet(OrganFit fit, const std::vector<int64_t>& voxels) {
+    const auto label = static_cast<uint16_t>(out.organs.size() + 1);
+    core::SurfaceQuery mine(fit.mid_surface);
+    int64_t n = 0;
+    for (const int64_t v : voxels) {
+      uint16_t& l = mask.label[static_cast<size_t>(v)];
+      if (l != 0) {
+        const auto other = sheet_surfaces.find(l);
+        if (other == sheet_surfaces.end()) continue;
+        const Vec3 c = pre.centre(v);
+        if (mine.distance(c) >= other->second.distance(c)) continue;
+        --out.organs[static_cast<size_t>(l - 1)].voxels;
+      }
+      l = label, ++n;
+    }
+    fit.voxels = n;
+    out.plant.add(to_organ(pre, fit));
+    out.organs.push_back(std::move(fit));
+    sheet_surfaces.emplace(label, std::move(mine));
+  }
+
   /// Sec. 4.1: the stem and receptacle, control points sorted by height (the volume's superior
   /// axis, along which the CT frame stands the plant), then d^r from the receptacle.
   void stem(const flower::CtStem& s) {
     const auto ts = Clock::now();
-    const std::vector<Vec3> control = to_index(pre, s.control_points, "stem.control_points");
+    const std::vector<Vec3> control = session_points_to_index(pre, s.control_points, "stem.control_points");
     const Vec3 up = pre.grid.direction.transpose() * flower::ct_vector(Vec3::UnitY());  // superior, index space
     StemOptions so;
     so.split = s.split;
@@ -125,7 +116,7 @@ struct Fitter {
   OrganFit shaft(const flower::CtShaft& s, bool pistil, size_t index, std::vector<int64_t>& voxels) const {
     const std::string field = std::string(pistil ? "pistils" : "stamens") + "[" + std::to_string(index) + "]";
     const auto ts = Clock::now();
-    std::vector<Vec3> control = to_index(pre, s.control_points, field + ".control_points");
+    std::vector<Vec3> control = session_points_to_index(pre, s.control_points, field + ".control_points");
     std::stable_sort(control.begin(), control.end(),
                      [&](const Vec3& a, const Vec3& b) { return receptacle_distance(a) < receptacle_distance(b); });
     Shaft fitted;
@@ -136,7 +127,7 @@ struct Fitter {
     }
     OrganFit f;
     f.kind = pistil ? OrganKind::Pistil : OrganKind::Stamen;
-    f.name = s.organ.empty() ? std::string(pistil ? "pistil." : "stamen.") + std::to_string(index) : s.organ;
+    f.name = shaft_name(s, pistil, index);
     f.mesh = shaft_mesh(fitted, opt.shaft.segments);
     f.axis = fitted.axis;
     f.mean_radius = fitted.mean_radius();
@@ -163,7 +154,7 @@ struct Fitter {
         progress.report(0.8 * static_cast<double>(fits.size()) / static_cast<double>(total));
         if (group[i].head_seeds.empty()) continue;
         const std::string field = std::string(pistil ? "pistils" : "stamens") + "[" + std::to_string(i) + "].head_seeds";
-        seeds.push_back(to_index(pre, group[i].head_seeds, field));
+        seeds.push_back(session_points_to_index(pre, group[i].head_seeds, field));
         HeadOptions ho = opt.head;
         if (group[i].head_threshold) ho.threshold = pre.to_8bit(*group[i].head_threshold) - pre.to_8bit(0.0);
         head_opt.push_back(ho);
@@ -220,9 +211,9 @@ struct Fitter {
       const auto ts = Clock::now();
       std::vector<BeamInput> beams;
       for (size_t b = 0; b < sh.beam_curves.size(); ++b)
-        beams.push_back({to_index(pre, sh.beam_curves[b].points, field + ".beam_curves[" + std::to_string(b) + "].points"),
+        beams.push_back({session_points_to_index(pre, sh.beam_curves[b].points, field + ".beam_curves[" + std::to_string(b) + "].points"),
                          section(sh.beam_curves[b].section, session.frame)});
-      const std::vector<Vec3> tops = to_index(pre, sh.sheet_top_points, field + ".sheet_top_points");
+      const std::vector<Vec3> tops = session_points_to_index(pre, sh.sheet_top_points, field + ".sheet_top_points");
       SheetFit fit;
       try {
         fit = fit_sheet(beam, bound, surface, beams, tops, frame, &mask, opt.sheet);
@@ -231,7 +222,7 @@ struct Fitter {
       }
       OrganFit f;
       f.kind = sh.kind;
-      f.name = sh.organ.empty() ? std::string(flower::organ_kind_name(sh.kind)) + "." + std::to_string(i) : sh.organ;
+      f.name = sheet_name(sh, i);
       f.mesh = fit.solid;
       f.mid_surface = fit.surface;
       f.surface_vertices = static_cast<int>(fit.surface.positions.size());
@@ -240,7 +231,7 @@ struct Fitter {
       for (size_t v = 0; v < fit.front.size(); ++v) t += fit.front[v] + fit.back[v];
       f.mean_thickness = fit.front.empty() ? 0.0 : t / static_cast<double>(fit.front.size());
       f.seconds = seconds_since(ts);
-      add(f, voxels_of(f.mesh, pre.grid.dims));
+      add_sheet(f, voxels_of(f.mesh, pre.grid.dims));
       progress.report(static_cast<double>(i + 1) / static_cast<double>(session.petals.size()));
     }
   }

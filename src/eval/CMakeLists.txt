@@ -1,4 +1,4 @@
 anthesis_module(eval
-  SOURCES distance.cpp organs.cpp traits.cpp
-  PUBLIC anthesis::flower
+  SOURCES distance.cpp organs.cpp traits.cpp segmentation.cpp
+  PUBLIC anthesis::flower anthesis::volume
   PRIVATE nlohmann_json::nlohmann_json)
