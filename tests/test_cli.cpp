@@ -317,7 +317,7 @@ TEST(Cli, SynthCtWritesTheScanAndItsTruth) {
   auto session_used = session;
   core::write_file_atomic(out + "/used.json", session_used.dump());
   const CliRun fit = run("ct fit --session " + out + "/used.json -o " + dir.file("fit.glb") + " --labels " + dir.file("fit.nrrd") +
-                         " --report " + dir.file("fit.json"));
+                         " --report " + dir.file("fit.json") + " --score " + out + "/truth.json");
   ASSERT_EQ(fit.status, 0) << fit.out;
   const auto report = nlohmann::json::parse(core::read_text_file(dir.file("fit.json")));
   EXPECT_EQ(report["organs"].size(), 1 + session_used["pistils"].size() + session_used["stamens"].size() + session_used["petals"].size())
@@ -332,6 +332,25 @@ TEST(Cli, SynthCtWritesTheScanAndItsTruth) {
     }
   EXPECT_TRUE(volume::grid_of(volume::read_volume(dir.file("fit.nrrd"))).same_as(volume::grid_of(ct), 1e-9));
   for (const auto& o : report["organs"]) EXPECT_GT(o["voxels"].get<int64_t>(), 0) << o["name"];
+  // Scored against the truth: every petal found, none merged.
+  EXPECT_EQ(report["segmentation"]["sheets"].get<int>(), 6);
+  EXPECT_EQ(report["segmentation"]["found"].get<int>(), 6);
+  EXPECT_EQ(report["segmentation"]["merged"].get<int>(), 0);
+  EXPECT_NE(fit.out.find("ct fit: 6 sheets, 6 found, 0 merged"), std::string::npos) << fit.out;
+  // The iso-surface baseline on the same scan merges the pressed petals.
+  const CliRun iso = run("ct baseline --session " + out + "/used.json --method iso -o " + dir.file("iso.glb") + " --labels " +
+                         dir.file("iso.nrrd") + " --report " + dir.file("iso.json") + " --score " + out + "/truth.json");
+  ASSERT_EQ(iso.status, 0) << iso.out;
+  const auto iso_report = nlohmann::json::parse(core::read_text_file(dir.file("iso.json")));
+  EXPECT_EQ(iso_report["format"], "anthesis-ct-baseline");
+  EXPECT_EQ(iso_report["method"], "iso");
+  EXPECT_GE(iso_report["segmentation"]["merged"].get<int>(), 4);
+  EXPECT_EQ(io::read_plant(dir.file("iso.glb")).organs.size(), iso_report["segments"].size());
+  EXPECT_TRUE(volume::grid_of(volume::read_volume(dir.file("iso.nrrd"))).same_as(volume::grid_of(ct), 1e-9));
+  const CliRun unknown = run("ct baseline --session " + out + "/used.json --method watershed -o " + dir.file("ws.glb"));
+  EXPECT_EQ(unknown.status, 1);
+  EXPECT_NE(unknown.out.find("--method watershed"), std::string::npos) << unknown.out;
+  EXPECT_FALSE(std::filesystem::exists(dir.file("ws.glb")));
   // A session point outside the volume: named, nothing written.
   auto moved = session;
   moved["pistils"][0]["control_points"][0] = {1e4, 0, 0};
