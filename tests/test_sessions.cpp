@@ -486,6 +486,15 @@ TEST(SynthSessions, CtSessionReadsBackAndLiesOnTheTruth) {
   ASSERT_TRUE(s.threshold.has_value());
   EXPECT_GT(*s.threshold, o.air * o.full_scale);
   EXPECT_LT(*s.threshold, o.petal_surface * o.full_scale);
+  // Within the paper's click budget (Table 1): 12.4 control points and about 4.6 beams a petal.
+  size_t clicks = 0, beams = 0;
+  for (const flower::CtSheet& sheet : s.petals) {
+    beams += sheet.beam_curves.size();
+    clicks += sheet.sheet_top_points.size();
+    for (const flower::CtBeamCurve& c : sheet.beam_curves) clicks += c.points.size();
+  }
+  EXPECT_LE(static_cast<double>(clicks) / static_cast<double>(s.petals.size()), 12.4);
+  EXPECT_LE(static_cast<double>(beams) / static_cast<double>(s.petals.size()), 4.6);
   // Every beam point lies within a voxel of its organ's true surface (in mm), and on its section.
   for (const flower::CtSheet& sheet : s.petals) {
     const int index = organ_named(plant, sheet.organ);

@@ -203,7 +203,7 @@ TEST(SynthCt, SessionGivesShaftPointsBeamCurvesAndHeadSeedsOnTheOrgans) {
     const eval::SurfaceDistance dist(m);
     EXPECT_EQ(pe.beam_curves.size(), 3u) << pe.organ;
     for (const auto& c : pe.beam_curves) {
-      EXPECT_EQ(c.points.size(), 6u);
+      EXPECT_EQ(static_cast<int>(c.points.size()), CtOptions{}.beam_points);
       for (const Vec3& x : c.points) {
         EXPECT_LT(dist.distance(x), 0.02);
         if (c.section.type == flower::CtSection::Type::Ellipsoid) {

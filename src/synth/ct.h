@@ -39,7 +39,9 @@ struct CtOptions {
   bool contact = false;         ///< press neighbouring petals into contact (the paper's hard case)
   double contact_reach = 1.5;   ///< petals closer than this (mm, mid-surface to mid-surface) are pressed together
   int beam_curves = 3;          ///< beam curves a petal in the session, 3-5 as the paper's users gave
-  int beam_points = 6;          ///< clicked points a beam curve
+  /// Clicked points a beam curve. Paper 000's Table 1: 1169 control points and 436 beams for 94
+  /// petals, 12.4 and 4.6 a petal, so about 2.7 points a beam; 3 beams of 3 and a tip point are 10.
+  int beam_points = 3;
   uint64_t seed = 1;            ///< noise
   core::ProgressFn progress = {};  ///< told the fraction done; returning false cancels (core::Cancelled)
 };
