@@ -1,15 +1,19 @@
-// The CT pipeline's groundwork (paper 000, Section 6's timings): preprocessing of a volume and
-// one shaft's active curve, the shaft primitive with its radii, and a session's shafts.
+// The CT pipeline (paper 000, Section 6's timings): preprocessing of a volume, one shaft's
+// active curve, the shaft primitive with its radii, a petal from three beams, a surface's
+// descent, and a whole session.
 #include <benchmark/benchmark.h>
 
 #include <sys/resource.h>
 
 #include <cmath>
+#include <map>
 
 #include "ct/active_curve.h"
+#include "ct/organ_mask.h"
 #include "ct/preprocess.h"
 #include "ct/reconstruct.h"
 #include "ct/shaft.h"
+#include "ct/sheet.h"
 #include "procedural/assembly.h"
 #include "procedural/presets.h"
 #include "synth/ct.h"
@@ -38,6 +42,45 @@ volume::AnyVolume stem_and_sheets(int64_t n) {
   go.sigma = 0.17;
   f = volume::gaussian_smooth(f, go);
   return volume::convert(volume::AnyVolume(f), volume::VoxelType::u8);
+}
+
+/// A petal-like cylindrical shell (radius 22 voxels, 1 radian each side, 3 voxels thick, its
+/// faces dimmer than its middle) in 64^3, the three beams a user clicks on it and the frame.
+struct CurvedPetal {
+  ct::Preprocessed pre;
+  std::vector<ct::BeamInput> beams;
+  std::vector<core::Vec3> tops;
+  ct::SheetFrame frame;
+};
+CurvedPetal curved_petal() {
+  const int64_t n = 64;
+  const core::Vec3 axis(32, 0, 32);
+  const double radius = 22;
+  volume::Grid g;
+  g.dims = {n, n, n};
+  g.spacing = core::Vec3::Constant(0.2);
+  volume::Volume<uint8_t> v(g, 20);
+  for (int64_t k = 0; k < n; ++k)
+    for (int64_t j = 0; j < n; ++j)
+      for (int64_t i = 0; i < n; ++i) {
+        const double off = std::hypot(i - axis.x(), k - axis.z()) - radius, a = std::atan2(k - axis.z(), i - axis.x());
+        if (j >= 6 && j <= 54 && std::abs(a) <= 1.0 && std::abs(off) <= 1.5) v.at(i, j, k) = std::abs(off) > 0.8 ? 150 : 200;
+      }
+  ct::PreprocessOptions po;
+  po.threshold = 100;
+  CurvedPetal c{ct::preprocess(v, po), {}, {}, {}};
+  auto on = [&](double a, double y) { return core::Vec3(axis.x() + radius * std::cos(a), y, axis.z() + radius * std::sin(a)); };
+  for (const double y : {14.0, 26.0, 38.0}) {
+    ct::BeamInput b;
+    for (int k = 0; k < 3; ++k) b.points.push_back(on(-0.9 + 0.9 * k, y));
+    b.section = ct::plane_section(core::Vec3(0, y, 0), core::Vec3::UnitY());
+    c.beams.push_back(b);
+  }
+  c.tops = {on(0.0, 51)};
+  c.frame.top = axis;
+  c.frame.b1 = core::Vec3::UnitY(), c.frame.b2 = core::Vec3::UnitX(), c.frame.b3 = core::Vec3::UnitY().cross(core::Vec3::UnitX());
+  c.frame.receptacle_distance = [](const core::Vec3& p) { return p.y(); };
+  return c;
 }
 
 }  // namespace
@@ -104,3 +147,49 @@ static void BM_CtSessionFit(benchmark::State& state) {
   state.counters["voxels"] = static_cast<double>(scan.ct.grid.voxel_count());
 }
 BENCHMARK(BM_CtSessionFit)->Unit(benchmark::kMillisecond)->Iterations(1);
+
+// A petal from three beams of three clicks and a tip point (Sec. 4.3, 5.2): the beams' and the
+// boundary's active curves, the shortest-path initialisation, the descent, the offsets, the
+// inflation and the rasterisation (the paper: 2.5 s for a 1794-vertex petal).
+static void BM_CtPetal(benchmark::State& state) {
+  const CurvedPetal c = curved_petal();
+  const ct::Metric beam(c.pre, ct::MetricKind::Beam), bound(c.pre, ct::MetricKind::Bound);
+  int vertices = 0, iterations = 0;
+  int64_t voxels = 0;
+  for (auto _ : state) {
+    const ct::SheetFit f = ct::fit_sheet(beam, bound, beam, c.beams, c.tops, c.frame, nullptr);
+    voxels = static_cast<int64_t>(ct::voxels_of(f.solid, c.pre.grid.dims).size());
+    vertices = static_cast<int>(f.surface.positions.size());
+    iterations = f.iterations;
+  }
+  state.counters["vertices"] = vertices;
+  state.counters["iterations"] = iterations;
+  state.counters["voxels"] = static_cast<double>(voxels);
+}
+BENCHMARK(BM_CtPetal)->Unit(benchmark::kMillisecond);
+
+// The active surface's descent alone (Eq. 13-14) from the shortest-path initialisation of the
+// same petal at a spacing that gives about the paper's 1794 vertices (paper: under 1 s).
+static void BM_CtSurfaceDescent(benchmark::State& state) {
+  const CurvedPetal c = curved_petal();
+  const ct::Metric beam(c.pre, ct::MetricKind::Beam), bound(c.pre, ct::MetricKind::Bound);
+  ct::SheetOptions so;
+  so.spacing = 1.0;
+  const ct::SheetFit f = ct::fit_sheet(beam, bound, beam, c.beams, c.tops, c.frame, nullptr, so);
+  std::map<std::pair<int, int>, int> edges;
+  for (const core::Triangle& t : f.initial.triangles)
+    for (int k = 0; k < 3; ++k) ++edges[{std::min(t[k], t[(k + 1) % 3]), std::max(t[k], t[(k + 1) % 3])}];
+  std::vector<char> fixed(f.initial.positions.size(), 0);
+  for (const auto& [e, count] : edges)
+    if (count == 1) fixed[static_cast<size_t>(e.first)] = fixed[static_cast<size_t>(e.second)] = 1;
+  int iterations = 0;
+  for (auto _ : state) {
+    core::TriangleMesh mesh = f.initial;
+    bool converged = false;
+    iterations = ct::descend_surface(beam, mesh, fixed, so, converged);
+    benchmark::DoNotOptimize(mesh.positions.data());
+  }
+  state.counters["vertices"] = static_cast<double>(f.initial.positions.size());
+  state.counters["iterations"] = iterations;
+}
+BENCHMARK(BM_CtSurfaceDescent)->Unit(benchmark::kMillisecond);

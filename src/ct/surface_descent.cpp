@@ -127,6 +127,12 @@ int descend_surface(const Metric& m, core::TriangleMesh& mesh, const std::vector
   const size_t n = mesh.positions.size();
   auto ring = rings(mesh);
   const Preprocessed& pre = m.pre();
+  struct CentroidTerms {
+    int64_t voxel = -1;
+    AreaTerm area;
+    Vec3 dgrad = Vec3::Zero();
+  };
+  std::vector<CentroidTerms> cache(mesh.triangles.size());
   int it = 0;
   for (; it < opt.max_iterations; ++it) {
     const std::vector<Vec3> l = umbrella(mesh, ring, fixed);
@@ -141,12 +147,27 @@ int descend_surface(const Metric& m, core::TriangleMesh& mesh, const std::vector
     // The area part, triangle by triangle: with B held at the centroid's voxel, the gradient of
     // D^2 |W n| (n = e1 x e2) is analytic; D's change across the grid (which draws the sheet
     // towards the bright centre of the petal) is a central difference of one voxel, as the
-    // paper estimates the whole term.
-    for (const core::Triangle& t : mesh.triangles) {
+    // paper estimates the whole term. All of what the voxel gives (D, W, the difference) is kept
+    // a triangle and looked up again only when its centroid moves into another voxel.
+    for (size_t f = 0; f < mesh.triangles.size(); ++f) {
+      const core::Triangle& t = mesh.triangles[f];
       const Vec3 &p0 = mesh.positions[static_cast<size_t>(t[0])], &p1 = mesh.positions[static_cast<size_t>(t[1])],
                  &p2 = mesh.positions[static_cast<size_t>(t[2])];
       const Vec3 c = (p0 + p1 + p2) / 3.0;
-      const AreaTerm a = area_term(m, c);
+      CentroidTerms& ct = cache[f];
+      const int64_t voxel = m.voxel_of(c);
+      if (voxel != ct.voxel) {
+        ct.voxel = voxel;
+        ct.area = area_term(m, c);
+        for (int axis = 0; axis < 3; ++axis) {
+          Vec3 e = Vec3::Zero();
+          e[axis] = 1.0;
+          const double dp = pre.centeredness.data[static_cast<size_t>(m.voxel_of(c + e))];
+          const double dm = pre.centeredness.data[static_cast<size_t>(m.voxel_of(c - e))];
+          ct.dgrad[axis] = (dp * dp - dm * dm) / 2.0;  // d(D^2)/dc
+        }
+      }
+      const AreaTerm& a = ct.area;
       if (a.d <= 0.0) continue;
       const Vec3 nrm = (p1 - p0).cross(p2 - p0);
       const Vec3 wn = a.w * nrm;
@@ -154,15 +175,7 @@ int descend_surface(const Metric& m, core::TriangleMesh& mesh, const std::vector
       if (len < 1e-12) continue;
       const Vec3 g = a.d * a.d * (a.w.transpose() * wn) / len;  // d|W n| / dn, times D^2
       const Vec3 gd[3] = {g.cross(p2 - p1), g.cross(p0 - p2), g.cross(p1 - p0)};  // dn/dp_k contracted
-      Vec3 dgrad = Vec3::Zero();  // d(D^2)/dc by central differences of D
-      for (int axis = 0; axis < 3; ++axis) {
-        Vec3 e = Vec3::Zero();
-        e[axis] = 1.0;
-        const double dp = pre.centeredness.data[static_cast<size_t>(m.voxel_of(c + e))];
-        const double dm = pre.centeredness.data[static_cast<size_t>(m.voxel_of(c - e))];
-        dgrad[axis] = (dp * dp - dm * dm) / 2.0;
-      }
-      for (int k = 0; k < 3; ++k) grad[static_cast<size_t>(t[k])] += opt.beta * (gd[k] + dgrad * len / 3.0);
+      for (int k = 0; k < 3; ++k) grad[static_cast<size_t>(t[k])] += opt.beta * (gd[k] + ct.dgrad * len / 3.0);
     }
     double moved = 0.0;
     int movable = 0;
@@ -175,7 +188,10 @@ int descend_surface(const Metric& m, core::TriangleMesh& mesh, const std::vector
       ++movable;
       mesh.positions[i] = q;
     }
-    if (opt.flip_every > 0 && (it + 1) % opt.flip_every == 0 && flip_edges(mesh, fixed) > 0) ring = rings(mesh);
+    if (opt.flip_every > 0 && (it + 1) % opt.flip_every == 0 && flip_edges(mesh, fixed) > 0) {
+      ring = rings(mesh);
+      cache.assign(mesh.triangles.size(), CentroidTerms{});  // flipped triangles have new centroids
+    }
     if (movable == 0 || moved / movable < opt.tolerance) {
       converged = true;
       ++it;
