@@ -306,6 +306,53 @@ TEST(Graph, ImplicitVoxelGridMatchesCsrAndTheOctileDistance) {
   EXPECT_EQ(part.path_to(id(4, 3, 2)), implicit.path_to(id(4, 3, 2)));
 }
 
+// A* with the straight-line distance (consistent for Euclidean steps) on a grid with a wall and
+// random obstacles: the same distance to every target as Dijkstra, a valid path of that cost,
+// and fewer vertices settled.
+TEST(Graph, AStarFindsDijkstrasDistanceSettlingFewer) {
+  const int nx = 24, ny = 20, nz = 8, n = nx * ny * nz;
+  const auto id = [&](int x, int y, int z) { return (z * ny + y) * nx + x; };
+  std::vector<char> blocked(static_cast<size_t>(n), 0);
+  Random rng(7);
+  for (int v = 0; v < n; ++v) blocked[static_cast<size_t>(v)] = rng.uniform(0, 1) < 0.2;
+  for (int y = 0; y < ny - 3; ++y)
+    for (int z = 0; z < nz; ++z) blocked[static_cast<size_t>(id(12, y, z))] = 1;  // a wall with a gap at the far side
+  const auto pos = [&](int v) { return Vec3(v % nx, (v / nx) % ny, v / (nx * ny)); };
+  const auto neighbours = [&](int v, auto&& emit) {
+    const int x = v % nx, y = (v / nx) % ny, z = v / (nx * ny);
+    for (int dz = -1; dz <= 1; ++dz)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          const int X = x + dx, Y = y + dy, Z = z + dz;
+          if ((!dx && !dy && !dz) || X < 0 || Y < 0 || Z < 0 || X >= nx || Y >= ny || Z >= nz || blocked[static_cast<size_t>(id(X, Y, Z))]) continue;
+          emit(id(X, Y, Z), std::sqrt(double(dx * dx + dy * dy + dz * dz)));
+        }
+  };
+  const int source = id(1, 1, 1);
+  blocked[static_cast<size_t>(source)] = 0;
+  const ShortestPaths all = dijkstra_implicit(n, {source}, neighbours);
+  int checked = 0;
+  for (const int target : {id(22, 2, 6), id(20, 18, 3), id(5, 17, 7), id(23, 0, 0)}) {
+    if (blocked[static_cast<size_t>(target)] || std::isinf(all.distance[static_cast<size_t>(target)])) continue;
+    const Vec3 goal = pos(target);
+    const ShortestPaths a = astar_implicit(n, source, target, neighbours, [&](int v) { return (pos(v) - goal).norm(); });
+    EXPECT_NEAR(a.distance[static_cast<size_t>(target)], all.distance[static_cast<size_t>(target)], 1e-9);
+    const std::vector<int> path = a.path_to(target);
+    ASSERT_GE(path.size(), 2u);
+    EXPECT_EQ(path.front(), source);
+    double length = 0;
+    for (size_t i = 1; i < path.size(); ++i) {
+      EXPECT_FALSE(blocked[static_cast<size_t>(path[i])]);
+      EXPECT_LT((pos(path[i]) - pos(path[i - 1])).lpNorm<Eigen::Infinity>(), 1.5) << "a grid step";
+      length += (pos(path[i]) - pos(path[i - 1])).norm();
+    }
+    EXPECT_NEAR(length, all.distance[static_cast<size_t>(target)], 1e-9);
+    EXPECT_LT(a.settled, all.settled);
+    ++checked;
+  }
+  EXPECT_GE(checked, 3);
+}
+
 TEST(Graph, ShortestEdgePathsUnchangedBitForBit) {
   // Unit lengths make nearly every vertex a tie between several predecessors: `previous` shows
   // whether the neighbour order and the queue order were kept.

@@ -114,4 +114,48 @@ ShortestPaths dijkstra_implicit(int vertex_count, const std::vector<int>& source
   return r;
 }
 
+/// A* from `source` to `target` over the same implicit graph: vertices leave the queue by
+/// distance plus `heuristic(v)`, a lower bound of v's remaining cost to the target that must be
+/// consistent (h(v) <= cost(v, w) + h(w), h(target) = 0), so the path found is a shortest one.
+/// Of equal keys the vertex farther from the source leaves first, which keeps a search among
+/// many equal paths (a grid's) from widening. The target's distance is exact; other vertices hold
+/// upper bounds. Equal-cost paths may differ from Dijkstra's.
+template <typename Neighbours, typename Heuristic>
+ShortestPaths astar_implicit(int vertex_count, int source, int target, Neighbours&& neighbours, Heuristic&& heuristic) {
+  ShortestPaths r;
+  std::vector<char> is_target;
+  DijkstraOptions opt;
+  opt.targets = {target};
+  detail::dijkstra_start(vertex_count, {source}, opt, r, is_target);
+  struct Item {
+    double key, g;
+    int v;
+    bool operator>(const Item& o) const { return key > o.key || (key == o.key && (g < o.g || (g == o.g && v > o.v))); }
+  };
+  std::priority_queue<Item, std::vector<Item>, std::greater<>> q;
+  r.distance[source] = 0.0;
+  q.push({heuristic(source), 0.0, source});
+  while (!q.empty()) {
+    const Item top = q.top();
+    q.pop();
+    if (top.g > r.distance[top.v]) continue;  // stale
+    ++r.settled;
+    if (top.v == target) {
+      r.exact_below = 0.0;  // only the target's distance is known exact
+      r.stopped_early = true;
+      return r;
+    }
+    neighbours(top.v, [&](int w, double c) {
+      if (c < 0.0) detail::negative_cost(top.v, w, c);
+      const double nd = top.g + c;
+      if (nd < r.distance[w]) {
+        r.distance[w] = nd;
+        r.previous[w] = top.v;
+        q.push({nd + heuristic(w), nd, w});
+      }
+    });
+  }
+  return r;
+}
+
 }  // namespace anthesis::core

@@ -97,26 +97,38 @@ std::vector<Vec3> shortest_voxel_path(const Metric& m, const Vec3& from, const V
   };
   core::DijkstraOptions dopt;
   dopt.targets = {local(b)};
+  const auto neighbours = [&](bool bridge) {
+    return [&, bridge](int v, auto&& emit) {
+      const int64_t g = global(v);
+      const int64_t i = g % d[0], j = (g / d[0]) % d[1], k = g / (d[0] * d[1]);
+      for (const auto& o : neighbour_offsets()) {
+        const int64_t x = i + o[0], y = j + o[1], z = k + o[2];
+        if (x < lo[0] || y < lo[1] || z < lo[2] || x > hi[0] || y > hi[1] || z > hi[2]) continue;
+        const int64_t w = x + d[0] * (y + d[1] * z);
+        const Vec3 q(static_cast<double>(x), static_cast<double>(y), static_cast<double>(z));
+        if (section && section->distance(q) >= section->band) continue;
+        const Vec3 step(o[0], o[1], o[2]);
+        if (pre.in_foreground(w) && pre.in_foreground(g))
+          emit(local(w), step_cost(m, g, w, step, opt.sqrt_cost));
+        else if (bridge)
+          emit(local(w), opt.gap_cost * step.norm());
+      }
+    };
+  };
+  // In the identity metric a step's cost is at least its L1 length (literal: |s|^2 = |s|_1 for
+  // a step of the 26-neighbourhood) or its length (square root), and so is a gap's at any
+  // gap_cost >= 1: a consistent bound of the cost still to go, and A* finds the same length of
+  // path as Dijkstra while settling the voxels near the chord only (the initial surface's
+  // vertical paths are most of a petal's searches).
+  const Vec3 goal = pre.centre(b);
+  const bool guided = m.kind() == MetricKind::Identity && (opt.gap_cost <= 0.0 || opt.gap_cost >= 1.0);
+  const auto remaining = [&](int l) {
+    const Vec3 delta = pre.centre(global(l)) - goal;
+    return opt.sqrt_cost ? delta.norm() : delta.lpNorm<1>();
+  };
   auto search = [&](bool bridge) {
-    return core::dijkstra_implicit(
-        static_cast<int>(count), {local(a)},
-        [&](int v, auto&& emit) {
-          const int64_t g = global(v);
-          const int64_t i = g % d[0], j = (g / d[0]) % d[1], k = g / (d[0] * d[1]);
-          for (const auto& o : neighbour_offsets()) {
-            const int64_t x = i + o[0], y = j + o[1], z = k + o[2];
-            if (x < lo[0] || y < lo[1] || z < lo[2] || x > hi[0] || y > hi[1] || z > hi[2]) continue;
-            const int64_t w = x + d[0] * (y + d[1] * z);
-            const Vec3 q(static_cast<double>(x), static_cast<double>(y), static_cast<double>(z));
-            if (section && section->distance(q) >= section->band) continue;
-            const Vec3 step(o[0], o[1], o[2]);
-            if (pre.in_foreground(w) && pre.in_foreground(g))
-              emit(local(w), step_cost(m, g, w, step, opt.sqrt_cost));
-            else if (bridge)
-              emit(local(w), opt.gap_cost * step.norm());
-          }
-        },
-        dopt);
+    if (guided) return core::astar_implicit(static_cast<int>(count), local(a), local(b), neighbours(bridge), remaining);
+    return core::dijkstra_implicit(static_cast<int>(count), {local(a)}, neighbours(bridge), dopt);
   };
   std::vector<int> path = search(false).path_to(local(b));
   if (path.empty() && opt.gap_cost > 0) path = search(true).path_to(local(b));
