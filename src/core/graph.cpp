@@ -71,7 +71,7 @@ void dijkstra_start(int n, const std::vector<int>& sources, const DijkstraOption
     throw InputError("dijkstra max_distance = " + std::to_string(opt.max_distance) + " is not >= 0");
   r.distance.assign(static_cast<size_t>(n), std::numeric_limits<double>::infinity());
   r.previous.assign(static_cast<size_t>(n), -1);
-  if (!opt.targets.empty()) {
+  if (opt.targets.size() > 1) {  // one target is compared instead (dijkstra_implicit)
     is_target.assign(static_cast<size_t>(n), 0);
     for (int t : opt.targets) is_target[t] = 1;
   }

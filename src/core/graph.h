@@ -8,6 +8,8 @@
 #include <utility>
 #include <vector>
 
+#include "core/error.h"
+
 namespace anthesis::core {
 
 /// Compressed sparse row adjacency: the arcs leaving v are targets[offsets[v] .. offsets[v + 1]).
@@ -78,8 +80,11 @@ ShortestPaths dijkstra_implicit(int vertex_count, const std::vector<int>& source
   ShortestPaths r;
   std::vector<char> is_target;
   detail::dijkstra_start(vertex_count, sources, opt, r, is_target);
-  size_t targets_left = 0;
-  for (char t : is_target) targets_left += t != 0;
+  // One target (a path's end, the common case) is compared, not marked in a vertex-sized array.
+  const int single = opt.targets.size() == 1 ? opt.targets[0] : -1;
+  size_t targets_left = single >= 0 ? 1 : 0;
+  if (single < 0)
+    for (char t : is_target) targets_left += t != 0;
   using Item = std::pair<double, int>;
   std::priority_queue<Item, std::vector<Item>, std::greater<>> q;
   for (int s : sources)
@@ -93,8 +98,8 @@ ShortestPaths dijkstra_implicit(int vertex_count, const std::vector<int>& source
     q.pop();
     if (d > r.distance[v]) continue;  // stale: v was reached again by a shorter path
     ++r.settled;
-    if (targets_left > 0 && is_target[v]) {
-      is_target[v] = 0;
+    if (targets_left > 0 && (single >= 0 ? v == single : is_target[v] != 0)) {
+      if (single < 0) is_target[v] = 0;
       if (--targets_left == 0 || opt.stop_at_first_target) {
         r.exact_below = d;
         r.stopped_early = true;
@@ -123,10 +128,10 @@ ShortestPaths dijkstra_implicit(int vertex_count, const std::vector<int>& source
 template <typename Neighbours, typename Heuristic>
 ShortestPaths astar_implicit(int vertex_count, int source, int target, Neighbours&& neighbours, Heuristic&& heuristic) {
   ShortestPaths r;
-  std::vector<char> is_target;
-  DijkstraOptions opt;
-  opt.targets = {target};
-  detail::dijkstra_start(vertex_count, {source}, opt, r, is_target);
+  std::vector<char> unused;  // no target marks: the one target is compared
+  if (target < 0 || target >= vertex_count)
+    throw InputError("astar target = " + std::to_string(target) + " is outside [0, " + std::to_string(vertex_count - 1) + "]");
+  detail::dijkstra_start(vertex_count, {source}, {}, r, unused);
   struct Item {
     double key, g;
     int v;

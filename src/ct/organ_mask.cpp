@@ -23,7 +23,7 @@ std::vector<int64_t> voxels_of(const core::TriangleMesh& closed, const std::arra
   }
   // A signed distance at the voxel pitch, voxel centres at integers: inside is negative.
   const volume::LevelSet ls =
-      volume::LevelSet::signed_distance(closed, {.voxel = 1.0, .half_band = std::max(3.0, grow + 2.0)}, "organ mask");
+      volume::LevelSet::signed_distance(closed, {.voxel = 1.0, .half_band = std::max(1.5, grow + 1.5)}, "organ mask");
   std::vector<std::vector<int64_t>> per_slice(static_cast<size_t>(hi[2] - lo[2] + 1));
   ls.for_each_in_box(lo, hi, [&](int64_t i, int64_t j, int64_t k, float d) {
     if (d <= grow) per_slice[static_cast<size_t>(k - lo[2])].push_back(i + dims[0] * (j + dims[1] * k));
