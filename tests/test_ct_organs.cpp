@@ -235,6 +235,68 @@ TEST(CtSheet, ACurvedPetalIsOneSheetOnItsMidSurface) {
   EXPECT_THROW(fit_sheet(beam, bound, beam, {}, {}, frame, nullptr), InputError);
 }
 
+// Fig. 13: a petal whose middle bulges 9 voxels between its first two beams (its rims do not)
+// over a neighbour standing in the hollow under the bulge. The shortest paths in V_f run over
+// the bulge and the fitted sheet stays on the petal; the smooth start spanning the same network
+// (Coons' patch of its sides, blind to the volume) cuts flat across the hollow and through the
+// neighbour, and the descent does not bring it back.
+TEST(CtSheet, ShortestPathsFollowTheBulgeWhereASmoothStartCutsThroughTheNeighbour) {
+  const int64_t n = 64;
+  const double zc = 28;
+  const auto bulge = [&](double x, double y) {
+    return y > 14 && y < 26 && x > 14 && x < 50 ? zc + 9 * std::sin(M_PI * (y - 14) / 12) * std::sin(M_PI * (x - 14) / 36) : zc;
+  };
+  const auto petal = [&](const Vec3& p) {
+    return p.x() >= 14 && p.x() <= 50 && p.y() >= 6 && p.y() <= 54 && std::abs(p.z() - bulge(p.x(), p.y())) <= 1.5;
+  };
+  const auto neighbour = [&](const Vec3& p) { return p.x() >= 26 && p.x() <= 38 && std::abs(p.y() - 20) <= 1.2 && p.z() >= zc - 6 && p.z() <= zc + 6; };
+  Volume<uint8_t> v = draw(n, [&](const Vec3& p) { return petal(p) || neighbour(p); });
+  const Preprocessed pre = preprocess(v, quick());
+  const Metric beam(pre, MetricKind::Beam), bound(pre, MetricKind::Bound);
+  std::vector<BeamInput> beams;
+  for (const double y : {10.0, 30.0, 42.0}) {
+    BeamInput b;
+    for (const double x : {16.0, 32.0, 48.0}) b.points.push_back(Vec3(x, y, zc));
+    b.section = plane_section(Vec3(0, y, 0), Vec3::UnitY());
+    beams.push_back(b);
+  }
+  SheetFrame frame;
+  frame.top = Vec3(32, 0, zc);
+  frame.b1 = Vec3::UnitY(), frame.b2 = Vec3::UnitX(), frame.b3 = Vec3::UnitY().cross(Vec3::UnitX());
+  frame.receptacle_distance = [](const Vec3& p) { return p.y(); };
+  // Distance from the petal's mid-surface, sampled every 0.1 voxel about the point.
+  const auto from_petal = [&](const Vec3& p) {
+    double best = 1e30;
+    for (double x = p.x() - 5; x <= p.x() + 5; x += 0.1)
+      for (double y = p.y() - 5; y <= p.y() + 5; y += 0.1) best = std::min(best, (p - Vec3(x, y, bulge(x, y))).norm());
+    return best;
+  };
+  struct Outcome {
+    double worst = 0;
+    int on_neighbour = 0;  // vertices in the neighbour's slab, far from the petal
+  };
+  const auto fit = [&](bool transfinite) {
+    SheetOptions so;
+    so.transfinite_init = transfinite;
+    const SheetFit f = fit_sheet(beam, bound, beam, beams, {Vec3(32, 52, zc)}, frame, nullptr, so);
+    Outcome o;
+    for (const Vec3& p : f.surface.positions) {
+      if (p.y() < 12 || p.y() > 28) continue;
+      const double d = from_petal(p);
+      o.worst = std::max(o.worst, d);
+      o.on_neighbour += std::abs(p.y() - 20) <= 1.5 && d > 3.0;
+    }
+    return o;
+  };
+  const Outcome paths = fit(false), smooth = fit(true);
+  std::printf("shortest paths: worst %.2f voxels, %d on the neighbour; Coons start: worst %.2f, %d on the neighbour\n", paths.worst,
+              paths.on_neighbour, smooth.worst, smooth.on_neighbour);
+  EXPECT_LT(paths.worst, 3.0) << "voxels: the sheet stays on the petal over its bulge (9 voxels high)";
+  EXPECT_EQ(paths.on_neighbour, 0);
+  EXPECT_GT(smooth.worst, 4.5) << "voxels: the smooth start cuts across the hollow";
+  EXPECT_GE(smooth.on_neighbour, 8);
+}
+
 // The careful user's session on a simulated CT: every shaft fitted within a voxel of its true
 // axis, its radius within a voxel, its head on the true organ.
 TEST(CtReconstruct, TheCarefulSessionGivesEveryShaftOnItsTrueAxis) {

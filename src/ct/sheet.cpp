@@ -91,6 +91,7 @@ void mesh_loop(const Metric& identity, const std::vector<Vec3>& bottom, const st
   };
   std::vector<std::vector<Vec3>> columns(static_cast<size_t>(k));
   CurveOptions co = opt.curve;
+  const std::vector<Vec3> left_n = resample_count(left, nv), right_n = resample_count(right, nv);
   for (int c = 0; c < k; ++c) {
     const int ib = nb >= nt ? c : partner(c, nt, nb), it = nt >= nb ? c : partner(c, nb, nt);
     const Vec3 a = bottom[static_cast<size_t>(ib)], b = top[static_cast<size_t>(it)];
@@ -99,6 +100,16 @@ void mesh_loop(const Metric& identity, const std::vector<Vec3>& bottom, const st
       path = left;
     } else if (c == k - 1) {
       path = right;
+    } else if (opt.transfinite_init) {
+      // Coons' bilinearly blended patch of the four sides: what a smooth (thin-plate-like)
+      // surface spanning the network starts from, blind to the volume.
+      const double u = static_cast<double>(c) / (k - 1);
+      const Vec3 b00 = bottom.front(), b10 = bottom.back(), t01 = top.front(), t11 = top.back();
+      for (int r = 0; r < nv; ++r) {
+        const double v = static_cast<double>(r) / (nv - 1);
+        path.push_back((1 - v) * a + v * b + (1 - u) * left_n[static_cast<size_t>(r)] + u * right_n[static_cast<size_t>(r)] -
+                       ((1 - u) * (1 - v) * b00 + u * (1 - v) * b10 + (1 - u) * v * t01 + u * v * t11));
+      }
     } else {
       path = shortest_voxel_path(identity, a, b, co);
       path.front() = a;  // the network's own points, not their snapped voxels

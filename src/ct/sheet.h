@@ -24,6 +24,10 @@ struct SheetOptions {
   double max_offset = 8.0;       ///< voxels, the offsets' rays' maximum length
   double min_offset = 0.5;       ///< voxels: the thinnest half-thickness a petal keeps
   double ray_step = 0.25;        ///< voxels between an offset ray's samples
+  /// The initial surface of each loop by Coons' transfinite interpolation of its four sides
+  /// instead of the paper's vertical shortest paths in V_f: the smooth start, blind to the
+  /// volume, that the paper's Fig. 13 shows latching onto a neighbouring petal.
+  bool transfinite_init = false;
 };
 
 /// One beam curve as the user clicked it: its points in order and its section.
