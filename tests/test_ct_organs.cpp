@@ -235,6 +235,49 @@ TEST(CtSheet, ACurvedPetalIsOneSheetOnItsMidSurface) {
   EXPECT_THROW(fit_sheet(beam, bound, beam, {}, {}, frame, nullptr), InputError);
 }
 
+// Fig. 9: a petal with a sharp tip well above its top beam. Without a sheet-top point the
+// boundary closes from the top beam's ends and the sheet stops short of the tip; one point
+// clicked at the tip carries the boundary, and the sheet, up to it.
+TEST(CtSheet, ASheetTopPointFixesASharpTip) {
+  const int64_t n = 64;
+  const Vec3 axis(32, 0, 32);
+  const double radius = 22, span = 1.0;
+  auto polar = [&](const Vec3& p) { return std::atan2(p.z() - axis.z(), p.x() - axis.x()); };
+  auto off_mid = [&](const Vec3& p) { return std::hypot(p.x() - axis.x(), p.z() - axis.z()) - radius; };
+  // The rim rises from y = 32 at the sides to the tip at y = 56.
+  Volume<uint8_t> v = draw(n, [&](const Vec3& p) {
+    return p.y() >= 6 && p.y() <= 56 - 24 * std::abs(polar(p)) / span && std::abs(polar(p)) <= span && std::abs(off_mid(p)) <= 1.5;
+  });
+  const Preprocessed pre = preprocess(v, quick());
+  const Metric beam(pre, MetricKind::Beam), bound(pre, MetricKind::Bound);
+  auto on = [&](double a, double y) { return Vec3(axis.x() + radius * std::cos(a), y, axis.z() + radius * std::sin(a)); };
+  std::vector<BeamInput> beams;
+  for (const double y : {12.0, 20.0, 28.0}) {
+    BeamInput b;
+    for (int k = 0; k < 3; ++k) b.points.push_back(on(-0.85 + 0.85 * k, y));
+    b.section = plane_section(Vec3(0, y, 0), Vec3::UnitY());
+    beams.push_back(b);
+  }
+  SheetFrame frame;
+  frame.top = axis;
+  frame.b1 = Vec3::UnitY(), frame.b2 = Vec3::UnitX(), frame.b3 = Vec3::UnitY().cross(Vec3::UnitX());
+  frame.receptacle_distance = [](const Vec3& p) { return p.y(); };
+  const Vec3 tip = on(0.0, 55);
+  const auto reach = [&](const std::vector<Vec3>& tops) {
+    const SheetFit f = fit_sheet(beam, bound, beam, beams, tops, frame, nullptr);
+    double nearest = 1e30, highest = -1e30;
+    for (const Vec3& p : f.surface.positions) nearest = std::min(nearest, (p - tip).norm()), highest = std::max(highest, p.y());
+    return std::make_pair(nearest, highest);
+  };
+  const auto [without, top_without] = reach({});
+  const auto [with, top_with] = reach({on(0.0, 54)});
+  std::printf("the tip is %.1f voxels from the sheet without a sheet-top point (its top at y = %.1f), %.1f with one (y = %.1f)\n", without,
+              top_without, with, top_with);
+  EXPECT_GT(without, 10.0) << "voxels: the sheet stops near the top beam";
+  EXPECT_LT(with, 2.0) << "voxels: the sheet reaches the tip";
+  EXPECT_GT(top_with, 52.0);
+}
+
 // Fig. 13: a petal whose middle bulges 9 voxels between its first two beams (its rims do not)
 // over a neighbour standing in the hollow under the bulge. The shortest paths in V_f run over
 // the bulge and the fitted sheet stays on the petal; the smooth start spanning the same network
