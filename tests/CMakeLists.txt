@@ -82,7 +82,7 @@ anthesis_test(test_print anthesis::io anthesis::procedural)
 add_dependencies(test_print anthesis)
 
 # The studio's server, in-process over HTTP (apps/studio).
-anthesis_test(test_studio anthesis_studio anthesis::procedural anthesis::io)
+anthesis_test(test_studio anthesis_studio anthesis::procedural anthesis::io anthesis::volume)
 add_dependencies(test_studio anthesis anthesis-studio)
 
 # The studio in a real browser: playwright-core driving Debian's Chromium (web/test). Not in the

@@ -75,6 +75,15 @@ Volume<uint16_t> crop(const Volume<uint16_t>& v, const core::Bounds& box, double
   return out;
 }
 
+/// A receptacle frame whose axis b1 is +y, with d^r the height y: beams sorted from y's low end.
+SheetFrame upright_frame(const Vec3& top) {
+  SheetFrame frame;
+  frame.top = top;
+  frame.b1 = Vec3::UnitY(), frame.b2 = Vec3::UnitX(), frame.b3 = Vec3::UnitY().cross(Vec3::UnitX());
+  frame.receptacle_distance = [](const Vec3& p) { return p.y(); };
+  return frame;
+}
+
 }  // namespace
 
 // A bent tube of radius 4 voxels: the axis follows the tube's centre, the ray radius its width.
@@ -197,10 +206,7 @@ TEST(CtSheet, ACurvedPetalIsOneSheetOnItsMidSurface) {
     b.section = plane_section(Vec3(0, y, 0), Vec3::UnitY());
     beams.push_back(b);
   }
-  SheetFrame frame;
-  frame.top = axis;
-  frame.b1 = Vec3::UnitY(), frame.b2 = Vec3::UnitX(), frame.b3 = Vec3::UnitY().cross(Vec3::UnitX());
-  frame.receptacle_distance = [](const Vec3& p) { return p.y(); };
+  const SheetFrame frame = upright_frame(axis);
   const SheetFit f = fit_sheet(beam, bound, beam, beams, {on(0.85, 51), on(-0.85, 51)}, frame, nullptr);
   ASSERT_EQ(f.beams.size(), 3u);
   EXPECT_LT(f.beams[0][0].y(), f.beams[2][0].y()) << "sorted from the base";
@@ -258,10 +264,7 @@ TEST(CtSheet, ASheetTopPointFixesASharpTip) {
     b.section = plane_section(Vec3(0, y, 0), Vec3::UnitY());
     beams.push_back(b);
   }
-  SheetFrame frame;
-  frame.top = axis;
-  frame.b1 = Vec3::UnitY(), frame.b2 = Vec3::UnitX(), frame.b3 = Vec3::UnitY().cross(Vec3::UnitX());
-  frame.receptacle_distance = [](const Vec3& p) { return p.y(); };
+  const SheetFrame frame = upright_frame(axis);
   const Vec3 tip = on(0.0, 55);
   const auto reach = [&](const std::vector<Vec3>& tops) {
     const SheetFit f = fit_sheet(beam, bound, beam, beams, tops, frame, nullptr);
@@ -303,10 +306,7 @@ TEST(CtSheet, ShortestPathsFollowTheBulgeWhereASmoothStartCutsThroughTheNeighbou
     b.section = plane_section(Vec3(0, y, 0), Vec3::UnitY());
     beams.push_back(b);
   }
-  SheetFrame frame;
-  frame.top = Vec3(32, 0, zc);
-  frame.b1 = Vec3::UnitY(), frame.b2 = Vec3::UnitX(), frame.b3 = Vec3::UnitY().cross(Vec3::UnitX());
-  frame.receptacle_distance = [](const Vec3& p) { return p.y(); };
+  const SheetFrame frame = upright_frame(Vec3(32, 0, zc));
   // Distance from the petal's mid-surface, sampled every 0.1 voxel about the point.
   const auto from_petal = [&](const Vec3& p) {
     double best = 1e30;

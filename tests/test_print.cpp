@@ -136,6 +136,12 @@ TEST(Print, SolidStandsOnTheBedAndReadsBackAtItsSize) {
   EXPECT_LT(std::stod(m[1]), 0.8);
   EXPECT_LT(std::stod(m[3]), 1.0);  // under 1% of the surface thinner than the nozzle: no warning
   EXPECT_EQ(v.out.find("warning"), std::string::npos) << v.out;
+  // 3MF of the solid: in colour, one material per organ kind.
+  const io::ThreeMf t = io::read_3mf(three);
+  EXPECT_EQ(t.materials.names.size(), 7u) << "stem receptacle pistil stamen petal sepal leaf";
+  ASSERT_EQ(t.materials.triangle_material.size(), t.mesh.triangles.size());
+  EXPECT_EQ(std::count(t.materials.triangle_material.begin(), t.materials.triangle_material.end(), -1), 0);
+  if (test::kSanitized) return;  // two more unions of the flower for the warnings: the Release run checks them
   // At a tenth of the size the petals' walls vanish, and validate says so.
   ASSERT_EQ(run("solid --scale 0.1 --min-thickness 0.1 -o " + dir.file("small.stl")).status, 0);
   const test::CliRun thin = run("validate " + dir.file("small.stl"));
@@ -144,11 +150,6 @@ TEST(Print, SolidStandsOnTheBedAndReadsBackAtItsSize) {
   io::write_plant(default_flower(), dir.file("metres.stl"), {"m", "y"});
   const test::CliRun w = run("solid " + dir.file("metres.stl") + " -o " + dir.file("tiny.stl"));
   EXPECT_NE(w.out.find("pass --unit m"), std::string::npos) << w.out;
-  // 3MF of the solid: in colour, one material per organ kind.
-  const io::ThreeMf t = io::read_3mf(three);
-  EXPECT_EQ(t.materials.names.size(), 7u) << "stem receptacle pistil stamen petal sepal leaf";
-  ASSERT_EQ(t.materials.triangle_material.size(), t.mesh.triangles.size());
-  EXPECT_EQ(std::count(t.materials.triangle_material.begin(), t.materials.triangle_material.end(), -1), 0);
 }
 
 TEST(Print, FitAndHeightScaleTheSolid) {
@@ -161,6 +162,12 @@ TEST(Print, FitAndHeightScaleTheSolid) {
   EXPECT_LE(b.extent().z(), 40.0 + 1e-3);
   EXPECT_GT(b.extent().maxCoeff() / 40.0, 0.99);  // the largest that fits: the tulip is tall
   EXPECT_EQ(run("validate --solid " + dir.file("fit.stl")).status, 0);
+  for (const char* bad : {"--min-thickness 0", "--fit 10,10", "--fit 0,10,10", "--fit 10,10,10 --height 5", "--height 50 --scale 2"}) {
+    const test::CliRun r = run(std::string("solid --preset tulip ") + bad + " -o " + dir.file("bad.stl"));
+    EXPECT_NE(r.status, 0) << bad;
+    EXPECT_FALSE(std::filesystem::exists(dir.file("bad.stl"))) << bad;
+  }
+  if (test::kSanitized) return;  // two more unions of the tulip: the Release run checks --height and the warning
   const test::CliRun h = run("solid --preset tulip --height 80 -o " + dir.file("h.3mf"));
   ASSERT_EQ(h.status, 0) << h.out;
   EXPECT_NEAR(io::read_3mf(dir.file("h.3mf")).mesh.bounds().extent().z(), 80.0, 1e-3);
@@ -168,11 +175,6 @@ TEST(Print, FitAndHeightScaleTheSolid) {
   const test::CliRun big = run("solid --preset tulip -o " + dir.file("big.stl"));
   ASSERT_EQ(big.status, 0) << big.out;
   EXPECT_NE(big.out.find("pass --fit"), std::string::npos) << big.out;
-  for (const char* bad : {"--min-thickness 0", "--fit 10,10", "--fit 0,10,10", "--fit 10,10,10 --height 5", "--height 50 --scale 2"}) {
-    const test::CliRun r = run(std::string("solid --preset tulip ") + bad + " -o " + dir.file("bad.stl"));
-    EXPECT_NE(r.status, 0) << bad;
-    EXPECT_FALSE(std::filesystem::exists(dir.file("bad.stl"))) << bad;
-  }
 }
 
 // PrusaSlicer slices the default flower standing up, and the panicle after --fit.

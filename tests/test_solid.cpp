@@ -507,8 +507,10 @@ TEST(Solid, AFlowerReadFromItsGltfUnitesLikeThePlant) {
 // Three presets in `make test` (a plain flower, long filaments, a spiral of thick petals);
 // every preset in `make test-long`.
 TEST(Solid, ThreePresetsBecomeOneSolid) {
-  for (const std::string name : {"default", "lily", "plumeria"})
+  for (const std::string name : {"default", "lily", "plumeria"}) {
+    if (test::kSanitized && name != "plumeria") continue;  // the print tests unite the default flower there
     expect_printable(procedural::generate_flower(procedural::preset_params(name)), name);
+  }
 }
 
 TEST(SolidLong, EveryPresetBecomesOneSolid) {
@@ -570,7 +572,7 @@ class InflorescenceSolid : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(InflorescenceSolid, BecomesOneSolid) {
 #if defined(ANTHESIS_SANITIZED)
-  if (GetParam() != "raceme") GTEST_SKIP() << "one type under the sanitizers";
+  if (GetParam() != "dichasium") GTEST_SKIP() << "one type under the sanitizers, the smallest";
 #endif
   structure::SketchDocument doc = structure::example_sketch("bellflower-raceme");
   doc.floral.whorls = {doc.floral.whorls[1]};  // the petals
@@ -609,7 +611,8 @@ TEST(Solid, ScaleThicknessAndErrors) {
 }
 
 TEST(Solid, VolumetricPathGivesTheSameFlowerWithinVoxels) {
-  const flower::Plant p = procedural::generate_flower(procedural::preset_params("tulip"));
+  // Under the sanitizers the plumeria (11 organs) instead of the tulip (33): the same paths.
+  const flower::Plant p = procedural::generate_flower(procedural::preset_params(test::kSanitized ? "plumeria" : "tulip"));
   const solid::SolidResult exact = solid::make_solid(p);
 #if defined(ANTHESIS_SANITIZED)
   const double voxel = 0.6;  // an eighth of the voxels: the same path, six times faster there

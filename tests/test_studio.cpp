@@ -13,13 +13,16 @@
 #include <random>
 #include <thread>
 
+#include "core/base64.h"
 #include "core/error.h"
 #include "data_folders.h"
+#include "flower/session.h"
 #include "jobs.h"
 #include "io/gltf.h"
 #include "procedural/assembly.h"
 #include "procedural/params.h"
 #include "server.h"
+#include "volume/volume_io.h"
 #include "test_util.h"
 
 using namespace anthesis;
@@ -288,6 +291,82 @@ TEST_F(StudioTest, TwoStrokesMakeAPetal) {
   EXPECT_EQ(p.organs[0].kind, flower::OrganKind::Petal);
   EXPECT_EQ(post("/api/structure/component", {{"kind", "petal"}, {"strokes", {{{0, 0}}}}})->status, 400);
   EXPECT_EQ(post("/api/structure/component", {{"kind", "wing"}, {"strokes", {left, right}}})->status, 400);
+}
+
+// The CT panel's routes on a tube of 40 slices (a stem, 0.2 mm voxels) with a session beside it:
+// the volume's grid and its session file, sections as PNG with the point of every pixel, and
+// the session fitted as a job whose result is the stem and receptacle as GLB.
+TEST_F(StudioTest, ACtVolumeOpensSectionsAndFitsItsSession) {
+  volume::Volume<uint8_t> v;
+  v.grid.dims = {32, 32, 40};
+  v.grid.spacing = core::Vec3::Constant(0.2);
+  v.data.assign(static_cast<size_t>(v.grid.voxel_count()), 20);
+  for (int64_t k = 2; k < 38; ++k)
+    for (int64_t j = 0; j < 32; ++j)
+      for (int64_t i = 0; i < 32; ++i)
+        if (std::hypot(i - 16.0, j - 16.0) < 4.5) v.at(i, j, k) = 200;
+  fs::create_directories(dir_.path() / "data/ct");
+  volume::write_volume(volume::AnyVolume(v), (dir_.path() / "data/ct/tube.nrrd").string());
+  flower::CtSession session;
+  session.voxel_mm = 0.2;
+  session.threshold = 100;
+  session.stem.control_points = {core::Vec3(3.2, 3.2, 1.0), core::Vec3(3.2, 3.2, 4.0), core::Vec3(3.2, 3.2, 7.0)};
+  flower::write_ct_session(session, (dir_.path() / "data/ct/session.json").string());
+
+  const auto open = post("/api/ct/open", {{"path", "data/ct/tube.nrrd"}});
+  ASSERT_EQ(open->status, 200) << open->body;
+  const json info = body(open);
+  EXPECT_EQ(info["dims"], json::array({32, 32, 40}));
+  EXPECT_DOUBLE_EQ(info["spacing"][0].get<double>(), 0.2);
+  EXPECT_EQ(info["min"].get<double>(), 20.0);
+  EXPECT_EQ(info["max"].get<double>(), 200.0);
+  EXPECT_EQ(info["session"], "data/ct/session.json");
+
+  // An axial slice: 32 x 32 pixels, a pixel a voxel, the steps 0.2 mm along i and j.
+  const auto slice = post("/api/ct/section", {{"path", "data/ct/tube.nrrd"}, {"axis", 2}, {"index", 20}});
+  ASSERT_EQ(slice->status, 200) << slice->body;
+  const json s = body(slice);
+  EXPECT_EQ(s["width"], 32);
+  EXPECT_EQ(s["height"], 32);
+  const std::vector<uint8_t> png = core::base64_decode(s["png"].get<std::string>());
+  ASSERT_GT(png.size(), 8u);
+  EXPECT_EQ(png[1], 'P');
+  EXPECT_NEAR(s["origin"][2].get<double>(), 4.0, 1e-9);
+  EXPECT_NEAR(std::hypot(s["right"][0].get<double>(), s["right"][1].get<double>()), 0.2, 1e-9);
+  const auto point = post("/api/ct/point", {{"path", "data/ct/tube.nrrd"}, {"axis", 2}, {"index", 20}, {"x", 16}, {"y", 16}});
+  ASSERT_EQ(point->status, 200) << point->body;
+  EXPECT_NEAR(body(point)["point"][2].get<double>(), 4.0, 1e-9);
+  EXPECT_EQ(body(point)["value"].get<double>(), 200.0) << "the tube's centre";
+  const auto plane = post("/api/ct/section", {{"path", "data/ct/tube.nrrd"},
+                                              {"plane", {{"center", {3.2, 3.2, 4}}, {"right", {1, 0, 0}}, {"down", {0, 0, -1}}, {"width", 64}, {"height", 48}, {"pitch", 0.1}}}});
+  ASSERT_EQ(plane->status, 200) << plane->body;
+  EXPECT_EQ(body(plane)["width"], 64);
+  EXPECT_NEAR(body(plane)["down"][2].get<double>(), -0.1, 1e-9);
+
+  // The session as a job: the stem and the receptacle it ends in.
+  const auto start = post("/api/jobs/ct-fit", {{"path", "data/ct/tube.nrrd"}, {"session", json::parse(flower::ct_session_to_json(session))}});
+  ASSERT_EQ(start->status, 202) << start->body;
+  const std::string id = body(start)["id"];
+  json state;
+  for (int i = 0; i < 600; ++i) {
+    state = body(client_->Get(("/api/jobs/" + id).c_str()));
+    if (state["state"] != "running") break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  ASSERT_EQ(state["state"], "done") << state.dump();
+  const auto result = client_->Get(("/api/jobs/" + id + "/result").c_str());
+  ASSERT_EQ(result->status, 200);
+  const flower::Plant fitted = io::gltf_from_bytes(std::vector<uint8_t>(result->body.begin(), result->body.end()));
+  EXPECT_EQ(fitted.count(flower::OrganKind::Stem), 1);
+  EXPECT_EQ(fitted.count(flower::OrganKind::Receptacle), 1);
+  EXPECT_GT(triangles_of(fitted), 100);
+
+  // Refused by name: outside the folders, no session, a bad axis, a point off the section.
+  EXPECT_EQ(post("/api/ct/open", {{"path", "data/../secret.txt"}})->status, 403);
+  EXPECT_EQ(post("/api/ct/open", {{"path", "data/sub/missing.nrrd"}})->status, 404);
+  EXPECT_EQ(post("/api/jobs/ct-fit", {{"path", "data/ct/tube.nrrd"}})->status, 400);
+  EXPECT_EQ(post("/api/ct/section", {{"path", "data/ct/tube.nrrd"}, {"axis", 5}})->status, 400);
+  EXPECT_EQ(post("/api/ct/point", {{"path", "data/ct/tube.nrrd"}, {"axis", 2}, {"x", 99}, {"y", 0}})->status, 400);
 }
 
 // Random routes, bodies and queries: malformed JSON, wrong types, NaN-like text, huge numbers,

@@ -204,7 +204,14 @@ struct Fitter {
     frame.b1 = (pre.grid.direction.transpose() * session.frame.b1).normalized();
     frame.b2 = (pre.grid.direction.transpose() * session.frame.b2).normalized();
     frame.b3 = frame.b1.cross(frame.b2).normalized();
-    frame.receptacle_distance = [this](const Vec3& q) { return receptacle_distance(q); };
+    // d^r orders the beams and the boundary's points; with no receptacle fitted (a session of
+    // petals alone) the straight distance from the frame's receptacle top stands in for it.
+    if (dr.empty()) {
+      const Vec3 top = frame.top, spacing = pre.grid.spacing;
+      frame.receptacle_distance = [top, spacing](const Vec3& q) { return (q - top).cwiseProduct(spacing).norm() / spacing.mean(); };
+    } else {
+      frame.receptacle_distance = [this](const Vec3& q) { return receptacle_distance(q); };
+    }
     for (size_t i = 0; i < session.petals.size(); ++i) {
       const flower::CtSheet& sh = session.petals[i];
       const std::string field = "petals[" + std::to_string(i) + "]";

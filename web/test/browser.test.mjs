@@ -269,6 +269,52 @@ try {
   results.garden = g;
   check(g && g.flowers === 300 && g.calls < 100, `a garden of ${g && g.flowers} flowers in ${g && g.calls} draw calls (${g && g.triangles} triangles)`);
   await shot('garden');
+  // CT: a tulip's simulated scan in the data folder. The session beside it gives the frame and
+  // threshold; its organs are cleared and one petal's three beams clicked on the slices across
+  // the flower's axis they lie on, where the careful user clicked them; the fit gives that petal.
+  execFileSync(args.cli, ['synth', 'ct', '--preset', 'tulip', '--voxel', '0.3', '-o', path.join(data, 'scan')], { stdio: 'ignore' });
+  const careful = JSON.parse(fs.readFileSync(path.join(data, 'scan', 'session.json'), 'utf8'));
+  await page.click('#tabs button[data-panel=ct]');
+  await page.fill('#ct-path', `${path.basename(data)}/scan/ct.nrrd`);
+  await page.click('#ct-open');
+  await page.waitForFunction(() => window.studio.ct.section && window.studio.ct.volume.session);
+  await page.click('#ct-load');
+  await page.waitForFunction(() => window.studio.ct.session.petals.length > 0);
+  await page.click('#ct-clear');
+  // The index axis along the flower's axis b1: slices across it are the planes the beams lie on.
+  const vol = await page.evaluate(() => window.studio.ct.volume);
+  const dot = (a, b) => a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+  const b1 = careful.frame.b1;
+  const axis = [0, 1, 2].reduce((best, k) => (Math.abs(dot(vol.direction[k], b1)) > Math.abs(dot(vol.direction[best], b1)) ? k : best), 0);
+  const across = (b) => b.section.type === 'plane' && Math.abs(dot(b.section.normal, vol.direction[axis])) > 0.99 * Math.hypot(...b.section.normal);
+  const petal = careful.petals.find((p) => p.beam_curves.length >= 3 && p.beam_curves.every(across));
+  check(!!petal, `the careful session has a petal beamed on planes across index axis ${axis}`);
+  let clicks = 0;
+  for (const beam of petal ? petal.beam_curves : []) {
+    const index = Math.round(dot([0, 1, 2].map((k) => beam.points[0][k] - vol.origin[k]), vol.direction[axis]) / vol.spacing[axis]);
+    const info = await page.evaluate(async ([a, i]) => {
+      await window.studio.ct.showSlice({ axis: a, index: i });
+      return window.studio.ct.section;
+    }, [axis, index]);
+    const box = await page.locator('#ct-slice').boundingBox();
+    for (const p of beam.points) {
+      // The pixel whose centre is nearest the point, through the section's map.
+      const d = [0, 1, 2].map((k) => p[k] - info.origin[k]);
+      const r2 = info.right.reduce((t, x) => t + x * x, 0), d2 = info.down.reduce((t, x) => t + x * x, 0);
+      const x = d.reduce((t, v, k) => t + v * info.right[k], 0) / r2, y = d.reduce((t, v, k) => t + v * info.down[k], 0) / d2;
+      await page.mouse.click(box.x + (Math.round(x) + 0.5) / info.width * box.width, box.y + (Math.round(y) + 0.5) / info.height * box.height);
+      clicks += 1;
+    }
+    await page.click('#ct-end-beam');
+  }
+  const session = await page.evaluate(() => window.studio.ct.fitSession());
+  check(session.petals.length === 1 && session.petals[0].beam_curves.length === 3 && clicks === 9, `one petal of 3 beams from ${clicks} clicks`);
+  await shot('ct-slice');
+  const fitted = await page.evaluate(() => window.studio.ct.fit());
+  results.ct = fitted;
+  check(fitted && /^1 organ fitted/.test(fitted.summary) && fitted.triangles > 500,
+        `a petal fitted from the clicks (${fitted && fitted.summary}, ${fitted && fitted.triangles} triangles, ${fitted && fitted.seconds} s)`);
+  await shot('ct');
   check(consoleErrors.length === 0, `no errors in the page (${consoleErrors.slice(0, 3).join(' | ')})`);
 } catch (err) {
   check(false, 'the workflow stopped: ' + (err.stack || err));

@@ -1,0 +1,184 @@
+// The CT panel's routes (paper 000): a volume from a data folder opened once and kept, its cross
+// sections (axis slices, planes across b1, ellipsoids about the receptacle top) as grey PNG with
+// the physical point of every pixel a click needs, and a session fitted as a job whose result is
+// the flower as GLB.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <list>
+#include <memory>
+#include <mutex>
+
+#include "api.h"
+#include "core/base64.h"
+#include "core/error.h"
+#include "core/image.h"
+#include "ct/reconstruct.h"
+#include "flower/session.h"
+#include "io/gltf.h"
+#include "volume/slice.h"
+#include "volume/volume_io.h"
+
+namespace anthesis::studio {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+/// The volumes opened lately, by canonical path: a 50 M-voxel scan is read once, not at every
+/// slice. At most `kept` are held.
+class OpenVolumes {
+ public:
+  std::shared_ptr<const volume::AnyVolume> get(const fs::path& path) {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    for (auto it = open_.begin(); it != open_.end(); ++it)
+      if (it->first == path) {
+        open_.splice(open_.begin(), open_, it);
+        return open_.front().second;
+      }
+    auto v = std::make_shared<const volume::AnyVolume>(volume::read_volume(path.string()));
+    open_.emplace_front(path, v);
+    while (open_.size() > kept) open_.pop_back();
+    return v;
+  }
+
+ private:
+  static constexpr size_t kept = 2;
+  std::mutex mutex_;
+  std::list<std::pair<fs::path, std::shared_ptr<const volume::AnyVolume>>> open_;
+};
+
+json vec3_json(const core::Vec3& v) { return json::array({v.x(), v.y(), v.z()}); }
+
+core::Vec3 vec3_field(const json& j, const char* key) {
+  if (!j.contains(key) || !j[key].is_array() || j[key].size() != 3)
+    throw InputError(std::string("'") + key + "' must be an array of 3 numbers");
+  core::Vec3 v;
+  for (int k = 0; k < 3; ++k) {
+    if (!j[key][static_cast<size_t>(k)].is_number()) throw InputError(std::string("'") + key + "' must be an array of 3 numbers");
+    v[k] = j[key][static_cast<size_t>(k)].get<double>();
+    if (!std::isfinite(v[k]) || std::abs(v[k]) > 1e7) throw InputError(std::string("'") + key + "' holds a number out of range");
+  }
+  return v;
+}
+
+/// The section a request asks for: {"axis": 0-2, "index": N}, or {"plane": {"center", "right",
+/// "down", "width", "height", "pitch"}}, or {"ellipsoid": {"center", "b1", "b2", "radii",
+/// "width", "height", "max_polar"}}.
+volume::Section section_of(const volume::AnyVolume& v, const json& j) {
+  const volume::Grid& g = volume::grid_of(v);
+  if (j.contains("plane")) {
+    const json& p = j["plane"];
+    if (!p.is_object()) throw InputError("'plane' must be an object");
+    volume::PlaneSection s;
+    s.center = vec3_field(p, "center");
+    s.right = vec3_field(p, "right");
+    s.down = vec3_field(p, "down");
+    if (s.right.norm() < 1e-9 || s.down.norm() < 1e-9) throw InputError("'plane' right and down must not be zero");
+    s.right.normalize(), s.down.normalize();
+    s.width = int_field(p, "width", 256, 8, 2048);
+    s.height = int_field(p, "height", 256, 8, 2048);
+    s.pitch = number_field(p, "pitch", g.spacing.minCoeff(), 1e-4, 1e4);
+    return volume::plane_section(v, s);
+  }
+  if (j.contains("ellipsoid")) {
+    const json& e = j["ellipsoid"];
+    if (!e.is_object()) throw InputError("'ellipsoid' must be an object");
+    volume::EllipsoidSection s;
+    s.center = vec3_field(e, "center");
+    s.b1 = vec3_field(e, "b1");
+    s.b2 = vec3_field(e, "b2");
+    s.radii = vec3_field(e, "radii");
+    if (s.b1.norm() < 1e-9 || s.b2.norm() < 1e-9) throw InputError("'ellipsoid' b1 and b2 must not be zero");
+    if (!(s.radii.minCoeff() > 0)) throw InputError("'ellipsoid' radii must be positive");
+    s.width = int_field(e, "width", 512, 8, 4096);
+    s.height = int_field(e, "height", 128, 8, 2048);
+    s.max_polar = number_field(e, "max_polar", 120, 1, 180);
+    return volume::ellipsoid_section(v, s);
+  }
+  const int axis = int_field(j, "axis", 2, 0, 2);
+  const int64_t middle = g.dims[static_cast<size_t>(axis)] / 2;
+  const int index = int_field(j, "index", static_cast<int>(middle), 0, static_cast<int>(g.dims[static_cast<size_t>(axis)] - 1));
+  return volume::axis_slice(v, axis, index);
+}
+
+}  // namespace
+
+void add_ct_routes(httplib::Server& server, Context& ctx) {
+  auto volumes = std::make_shared<OpenVolumes>();
+
+  // A volume's grid (the physical direction of each index axis too) and range, and the session
+  // file beside it, if any (synth ct writes one).
+  server.Post("/api/ct/open", [&ctx, volumes](const httplib::Request& req, httplib::Response& res) {
+    const json j = body_object(req);
+    const std::string path = string_field(j, "path", "");
+    const fs::path file = ctx.files.resolve(path);
+    const auto v = volumes->get(file);
+    const volume::Grid& g = volume::grid_of(*v);
+    const volume::Stats st = volume::stats(*v);
+    json out{{"path", path},
+             {"dims", {g.dims[0], g.dims[1], g.dims[2]}},
+             {"spacing", vec3_json(g.spacing)},
+             {"origin", vec3_json(g.origin)},
+             {"direction", {vec3_json(g.direction.col(0)), vec3_json(g.direction.col(1)), vec3_json(g.direction.col(2))}},
+             {"type", volume::to_string(volume::type_of(*v))},
+             {"min", st.min},
+             {"max", st.max}};
+    const fs::path session = file.parent_path() / "session.json";
+    if (fs::exists(session)) {
+      const std::string folder = path.substr(0, path.find_last_of('/') == std::string::npos ? 0 : path.find_last_of('/') + 1);
+      out["session"] = folder + "session.json";
+    }
+    send_json(res, out);
+  });
+
+  // A cross section as grey PNG (base64) with the physical point (mm) of its corner pixels and
+  // the steps a pixel right and down, which place a click on a plane or an axis slice; an
+  // ellipsoid's pixels are not a plane's, so each click asks for its point (below).
+  server.Post("/api/ct/section", [&ctx, volumes](const httplib::Request& req, httplib::Response& res) {
+    const json j = body_object(req);
+    const auto v = volumes->get(ctx.files.resolve(string_field(j, "path", "")));
+    const volume::Section s = section_of(*v, j);
+    const volume::Stats st = volume::stats(*v);
+    const double lo = number_field(j, "low", st.min, -1e12, 1e12), hi = number_field(j, "high", st.max, -1e12, 1e12);
+    if (!(hi > lo)) throw InputError("'high' must be above 'low'");
+    json out{{"width", s.width}, {"height", s.height}, {"png", core::base64_encode(ctx.png.encode(volume::to_image(s, lo, hi)))}};
+    out["origin"] = vec3_json(s.point(0, 0));
+    if (s.width > 1) out["right"] = vec3_json(s.point(1, 0) - s.point(0, 0));
+    if (s.height > 1) out["down"] = vec3_json(s.point(0, 1) - s.point(0, 0));
+    send_json(res, out);
+  });
+
+  // The physical point of a pixel of a section (any kind), for a click.
+  server.Post("/api/ct/point", [&ctx, volumes](const httplib::Request& req, httplib::Response& res) {
+    const json j = body_object(req);
+    const auto v = volumes->get(ctx.files.resolve(string_field(j, "path", "")));
+    const volume::Section s = section_of(*v, j);
+    const int x = int_field(j, "x", 0, 0, s.width - 1), y = int_field(j, "y", 0, 0, s.height - 1);
+    send_json(res, {{"point", vec3_json(s.point(x, y))}, {"value", s.value(x, y)}});
+  });
+
+  // A session fitted on a volume (ct fit) as a job; its result is the flower as GLB.
+  server.Post("/api/jobs/ct-fit", [&ctx, volumes](const httplib::Request& req, httplib::Response& res) {
+    const json j = body_object(req);
+    const auto v = volumes->get(ctx.files.resolve(string_field(j, "path", "")));
+    if (!j.contains("session") || !j["session"].is_object()) throw InputError("'session' must be an anthesis-ct-session object");
+    const flower::CtSession session = flower::ct_session_from_json(j["session"].dump());
+    const std::string id = ctx.jobs.start("ct-fit", [v, session](const core::ProgressFn& progress) {
+      ct::FitOptions opt;
+      opt.progress = progress;
+      const ct::Reconstruction r = ct::reconstruct(*v, session, opt);
+      JobOutput o;
+      o.bytes = io::gltf_bytes(r.plant);
+      o.mime = "model/gltf-binary";
+      o.filename = "ct-fit.glb";
+      o.summary = std::to_string(r.organs.size()) + (r.organs.size() == 1 ? " organ fitted" : " organs fitted");
+      for (const std::string& n : r.notes) o.summary += "; " + n;
+      return o;
+    });
+    if (id.empty()) return send_error(res, 429, "too many jobs are running; wait for one to finish");
+    send_json(res, {{"id", id}}, 202);
+  });
+}
+
+}  // namespace anthesis::studio

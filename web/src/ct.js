@@ -1,0 +1,247 @@
+// The CT panel (paper 000): open a volume of a data folder, page through its slices across
+// x, y or z, click control points for the stem, pistils and stamens and beam curves for the
+// petals on them (each beam on the slice it was clicked on), tip points and head seeds, and fit
+// the session; the flower appears in the 3D view. The session's frame and threshold come from a
+// session file beside the volume when there is one (synth ct writes the careful user's), and the
+// session can be saved as an anthesis-ct-session file.
+import { postJson, getJson, followJob } from './api.js';
+
+const html = (s) => { const t = document.createElement('template'); t.innerHTML = s.trim(); return t.content.firstChild; };
+const AXES = ['x', 'y', 'z'];
+
+function emptySession() {
+  return { format: 'anthesis-ct-session', version: 1, units: 'mm', voxel_mm: 0.2,
+           frame: { receptacle_top: [0, 0, 0], b1: [0, 0, 1], b2: [1, 0, 0], b3: [0, -1, 0] },
+           stem: { control_points: [] }, pistils: [], stamens: [], petals: [] };
+}
+
+const sub = (a, b) => [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
+const cross = (a, b) => [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]];
+
+export class CtPanel {
+  constructor(root, viewer, status) {
+    this.root = root;
+    this.viewer = viewer;
+    this.status = status;
+    this.volume = null;   // /api/ct/open's answer
+    this.section = null;  // the slice shown, with its pixel-to-mm map
+    this.session = emptySession();
+    this.kind = 'petal';
+    this.current = null;  // the organ being clicked: { kind, organ, beam }
+    this.history = [];    // session snapshots for undo
+    this.fitted = null;   // the last fit's summary
+    this.extra = false;   // the next click is a tip point or a head seed
+  }
+
+  init() {
+    this.root.append(html(`<div>
+      <div class="row"><input id="ct-path" placeholder="folder/ct.nrrd" style="flex:1"><button id="ct-open" class="primary">open</button></div>
+      <div class="hint" id="ct-info">Open a CT volume of a data folder (NRRD, NIfTI, MetaImage, TIFF, DICOM).</div>
+      <div class="row"><label>slice across</label><select id="ct-axis">${AXES.map((a, i) => `<option value="${i}" ${i === 2 ? 'selected' : ''}>${a}</option>`).join('')}</select>
+        <input type="range" id="ct-index" min="0" max="0" value="0" style="flex:1"><span id="ct-index-label"></span></div>
+      <div id="ct-slice-box"><img id="ct-slice" alt="CT slice" draggable="false"><svg id="ct-marks"></svg></div>
+      <div class="row"><label>organ</label><select id="ct-kind">
+        <option value="petal">petal or sepal: beams on slices</option><option value="stem">stem and receptacle: control points</option>
+        <option value="pistil">pistil: control points</option><option value="stamen">stamen: control points</option></select></div>
+      <div class="row"><button id="ct-new">new organ</button><button id="ct-end-beam">end beam</button>
+        <button id="ct-extra" title="The next click is a petal's sheet-top point (a sharp tip) or a pistil's or stamen's head seed">tip / head seed</button>
+        <button id="ct-undo">undo</button></div>
+      <div class="hint" id="ct-session-info"></div>
+      <div class="row"><button id="ct-fit" class="primary">fit</button><button id="ct-load">load session beside</button>
+        <button id="ct-clear">clear organs</button><button id="ct-save">save session</button></div>
+      <div class="hint" id="ct-fit-info"></div></div>`));
+    const q = (id) => this.root.querySelector('#' + id);
+    q('ct-open').addEventListener('click', () => this.open(q('ct-path').value.trim()));
+    q('ct-axis').addEventListener('change', () => this.showSlice({ axis: Number(q('ct-axis').value) }));
+    q('ct-index').addEventListener('input', () => this.showSlice({ index: Number(q('ct-index').value) }));
+    q('ct-kind').addEventListener('change', (e) => { this.kind = e.target.value; this.current = null; this.refresh(); });
+    q('ct-new').addEventListener('click', () => { this.current = null; this.refresh(); });
+    q('ct-end-beam').addEventListener('click', () => { if (this.current) this.current.beam = null; this.refresh(); });
+    q('ct-extra').addEventListener('click', () => { this.extra = true; this.status.ok('the next click is a tip point or a head seed'); });
+    q('ct-undo').addEventListener('click', () => this.undo());
+    q('ct-fit').addEventListener('click', () => this.fit());
+    q('ct-load').addEventListener('click', () => this.loadSession());
+    q('ct-clear').addEventListener('click', () => { this.snapshot(); Object.assign(this.session, { stem: { control_points: [] }, pistils: [], stamens: [], petals: [] }); this.current = null; this.refresh(); });
+    q('ct-save').addEventListener('click', () => this.save());
+    q('ct-slice').addEventListener('click', (e) => this.click(e));
+  }
+
+  async open(path) {
+    try {
+      this.volume = await postJson('/api/ct/open', { path });
+      const v = this.volume;
+      this.session.voxel_mm = Math.min(...v.spacing);
+      this.session.volume = path.split('/').pop();
+      this.root.querySelector('#ct-info').textContent =
+        `${v.dims.join(' × ')} voxels of ${v.spacing.map((s) => s.toFixed(3)).join(' × ')} mm, ${v.type}, values ${v.min}–${v.max}` +
+        (v.session ? ` · a session lies beside it` : '');
+      this.viewer.clear();
+      this.viewer.requestRender();
+      await this.showSlice({ axis: 2, index: Math.floor(v.dims[2] / 2) });
+      this.status.ok(`opened ${path}`);
+    } catch (err) {
+      this.status.error(err.message);
+    }
+  }
+
+  async showSlice({ axis, index }) {
+    if (!this.volume) return;
+    const q = (id) => this.root.querySelector('#' + id);
+    if (axis !== undefined) {
+      q('ct-axis').value = String(axis);
+      q('ct-index').max = String(this.volume.dims[axis] - 1);
+      if (index === undefined) index = Math.floor(this.volume.dims[axis] / 2);
+    }
+    const a = Number(q('ct-axis').value);
+    q('ct-index').value = String(index);
+    q('ct-index-label').textContent = `${index} / ${this.volume.dims[a] - 1}`;
+    const s = await postJson('/api/ct/section', { path: this.volume.path, axis: a, index });
+    this.section = { ...s, axis: a, index };
+    q('ct-slice').src = 'data:image/png;base64,' + s.png;
+    this.drawMarks();
+  }
+
+  /// The mm point of a click on the slice: its pixel through the section's affine map.
+  pointOf(e) {
+    const img = this.root.querySelector('#ct-slice'), r = img.getBoundingClientRect();
+    const s = this.section;
+    const x = Math.floor((e.clientX - r.left) / r.width * s.width), y = Math.floor((e.clientY - r.top) / r.height * s.height);
+    return [0, 1, 2].map((k) => s.origin[k] + x * s.right[k] + y * s.down[k]);
+  }
+
+  snapshot() { this.history.push(JSON.stringify(this.session)); if (this.history.length > 200) this.history.shift(); }
+
+  undo() {
+    if (!this.history.length) return;
+    this.session = JSON.parse(this.history.pop());
+    this.current = null;
+    this.refresh();
+  }
+
+  click(e) {
+    if (!this.section) return;
+    const p = this.pointOf(e);
+    this.snapshot();
+    const s = this.session;
+    const extra = this.extra;
+    this.extra = false;
+    if (extra && this.current && this.current.kind !== 'stem') {
+      // A sheet-top point (Fig. 9) of the petal, or a seed inside the head of the pistil or stamen.
+      if (this.current.kind === 'petal') (this.current.organ.sheet_top_points ||= []).push(p);
+      else this.current.organ.head_seeds.push(p);
+    } else if (this.kind === 'stem') {
+      s.stem.control_points.push(p);
+    } else if (this.kind === 'pistil' || this.kind === 'stamen') {
+      const list = this.kind === 'pistil' ? s.pistils : s.stamens;
+      if (!this.current || this.current.kind !== this.kind) {
+        list.push({ organ: `${this.kind}.${list.length}`, control_points: [], head_seeds: [] });
+        this.current = { kind: this.kind, organ: list[list.length - 1] };
+      }
+      this.current.organ.control_points.push(p);
+    } else {
+      if (!this.current || this.current.kind !== 'petal') {
+        s.petals.push({ organ: `petal.${s.petals.length}`, kind: 'petal', beam_curves: [] });
+        this.current = { kind: 'petal', organ: s.petals[s.petals.length - 1], beam: null };
+      }
+      if (!this.current.beam) {
+        // The beam lies on the slice it is clicked on: that plane, its normal across the slice.
+        const sec = this.section, normal = cross(sec.right, sec.down);
+        this.current.beam = { section: { type: 'plane', point: sec.origin, normal }, points: [] };
+        this.current.organ.beam_curves.push(this.current.beam);
+      }
+      this.current.beam.points.push(p);
+    }
+    this.refresh();
+  }
+
+  /// The clicks that lie on the slice shown, as marks over it.
+  drawMarks() {
+    const marks = this.root.querySelector('#ct-marks'), s = this.section;
+    if (!s) return;
+    marks.setAttribute('viewBox', `0 0 ${s.width} ${s.height}`);
+    marks.innerHTML = '';
+    const all = [...this.session.stem.control_points];
+    for (const o of [...this.session.pistils, ...this.session.stamens]) all.push(...o.control_points);
+    for (const o of [...this.session.pistils, ...this.session.stamens]) all.push(...(o.head_seeds || []));
+    for (const o of this.session.petals) {
+      for (const b of o.beam_curves) all.push(...b.points);
+      all.push(...(o.sheet_top_points || []));
+    }
+    const r2 = s.right.reduce((t, x) => t + x * x, 0), d2 = s.down.reduce((t, x) => t + x * x, 0);
+    const n = cross(s.right, s.down), nn = Math.hypot(...n);
+    for (const p of all) {
+      const d = sub(p, s.origin);
+      const off = Math.abs(d[0] * n[0] + d[1] * n[1] + d[2] * n[2]) / nn;
+      if (off > Math.sqrt(Math.min(r2, d2))) continue;  // not on this slice
+      const x = (d[0] * s.right[0] + d[1] * s.right[1] + d[2] * s.right[2]) / r2, y = (d[0] * s.down[0] + d[1] * s.down[1] + d[2] * s.down[2]) / d2;
+      marks.insertAdjacentHTML('beforeend', `<circle cx="${x + 0.5}" cy="${y + 0.5}" r="${Math.max(1, s.width / 120)}" class="ct-mark"/>`);
+    }
+  }
+
+  refresh() {
+    const s = this.session;
+    const beams = s.petals.reduce((t, p) => t + p.beam_curves.length, 0);
+    const clicks = s.stem.control_points.length + [...s.pistils, ...s.stamens].reduce((t, o) => t + o.control_points.length, 0) +
+                   s.petals.reduce((t, p) => t + p.beam_curves.reduce((u, b) => u + b.points.length, 0), 0);
+    this.root.querySelector('#ct-session-info').textContent =
+      `stem ${s.stem.control_points.length} points · ${s.pistils.length} pistils · ${s.stamens.length} stamens · ${s.petals.length} petals, ${beams} beams · ${clicks} clicks` +
+      (this.current ? ` · clicking ${this.current.organ ? this.current.organ.organ || 'the stem' : 'the stem'}${this.current.beam ? ', a beam' : ''}` : '');
+    this.drawMarks();
+  }
+
+  /// The session as the server reads it: organs that cannot be fitted yet are left out.
+  fitSession() {
+    const s = JSON.parse(JSON.stringify(this.session));
+    if (s.stem.control_points.length < 2) s.stem.control_points = [];
+    s.pistils = s.pistils.filter((o) => o.control_points.length >= 2);
+    s.stamens = s.stamens.filter((o) => o.control_points.length >= 2);
+    for (const p of s.petals) p.beam_curves = p.beam_curves.filter((b) => b.points.length >= 2);
+    s.petals = s.petals.filter((p) => p.beam_curves.length >= 1);
+    return s;
+  }
+
+  async fit() {
+    if (!this.volume) { this.status.error('open a volume first'); return null; }
+    const info = this.root.querySelector('#ct-fit-info');
+    try {
+      const { id } = await postJson('/api/jobs/ct-fit', { path: this.volume.path, session: this.fitSession() });
+      const last = await followJob(id, (st) => { info.textContent = `fitting… ${Math.round(100 * st.progress)}%`; });
+      if (last.state !== 'done') throw new Error(last.message || last.state);
+      const res = await fetch(`/api/jobs/${id}/result`);
+      await this.viewer.show(await res.arrayBuffer(), { keepView: false });
+      this.fitted = { summary: last.message, seconds: last.seconds, triangles: this.viewer.triangleCount(), meshes: this.viewer.meshCount() };
+      info.textContent = `${last.message} in ${last.seconds.toFixed(1)} s · ${this.fitted.triangles.toLocaleString()} triangles`;
+      this.status.ok(last.message);
+      return this.fitted;
+    } catch (err) {
+      info.textContent = err.message;
+      this.status.error(err.message);
+      return null;
+    }
+  }
+
+  /// The session file beside the volume: its frame, threshold and organs.
+  async loadSession() {
+    if (!this.volume || !this.volume.session) { this.status.error('no session lies beside this volume'); return; }
+    try {
+      const s = await getJson('/api/files/raw?path=' + encodeURIComponent(this.volume.session));
+      this.snapshot();
+      this.session = { ...emptySession(), ...s };
+      this.current = null;
+      this.refresh();
+      this.status.ok(`loaded ${this.volume.session}`);
+    } catch (err) {
+      this.status.error(err.message);
+    }
+  }
+
+  save() {
+    const blob = new Blob([JSON.stringify(this.fitSession(), null, 1)], { type: 'application/json' });
+    const a = document.createElement('a');
+    a.href = URL.createObjectURL(blob);
+    a.download = 'session.json';
+    document.body.appendChild(a);
+    a.click();
+    a.remove();
+  }
+}
