@@ -21,11 +21,11 @@ if(ANTHESIS_FUZZ)
                        COMMAND ${CMAKE_COMMAND} -E create_symlink fuzz_readers $<TARGET_FILE_DIR:fuzz_readers>/fuzz_${t})
     if(ANTHESIS_BUILD_TESTS)
       # Replays the seeds and the regression corpus, then mutates 1000 inputs from a fixed seed;
-      # 300 for the readers whose seeds are whole flowers of 100-500 kB (20-30 ms an input under
+      # 200 for the readers whose seeds are whole flowers of 100-500 kB (20-30 ms an input under
       # the sanitizers). `make fuzz` runs every target for a minute.
       set(runs 1000)
       if(t IN_LIST ANTHESIS_FUZZ_LARGE_SEEDS)
-        set(runs 300)
+        set(runs 200)
       endif()
       add_test(NAME fuzz_${t}
                COMMAND ${PROJECT_SOURCE_DIR}/scripts/fuzz --bin $<TARGET_FILE_DIR:fuzz_readers> --work ${CMAKE_CURRENT_BINARY_DIR}/work

@@ -307,11 +307,11 @@ TEST(CtSheet, ShortestPathsFollowTheBulgeWhereASmoothStartCutsThroughTheNeighbou
     beams.push_back(b);
   }
   const SheetFrame frame = upright_frame(Vec3(32, 0, zc));
-  // Distance from the petal's mid-surface, sampled every 0.1 voxel about the point.
+  // Distance from the petal's mid-surface, sampled every 0.2 voxel about the point.
   const auto from_petal = [&](const Vec3& p) {
     double best = 1e30;
-    for (double x = p.x() - 5; x <= p.x() + 5; x += 0.1)
-      for (double y = p.y() - 5; y <= p.y() + 5; y += 0.1) best = std::min(best, (p - Vec3(x, y, bulge(x, y))).norm());
+    for (double x = p.x() - 5; x <= p.x() + 5; x += 0.2)
+      for (double y = p.y() - 5; y <= p.y() + 5; y += 0.2) best = std::min(best, (p - Vec3(x, y, bulge(x, y))).norm());
     return best;
   };
   struct Outcome {

@@ -208,6 +208,9 @@ TEST(Print, PrusaSlicerSlicesThemStandingUp) {
 }
 
 TEST(Print, TheVolumetricSolidIsSimplifiedWithinItsTolerance) {
+  // The simplification is CGAL's edge collapse, built without the sanitizers (src/solid); the
+  // volumetric path runs sanitized in Solid.VolumetricPath and Volumetric.*.
+  if (test::kSanitized) GTEST_SKIP() << "the Release run checks the simplification";
   test::ScratchDir dir;
   // At 0.4 of life size: a tenth of the voxels, the same path. (At 0.2 the level set is too
   // small to be simplified within the tolerance, so the sanitizer build runs 0.4 too.)
@@ -222,11 +225,7 @@ TEST(Print, TheVolumetricSolidIsSimplifiedWithinItsTolerance) {
   EXPECT_LT(s.triangle_count(), before / 4) << "a level set has far more triangles than its shape needs";
   EXPECT_LE(within, 0.5 * 0.8 / 3.0 + 1e-9);  // half the default voxel (a third of the 0.8 mm wall)
   EXPECT_EQ(run("validate --solid " + dir.file("v.stl")).status, 0);
-  // Not simplified when asked not to: the level set's own triangles. (A second level set of
-  // the same path: the Release tests check it, the sanitizers have seen the path above.)
-#if defined(ANTHESIS_SANITIZED)
-  return;
-#endif
+  // Not simplified when asked not to: the level set's own triangles.
   const test::CliRun full = run("solid --volumetric --scale " + scale + " --simplify-tolerance 0 -o " + dir.file("f.stl"));
   ASSERT_EQ(full.status, 0) << full.out;
   EXPECT_EQ(full.out.find("simplified"), std::string::npos);

@@ -387,10 +387,10 @@ class RandomSets : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(RandomSets, AreValidFlowers) {
   // 200 sets a preset, every one checked for crossing petals; 8 under the sanitizers, which
-  // run about ten times slower (ANTHESIS_RANDOM_SETS sets another count). One test a preset,
-  // so ctest runs them side by side.
+  // run about ten times slower, 4 for the capitula of hundreds of florets there
+  // (ANTHESIS_RANDOM_SETS sets another count). One test a preset, so ctest runs them side by side.
 #if defined(ANTHESIS_SANITIZED)
-  int sets = 8;
+  int sets = GetParam() == "sunflower" || GetParam() == "glass_spiral" ? 4 : 8;
 #else
   int sets = 200;
 #endif

@@ -572,7 +572,7 @@ class InflorescenceSolid : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(InflorescenceSolid, BecomesOneSolid) {
 #if defined(ANTHESIS_SANITIZED)
-  if (GetParam() != "dichasium") GTEST_SKIP() << "one type under the sanitizers, the smallest";
+  if (GetParam() != "cincinnus") GTEST_SKIP() << "one type under the sanitizers, the quickest";
 #endif
   structure::SketchDocument doc = structure::example_sketch("bellflower-raceme");
   doc.floral.whorls = {doc.floral.whorls[1]};  // the petals

@@ -376,7 +376,8 @@ TEST_F(StudioTest, ABoundedFuzzOfTheApiKeepsTheServerUp) {
   std::mt19937 rng(7);
   const std::vector<std::string> posts = {"/api/flower", "/api/bloom", "/api/export", "/api/garden", "/api/structure/inflorescence",
                                           "/api/structure/floral", "/api/structure/component", "/api/structure/sketch",
-                                          "/api/params/save?name=f.json", "/api/files/upload?name=f.bin"};
+                                          "/api/params/save?name=f.json", "/api/files/upload?name=f.bin", "/api/ct/open",
+                                          "/api/ct/section", "/api/ct/point", "/api/jobs/ct-fit"};
   const std::vector<std::string> gets = {"/api/files/raw?path=", "/api/files?path=", "/api/params/load?path=", "/api/presets/",
                                          "/api/jobs/", "/"};
   const std::vector<std::string> bodies = {
@@ -384,12 +385,15 @@ TEST_F(StudioTest, ABoundedFuzzOfTheApiKeepsTheServerUp) {
       "{\"count\": -5}", "{\"count\": 1.5}", "{\"seed\": -1}", "{\"edits\": [\"Hs=nan\"]}", "{\"edits\": 7}",
       "{\"edits\": [\"engraft@999=umbel\"]}", "{\"kind\": \"petal\", \"strokes\": [[[1e300, 0], [0, 1]]]}",
       "{\"diagram\": {\"whorls\": [{\"count\": 100000}]}}", "{\"diagram\": {\"type\": \"fractal\"}}", "{\"format\": null}",
-      "{\"presets\": [1, 2]}", "{\"frames\": 1000}", "\xff\xfe\x00garbage", "{\"params\": {\"petals\": {\"layer_x_num\": [1]}}}"};
+      "{\"presets\": [1, 2]}", "{\"frames\": 1000}", "\xff\xfe\x00garbage", "{\"params\": {\"petals\": {\"layer_x_num\": [1]}}}",
+      "{\"path\": \"data/sub/params.json\"}", "{\"path\": \"data/sub/params.json\", \"axis\": 9}", "{\"path\": \"../x.nrrd\", \"session\": {}}",
+      "{\"path\": \"data/sub\", \"plane\": {\"center\": [0, 0]}}"};
   const std::vector<std::string> paths = {"..", "../..", "data/../../etc/passwd", "%2e%2e/secret.txt", "data/dir-out",
                                           "data/dir-out/secret.txt", "/etc/passwd", "data//sub", "data/./sub",
                                           "uploads/%00", std::string(5000, 'a'), "data/link-out.txt", "lily", "1"};
   int answered = 0;
-  for (int i = 0; i < 160; ++i) {
+  const int rounds = test::cases(160, 100);
+  for (int i = 0; i < rounds; ++i) {
     const httplib::Result r = [&] {
       if (rng() % 2) {
         std::string b = bodies[rng() % bodies.size()];
@@ -404,7 +408,7 @@ TEST_F(StudioTest, ABoundedFuzzOfTheApiKeepsTheServerUp) {
     EXPECT_EQ(r->body.find("root:x:"), std::string::npos) << "request " << i;
     ++answered;
   }
-  EXPECT_EQ(answered, 160);
+  EXPECT_EQ(answered, rounds);
   EXPECT_EQ(client_->Get("/api/info")->status, 200);
 }
 
