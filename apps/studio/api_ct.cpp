@@ -25,18 +25,26 @@ using nlohmann::json;
 
 namespace {
 
-/// The volumes opened lately, by canonical path: a 50 M-voxel scan is read once, not at every
-/// slice. At most `kept` are held.
+/// A volume and its value range, read once.
+struct OpenVolume {
+  volume::AnyVolume volume;
+  volume::Stats stats;
+};
+
+/// The volumes opened lately, by canonical path: a 50 M-voxel scan is read (and its range taken)
+/// once, not at every slice. At most `kept` are held.
 class OpenVolumes {
  public:
-  std::shared_ptr<const volume::AnyVolume> get(const fs::path& path) {
+  std::shared_ptr<const OpenVolume> get(const fs::path& path) {
     const std::lock_guard<std::mutex> lock(mutex_);
     for (auto it = open_.begin(); it != open_.end(); ++it)
       if (it->first == path) {
         open_.splice(open_.begin(), open_, it);
         return open_.front().second;
       }
-    auto v = std::make_shared<const volume::AnyVolume>(volume::read_volume(path.string()));
+    auto v = std::make_shared<OpenVolume>();
+    v->volume = volume::read_volume(path.string());
+    v->stats = volume::stats(v->volume);
     open_.emplace_front(path, v);
     while (open_.size() > kept) open_.pop_back();
     return v;
@@ -45,7 +53,7 @@ class OpenVolumes {
  private:
   static constexpr size_t kept = 2;
   std::mutex mutex_;
-  std::list<std::pair<fs::path, std::shared_ptr<const volume::AnyVolume>>> open_;
+  std::list<std::pair<fs::path, std::shared_ptr<const OpenVolume>>> open_;
 };
 
 json vec3_json(const core::Vec3& v) { return json::array({v.x(), v.y(), v.z()}); }
@@ -114,14 +122,14 @@ void add_ct_routes(httplib::Server& server, Context& ctx) {
     const std::string path = string_field(j, "path", "");
     const fs::path file = ctx.files.resolve(path);
     const auto v = volumes->get(file);
-    const volume::Grid& g = volume::grid_of(*v);
-    const volume::Stats st = volume::stats(*v);
+    const volume::Grid& g = volume::grid_of(v->volume);
+    const volume::Stats& st = v->stats;
     json out{{"path", path},
              {"dims", {g.dims[0], g.dims[1], g.dims[2]}},
              {"spacing", vec3_json(g.spacing)},
              {"origin", vec3_json(g.origin)},
              {"direction", {vec3_json(g.direction.col(0)), vec3_json(g.direction.col(1)), vec3_json(g.direction.col(2))}},
-             {"type", volume::to_string(volume::type_of(*v))},
+             {"type", volume::to_string(volume::type_of(v->volume))},
              {"min", st.min},
              {"max", st.max}};
     const fs::path session = file.parent_path() / "session.json";
@@ -138,8 +146,8 @@ void add_ct_routes(httplib::Server& server, Context& ctx) {
   server.Post("/api/ct/section", [&ctx, volumes](const httplib::Request& req, httplib::Response& res) {
     const json j = body_object(req);
     const auto v = volumes->get(ctx.files.resolve(string_field(j, "path", "")));
-    const volume::Section s = section_of(*v, j);
-    const volume::Stats st = volume::stats(*v);
+    const volume::Section s = section_of(v->volume, j);
+    const volume::Stats& st = v->stats;
     const double lo = number_field(j, "low", st.min, -1e12, 1e12), hi = number_field(j, "high", st.max, -1e12, 1e12);
     if (!(hi > lo)) throw InputError("'high' must be above 'low'");
     json out{{"width", s.width}, {"height", s.height}, {"png", core::base64_encode(ctx.png.encode(volume::to_image(s, lo, hi)))}};
@@ -153,7 +161,7 @@ void add_ct_routes(httplib::Server& server, Context& ctx) {
   server.Post("/api/ct/point", [&ctx, volumes](const httplib::Request& req, httplib::Response& res) {
     const json j = body_object(req);
     const auto v = volumes->get(ctx.files.resolve(string_field(j, "path", "")));
-    const volume::Section s = section_of(*v, j);
+    const volume::Section s = section_of(v->volume, j);
     const int x = int_field(j, "x", 0, 0, s.width - 1), y = int_field(j, "y", 0, 0, s.height - 1);
     send_json(res, {{"point", vec3_json(s.point(x, y))}, {"value", s.value(x, y)}});
   });
@@ -167,7 +175,7 @@ void add_ct_routes(httplib::Server& server, Context& ctx) {
     const std::string id = ctx.jobs.start("ct-fit", [v, session](const core::ProgressFn& progress) {
       ct::FitOptions opt;
       opt.progress = progress;
-      const ct::Reconstruction r = ct::reconstruct(*v, session, opt);
+      const ct::Reconstruction r = ct::reconstruct(v->volume, session, opt);
       JobOutput o;
       o.bytes = io::gltf_bytes(r.plant);
       o.mime = "model/gltf-binary";

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <map>
 #include <numeric>
+#include <set>
 
 #include <boost/graph/adjacency_list.hpp>
 #include <boost/graph/boykov_kolmogorov_max_flow.hpp>
@@ -278,8 +279,9 @@ std::vector<SessionStrokes> session_strokes(const Preprocessed& pre, const flowe
   }
   for (SessionStrokes& s : out) {
     std::vector<int64_t> kept;
+    std::set<int64_t> seen;  // a stroke that crosses itself keeps the voxel once, where it first came
     for (int64_t v : s.voxels)
-      if (owners[v] == 1 && std::find(kept.begin(), kept.end(), v) == kept.end()) kept.push_back(v);
+      if (owners[v] == 1 && seen.insert(v).second) kept.push_back(v);
     s.voxels = std::move(kept);
   }
   return out;
