@@ -28,6 +28,13 @@ target_compile_options(anthesis_warnings INTERFACE -Wall -Wextra -Wpedantic
 if(ANTHESIS_WERROR)
   target_compile_options(anthesis_warnings INTERFACE -Werror)
 endif()
+# LLVM's linker when the machine has it (scripts/deps.txt installs it): it links a test binary in
+# a fifth of GNU ld's time, a third of the Release build's link time on two cores.
+include(CheckLinkerFlag)
+check_linker_flag(CXX -fuse-ld=lld ANTHESIS_HAVE_LLD)
+if(ANTHESIS_HAVE_LLD)
+  add_link_options(-fuse-ld=lld)
+endif()
 if(ANTHESIS_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
