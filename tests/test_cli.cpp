@@ -8,6 +8,7 @@
 
 #include "core/file_io.h"
 #include "flower/organ.h"
+#include "flower/session.h"
 #include "core/image.h"
 #include "core/shapes.h"
 #include "io/gltf.h"
@@ -351,6 +352,34 @@ TEST(Cli, SynthCtWritesTheScanAndItsTruth) {
   EXPECT_EQ(unknown.status, 1);
   EXPECT_NE(unknown.out.find("--method watershed"), std::string::npos) << unknown.out;
   EXPECT_FALSE(std::filesystem::exists(dir.file("ws.glb")));
+  // ct auto finds a session from the volume alone and fits it; the session it writes names the
+  // volume from its own folder, and ct fit refits it to the same organs and the same score.
+  std::filesystem::create_directories(dir.file("found"));
+  const CliRun au = run("ct auto " + out + "/ct.nrrd --write-session " + dir.file("found/auto.json") + " -o " + dir.file("auto.glb") +
+                        " --report " + dir.file("auto_report.json") + " --score " + out + "/truth.json");
+  ASSERT_EQ(au.status, 0) << au.out;
+  const auto auto_report = nlohmann::json::parse(core::read_text_file(dir.file("auto_report.json")));
+  EXPECT_EQ(auto_report["format"], "anthesis-ct-auto");
+  EXPECT_EQ(auto_report["segmentation"]["found"].get<int>(), 6) << "every petal, at 0.3 mm";
+  EXPECT_LE(auto_report["segmentation"]["merged"].get<int>(), 1);
+  for (const auto& o : auto_report["found"]) {
+    EXPECT_GE(o["confidence"].get<double>(), 0.0);
+    EXPECT_LE(o["confidence"].get<double>(), 1.0);
+    EXPECT_FALSE(o["basis"].get<std::string>().empty());
+  }
+  const flower::CtSession found = flower::read_ct_session(dir.file("found/auto.json"));
+  EXPECT_EQ(found.volume.substr(0, 3), "../");
+  EXPECT_GE(found.petals.size(), 6u);
+  EXPECT_FALSE(found.pistils.empty());
+  const CliRun refit = run("ct fit --session " + dir.file("found/auto.json") + " -o " + dir.file("refit.glb") + " --report " + dir.file("refit.json") +
+                           " --score " + out + "/truth.json");
+  ASSERT_EQ(refit.status, 0) << refit.out;
+  const auto refit_report = nlohmann::json::parse(core::read_text_file(dir.file("refit.json")));
+  EXPECT_EQ(refit_report["organs"].size(), auto_report["fit"]["organs"].size());
+  EXPECT_EQ(refit_report["segmentation"]["mean_dice"], auto_report["segmentation"]["mean_dice"]);
+  const CliRun nothing = run("ct auto " + out + "/ct.nrrd");
+  EXPECT_EQ(nothing.status, 1);
+  EXPECT_NE(nothing.out.find("--write-session"), std::string::npos) << nothing.out;
   // A session point outside the volume: named, nothing written.
   auto moved = session;
   moved["pistils"][0]["control_points"][0] = {1e4, 0, 0};

@@ -7,6 +7,7 @@
 #include <map>
 
 #include "core/error.h"
+#include "core/polyline.h"
 #include "ct/baseline.h"
 #include "ct/head.h"
 #include "ct/organ_mask.h"
@@ -45,16 +46,7 @@ PreprocessOptions quick() {
   return o;
 }
 
-/// Distance from p to the polyline.
-double to_polyline(const Vec3& p, const std::vector<Vec3>& line) {
-  double best = 1e30;
-  for (size_t i = 0; i + 1 < line.size(); ++i) {
-    const Vec3 a = line[i], ab = line[i + 1] - a;
-    const double t = std::clamp((p - a).dot(ab) / std::max(ab.squaredNorm(), 1e-12), 0.0, 1.0);
-    best = std::min(best, (a + t * ab - p).norm());
-  }
-  return best;
-}
+double to_polyline(const Vec3& p, const std::vector<Vec3>& line) { return core::distance_to_polyline(p, line); }
 
 /// The part of `v` within `margin` voxels of the index box.
 Volume<uint16_t> crop(const Volume<uint16_t>& v, const core::Bounds& box, double margin) {

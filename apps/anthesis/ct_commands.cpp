@@ -1,6 +1,7 @@
-// anthesis ct fit | baseline: a flower from a CT volume and the session of clicks that guides
-// paper 000's active curves and surfaces, or the conventional segmentations it is compared with,
-// each optionally scored against a simulated scan's truth.
+// anthesis ct fit | auto | baseline: a flower from a CT volume and the session of clicks that
+// guides paper 000's active curves and surfaces, or from the session the auto mode finds, or the
+// conventional segmentations it is compared with, each optionally scored against a simulated
+// scan's truth.
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -12,6 +13,7 @@
 #include "core/error.h"
 #include "core/file_io.h"
 #include "core/json_reader.h"
+#include "ct/auto_session.h"
 #include "ct/baseline.h"
 #include "ct/reconstruct.h"
 #include "eval/segmentation.h"
@@ -30,6 +32,15 @@ struct CtFitArgs {
   std::string labels;   ///< a label volume of the fitted organs
   std::string report;   ///< JSON: per organ
   std::string score;    ///< an anthesis-ct-truth file: score the labels against its sheets
+};
+
+struct CtAutoArgs {
+  std::string volume;
+  std::vector<std::string> outputs;
+  std::string write_session;  ///< the session found, for the studio to correct
+  std::string labels;
+  std::string report;
+  std::string score;
 };
 
 struct CtBaselineArgs {
@@ -160,6 +171,62 @@ int run_ct_fit(const CtFitArgs& a) {
   return 0;
 }
 
+int run_ct_auto(const CtAutoArgs& a) {
+  for (const std::string& o : a.outputs) check_output_folder(o);
+  for (const std::string* o : {&a.write_session, &a.labels, &a.report})
+    if (!o->empty()) check_output_folder(*o);
+  if (a.outputs.empty() && a.write_session.empty()) throw InputError("ct auto: give -o for the flower, --write-session for the session, or both");
+  const volume::AnyVolume v = volume::read_volume(a.volume);
+  ProgressBar bar("ct auto");
+  const core::Progress progress(bar.callback());
+  const auto t0 = std::chrono::steady_clock::now();
+  ct::PreprocessOptions po;
+  po.background_sigmas = ct::AutoOptions{}.background_sigmas;
+  po.progress = progress.sub(0.0, 0.4).callback();
+  const ct::Preprocessed pre = ct::preprocess(v, po);
+  const double preprocess_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  ct::AutoSession found = ct::auto_session(pre);
+  progress.report(0.5);
+  if (!a.write_session.empty()) {
+    // The volume as a path from the session's folder, so the studio opens both.
+    const fs::path folder = fs::absolute(a.write_session).parent_path();
+    found.session.volume = fs::relative(fs::absolute(a.volume), folder).generic_string();
+    flower::write_ct_session(found.session, a.write_session);
+  }
+  nlohmann::json organs = nlohmann::json::array();
+  for (const ct::AutoOrgan& o : found.organs)
+    organs.push_back({{"name", o.name}, {"kind", std::string(flower::organ_kind_name(o.kind))}, {"confidence", o.confidence}, {"basis", o.basis}});
+  nlohmann::json report{{"format", "anthesis-ct-auto"}, {"version", 1}, {"preprocess_seconds", preprocess_seconds},
+                        {"session_seconds", found.seconds}, {"sections", found.upright ? "planes across b1" : "spheres about the receptacle top"},
+                        {"found", organs}, {"notes", found.notes}};
+  std::printf("found a stem%s, %zu pistils, %zu stamens and %zu sheets in %s (%.2f s, preprocessing %.2f s)\n",
+              found.session.stem.control_points.empty() ? " (none)" : "", found.session.pistils.size(), found.session.stamens.size(),
+              found.session.petals.size(), a.volume.c_str(), found.seconds, preprocess_seconds);
+  for (const ct::AutoOrgan& o : found.organs)
+    if (o.confidence < 0.5) std::printf("  check %s: confidence %.2f (%s)\n", o.name.c_str(), o.confidence, o.basis.c_str());
+  for (const std::string& n : found.notes) std::fprintf(stderr, "anthesis: note: %s\n", n.c_str());
+  if (!a.outputs.empty() || !a.labels.empty() || !a.score.empty()) {
+    ct::FitOptions opt;
+    opt.progress = progress.sub(0.5, 1.0).callback();
+    ct::Reconstruction r = ct::reconstruct(pre, found.session, opt);
+    r.preprocess_seconds = preprocess_seconds;
+    r.plant.name = fs::path(a.volume).stem().string();
+    for (const std::string& o : a.outputs) io::write_plant(r.plant, o);
+    if (!a.labels.empty()) {
+      volume::VolumeWriteOptions lo;
+      for (size_t i = 0; i < r.organs.size(); ++i) lo.keys.emplace_back("label_" + std::to_string(i + 1), r.organs[i].name);
+      volume::write_volume(r.labels, a.labels, lo);
+    }
+    report["fit"] = report_json(r, volume::grid_of(v));
+    if (!a.score.empty()) report["segmentation"] = score_labels(r.labels, a.score, "ct auto");
+    std::printf("fitted %zu organs (%.2f s in all)\n", r.organs.size(),
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    for (const std::string& n : r.notes) std::fprintf(stderr, "anthesis: note: %s\n", n.c_str());
+  }
+  if (!a.report.empty()) core::write_file_atomic(a.report, report.dump(1) + "\n");
+  return 0;
+}
+
 int run_ct_baseline(const CtBaselineArgs& a) {
   const auto method = ct::baseline_method_from(a.method);
   if (!method) throw InputError("--method " + a.method + ": expected iso, region-growing or graph-cut");
@@ -206,6 +273,16 @@ void add_ct_commands(CLI::App& app, Commands& out) {
   f->add_option("--report", fit->report, "Also write a JSON report: each organ's voxels, radius, axis length, thickness and time");
   f->add_option("--score", fit->score, "Score the fitted organs' labels against a simulated scan's truth.json (anthesis synth ct): sheets found, merged, topology");
   out.push_back({f, [fit] { return run_ct_fit(*fit); }});
+
+  auto au = std::make_shared<CtAutoArgs>();
+  auto* u = ct->add_subcommand("auto", "Find the session without clicks (stem from the volume's border, shafts from the level sets, sheets traced across sections) and fit it");
+  u->add_option("volume", au->volume, "CT volume (NRRD, NIfTI, MetaImage, TIFF, DICOM folder, raw)")->required();
+  u->add_option("-o,--output", au->outputs, "Output model (.glb .gltf .obj .ply .stl .json); repeatable");
+  u->add_option("--write-session", au->write_session, "Also write the session found (anthesis-ct-session), for the studio to correct and `ct fit` to refit");
+  u->add_option("--labels", au->labels, "Also write the fitted organs as a label volume (organ index + 1 a voxel)");
+  u->add_option("--report", au->report, "Also write a JSON report: each organ found with its confidence, and the fit's report");
+  u->add_option("--score", au->score, "Score the fitted organs' labels against a simulated scan's truth.json (anthesis synth ct)");
+  out.push_back({u, [au] { return run_ct_auto(*au); }});
 
   auto base = std::make_shared<CtBaselineArgs>();
   auto* b = ct->add_subcommand("baseline", "Segment the volume as paper 000's baselines do (iso-surface, seeded region growing, graph cut), seeded by the session's strokes");

@@ -2,11 +2,23 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 
 #include "core/error.h"
 
 namespace anthesis::core {
+
+double distance_to_polyline(const Vec3& p, const std::vector<Vec3>& points) {
+  if (points.empty()) return std::numeric_limits<double>::infinity();
+  double best = (points.front() - p).norm();
+  for (size_t i = 0; i + 1 < points.size(); ++i) {
+    const Vec3 a = points[i], ab = points[i + 1] - a;
+    const double t = std::clamp((p - a).dot(ab) / std::max(ab.squaredNorm(), 1e-300), 0.0, 1.0);
+    best = std::min(best, (a + t * ab - p).norm());
+  }
+  return best;
+}
 
 Vec3 any_perpendicular(const Vec3& v) {
   const Vec3 a = std::abs(v.x()) < 0.9 * v.norm() ? Vec3::UnitX() : Vec3::UnitY();

@@ -36,6 +36,10 @@ struct Polyline {
   std::vector<Frame> rotation_minimizing_frames(const Vec3& first_normal = Vec3::UnitZ()) const;
 };
 
+/// The distance from p to an open polyline through `points` (to the point itself for one point;
+/// infinity for none).
+double distance_to_polyline(const Vec3& p, const std::vector<Vec3>& points);
+
 /// A unit vector perpendicular to `v` (which need not be unit).
 Vec3 any_perpendicular(const Vec3& v);
 

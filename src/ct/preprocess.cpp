@@ -168,6 +168,24 @@ int otsu_threshold(const volume::Volume<uint8_t>& v) {
   return t;  // foreground is I > t
 }
 
+int background_threshold(const volume::Volume<uint8_t>& v, double k) {
+  std::array<double, 256> h{};
+  for (const uint8_t x : v.data) h[x] += 1.0;
+  int mode = 0;
+  for (int i = 1; i < 256; ++i)
+    if (h[static_cast<size_t>(i)] > h[static_cast<size_t>(mode)]) mode = i;
+  // The half width at half maximum on the peak's lower side (the tissue lies above it); at a
+  // peak clipped at 0, the upper side's. A Gaussian's is 1.1774 sigma.
+  const double half = 0.5 * h[static_cast<size_t>(mode)];
+  int lo = mode, hi = mode;
+  while (lo > 0 && h[static_cast<size_t>(lo)] > half) --lo;
+  while (hi < 255 && h[static_cast<size_t>(hi)] > half) ++hi;
+  const double hwhm = mode - lo >= 1 && lo > 0 ? mode - lo : hi - mode;
+  const double sigma = std::max(0.5, hwhm / 1.1774);
+  const int t = std::min(static_cast<int>(std::ceil(mode + k * sigma)), otsu_threshold(v));
+  return std::clamp(t, std::min(mode + 2, 254), 254);
+}
+
 volume::Volume<uint8_t> sauvola(const volume::Volume<uint8_t>& v, double k, int radius, double range) {
   if (radius < 1 || radius > 50) throw InputError("Sauvola's radius must be 1-50 voxels, got " + std::to_string(radius));
   if (!(range > 0.0)) throw InputError("Sauvola's range R must be positive");
@@ -222,7 +240,9 @@ Preprocessed preprocess(const volume::AnyVolume& input, const PreprocessOptions&
   progress.report(0.05);
   // V_f: the global threshold AND Sauvola's binarisation.
   p.threshold = opt.input_threshold ? std::clamp(p.to_8bit(*opt.input_threshold), 0.0, 255.0)
-                : opt.threshold >= 0.0 ? opt.threshold : otsu_threshold(p.intensity);
+                : opt.threshold >= 0.0 ? opt.threshold
+                : opt.background_sigmas > 0 ? background_threshold(p.intensity, opt.background_sigmas)
+                                            : otsu_threshold(p.intensity);
   if (p.threshold > 255.0) throw InputError("the CT threshold is on the 8-bit scale: 0-255, got " + std::to_string(p.threshold));
   p.foreground = sauvola(p.intensity, opt.sauvola_k, opt.sauvola_radius, opt.sauvola_range);
   int64_t kept = 0;

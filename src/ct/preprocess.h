@@ -19,7 +19,11 @@ using core::Mat3;
 using core::Vec3;
 
 struct PreprocessOptions {
-  double threshold = -1.0;       ///< 8-bit intensity of the global threshold; < 0: Otsu's threshold of the histogram
+  double threshold = -1.0;       ///< 8-bit intensity of the global threshold; < 0: found from the histogram
+  /// How a threshold is found from the histogram: 0, Otsu's; k > 0, this many standard
+  /// deviations of the air's noise above its peak (never above Otsu's), which keeps faint thin
+  /// organs (filaments) that Otsu's splits between the classes drops.
+  double background_sigmas = 0.0;
   /// The global threshold in the volume's own units (a session's), mapped onto the 8-bit scale
   /// with the range the scale is made from; set, it takes the place of `threshold`.
   std::optional<double> input_threshold;
@@ -87,6 +91,9 @@ volume::Volume<uint8_t> sauvola(const volume::Volume<uint8_t>& v, double k, int 
 /// Otsu's threshold of the 8-bit histogram (the one that maximises the between-class variance).
 int otsu_threshold(const volume::Volume<uint8_t>& v);
 
+/// The air's peak in the histogram plus k times its noise's standard deviation (from the
+/// peak's half width), at most Otsu's threshold, and at least 2 levels above the peak.
+int background_threshold(const volume::Volume<uint8_t>& v, double k);
 /// The largest or smallest value within a (2r+1)^3 window of each voxel (separable running
 /// extrema, O(voxels) whatever r).
 volume::Volume<uint8_t> box_max(const volume::Volume<uint8_t>& v, int radius);

@@ -248,24 +248,33 @@ struct Fitter {
 
 Reconstruction reconstruct(const volume::AnyVolume& input, const flower::CtSession& session, const FitOptions& opt) {
   const core::Progress progress(opt.progress);
-  Reconstruction out;
   const auto t0 = Clock::now();
   PreprocessOptions pre_opt = opt.preprocess;
   pre_opt.progress = progress.sub(0.0, 0.6).callback();
   if (session.threshold) pre_opt.input_threshold = session.threshold;  // the volume's own units
   const Preprocessed pre = preprocess(input, pre_opt);
+  const double seconds = seconds_since(t0);
+  FitOptions rest = opt;
+  rest.progress = progress.sub(0.6, 1.0).callback();
+  Reconstruction out = reconstruct(pre, session, rest);
+  out.preprocess_seconds = seconds;
+  return out;
+}
+
+Reconstruction reconstruct(const Preprocessed& pre, const flower::CtSession& session, const FitOptions& opt) {
+  const core::Progress progress(opt.progress);
+  Reconstruction out;
   out.threshold_8bit = pre.threshold;
-  out.preprocess_seconds = seconds_since(t0);
   MetricOptions metric_opt = opt.metric;
   if (session.w_dist_mm > 0) metric_opt.w_dist = session.w_dist_mm / pre.grid.spacing.mean();
   Fitter fitter(pre, opt, metric_opt, out);
   if (session.stem.control_points.size() >= 2) fitter.stem(session.stem);
-  progress.report(0.7);
-  fitter.shafts(session, progress.sub(0.7, 0.8));
-  fitter.sheets(session, metric_opt, progress.sub(0.8, 1.0));
+  progress.report(0.25);
+  fitter.shafts(session, progress.sub(0.25, 0.5));
+  fitter.sheets(session, metric_opt, progress.sub(0.5, 1.0));
   if (out.organs.empty()) throw InputError("the session holds no organ that can be fitted (no stem, pistil or stamen control points)");
   out.plant.name = session.volume.empty() ? "ct" : std::filesystem::path(session.volume).stem().string();
-  out.labels.grid = volume::grid_of(input);
+  out.labels.grid = pre.grid;
   out.labels.data.assign(fitter.mask.label.begin(), fitter.mask.label.end());
   progress.report(1.0);
   return out;

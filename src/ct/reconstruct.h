@@ -56,5 +56,8 @@ struct Reconstruction {
 /// point outside the volume or off the foreground, and the volume's fault for one that cannot be
 /// preprocessed.
 Reconstruction reconstruct(const volume::AnyVolume& volume, const flower::CtSession& session, const FitOptions& opt = {});
+/// The same on a volume already preprocessed (the auto mode's, the studio's cached one): its
+/// foreground stands, whatever the session's threshold; `opt.preprocess` is not used.
+Reconstruction reconstruct(const Preprocessed& pre, const flower::CtSession& session, const FitOptions& opt = {});
 
 }  // namespace anthesis::ct
