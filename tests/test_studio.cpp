@@ -361,6 +361,38 @@ TEST_F(StudioTest, ACtVolumeOpensSectionsAndFitsItsSession) {
   EXPECT_EQ(fitted.count(flower::OrganKind::Receptacle), 1);
   EXPECT_GT(triangles_of(fitted), 100);
 
+  // The auto mode as a job, on a stalk standing on the volume's floor: the session it finds (a
+  // stem up the stalk's axis), each organ's confidence, and the flower fitted from it.
+  for (int64_t k = 0; k < 2; ++k)
+    for (int64_t j = 0; j < 32; ++j)
+      for (int64_t i = 0; i < 32; ++i)
+        if (std::hypot(i - 16.0, j - 16.0) < 4.5) v.at(i, j, k) = 200;
+  volume::write_volume(volume::AnyVolume(v), (dir_.path() / "data/ct/stalk.nrrd").string());
+  const auto auto_start = post("/api/jobs/ct-auto", {{"path", "data/ct/stalk.nrrd"}});
+  ASSERT_EQ(auto_start->status, 202) << auto_start->body;
+  const std::string auto_id = body(auto_start)["id"];
+  for (int i = 0; i < 600; ++i) {
+    state = body(client_->Get(("/api/jobs/" + auto_id).c_str()));
+    if (state["state"] != "running") break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  ASSERT_EQ(state["state"], "done") << state.dump();
+  const auto auto_result = client_->Get(("/api/jobs/" + auto_id + "/result").c_str());
+  ASSERT_EQ(auto_result->status, 200);
+  const json found = json::parse(auto_result->body);
+  const flower::CtSession found_session = flower::ct_session_from_json(found["session"].dump());
+  EXPECT_EQ(found_session.volume, "stalk.nrrd");
+  ASSERT_GE(found_session.stem.control_points.size(), 2u);
+  for (const core::Vec3& p : found_session.stem.control_points) {
+    EXPECT_NEAR(p.x(), 3.2, 0.15) << "on the stalk's axis";
+    EXPECT_NEAR(p.y(), 3.2, 0.15);
+  }
+  ASSERT_FALSE(found["found"].empty());
+  EXPECT_EQ(found["found"][0]["kind"], "stem");
+  const flower::Plant auto_plant = io::gltf_from_bytes(core::base64_decode(found["glb"].get<std::string>()));
+  EXPECT_EQ(auto_plant.count(flower::OrganKind::Stem), 1);
+  EXPECT_EQ(post("/api/jobs/ct-auto", {{"path", "data/ct/none.nrrd"}})->status, 404);
+
   // Refused by name: outside the folders, no session, a bad axis, a point off the section.
   EXPECT_EQ(post("/api/ct/open", {{"path", "data/../secret.txt"}})->status, 403);
   EXPECT_EQ(post("/api/ct/open", {{"path", "data/sub/missing.nrrd"}})->status, 404);
@@ -377,7 +409,7 @@ TEST_F(StudioTest, ABoundedFuzzOfTheApiKeepsTheServerUp) {
   const std::vector<std::string> posts = {"/api/flower", "/api/bloom", "/api/export", "/api/garden", "/api/structure/inflorescence",
                                           "/api/structure/floral", "/api/structure/component", "/api/structure/sketch",
                                           "/api/params/save?name=f.json", "/api/files/upload?name=f.bin", "/api/ct/open",
-                                          "/api/ct/section", "/api/ct/point", "/api/jobs/ct-fit"};
+                                          "/api/ct/section", "/api/ct/point", "/api/jobs/ct-fit", "/api/jobs/ct-auto"};
   const std::vector<std::string> gets = {"/api/files/raw?path=", "/api/files?path=", "/api/params/load?path=", "/api/presets/",
                                          "/api/jobs/", "/"};
   const std::vector<std::string> bodies = {

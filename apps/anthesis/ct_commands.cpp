@@ -208,6 +208,7 @@ int run_ct_auto(const CtAutoArgs& a) {
   if (!a.outputs.empty() || !a.labels.empty() || !a.score.empty()) {
     ct::FitOptions opt;
     opt.progress = progress.sub(0.5, 1.0).callback();
+    opt.skip_failed = true;  // an organ found wrongly is left off with a note, not fatal
     ct::Reconstruction r = ct::reconstruct(pre, found.session, opt);
     r.preprocess_seconds = preprocess_seconds;
     r.plant.name = fs::path(a.volume).stem().string();

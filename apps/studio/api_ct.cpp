@@ -1,4 +1,4 @@
-// The CT panel's routes (paper 000): a volume from a data folder opened once and kept, its cross
+// The CT panel's routes (paper 000), and its auto mode's job: a volume from a data folder opened once and kept, its cross
 // sections (axis slices, planes across b1, ellipsoids about the receptacle top) as grey PNG with
 // the physical point of every pixel a click needs, and a session fitted as a job whose result is
 // the flower as GLB.
@@ -13,6 +13,7 @@
 #include "core/base64.h"
 #include "core/error.h"
 #include "core/image.h"
+#include "ct/auto_session.h"
 #include "ct/reconstruct.h"
 #include "flower/session.h"
 #include "io/gltf.h"
@@ -182,6 +183,48 @@ void add_ct_routes(httplib::Server& server, Context& ctx) {
       o.filename = "ct-fit.glb";
       o.summary = std::to_string(r.organs.size()) + (r.organs.size() == 1 ? " organ fitted" : " organs fitted");
       for (const std::string& n : r.notes) o.summary += "; " + n;
+      return o;
+    });
+    if (id.empty()) return send_error(res, 429, "too many jobs are running; wait for one to finish");
+    send_json(res, {{"id", id}}, 202);
+  });
+
+  // The auto mode (ct auto) as a job: its result is JSON with the session found (for the panel
+  // to show and the user to correct), each organ's confidence, the notes, and the fitted flower
+  // as base64 GLB.
+  server.Post("/api/jobs/ct-auto", [&ctx, volumes](const httplib::Request& req, httplib::Response& res) {
+    const json j = body_object(req);
+    const std::string path = string_field(j, "path", "");
+    const auto v = volumes->get(ctx.files.resolve(path));
+    const std::string id = ctx.jobs.start("ct-auto", [v, path](const core::ProgressFn& progress) {
+      const core::Progress p(progress);
+      ct::PreprocessOptions po;
+      po.background_sigmas = ct::AutoOptions{}.background_sigmas;
+      po.progress = p.sub(0.0, 0.4).callback();
+      const ct::Preprocessed pre = ct::preprocess(v->volume, po);
+      ct::AutoSession found = ct::auto_session(pre);
+      found.session.volume = fs::path(path).filename().string();
+      p.report(0.5);
+      ct::FitOptions opt;
+      opt.progress = p.sub(0.5, 1.0).callback();
+      opt.skip_failed = true;
+      const ct::Reconstruction r = ct::reconstruct(pre, found.session, opt);
+      json organs = json::array();
+      for (const ct::AutoOrgan& o : found.organs)
+        organs.push_back({{"name", o.name}, {"kind", std::string(flower::organ_kind_name(o.kind))}, {"confidence", o.confidence}, {"basis", o.basis}});
+      std::vector<std::string> notes = found.notes;
+      notes.insert(notes.end(), r.notes.begin(), r.notes.end());
+      const json result{{"session", json::parse(flower::ct_session_to_json(found.session))},
+                        {"found", organs},
+                        {"notes", notes},
+                        {"glb", core::base64_encode(io::gltf_bytes(r.plant))}};
+      JobOutput o;
+      const std::string text = result.dump();
+      o.bytes.assign(text.begin(), text.end());
+      o.mime = "application/json";
+      o.filename = "ct-auto.json";
+      o.summary = "found " + std::to_string(found.session.pistils.size() + found.session.stamens.size()) + " shafts and " +
+                  std::to_string(found.session.petals.size()) + " sheets; " + std::to_string(r.organs.size()) + " organs fitted";
       return o;
     });
     if (id.empty()) return send_error(res, 429, "too many jobs are running; wait for one to finish");

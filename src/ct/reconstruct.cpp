@@ -150,7 +150,14 @@ struct Fitter {
       const auto& group = pistil ? session.pistils : session.stamens;
       for (size_t i = 0; i < group.size(); ++i) {
         voxels.emplace_back();
-        fits.push_back(shaft(group[i], pistil, i, voxels.back()));
+        try {
+          fits.push_back(shaft(group[i], pistil, i, voxels.back()));
+        } catch (const InputError& e) {
+          if (!opt.skip_failed) throw;
+          out.notes.push_back(std::string("left off: ") + e.what());
+          voxels.pop_back();
+          continue;
+        }
         progress.report(0.8 * static_cast<double>(fits.size()) / static_cast<double>(total));
         if (group[i].head_seeds.empty()) continue;
         const std::string field = std::string(pistil ? "pistils" : "stamens") + "[" + std::to_string(i) + "].head_seeds";
@@ -159,6 +166,19 @@ struct Fitter {
         if (group[i].head_threshold) ho.threshold = pre.to_8bit(*group[i].head_threshold) - pre.to_8bit(0.0);
         head_opt.push_back(ho);
         with_head.push_back(fits.size() - 1);
+      }
+    }
+    if (!seeds.empty() && opt.skip_failed) {
+      // A head none of whose seeds finds an open voxel is left off (its shaft stays), not fatal.
+      for (size_t h = seeds.size(); h-- > 0;) {
+        try {
+          (void)grow_head(pre, seeds[h], &mask, [&] { HeadOptions one = head_opt[h]; one.max_voxels = 1; return one; }());
+        } catch (const InputError& e) {
+          out.notes.push_back(fits[with_head[h]].name + "'s head left off: " + e.what());
+          seeds.erase(seeds.begin() + static_cast<std::ptrdiff_t>(h));
+          head_opt.erase(head_opt.begin() + static_cast<std::ptrdiff_t>(h));
+          with_head.erase(with_head.begin() + static_cast<std::ptrdiff_t>(h));
+        }
       }
     }
     if (!seeds.empty()) {
@@ -225,7 +245,9 @@ struct Fitter {
       try {
         fit = fit_sheet(beam, bound, surface, beams, tops, frame, &mask, opt.sheet);
       } catch (const InputError& e) {
-        throw InputError("session." + field + ": " + e.what());
+        if (!opt.skip_failed) throw InputError("session." + field + ": " + e.what());
+        out.notes.push_back("left off: session." + field + ": " + e.what());
+        continue;
       }
       OrganFit f;
       f.kind = sh.kind;

@@ -24,6 +24,9 @@ struct FitOptions {
   HeadOptions head;              ///< its threshold by a shaft's head_threshold when that is set
   SheetOptions sheet;
   core::ProgressFn progress = {};
+  /// A shaft, head or sheet that cannot be fitted is left off with a note instead of failing the
+  /// whole fit (the auto mode's sessions; a user's session names its faulty field).
+  bool skip_failed = false;
 };
 
 /// One fitted organ, index space.

@@ -3,7 +3,8 @@
 // petals on them (each beam on the slice it was clicked on), tip points and head seeds, and fit
 // the session; the flower appears in the 3D view. The session's frame and threshold come from a
 // session file beside the volume when there is one (synth ct writes the careful user's), and the
-// session can be saved as an anthesis-ct-session file.
+// session can be saved as an anthesis-ct-session file. "auto" finds the session without clicks
+// (the auto mode) and loads it for correction.
 import { postJson, getJson, followJob } from './api.js';
 
 const html = (s) => { const t = document.createElement('template'); t.innerHTML = s.trim(); return t.content.firstChild; };
@@ -47,7 +48,8 @@ export class CtPanel {
         <button id="ct-extra" title="The next click is a petal's sheet-top point (a sharp tip) or a pistil's or stamen's head seed">tip / head seed</button>
         <button id="ct-undo">undo</button></div>
       <div class="hint" id="ct-session-info"></div>
-      <div class="row"><button id="ct-fit" class="primary">fit</button><button id="ct-load">load session beside</button>
+      <div class="row"><button id="ct-fit" class="primary">fit</button><button id="ct-auto" title="Find the organs without clicks (stem, pistil, stamens, petals), fit them, and load the session to correct">auto</button>
+        <button id="ct-load">load session beside</button>
         <button id="ct-clear">clear organs</button><button id="ct-save">save session</button></div>
       <div class="hint" id="ct-fit-info"></div></div>`));
     const q = (id) => this.root.querySelector('#' + id);
@@ -60,6 +62,7 @@ export class CtPanel {
     q('ct-extra').addEventListener('click', () => { this.extra = true; this.status.ok('the next click is a tip point or a head seed'); });
     q('ct-undo').addEventListener('click', () => this.undo());
     q('ct-fit').addEventListener('click', () => this.fit());
+    q('ct-auto').addEventListener('click', () => this.auto());
     q('ct-load').addEventListener('click', () => this.loadSession());
     q('ct-clear').addEventListener('click', () => { this.snapshot(); Object.assign(this.session, { stem: { control_points: [] }, pistils: [], stamens: [], petals: [] }); this.current = null; this.refresh(); });
     q('ct-save').addEventListener('click', () => this.save());
@@ -213,6 +216,37 @@ export class CtPanel {
       info.textContent = `${last.message} in ${last.seconds.toFixed(1)} s · ${this.fitted.triangles.toLocaleString()} triangles`;
       this.status.ok(last.message);
       return this.fitted;
+    } catch (err) {
+      info.textContent = err.message;
+      this.status.error(err.message);
+      return null;
+    }
+  }
+
+  /// The auto mode: the session it finds replaces the clicked one (undo brings that back), the
+  /// fitted flower is shown, and the organs it is least sure of are named for checking.
+  async auto() {
+    if (!this.volume) { this.status.error('open a volume first'); return null; }
+    const info = this.root.querySelector('#ct-fit-info');
+    try {
+      const { id } = await postJson('/api/jobs/ct-auto', { path: this.volume.path });
+      const last = await followJob(id, (st) => { info.textContent = `finding the organs… ${Math.round(100 * st.progress)}%`; });
+      if (last.state !== 'done') throw new Error(last.message || last.state);
+      const result = await (await fetch(`/api/jobs/${id}/result`)).json();
+      this.snapshot();
+      this.session = { ...emptySession(), ...result.session };
+      this.current = null;
+      this.refresh();
+      const glb = Uint8Array.from(atob(result.glb), (c) => c.charCodeAt(0));
+      await this.viewer.show(glb.buffer, { keepView: false });
+      const doubtful = result.found.filter((o) => o.confidence < 0.5);
+      this.found = { summary: last.message, seconds: last.seconds, organs: result.found, notes: result.notes,
+                     triangles: this.viewer.triangleCount() };
+      info.textContent = `${last.message} in ${last.seconds.toFixed(1)} s` +
+        (doubtful.length ? ` · check ${doubtful.map((o) => `${o.name} (${o.confidence.toFixed(2)})`).join(', ')}` : ' · every organ found with confidence') +
+        (result.notes.length ? ` · ${result.notes.join('; ')}` : '');
+      this.status.ok(last.message);
+      return this.found;
     } catch (err) {
       info.textContent = err.message;
       this.status.error(err.message);

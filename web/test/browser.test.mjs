@@ -315,6 +315,13 @@ try {
   check(fitted && /^1 organ fitted/.test(fitted.summary) && fitted.triangles > 500,
         `a petal fitted from the clicks (${fitted && fitted.summary}, ${fitted && fitted.triangles} triangles, ${fitted && fitted.seconds} s)`);
   await shot('ct');
+  // The auto mode on the same volume: the session it finds is loaded for correction, its flower shown.
+  const found = await page.evaluate(() => window.studio.ct.auto());
+  results.ct_auto = found && { summary: found.summary, seconds: found.seconds, triangles: found.triangles };
+  const autoSession = await page.evaluate(() => window.studio.ct.session);
+  check(found && autoSession.petals.length >= 6 && autoSession.stamens.length >= 1 && autoSession.pistils.length === 1 && found.triangles > 5000,
+        `auto mode: ${found && found.summary} (${autoSession.petals.length} petals, ${autoSession.stamens.length} stamens in the session, ${found && found.seconds} s)`);
+  await shot('ct-auto');
   check(consoleErrors.length === 0, `no errors in the page (${consoleErrors.slice(0, 3).join(' | ')})`);
 } catch (err) {
   check(false, 'the workflow stopped: ' + (err.stack || err));
