@@ -172,6 +172,13 @@ AutoSession auto_session(const Preprocessed& pre, const AutoOptions& opt) {
   for (size_t c = comps.size(); c-- > 0;)
     for (const int a : comps[c].above) height[c] = std::max(height[c], height[static_cast<size_t>(a)] + 1);
   const int min_levels = std::max(3, static_cast<int>(std::lround(opt.min_branch_mm / voxel / g.step)));
+  const auto is_disc = [&](int c) {
+    const LevelComponent& lc = comps[static_cast<size_t>(c)];
+    const double disc = 0.5 * std::sqrt(static_cast<double>(lc.voxels) / std::numbers::pi);
+    // Not much wider than a disc of its area, and round (a short arc of a sheet's tip is as
+    // small, but flat).
+    return lc.spread[0] <= 1.0 || (lc.spread[0] <= std::max(2.0, opt.compact_ratio * disc) && lc.spread[1] >= opt.round_ratio * lc.spread[0]);
+  };
   // 2. The trunk: at each branching, the long child nearest the last section and compact; the
   // others are branches.
   int start = g.by_level.front().front();
@@ -185,9 +192,21 @@ AutoSession auto_session(const Preprocessed& pre, const AutoOptions& opt) {
     // The child nearest the last section and itself compact: a ring of sheets joined at their
     // bases has its centroid on the axis as a pistil does, but spreads far wider.
     const auto cost = [&](int a) { return (comps[static_cast<size_t>(a)].centroid - c.centroid).norm() + comps[static_cast<size_t>(a)].spread[0]; };
+    // At a section wider than the stem's (a receptacle), the trunk goes on only into a disc: it
+    // ends where its long children all ring it (a capitulum's rays and florets), and they branch
+    // off at its top. Elsewhere (a stem whose section breaks up in noise, a style ending in
+    // stigma lobes) it goes on into the nearest.
+    double stem_area = 0;
+    for (size_t i = 0; i < std::min<size_t>(trunk.size(), 5); ++i) stem_area = std::max(stem_area, static_cast<double>(comps[static_cast<size_t>(trunk[i])].voxels));
+    const bool wide = static_cast<double>(c.voxels) >= opt.area_jump * stem_area;
     for (const int a : c.above)
-      if (height[static_cast<size_t>(a)] >= min_levels && (next < 0 || cost(a) < cost(next))) next = a;
-    if (next < 0) break;
+      if (height[static_cast<size_t>(a)] >= min_levels && (!wide || is_disc(a)) && (next < 0 || cost(a) < cost(next))) next = a;
+    if (next < 0) {
+      if (wide)
+        for (const int a : c.above)
+          if (height[static_cast<size_t>(a)] >= min_levels) branch_starts.emplace_back(trunk.size() - 1, a);
+      break;
+    }
     for (const int a : c.above)
       if (a != next && height[static_cast<size_t>(a)] >= min_levels) branch_starts.emplace_back(trunk.size() - 1, a);
     trunk.push_back(next);
@@ -257,13 +276,6 @@ AutoSession auto_session(const Preprocessed& pre, const AutoOptions& opt) {
       if (next < 0) return path;
       c = next;
     }
-  };
-  const auto is_disc = [&](int c) {
-    const LevelComponent& lc = comps[static_cast<size_t>(c)];
-    const double disc = 0.5 * std::sqrt(static_cast<double>(lc.voxels) / std::numbers::pi);
-    // Not much wider than a disc of its area, and round (a short arc of a sheet's tip is as
-    // small, but flat).
-    return lc.spread[0] <= 1.0 || (lc.spread[0] <= std::max(2.0, opt.compact_ratio * disc) && lc.spread[1] >= opt.round_ratio * lc.spread[0]);
   };
   const auto describe = [&](std::vector<int> path) {
     Branch b;
@@ -423,6 +435,9 @@ AutoSession auto_session(const Preprocessed& pre, const AutoOptions& opt) {
               " sections it spans, " + std::to_string(static_cast<int>(std::lround(100 * t.free_ends))) + "% of its arcs' ends free";
     out.organs.push_back(o);
   }
+  if (traced.rings > 0)
+    out.notes.push_back(std::to_string(traced.rings) + " of the sections cross a ring of sheets pressed edge to edge all round the axis; "
+                        "what lies only in such rings (a calyx, a bud's petals) is not traced: click it in the studio");
   if (s.petals.empty()) out.notes.push_back("no sheet was traced on the " + std::string(out.upright ? "planar" : "spherical") + " sections");
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return out;

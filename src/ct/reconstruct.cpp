@@ -169,21 +169,38 @@ struct Fitter {
       }
     }
     if (!seeds.empty() && opt.skip_failed) {
-      // A head none of whose seeds finds an open voxel is left off (its shaft stays), not fatal.
+      // A head none of whose seeds finds an open voxel, or seeded where an earlier one is, is left
+      // off (its shaft stays), not fatal.
       for (size_t h = seeds.size(); h-- > 0;) {
-        try {
-          (void)grow_head(pre, seeds[h], &mask, [&] { HeadOptions one = head_opt[h]; one.max_voxels = 1; return one; }());
-        } catch (const InputError& e) {
-          out.notes.push_back(fits[with_head[h]].name + "'s head left off: " + e.what());
-          seeds.erase(seeds.begin() + static_cast<std::ptrdiff_t>(h));
-          head_opt.erase(head_opt.begin() + static_cast<std::ptrdiff_t>(h));
-          with_head.erase(with_head.begin() + static_cast<std::ptrdiff_t>(h));
+        std::string why;
+        for (size_t e = 0; e < h && why.empty(); ++e)
+          if ((seeds[e].front() - seeds[h].front()).norm() < 2.0) why = "seeded where " + fits[with_head[e]].name + "'s is";
+        if (why.empty()) {
+          try {
+            (void)grow_head(pre, seeds[h], &mask, [&] { HeadOptions one = head_opt[h]; one.max_voxels = 1; return one; }());
+          } catch (const InputError& e) {
+            why = e.what();
+          }
         }
+        if (why.empty()) continue;
+        out.notes.push_back(fits[with_head[h]].name + "'s head left off: " + why);
+        seeds.erase(seeds.begin() + static_cast<std::ptrdiff_t>(h));
+        head_opt.erase(head_opt.begin() + static_cast<std::ptrdiff_t>(h));
+        with_head.erase(with_head.begin() + static_cast<std::ptrdiff_t>(h));
+      }
+    }
+    std::vector<Head> heads;
+    const auto th = Clock::now();
+    if (!seeds.empty()) {
+      try {
+        heads = grow_heads(pre, seeds, &mask, head_opt);
+      } catch (const InputError& e) {
+        if (!opt.skip_failed) throw;
+        out.notes.push_back(std::string("the heads left off: ") + e.what());
+        seeds.clear();
       }
     }
     if (!seeds.empty()) {
-      const auto th = Clock::now();
-      std::vector<Head> heads = grow_heads(pre, seeds, &mask, head_opt);
       const double share = seconds_since(th) / static_cast<double>(heads.size());
       for (size_t h = 0; h < heads.size(); ++h) {
         OrganFit& f = fits[with_head[h]];

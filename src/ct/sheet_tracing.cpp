@@ -249,7 +249,11 @@ TraceResult trace_sheets(const Preprocessed& pre, const flower::CtFrame& frame, 
       arc.free_ends = !touches(first, c0 - 1) + !touches(last, arc.columns.back() + 1);
       arc.thickness = thick / static_cast<double>(arc.columns.size());
       for (size_t q = 1; q < arc.ridge.size(); ++q) arc.length_mm += (arc.ridge[q] - arc.ridge[q - 1]).norm();
-      if (arc.length_mm >= min_arc_mm) {
+      // A ring all the way round b1 is not one sheet but several pressed edge to edge (sepals
+      // in a calyx, a bud's wrapped petals): with nothing to split it at, it is left out.
+      const bool ring = static_cast<int>(arc.columns.size()) == columns;
+      if (ring) ++result.rings;
+      if (arc.length_mm >= min_arc_mm && !ring) {
         arcs.push_back(std::move(arc));
       } else {
         // Too short to be a sheet: its runs go back to no arc.

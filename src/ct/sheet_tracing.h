@@ -49,6 +49,7 @@ struct TraceResult {
   bool upright = true;               ///< planes across b1 (true) or spheres about the top
   int sections = 0;
   double median_thickness_voxels = 0.0;
+  int rings = 0;                     ///< arcs closed all round b1, left out (sheets pressed edge to edge)
 };
 
 /// Traces the sheets above the receptacle top of `frame` (mm). `upright` chooses the section
