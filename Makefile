@@ -76,6 +76,8 @@ demo: build
 	$(ANTHESIS) volume slice out/synth/ct_tulip/ct.nrrd --axis x -o out/synth/ct_tulip/slice_x.png
 	$(ANTHESIS) ct fit --session out/synth/ct_tulip/session.json -o out/synth/ct_tulip/fit.glb --report out/synth/ct_tulip/fit.json
 	$(ANTHESIS) render out/synth/ct_tulip/fit.glb -o out/synth/ct_tulip/fit.png --frame-flowers --elevation 30
+	$(ANTHESIS) ct auto out/synth/ct_tulip/ct.nrrd --write-session out/synth/ct_tulip/auto_session.json -o out/synth/ct_tulip/auto.glb --report out/synth/ct_tulip/auto.json
+	$(ANTHESIS) render out/synth/ct_tulip/auto.glb -o out/synth/ct_tulip/auto.png --frame-flowers --elevation 30
 	$(ANTHESIS) synth photo --preset rose --elevation 60 --clutter -o out/synth/photo_rose
 	$(ANTHESIS) synth scan --preset lily -o out/synth/scan_lily
 	@echo "demo: wrote out/flower.{glb,obj,stl,png}, out/gallery/*.{glb,png}, out/bloom.glb, out/garden.{glb,png},"
