@@ -175,7 +175,8 @@ int run_ct_auto(const CtAutoArgs& a) {
   for (const std::string& o : a.outputs) check_output_folder(o);
   for (const std::string* o : {&a.write_session, &a.labels, &a.report})
     if (!o->empty()) check_output_folder(*o);
-  if (a.outputs.empty() && a.write_session.empty()) throw InputError("ct auto: give -o for the flower, --write-session for the session, or both");
+  if (a.outputs.empty() && a.write_session.empty() && a.report.empty() && a.labels.empty())
+    throw InputError("ct auto: give -o for the flower, --write-session for the session, --report or --labels");
   const volume::AnyVolume v = volume::read_volume(a.volume);
   ProgressBar bar("ct auto");
   const core::Progress progress(bar.callback());
@@ -199,9 +200,11 @@ int run_ct_auto(const CtAutoArgs& a) {
   nlohmann::json report{{"format", "anthesis-ct-auto"}, {"version", 1}, {"preprocess_seconds", preprocess_seconds},
                         {"session_seconds", found.seconds}, {"sections", found.upright ? "planes across b1" : "spheres about the receptacle top"},
                         {"found", organs}, {"notes", found.notes}};
-  std::printf("found a stem%s, %zu pistils, %zu stamens and %zu sheets in %s (%.2f s, preprocessing %.2f s)\n",
-              found.session.stem.control_points.empty() ? " (none)" : "", found.session.pistils.size(), found.session.stamens.size(),
-              found.session.petals.size(), a.volume.c_str(), found.seconds, preprocess_seconds);
+  const auto count = [](size_t n, const char* one, const char* many) { return std::to_string(n) + " " + (n == 1 ? one : many); };
+  std::printf("found %s, %s, %s and %s in %s (%.2f s, preprocessing %.2f s)\n",
+              found.session.stem.control_points.empty() ? "no stem" : "the stem", count(found.session.pistils.size(), "pistil", "pistils").c_str(),
+              count(found.session.stamens.size(), "stamen", "stamens").c_str(), count(found.session.petals.size(), "sheet", "sheets").c_str(),
+              a.volume.c_str(), found.seconds, preprocess_seconds);
   for (const ct::AutoOrgan& o : found.organs)
     if (o.confidence < 0.5) std::printf("  check %s: confidence %.2f (%s)\n", o.name.c_str(), o.confidence, o.basis.c_str());
   for (const std::string& n : found.notes) std::fprintf(stderr, "anthesis: note: %s\n", n.c_str());
@@ -209,7 +212,15 @@ int run_ct_auto(const CtAutoArgs& a) {
     ct::FitOptions opt;
     opt.progress = progress.sub(0.5, 1.0).callback();
     opt.skip_failed = true;  // an organ found wrongly is left off with a note, not fatal
-    ct::Reconstruction r = ct::reconstruct(pre, found.session, opt);
+    ct::Reconstruction r;
+    try {
+      r = ct::reconstruct(pre, found.session, opt);
+    } catch (const InputError& e) {
+      // What was found is still reported; the flower is not written.
+      if (!a.report.empty()) core::write_file_atomic(a.report, report.dump(1) + "\n");
+      throw InputError(std::string("ct auto: nothing found can be fitted (") + e.what() + ")" +
+                       (a.write_session.empty() ? "" : "; the session found is in " + a.write_session + " for correction"));
+    }
     r.preprocess_seconds = preprocess_seconds;
     r.plant.name = fs::path(a.volume).stem().string();
     for (const std::string& o : a.outputs) io::write_plant(r.plant, o);

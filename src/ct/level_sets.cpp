@@ -30,6 +30,56 @@ struct UnionFind {
   }
 };
 
+/// The index offset of each of the 26 neighbours.
+std::array<int64_t, 26> index_deltas(const std::array<int64_t, 3>& d) {
+  std::array<int64_t, 26> delta{};
+  const auto& offsets = neighbour_offsets();
+  for (size_t o = 0; o < 26; ++o) delta[o] = offsets[o][0] + d[0] * (offsets[o][1] + d[1] * offsets[o][2]);
+  return delta;
+}
+
+/// Dijkstra on V_f's 26-neighbour graph from `seeds`: `distance` filled (voxel pitches, inf where
+/// unreached), and the V_f voxels in the order they were settled (increasing distance).
+std::vector<int64_t> geodesic_distance(const Preprocessed& pre, const std::vector<int64_t>& seeds, std::vector<float>& distance) {
+  const auto& d = pre.grid.dims;
+  const int64_t n = pre.grid.voxel_count();
+  // Edge lengths in voxel pitches (the mean pitch), so an anisotropic grid measures true lengths.
+  const auto& offsets = neighbour_offsets();
+  const std::array<int64_t, 26> delta = index_deltas(d);
+  std::array<float, 26> length{};
+  const Vec3 pitch = pre.grid.spacing / pre.grid.spacing.mean();
+  for (size_t o = 0; o < 26; ++o)
+    length[o] = static_cast<float>(Vec3(offsets[o][0] * pitch.x(), offsets[o][1] * pitch.y(), offsets[o][2] * pitch.z()).norm());
+  using Item = std::pair<float, int64_t>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<>> queue;
+  for (const int64_t s : seeds) {
+    if (s < 0 || s >= n || !pre.in_foreground(s)) continue;
+    distance[static_cast<size_t>(s)] = 0;
+    queue.push({0.0f, s});
+  }
+  if (queue.empty()) throw InputError("level sets: no seed lies on the foreground");
+  std::vector<int64_t> order;  // V_f voxels in the order they are settled (increasing distance)
+  while (!queue.empty()) {
+    const auto [dist, v] = queue.top();
+    queue.pop();
+    if (dist > distance[static_cast<size_t>(v)]) continue;
+    order.push_back(v);
+    const int64_t i = v % d[0], j = (v / d[0]) % d[1], k = v / (d[0] * d[1]);
+    for (size_t o = 0; o < 26; ++o) {
+      const int64_t ni = i + offsets[o][0], nj = j + offsets[o][1], nk = k + offsets[o][2];
+      if (ni < 0 || nj < 0 || nk < 0 || ni >= d[0] || nj >= d[1] || nk >= d[2]) continue;
+      const int64_t u = v + delta[o];
+      if (!pre.in_foreground(u)) continue;
+      const float nd = dist + length[o];
+      if (nd < distance[static_cast<size_t>(u)]) {
+        distance[static_cast<size_t>(u)] = nd;
+        queue.push({nd, u});
+      }
+    }
+  }
+  return order;
+}
+
 }  // namespace
 
 LevelGraph level_graph(const Preprocessed& pre, const std::vector<int64_t>& seeds, double step, int64_t min_voxels) {
@@ -39,43 +89,12 @@ LevelGraph level_graph(const Preprocessed& pre, const std::vector<int64_t>& seed
   LevelGraph g;
   g.step = step;
   g.distance.assign(static_cast<size_t>(n), kInf);
-  // Edge lengths in voxel pitches (the mean pitch), so an anisotropic grid measures true lengths.
+  const std::vector<int64_t> order = geodesic_distance(pre, seeds, g.distance);
   const auto& offsets = neighbour_offsets();
-  std::array<float, 26> length{};
-  std::array<int64_t, 26> delta{};
-  const Vec3 pitch = pre.grid.spacing / pre.grid.spacing.mean();
-  for (size_t o = 0; o < 26; ++o) {
-    length[o] = static_cast<float>(Vec3(offsets[o][0] * pitch.x(), offsets[o][1] * pitch.y(), offsets[o][2] * pitch.z()).norm());
-    delta[o] = offsets[o][0] + d[0] * (offsets[o][1] + d[1] * offsets[o][2]);
-  }
-  using Item = std::pair<float, int64_t>;
-  std::priority_queue<Item, std::vector<Item>, std::greater<>> queue;
-  for (const int64_t s : seeds) {
-    if (s < 0 || s >= n || !pre.in_foreground(s)) continue;
-    g.distance[static_cast<size_t>(s)] = 0;
-    queue.push({0.0f, s});
-  }
-  if (queue.empty()) throw InputError("level sets: no seed lies on the foreground");
-  std::vector<int64_t> order;  // V_f voxels in the order they are settled (increasing distance)
-  while (!queue.empty()) {
-    const auto [dist, v] = queue.top();
-    queue.pop();
-    if (dist > g.distance[static_cast<size_t>(v)]) continue;
-    order.push_back(v);
-    const int64_t i = v % d[0], j = (v / d[0]) % d[1], k = v / (d[0] * d[1]);
-    for (size_t o = 0; o < 26; ++o) {
-      const int64_t ni = i + offsets[o][0], nj = j + offsets[o][1], nk = k + offsets[o][2];
-      if (ni < 0 || nj < 0 || nk < 0 || ni >= d[0] || nj >= d[1] || nk >= d[2]) continue;
-      const int64_t u = v + delta[o];
-      if (!pre.in_foreground(u)) continue;
-      const float nd = dist + length[o];
-      if (nd < g.distance[static_cast<size_t>(u)]) {
-        g.distance[static_cast<size_t>(u)] = nd;
-        queue.push({nd, u});
-      }
-    }
-  }
+  const std::array<int64_t, 26> delta = index_deltas(d);
   g.reached = static_cast<int64_t>(order.size());
+  if (order.size() >= static_cast<size_t>(std::numeric_limits<int32_t>::max()))
+    throw InputError("level sets: more than 2^31 foreground voxels reached; crop or downsample the volume");
   // Compact ids for the reached voxels, and their bands.
   std::vector<int32_t> id(static_cast<size_t>(n), -1);
   std::vector<int> band(order.size());

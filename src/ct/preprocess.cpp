@@ -174,6 +174,18 @@ int background_threshold(const volume::Volume<uint8_t>& v, double k) {
   int mode = 0;
   for (int i = 1; i < 256; ++i)
     if (h[static_cast<size_t>(i)] > h[static_cast<size_t>(mode)]) mode = i;
+  // A spike at 0 (padding outside the reconstructed field, or air masked to 0) is not the air's
+  // noise when the darker class holds a real peak of its own: take that one.
+  const int otsu = otsu_threshold(v);
+  if (mode == 0 && otsu > 2) {
+    double rest = 0;
+    int second = 1;
+    for (int i = 1; i < otsu; ++i) {
+      rest += h[static_cast<size_t>(i)];
+      if (h[static_cast<size_t>(i)] > h[static_cast<size_t>(second)]) second = i;
+    }
+    if (rest >= 0.1 * static_cast<double>(v.data.size()) && second > 1) mode = second;
+  }
   // The half width at half maximum on the peak's lower side (the tissue lies above it); at a
   // peak clipped at 0, the upper side's. A Gaussian's is 1.1774 sigma.
   const double half = 0.5 * h[static_cast<size_t>(mode)];
@@ -182,7 +194,7 @@ int background_threshold(const volume::Volume<uint8_t>& v, double k) {
   while (hi < 255 && h[static_cast<size_t>(hi)] > half) ++hi;
   const double hwhm = mode - lo >= 1 && lo > 0 ? mode - lo : hi - mode;
   const double sigma = std::max(0.5, hwhm / 1.1774);
-  const int t = std::min(static_cast<int>(std::ceil(mode + k * sigma)), otsu_threshold(v));
+  const int t = std::min(static_cast<int>(std::ceil(mode + k * sigma)), otsu);
   return std::clamp(t, std::min(mode + 2, 254), 254);
 }
 

@@ -161,7 +161,13 @@ struct Fitter {
         progress.report(0.8 * static_cast<double>(fits.size()) / static_cast<double>(total));
         if (group[i].head_seeds.empty()) continue;
         const std::string field = std::string(pistil ? "pistils" : "stamens") + "[" + std::to_string(i) + "].head_seeds";
-        seeds.push_back(session_points_to_index(pre, group[i].head_seeds, field));
+        try {
+          seeds.push_back(session_points_to_index(pre, group[i].head_seeds, field));
+        } catch (const InputError& e) {
+          if (!opt.skip_failed) throw;
+          out.notes.push_back(fits.back().name + "'s head left off: " + e.what());
+          continue;
+        }
         HeadOptions ho = opt.head;
         if (group[i].head_threshold) ho.threshold = pre.to_8bit(*group[i].head_threshold) - pre.to_8bit(0.0);
         head_opt.push_back(ho);
@@ -307,7 +313,14 @@ Reconstruction reconstruct(const Preprocessed& pre, const flower::CtSession& ses
   MetricOptions metric_opt = opt.metric;
   if (session.w_dist_mm > 0) metric_opt.w_dist = session.w_dist_mm / pre.grid.spacing.mean();
   Fitter fitter(pre, opt, metric_opt, out);
-  if (session.stem.control_points.size() >= 2) fitter.stem(session.stem);
+  if (session.stem.control_points.size() >= 2) {
+    try {
+      fitter.stem(session.stem);
+    } catch (const InputError& e) {
+      if (!opt.skip_failed) throw;
+      out.notes.push_back(std::string("the stem and receptacle left off: ") + e.what());
+    }
+  }
   progress.report(0.25);
   fitter.shafts(session, progress.sub(0.25, 0.5));
   fitter.sheets(session, metric_opt, progress.sub(0.5, 1.0));

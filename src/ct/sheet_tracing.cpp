@@ -6,6 +6,8 @@
 #include <cmath>
 #include <numbers>
 
+#include "core/error.h"
+
 namespace anthesis::ct {
 namespace {
 
@@ -87,61 +89,13 @@ void split_at_dips(const std::vector<float>& profile, int lo, int hi, double dip
 
 int overlap(const Run& a, const Run& b) { return std::min(a.hi, b.hi) - std::max(a.lo, b.lo) + 1; }
 
-}  // namespace
-
-bool is_upright(const Preprocessed& pre, const flower::CtFrame& frame) {
-  std::vector<double> heights, radial;
-  const double voxel = pre.grid.spacing.mean();
-  const int64_t n = pre.grid.voxel_count();
-  const int64_t stride = std::max<int64_t>(1, pre.foreground_voxels / 200000);
-  int64_t seen = 0;
-  for (int64_t v = 0; v < n; ++v) {
-    if (!pre.in_foreground(v) || seen++ % stride != 0) continue;
-    const Vec3 q = pre.grid.point_of(pre.centre(v)) - frame.receptacle_top;
-    const double h = q.dot(frame.b1);
-    if (h < -2 * voxel) continue;
-    heights.push_back(h);
-    radial.push_back((q - h * frame.b1).norm());
-  }
-  if (heights.size() < 10) return true;
-  const auto pct = [](std::vector<double> x, double p) {
-    const size_t k = static_cast<size_t>(p * static_cast<double>(x.size() - 1));
-    std::nth_element(x.begin(), x.begin() + static_cast<std::ptrdiff_t>(k), x.end());
-    return x[k];
-  };
-  return pct(heights, 0.95) - pct(heights, 0.05) > pct(radial, 0.95);
-}
-
-TraceResult trace_sheets(const Preprocessed& pre, const flower::CtFrame& frame, bool upright, const TraceOptions& opt) {
-  TraceResult result;
-  result.upright = upright;
-  const double voxel = pre.grid.spacing.mean();
-  Geometry geo{frame.receptacle_top, frame.b1.normalized(), frame.b2.normalized(), frame.b3.normalized(), upright,
-               opt.sample_step * voxel, opt.max_polar_degrees * std::numbers::pi / 180.0, 0};
-  // The foreground's extent from the top: how far the sections reach.
-  double reach = 0, rise = 0;
-  const int64_t n = pre.grid.voxel_count();
-  for (int64_t v = 0; v < n; ++v) {
-    if (!pre.in_foreground(v)) continue;
-    const Vec3 q = pre.grid.point_of(pre.centre(v)) - geo.top;
-    const double h = q.dot(geo.b1);
-    if (upright) {
-      rise = std::max(rise, h);
-      reach = std::max(reach, (q - h * geo.b1).norm());
-    } else {
-      reach = std::max(reach, q.norm());
-    }
-  }
-  const double step_mm = opt.section_step * voxel;
-  std::vector<double> sizes;
-  for (double s = upright ? 0.5 * step_mm : 2 * step_mm; s < (upright ? rise : reach); s += step_mm) sizes.push_back(s);
-  result.sections = static_cast<int>(sizes.size());
-  const int columns = std::max(8, opt.azimuth_samples);
+/// Step 1: each section's runs, the sections sampled in parallel.
+std::vector<SectionRuns> section_runs(const Preprocessed& pre, const Geometry& geo, const std::vector<double>& sizes, int columns,
+                                      double reach, const TraceOptions& opt) {
   // Sample counts a column: the radial reach (planes) or the polar range at the section's radius.
   const auto samples_of = [&](double s) {
-    return upright ? static_cast<int>(std::ceil(reach / geo.sample_mm)) + 1 : static_cast<int>(std::ceil(s * geo.max_polar / geo.sample_mm)) + 1;
+    return geo.upright ? static_cast<int>(std::ceil(reach / geo.sample_mm)) + 1 : static_cast<int>(std::ceil(s * geo.max_polar / geo.sample_mm)) + 1;
   };
-  // 1. Each section's runs.
   std::vector<SectionRuns> sections(sizes.size());
   tbb::parallel_for(size_t{0}, sizes.size(), [&](size_t k) {
     SectionRuns& sec = sections[k];
@@ -175,22 +129,32 @@ TraceResult trace_sheets(const Preprocessed& pre, const flower::CtFrame& frame, 
       }
     }
   });
-  // 2. The sheets' median thickness, and runs too thick to be one.
+  return sections;
+}
+
+/// Step 2: the sheets' median thickness (samples; 0 when no run), and the runs too thick to be
+/// one marked bulk.
+double mark_bulk(std::vector<SectionRuns>& sections, const TraceOptions& opt) {
+  // A run from a column's first sample crosses b1 itself (planes) or the pole (spheres): a
+  // pistil or the receptacle, never a sheet, and left out of the median.
   std::vector<int> widths;
   for (const SectionRuns& sec : sections)
     for (const auto& col : sec.columns)
-      for (const Run& r : col) widths.push_back(r.hi - r.lo + 1);
-  if (widths.empty()) return result;
+      for (const Run& r : col)
+        if (r.lo > 0) widths.push_back(r.hi - r.lo + 1);
+  if (widths.empty()) return 0.0;
   std::nth_element(widths.begin(), widths.begin() + static_cast<std::ptrdiff_t>(widths.size() / 2), widths.end());
   const double median = std::max(1, widths[widths.size() / 2]);
-  result.median_thickness_voxels = median * opt.sample_step;
   for (SectionRuns& sec : sections)
     for (auto& col : sec.columns)
-      for (Run& r : col) r.bulk = r.hi - r.lo + 1 > opt.max_run_thickness * median;
-  // 3. Arcs: runs linked across neighbouring columns (cyclic) where each is the other's best
-  // overlap; a run whose best is taken by another ends its chain at a junction.
+      for (Run& r : col) r.bulk = r.lo == 0 || r.hi - r.lo + 1 > opt.max_run_thickness * median;
+  return median;
+}
+
+/// Step 3: arcs, runs linked across neighbouring columns (cyclic) where each is the other's best
+/// overlap; a run whose best is taken by another ends its chain at a junction.
+std::vector<Arc> section_arcs(std::vector<SectionRuns>& sections, const Geometry& geo, int columns, double min_arc_mm, int& rings) {
   std::vector<Arc> arcs;
-  const double min_arc_mm = std::max(opt.min_arc_voxels, opt.min_arc_thickness * median * opt.sample_step) * voxel;
   for (size_t k = 0; k < sections.size(); ++k) {
     SectionRuns& sec = sections[k];
     auto& cols = sec.columns;
@@ -251,8 +215,8 @@ TraceResult trace_sheets(const Preprocessed& pre, const flower::CtFrame& frame, 
       for (size_t q = 1; q < arc.ridge.size(); ++q) arc.length_mm += (arc.ridge[q] - arc.ridge[q - 1]).norm();
       // A ring all the way round b1 is not one sheet but several pressed edge to edge (sepals
       // in a calyx, a bud's wrapped petals): with nothing to split it at, it is left out.
-      const bool ring = static_cast<int>(arc.columns.size()) == columns;
-      if (ring) ++result.rings;
+      const bool ring = static_cast<int>(arc.columns.size()) >= columns;
+      if (ring) ++rings;
       if (arc.length_mm >= min_arc_mm && !ring) {
         arcs.push_back(std::move(arc));
       } else {
@@ -274,9 +238,13 @@ TraceResult trace_sheets(const Preprocessed& pre, const flower::CtFrame& frame, 
       for (size_t r = 0; r < cols[static_cast<size_t>(c)].size(); ++r)
         if (!cols[static_cast<size_t>(c)][r].bulk && cols[static_cast<size_t>(c)][r].arc == -1) walk(c, static_cast<int>(r));
   }
-  // 4. Tracks: an arc continues on the next section (or the one after, across a gap) in the
-  // arc that shares most columns with it within the tolerance, when that is mutual.
-  std::vector<std::vector<int>> by_section(sections.size());
+  return arcs;
+}
+
+/// Step 4: tracks, an arc continuing on the next section (or a later one, across a gap) in the
+/// arc that shares most columns with it within the tolerance, when that is mutual.
+void link_tracks(std::vector<Arc>& arcs, size_t section_count, int columns, double voxel, const TraceOptions& opt) {
+  std::vector<std::vector<int>> by_section(section_count);
   for (size_t a = 0; a < arcs.size(); ++a) by_section[static_cast<size_t>(arcs[a].section)].push_back(static_cast<int>(a));
   const auto shared = [&](const Arc& a, const Arc& b, int gap) {
     const double tol = opt.track_tolerance * opt.section_step * gap * voxel;
@@ -290,7 +258,7 @@ TraceResult trace_sheets(const Preprocessed& pre, const flower::CtFrame& frame, 
     return count;
   };
   for (int gap = 1; gap <= opt.max_gap; ++gap) {
-    for (size_t k = 0; k + static_cast<size_t>(gap) < sections.size(); ++k) {
+    for (size_t k = 0; k + static_cast<size_t>(gap) < section_count; ++k) {
       const auto& A = by_section[k];
       const auto& B = by_section[k + static_cast<size_t>(gap)];
       const auto best = [&](int a, const std::vector<int>& other, bool forward) {
@@ -311,11 +279,13 @@ TraceResult trace_sheets(const Preprocessed& pre, const flower::CtFrame& frame, 
       }
     }
   }
-  // 5. Sheets from tracks long enough: over min_sections, and over min_span of the longest
-  // (a flower's petals and sepals are of a size; shorter tracks are pieces of their bases and
-  // edges where they press together).
+}
+
+/// Step 5: the tracks, as lists of arcs, with those split in two for a few sections joined, and
+/// the longest one's span.
+std::vector<std::vector<int>> tracks_of(const std::vector<Arc>& arcs, double voxel, const TraceOptions& opt, int& longest) {
   std::vector<std::vector<int>> tracks;
-  int longest = 0;
+  longest = 0;
   for (size_t a0 = 0; a0 < arcs.size(); ++a0) {
     if (arcs[a0].prev >= 0) continue;
     std::vector<int> track;
@@ -363,60 +333,132 @@ TraceResult trace_sheets(const Preprocessed& pre, const flower::CtFrame& frame, 
       }
   }
   std::erase_if(tracks, [](const std::vector<int>& t) { return t.empty(); });
-  for (const std::vector<int>& track : tracks) {
+  return tracks;
+}
+
+/// Step 6: a track as what the careful user clicks: beams from near its base to near its tip,
+/// and its last section's ridge as the sheet-top point.
+TracedSheet sheet_of(const std::vector<int>& track, const std::vector<Arc>& arcs, const std::vector<SectionRuns>& sections, const Geometry& geo,
+                     const TraceOptions& opt) {
+  TracedSheet sh;
+  sh.first_section = arcs[static_cast<size_t>(track.front())].section;
+  sh.last_section = arcs[static_cast<size_t>(track.back())].section;
+  sh.sections_found = static_cast<int>(track.size());
+  int free = 0;
+  double thick = 0;
+  for (const int a : track) free += arcs[static_cast<size_t>(a)].free_ends, thick += arcs[static_cast<size_t>(a)].thickness;
+  sh.free_ends = free / (2.0 * static_cast<double>(track.size()));
+  sh.mean_thickness_voxels = thick / static_cast<double>(track.size()) * opt.sample_step;
+  const double found = sh.sections_found / static_cast<double>(sh.last_section - sh.first_section + 1);
+  sh.confidence = found * (0.5 + 0.5 * sh.free_ends);
+  // Beams from near the base to near the tip (as the synthetic careful user clicks them).
+  const int nb = std::clamp(static_cast<int>(track.size()) / 3, opt.beams_min, opt.beams_max);
+  std::vector<int> chosen;
+  for (int b = 0; b < nb; ++b) {
+    const double u = 0.15 + 0.7 * b / std::max(1, nb - 1);
+    const double want = sh.first_section + u * (sh.last_section - sh.first_section);
+    int pick = -1;
+    for (const int a : track) {
+      if (std::find(chosen.begin(), chosen.end(), a) != chosen.end()) continue;
+      if (pick < 0 || std::abs(arcs[static_cast<size_t>(a)].section - want) < std::abs(arcs[static_cast<size_t>(pick)].section - want)) pick = a;
+    }
+    if (pick >= 0) chosen.push_back(pick);
+  }
+  std::sort(chosen.begin(), chosen.end(), [&](int x, int y) { return arcs[static_cast<size_t>(x)].section < arcs[static_cast<size_t>(y)].section; });
+  for (const int a : chosen) {
+    const Arc& arc = arcs[static_cast<size_t>(a)];
+    flower::CtBeamCurve beam;
+    const double s = sections[static_cast<size_t>(arc.section)].size;
+    if (geo.upright) {
+      beam.section.type = flower::CtSection::Type::Plane;
+      beam.section.point = geo.top + s * geo.b1;
+      beam.section.normal = geo.b1;
+    } else {
+      beam.section.type = flower::CtSection::Type::Ellipsoid;
+      beam.section.point = geo.top;
+      beam.section.radii = Vec3(s, s, s);
+    }
+    // Points along the arc at fractions of its length, a little inside its ends.
+    std::vector<double> along(arc.ridge.size(), 0.0);
+    for (size_t q = 1; q < arc.ridge.size(); ++q) along[q] = along[q - 1] + (arc.ridge[q] - arc.ridge[q - 1]).norm();
+    for (int p = 0; p < opt.beam_points; ++p) {
+      const double want = (0.05 + 0.9 * p / std::max(1, opt.beam_points - 1)) * along.back();
+      const size_t q = static_cast<size_t>(std::lower_bound(along.begin(), along.end(), want) - along.begin());
+      beam.points.push_back(arc.ridge[std::min(q, arc.ridge.size() - 1)]);
+    }
+    sh.beams.push_back(std::move(beam));
+  }
+  const Arc& last = arcs[static_cast<size_t>(track.back())];
+  if (!chosen.empty() && last.section > arcs[static_cast<size_t>(chosen.back())].section) sh.top_points.push_back(last.ridge[last.ridge.size() / 2]);
+  return sh;
+}
+
+}  // namespace
+
+bool is_upright(const Preprocessed& pre, const flower::CtFrame& frame) {
+  std::vector<double> heights, radial;
+  const double voxel = pre.grid.spacing.mean();
+  const int64_t n = pre.grid.voxel_count();
+  const int64_t stride = std::max<int64_t>(1, pre.foreground_voxels / 200000);
+  int64_t seen = 0;
+  for (int64_t v = 0; v < n; ++v) {
+    if (!pre.in_foreground(v) || seen++ % stride != 0) continue;
+    const Vec3 q = pre.grid.point_of(pre.centre(v)) - frame.receptacle_top;
+    const double h = q.dot(frame.b1);
+    if (h < -2 * voxel) continue;
+    heights.push_back(h);
+    radial.push_back((q - h * frame.b1).norm());
+  }
+  if (heights.size() < 10) return true;
+  const auto pct = [](std::vector<double> x, double p) {
+    const size_t k = static_cast<size_t>(p * static_cast<double>(x.size() - 1));
+    std::nth_element(x.begin(), x.begin() + static_cast<std::ptrdiff_t>(k), x.end());
+    return x[k];
+  };
+  return pct(heights, 0.95) - pct(heights, 0.05) > pct(radial, 0.95);
+}
+
+TraceResult trace_sheets(const Preprocessed& pre, const flower::CtFrame& frame, bool upright, const TraceOptions& opt) {
+  if (!(opt.section_step > 0) || !(opt.sample_step > 0) || opt.azimuth_samples < 8 || !(opt.max_polar_degrees > 0 && opt.max_polar_degrees <= 180))
+    throw InputError("sheet tracing: the section step and sample step must be positive, the azimuth samples at least 8 and the polar range in (0, 180]");
+  TraceResult result;
+  result.upright = upright;
+  const double voxel = pre.grid.spacing.mean();
+  Geometry geo{frame.receptacle_top, frame.b1.normalized(), frame.b2.normalized(), frame.b3.normalized(), upright,
+               opt.sample_step * voxel, opt.max_polar_degrees * std::numbers::pi / 180.0, 0};
+  // The foreground's extent from the top: how far the sections reach.
+  double reach = 0, rise = 0;
+  const int64_t n = pre.grid.voxel_count();
+  for (int64_t v = 0; v < n; ++v) {
+    if (!pre.in_foreground(v)) continue;
+    const Vec3 q = pre.grid.point_of(pre.centre(v)) - geo.top;
+    const double h = q.dot(geo.b1);
+    if (upright) {
+      rise = std::max(rise, h);
+      reach = std::max(reach, (q - h * geo.b1).norm());
+    } else {
+      reach = std::max(reach, q.norm());
+    }
+  }
+  const double step_mm = opt.section_step * voxel;
+  std::vector<double> sizes;
+  for (double s = upright ? 0.5 * step_mm : 2 * step_mm; s < (upright ? rise : reach); s += step_mm) sizes.push_back(s);
+  result.sections = static_cast<int>(sizes.size());
+  const int columns = std::max(8, opt.azimuth_samples);
+  std::vector<SectionRuns> sections = section_runs(pre, geo, sizes, columns, reach, opt);
+  const double median = mark_bulk(sections, opt);
+  if (median <= 0) return result;
+  result.median_thickness_voxels = median * opt.sample_step;
+  const double min_arc_mm = std::max(opt.min_arc_voxels, opt.min_arc_thickness * median * opt.sample_step) * voxel;
+  std::vector<Arc> arcs = section_arcs(sections, geo, columns, min_arc_mm, result.rings);
+  link_tracks(arcs, sections.size(), columns, voxel, opt);
+  // Sheets from tracks long enough: over min_sections, and over min_span of the longest (a
+  // flower's petals and sepals are of a size; shorter tracks are pieces of their bases and edges
+  // where they press together).
+  int longest = 0;
+  for (const std::vector<int>& track : tracks_of(arcs, voxel, opt, longest)) {
     const int span = arcs[static_cast<size_t>(track.back())].section - arcs[static_cast<size_t>(track.front())].section + 1;
-    if (static_cast<int>(track.size()) < opt.min_sections || span < opt.min_span * longest) continue;
-    TracedSheet sh;
-    sh.first_section = arcs[static_cast<size_t>(track.front())].section;
-    sh.last_section = arcs[static_cast<size_t>(track.back())].section;
-    sh.sections_found = static_cast<int>(track.size());
-    int free = 0;
-    double thick = 0;
-    for (const int a : track) free += arcs[static_cast<size_t>(a)].free_ends, thick += arcs[static_cast<size_t>(a)].thickness;
-    sh.free_ends = free / (2.0 * static_cast<double>(track.size()));
-    sh.mean_thickness_voxels = thick / static_cast<double>(track.size()) * opt.sample_step;
-    const double found = sh.sections_found / static_cast<double>(sh.last_section - sh.first_section + 1);
-    sh.confidence = found * (0.5 + 0.5 * sh.free_ends);
-    // Beams from near the base to near the tip (as the synthetic careful user clicks them).
-    const int nb = std::clamp(static_cast<int>(track.size()) / 3, opt.beams_min, opt.beams_max);
-    std::vector<int> chosen;
-    for (int b = 0; b < nb; ++b) {
-      const double u = 0.15 + 0.7 * b / std::max(1, nb - 1);
-      const double want = sh.first_section + u * (sh.last_section - sh.first_section);
-      int pick = -1;
-      for (const int a : track) {
-        if (std::find(chosen.begin(), chosen.end(), a) != chosen.end()) continue;
-        if (pick < 0 || std::abs(arcs[static_cast<size_t>(a)].section - want) < std::abs(arcs[static_cast<size_t>(pick)].section - want)) pick = a;
-      }
-      if (pick >= 0) chosen.push_back(pick);
-    }
-    std::sort(chosen.begin(), chosen.end(), [&](int x, int y) { return arcs[static_cast<size_t>(x)].section < arcs[static_cast<size_t>(y)].section; });
-    for (const int a : chosen) {
-      const Arc& arc = arcs[static_cast<size_t>(a)];
-      flower::CtBeamCurve beam;
-      const double s = sections[static_cast<size_t>(arc.section)].size;
-      if (upright) {
-        beam.section.type = flower::CtSection::Type::Plane;
-        beam.section.point = geo.top + s * geo.b1;
-        beam.section.normal = geo.b1;
-      } else {
-        beam.section.type = flower::CtSection::Type::Ellipsoid;
-        beam.section.point = geo.top;
-        beam.section.radii = Vec3(s, s, s);
-      }
-      // Points along the arc at fractions of its length, a little inside its ends.
-      std::vector<double> along(arc.ridge.size(), 0.0);
-      for (size_t q = 1; q < arc.ridge.size(); ++q) along[q] = along[q - 1] + (arc.ridge[q] - arc.ridge[q - 1]).norm();
-      for (int p = 0; p < opt.beam_points; ++p) {
-        const double want = (0.05 + 0.9 * p / std::max(1, opt.beam_points - 1)) * along.back();
-        const size_t q = static_cast<size_t>(std::lower_bound(along.begin(), along.end(), want) - along.begin());
-        beam.points.push_back(arc.ridge[std::min(q, arc.ridge.size() - 1)]);
-      }
-      sh.beams.push_back(std::move(beam));
-    }
-    const Arc& last = arcs[static_cast<size_t>(track.back())];
-    if (!chosen.empty() && last.section > arcs[static_cast<size_t>(chosen.back())].section) sh.top_points.push_back(last.ridge[last.ridge.size() / 2]);
-    result.sheets.push_back(std::move(sh));
+    if (static_cast<int>(track.size()) >= opt.min_sections && span >= opt.min_span * longest) result.sheets.push_back(sheet_of(track, arcs, sections, geo, opt));
   }
   return result;
 }

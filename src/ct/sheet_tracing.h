@@ -45,7 +45,7 @@ struct TracedSheet {
 };
 
 struct TraceResult {
-  std::vector<TracedSheet> sheets;   ///< in increasing azimuth of their base
+  std::vector<TracedSheet> sheets;   ///< in the order their tracks start (by section, then azimuth)
   bool upright = true;               ///< planes across b1 (true) or spheres about the top
   int sections = 0;
   double median_thickness_voxels = 0.0;
@@ -53,7 +53,7 @@ struct TraceResult {
 };
 
 /// Traces the sheets above the receptacle top of `frame` (mm). `upright` chooses the section
-/// family.
+/// family. Throws InputError for options out of range.
 TraceResult trace_sheets(const Preprocessed& pre, const flower::CtFrame& frame, bool upright, const TraceOptions& opt = {});
 
 /// Whether the foreground above the receptacle top rises along b1 more than it spreads from

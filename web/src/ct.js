@@ -1,5 +1,6 @@
 // The CT panel (paper 000): open a volume of a data folder, page through its slices across
-// x, y or z, click control points for the stem, pistils and stamens and beam curves for the
+// x, y or z, or planes across the receptacle axis b1 and spheres about the receptacle top (Fig.
+// 4e-g, in the session's frame), click control points for the stem, pistils and stamens and beam curves for the
 // petals on them (each beam on the slice it was clicked on), tip points and head seeds, and fit
 // the session; the flower appears in the 3D view. The session's frame and threshold come from a
 // session file beside the volume when there is one (synth ct writes the careful user's), and the
@@ -12,7 +13,7 @@ const AXES = ['x', 'y', 'z'];
 
 function emptySession() {
   return { format: 'anthesis-ct-session', version: 1, units: 'mm', voxel_mm: 0.2,
-           frame: { receptacle_top: [0, 0, 0], b1: [0, 0, 1], b2: [1, 0, 0], b3: [0, -1, 0] },
+           frame: { receptacle_top: [0, 0, 0], b1: [0, 0, 1], b2: [1, 0, 0], b3: [0, 1, 0] },
            stem: { control_points: [] }, pistils: [], stamens: [], petals: [] };
 }
 
@@ -32,14 +33,17 @@ export class CtPanel {
     this.history = [];    // session snapshots for undo
     this.fitted = null;   // the last fit's summary
     this.extra = false;   // the next click is a tip point or a head seed
+    this.family = 'axis'; // the sections shown: volume axis slices, planes across b1, spheres about the top
   }
 
   init() {
     this.root.append(html(`<div>
       <div class="row"><input id="ct-path" placeholder="folder/ct.nrrd" style="flex:1"><button id="ct-open" class="primary">open</button></div>
       <div class="hint" id="ct-info">Open a CT volume of a data folder (NRRD, NIfTI, MetaImage, TIFF, DICOM).</div>
-      <div class="row"><label>slice across</label><select id="ct-axis">${AXES.map((a, i) => `<option value="${i}" ${i === 2 ? 'selected' : ''}>${a}</option>`).join('')}</select>
-        <input type="range" id="ct-index" min="0" max="0" value="0" style="flex:1"><span id="ct-index-label"></span></div>
+      <div class="row"><label>sections</label><select id="ct-family" title="Slices across a volume axis, planes across the receptacle axis b1, or spheres about the receptacle top (Fig. 4e-g); the frame is the session's">
+        <option value="axis">volume axis</option><option value="plane">planes across b1</option><option value="sphere">spheres about the top</option></select>
+        <select id="ct-axis">${AXES.map((a, i) => `<option value="${i}" ${i === 2 ? 'selected' : ''}>${a}</option>`).join('')}</select></div>
+      <div class="row"><input type="range" id="ct-index" min="0" max="0" value="0" style="flex:1"><span id="ct-index-label"></span></div>
       <div id="ct-slice-box"><img id="ct-slice" alt="CT slice" draggable="false"><svg id="ct-marks"></svg></div>
       <div class="row"><label>organ</label><select id="ct-kind">
         <option value="petal">petal or sepal: beams on slices</option><option value="stem">stem and receptacle: control points</option>
@@ -54,8 +58,10 @@ export class CtPanel {
       <div class="hint" id="ct-fit-info"></div></div>`));
     const q = (id) => this.root.querySelector('#' + id);
     q('ct-open').addEventListener('click', () => this.open(q('ct-path').value.trim()));
+    q('ct-family').addEventListener('change', () => this.setFamily(q('ct-family').value));
     q('ct-axis').addEventListener('change', () => this.showSlice({ axis: Number(q('ct-axis').value) }));
-    q('ct-index').addEventListener('input', () => this.showSlice({ index: Number(q('ct-index').value) }));
+    q('ct-index').addEventListener('input', () => (this.family === 'axis' ? this.showSlice({ index: Number(q('ct-index').value) })
+                                                                          : this.showSection({ size: Number(q('ct-index').value) })));
     q('ct-kind').addEventListener('change', (e) => { this.kind = e.target.value; this.current = null; this.refresh(); });
     q('ct-new').addEventListener('click', () => { this.current = null; this.refresh(); });
     q('ct-end-beam').addEventListener('click', () => { if (this.current) this.current.beam = null; this.refresh(); });
@@ -87,9 +93,66 @@ export class CtPanel {
     }
   }
 
+  /// The frame's axes (the session's, from the file beside the volume or the auto mode) and the
+  /// largest distance from its top to a corner of the volume, mm.
+  frameOf() {
+    const f = this.session.frame, v = this.volume;
+    const unit = (a) => { const n = Math.hypot(...a) || 1; return a.map((x) => x / n); };
+    // b2 made orthogonal to b1, as the server's ellipsoidal sections make it.
+    const b1 = unit(f.b1), d = f.b2[0] * b1[0] + f.b2[1] * b1[1] + f.b2[2] * b1[2];
+    const b2 = unit(f.b2.map((x, k) => x - d * b1[k])), b3 = cross(b1, b2);
+    let reach = 0;
+    for (let c = 0; c < 8; ++c) {
+      const corner = [0, 1, 2].map((k) => v.origin[k] + [0, 1, 2].reduce((t, a) => t + v.direction[a][k] * v.spacing[a] * ((c >> a) & 1 ? v.dims[a] - 1 : 0), 0));
+      reach = Math.max(reach, Math.hypot(...sub(corner, f.receptacle_top)));
+    }
+    return { top: f.receptacle_top, b1, b2, b3, reach };
+  }
+
+  /// Slices across a volume axis, planes across b1, or spheres about the receptacle top.
+  async setFamily(family) {
+    if (!this.volume) return;
+    this.family = family;
+    const q = (id) => this.root.querySelector('#' + id);
+    q('ct-family').value = family;
+    q('ct-axis').disabled = family !== 'axis';
+    if (family === 'axis') return this.showSlice({ axis: Number(q('ct-axis').value) });
+    const f = this.frameOf(), voxel = Math.min(...this.volume.spacing);
+    const slider = q('ct-index');
+    slider.min = String(family === 'plane' ? -f.reach : voxel);
+    slider.max = String(f.reach);
+    slider.step = String(voxel);
+    return this.showSection({ size: family === 'plane' ? 0 : Math.min(f.reach, 40 * voxel) });
+  }
+
+  /// A plane across b1 at height `size` above the top, or the sphere of radius `size` about it.
+  async showSection({ size }) {
+    const q = (id) => this.root.querySelector('#' + id);
+    const f = this.frameOf(), voxel = Math.min(...this.volume.spacing);
+    q('ct-index').value = String(size);
+    q('ct-index-label').textContent = `${this.family === 'plane' ? 'height' : 'radius'} ${Number(size).toFixed(2)} mm`;
+    let request;
+    if (this.family === 'plane') {
+      const pixels = Math.min(512, Math.ceil(2 * f.reach / voxel));
+      const center = f.top.map((t, k) => t + size * f.b1[k]);
+      request = { plane: { center, right: f.b2, down: f.b3, width: pixels, height: pixels, pitch: 2 * f.reach / pixels } };
+    } else {
+      request = { ellipsoid: { center: f.top, b1: f.b1, b2: f.b2, radii: [size, size, size], width: 720, height: 180, max_polar: 150 } };
+    }
+    const s = await postJson('/api/ct/section', { path: this.volume.path, ...request });
+    this.section = { ...s, family: this.family, size, frame: f, max_polar: 150 };
+    q('ct-slice').src = 'data:image/png;base64,' + s.png;
+    this.drawMarks();
+  }
+
   async showSlice({ axis, index }) {
     if (!this.volume) return;
+    this.family = 'axis';
+    this.root.querySelector('#ct-family').value = 'axis';
+    this.root.querySelector('#ct-axis').disabled = false;
     const q = (id) => this.root.querySelector('#' + id);
+    q('ct-index').min = '0';
+    q('ct-index').step = '1';
     if (axis !== undefined) {
       q('ct-axis').value = String(axis);
       q('ct-index').max = String(this.volume.dims[axis] - 1);
@@ -104,12 +167,25 @@ export class CtPanel {
     this.drawMarks();
   }
 
-  /// The mm point of a click on the slice: its pixel through the section's affine map.
+  /// The mm point of a click on the section: its pixel through a slice's or plane's affine map,
+  /// or a sphere's azimuth (columns, from b2 towards b3) and polar angle (rows, from b1).
   pointOf(e) {
     const img = this.root.querySelector('#ct-slice'), r = img.getBoundingClientRect();
     const s = this.section;
     const x = Math.floor((e.clientX - r.left) / r.width * s.width), y = Math.floor((e.clientY - r.top) / r.height * s.height);
+    if (s.family === 'sphere') {
+      const f = s.frame, az = 2 * Math.PI * (x + 0.5) / s.width, polar = (s.max_polar * Math.PI / 180) * y / (s.height - 1);
+      return [0, 1, 2].map((k) => f.top[k] + s.size * (Math.cos(polar) * f.b1[k] + Math.sin(polar) * (Math.cos(az) * f.b2[k] + Math.sin(az) * f.b3[k])));
+    }
     return [0, 1, 2].map((k) => s.origin[k] + x * s.right[k] + y * s.down[k]);
+  }
+
+  /// The section a beam clicked now lies on, as the session writes it.
+  beamSection() {
+    const sec = this.section;
+    if (sec.family === 'plane') return { type: 'plane', point: sec.frame.top.map((t, k) => t + sec.size * sec.frame.b1[k]), normal: sec.frame.b1 };
+    if (sec.family === 'sphere') return { type: 'ellipsoid', center: sec.frame.top, radii: [sec.size, sec.size, sec.size] };
+    return { type: 'plane', point: sec.origin, normal: cross(sec.right, sec.down) };
   }
 
   snapshot() { this.history.push(JSON.stringify(this.session)); if (this.history.length > 200) this.history.shift(); }
@@ -147,9 +223,8 @@ export class CtPanel {
         this.current = { kind: 'petal', organ: s.petals[s.petals.length - 1], beam: null };
       }
       if (!this.current.beam) {
-        // The beam lies on the slice it is clicked on: that plane, its normal across the slice.
-        const sec = this.section, normal = cross(sec.right, sec.down);
-        this.current.beam = { section: { type: 'plane', point: sec.origin, normal }, points: [] };
+        // The beam lies on the section it is clicked on.
+        this.current.beam = { section: this.beamSection(), points: [] };
         this.current.organ.beam_curves.push(this.current.beam);
       }
       this.current.beam.points.push(p);
@@ -170,6 +245,22 @@ export class CtPanel {
       for (const b of o.beam_curves) all.push(...b.points);
       all.push(...(o.sheet_top_points || []));
     }
+    const radius = Math.max(1, s.width / 120);
+    if (s.family === 'sphere') {
+      // Points within a voxel of the sphere, at their azimuth and polar angle.
+      const f = s.frame, voxel = Math.min(...this.volume.spacing);
+      for (const p of all) {
+        const d = sub(p, f.top), n = Math.hypot(...d);
+        if (!(Math.abs(n - s.size) <= voxel)) continue;
+        const dot = (a) => d[0] * a[0] + d[1] * a[1] + d[2] * a[2];
+        let az = Math.atan2(dot(f.b3), dot(f.b2));
+        if (az < 0) az += 2 * Math.PI;
+        const polar = Math.acos(Math.max(-1, Math.min(1, dot(f.b1) / n)));
+        const x = az / (2 * Math.PI) * s.width - 0.5, y = polar / (s.max_polar * Math.PI / 180) * (s.height - 1);
+        marks.insertAdjacentHTML('beforeend', `<circle cx="${x + 0.5}" cy="${y + 0.5}" r="${radius}" class="ct-mark"/>`);
+      }
+      return;
+    }
     const r2 = s.right.reduce((t, x) => t + x * x, 0), d2 = s.down.reduce((t, x) => t + x * x, 0);
     const n = cross(s.right, s.down), nn = Math.hypot(...n);
     for (const p of all) {
@@ -177,7 +268,7 @@ export class CtPanel {
       const off = Math.abs(d[0] * n[0] + d[1] * n[1] + d[2] * n[2]) / nn;
       if (off > Math.sqrt(Math.min(r2, d2))) continue;  // not on this slice
       const x = (d[0] * s.right[0] + d[1] * s.right[1] + d[2] * s.right[2]) / r2, y = (d[0] * s.down[0] + d[1] * s.down[1] + d[2] * s.down[2]) / d2;
-      marks.insertAdjacentHTML('beforeend', `<circle cx="${x + 0.5}" cy="${y + 0.5}" r="${Math.max(1, s.width / 120)}" class="ct-mark"/>`);
+      marks.insertAdjacentHTML('beforeend', `<circle cx="${x + 0.5}" cy="${y + 0.5}" r="${radius}" class="ct-mark"/>`);
     }
   }
 
@@ -239,6 +330,14 @@ export class CtPanel {
       this.refresh();
       const glb = Uint8Array.from(atob(result.glb), (c) => c.charCodeAt(0));
       await this.viewer.show(glb.buffer, { keepView: false });
+      // The sections its first petal's beams lie on, with their clicks marked.
+      const first = this.session.petals[0] && this.session.petals[0].beam_curves[0];
+      if (first) {
+        const sphere = first.section.type === 'ellipsoid';
+        await this.setFamily(sphere ? 'sphere' : 'plane');
+        const f = this.frameOf(), d = sub(first.section.point || first.section.center, f.top);
+        await this.showSection({ size: sphere ? first.section.radii[0] : d[0] * f.b1[0] + d[1] * f.b1[1] + d[2] * f.b1[2] });
+      }
       const doubtful = result.found.filter((o) => o.confidence < 0.5);
       this.found = { summary: last.message, seconds: last.seconds, organs: result.found, notes: result.notes,
                      triangles: this.viewer.triangleCount() };

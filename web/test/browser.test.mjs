@@ -321,7 +321,26 @@ try {
   const autoSession = await page.evaluate(() => window.studio.ct.session);
   check(found && autoSession.petals.length >= 6 && autoSession.stamens.length >= 1 && autoSession.pistils.length === 1 && found.triangles > 5000,
         `auto mode: ${found && found.summary} (${autoSession.petals.length} petals, ${autoSession.stamens.length} stamens in the session, ${found && found.seconds} s)`);
+  // The panel shows the first petal's section (a plane across b1 or a sphere about the top) with
+  // its beam's clicks.
+  const autoMarks = await page.evaluate(() => ({ family: window.studio.ct.family, marks: document.querySelectorAll('#ct-marks circle').length }));
+  const firstBeam = autoSession.petals[0] && autoSession.petals[0].beam_curves[0];
+  const family = firstBeam && (firstBeam.section.type === 'ellipsoid' ? 'sphere' : 'plane');
+  check(autoMarks.family === family && autoMarks.marks >= 5, `the auto session's beams marked on their section (${JSON.stringify(autoMarks)}, the first beam's: ${family})`);
   await shot('ct-auto');
+  // Spheres about the receptacle top: a click there starts a beam on that sphere.
+  await page.selectOption('#ct-family', 'sphere');
+  await page.waitForFunction(() => window.studio.ct.section && window.studio.ct.section.family === 'sphere');
+  const sphere = await page.evaluate(() => ({ width: window.studio.ct.section.width, height: window.studio.ct.section.height, size: window.studio.ct.section.size }));
+  await page.selectOption('#ct-kind', 'petal');
+  await page.click('#ct-new');
+  const sbox = await page.locator('#ct-slice').boundingBox();
+  await page.mouse.click(sbox.x + sbox.width * 0.3, sbox.y + sbox.height * 0.5);
+  const sphereBeam = await page.evaluate(() => { const p = window.studio.ct.session.petals; return p[p.length - 1].beam_curves[0]; });
+  const r = sphereBeam && Math.hypot(...sphereBeam.points[0].map((x, k) => x - autoSession.frame.receptacle_top[k]));
+  check(sphere.width === 720 && sphere.height === 180 && sphereBeam && sphereBeam.section.type === 'ellipsoid' && Math.abs(sphereBeam.section.radii[0] - sphere.size) < 1e-9 &&
+        Math.abs(r - sphere.size) < 1e-6, `a click on a sphere of radius ${sphere.size} mm starts a beam on it, ${r} mm from the top`);
+  await shot('ct-sphere');
   check(consoleErrors.length === 0, `no errors in the page (${consoleErrors.slice(0, 3).join(' | ')})`);
 } catch (err) {
   check(false, 'the workflow stopped: ' + (err.stack || err));
