@@ -10,8 +10,13 @@ target_include_directories(anthesis_test_main PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
 set(ANTHESIS_TEST_TIMEOUT 300)
 # WITH_LONG: the suite's tests whose names hold "Long" (LongSets/..., SolidLong.*) get the
 # label "long": `make test` and `make test-asan` leave them out, `make test-long` runs them.
+# COST n: ctest starts the suite's tests before cheaper ones (a fresh build has no timings), so
+# the slow ones do not run alone at the end of `ctest -j`.
 function(anthesis_test name)
-  cmake_parse_arguments(T "WITH_LONG" "" "" ${ARGN})
+  cmake_parse_arguments(T "WITH_LONG" "COST" "" ${ARGN})
+  if(NOT T_COST)
+    set(T_COST 0)
+  endif()
   add_executable(${name} ${name}.cpp)
   target_link_libraries(${name} PRIVATE anthesis_warnings anthesis_test_main ${T_UNPARSED_ARGUMENTS})
   target_compile_definitions(${name} PRIVATE ANTHESIS_BIN="$<TARGET_FILE:anthesis>"
@@ -23,11 +28,11 @@ function(anthesis_test name)
   endif()
   if(T_WITH_LONG)
     gtest_discover_tests(${name} TEST_FILTER "-*Long*" TEST_LIST ${name}_short DISCOVERY_TIMEOUT 60
-                         PROPERTIES TIMEOUT ${ANTHESIS_TEST_TIMEOUT})
+                         PROPERTIES TIMEOUT ${ANTHESIS_TEST_TIMEOUT} COST ${T_COST})
     gtest_discover_tests(${name} TEST_FILTER "*Long*" TEST_LIST ${name}_long DISCOVERY_TIMEOUT 60
                          PROPERTIES TIMEOUT ${ANTHESIS_TEST_TIMEOUT} LABELS long)
   else()
-    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT ${ANTHESIS_TEST_TIMEOUT})
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT ${ANTHESIS_TEST_TIMEOUT} COST ${T_COST})
   endif()
 endfunction()
 
@@ -49,7 +54,7 @@ target_sources(test_render PRIVATE test_render_camera.cpp)
 add_dependencies(test_render anthesis)
 anthesis_test(test_procedural anthesis::procedural anthesis::eval anthesis::io)
 target_compile_options(test_procedural PRIVATE -Wno-dangling-else)
-anthesis_test(test_cli anthesis::io anthesis::eval anthesis::volume nlohmann_json::nlohmann_json)
+anthesis_test(test_cli COST 20 anthesis::io anthesis::eval anthesis::volume nlohmann_json::nlohmann_json)
 target_sources(test_cli PRIVATE test_cli_conventions.cpp)
 add_dependencies(test_cli anthesis)
 
@@ -62,7 +67,7 @@ if(NODE_EXE AND NOT ANTHESIS_SANITIZE)
   add_test(NAME gltf_validator_flower
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/gltf_validator_test.sh $<TARGET_FILE:anthesis> ${NODE_EXE}
                    ${PROJECT_SOURCE_DIR}/tools/gltf-validate.mjs ${CMAKE_CURRENT_BINARY_DIR}/gltf_validator)
-  set_tests_properties(gltf_validator_flower PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120)
+  set_tests_properties(gltf_validator_flower PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120 COST 500)
 endif()
 # A shard of random solids holds one wavy rose whose exact union takes 150 s alone and near
 # 230 s beside another shard on two cores.
@@ -93,10 +98,10 @@ if(NOT ANTHESIS_SANITIZE AND TARGET studio_web)
   if(NODE)
     add_test(NAME studio_browser COMMAND ${NODE} ${PROJECT_SOURCE_DIR}/web/test/browser.test.mjs --studio $<TARGET_FILE:anthesis-studio>
                                          --cli $<TARGET_FILE:anthesis> --out ${CMAKE_BINARY_DIR}/studio-test)
-    set_tests_properties(studio_browser PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
+    set_tests_properties(studio_browser PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600 COST 1000)
   endif()
 endif()
 
 # The CT pipeline (paper 000): preprocessing, metrics, active curves.
-anthesis_test(test_ct anthesis::ct anthesis::synth anthesis::procedural anthesis::eval)
+anthesis_test(test_ct WITH_LONG COST 50 anthesis::ct anthesis::synth anthesis::procedural anthesis::eval)
 target_sources(test_ct PRIVATE test_ct_organs.cpp test_ct_baseline.cpp test_ct_auto.cpp)

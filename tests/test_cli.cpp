@@ -352,16 +352,14 @@ TEST(Cli, SynthCtWritesTheScanAndItsTruth) {
   EXPECT_EQ(unknown.status, 1);
   EXPECT_NE(unknown.out.find("--method watershed"), std::string::npos) << unknown.out;
   EXPECT_FALSE(std::filesystem::exists(dir.file("ws.glb")));
-  // ct auto finds a session from the volume alone and fits it; the session it writes names the
-  // volume from its own folder, and ct fit refits it to the same organs and the same score.
+  // ct auto finds a session from the volume alone; the session it writes names the volume from
+  // its own folder, and ct fit fits it: every petal found.
   std::filesystem::create_directories(dir.file("found"));
-  const CliRun au = run("ct auto " + out + "/ct.nrrd --write-session " + dir.file("found/auto.json") + " -o " + dir.file("auto.glb") +
-                        " --report " + dir.file("auto_report.json") + " --score " + out + "/truth.json");
+  const CliRun au = run("ct auto " + out + "/ct.nrrd --write-session " + dir.file("found/auto.json") + " --report " + dir.file("auto_report.json"));
   ASSERT_EQ(au.status, 0) << au.out;
   const auto auto_report = nlohmann::json::parse(core::read_text_file(dir.file("auto_report.json")));
   EXPECT_EQ(auto_report["format"], "anthesis-ct-auto");
-  EXPECT_EQ(auto_report["segmentation"]["found"].get<int>(), 6) << "every petal, at 0.3 mm";
-  EXPECT_LE(auto_report["segmentation"]["merged"].get<int>(), 1);
+  EXPECT_FALSE(auto_report.contains("fit")) << "nothing asked it to fit";
   for (const auto& o : auto_report["found"]) {
     EXPECT_GE(o["confidence"].get<double>(), 0.0);
     EXPECT_LE(o["confidence"].get<double>(), 1.0);
@@ -375,8 +373,10 @@ TEST(Cli, SynthCtWritesTheScanAndItsTruth) {
                            " --score " + out + "/truth.json");
   ASSERT_EQ(refit.status, 0) << refit.out;
   const auto refit_report = nlohmann::json::parse(core::read_text_file(dir.file("refit.json")));
-  EXPECT_EQ(refit_report["organs"].size(), auto_report["fit"]["organs"].size());
-  EXPECT_EQ(refit_report["segmentation"]["mean_dice"], auto_report["segmentation"]["mean_dice"]);
+  EXPECT_EQ(refit_report["organs"].size(), 2 + found.pistils.size() + found.stamens.size() + found.petals.size())
+      << "the stem, the receptacle and every organ found";
+  EXPECT_EQ(refit_report["segmentation"]["found"].get<int>(), 6) << "every petal, at 0.3 mm";
+  EXPECT_LE(refit_report["segmentation"]["merged"].get<int>(), 1);
   const CliRun nothing = run("ct auto " + out + "/ct.nrrd");
   EXPECT_EQ(nothing.status, 1);
   EXPECT_NE(nothing.out.find("--write-session"), std::string::npos) << nothing.out;

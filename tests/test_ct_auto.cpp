@@ -203,7 +203,8 @@ TEST(CtAuto, FindsThePressedTulipsPetalsAndShafts) {
   EXPECT_EQ(s.shafts_found, s.shafts);
 }
 
-TEST(CtAuto, FindsTheDefaultFlowersSepalsPetalsAndSixteenStamens) {
+// Long (make test-long): the tulip's test above carries the figure in make test.
+TEST(CtAutoLong, FindsTheDefaultFlowersSepalsPetalsAndSixteenStamens) {
 #if defined(ANTHESIS_SANITIZED)
   GTEST_SKIP() << "a whole flower's CT; the auto mode's parts run sanitized in CtLevelSets, CtTracing and CtAuto.BadVolumes";
 #endif
