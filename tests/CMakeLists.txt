@@ -14,7 +14,9 @@ set(ANTHESIS_TEST_TIMEOUT 300)
 # the slow ones do not run alone at the end of `ctest -j`.
 function(anthesis_test name)
   cmake_parse_arguments(T "WITH_LONG" "COST" "" ${ARGN})
-  if(NOT T_COST)
+  # Release only: under the sanitizers the order by test number measured faster (307 s against
+  # 353 s for the sanitizer ctest on a fresh clone).
+  if(NOT T_COST OR ANTHESIS_SANITIZE)
     set(T_COST 0)
   endif()
   add_executable(${name} ${name}.cpp)
