@@ -5,14 +5,12 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
-#include <queue>
 
 #include "core/error.h"
+#include "ct/organ_mask.h"
 
 namespace anthesis::ct {
 namespace {
-
-constexpr float kInf = std::numeric_limits<float>::infinity();
 
 struct UnionFind {
   std::vector<int32_t> parent;
@@ -38,48 +36,6 @@ std::array<int64_t, 26> index_deltas(const std::array<int64_t, 3>& d) {
   return delta;
 }
 
-/// Dijkstra on V_f's 26-neighbour graph from `seeds`: `distance` filled (voxel pitches, inf where
-/// unreached), and the V_f voxels in the order they were settled (increasing distance).
-std::vector<int64_t> geodesic_distance(const Preprocessed& pre, const std::vector<int64_t>& seeds, std::vector<float>& distance) {
-  const auto& d = pre.grid.dims;
-  const int64_t n = pre.grid.voxel_count();
-  // Edge lengths in voxel pitches (the mean pitch), so an anisotropic grid measures true lengths.
-  const auto& offsets = neighbour_offsets();
-  const std::array<int64_t, 26> delta = index_deltas(d);
-  std::array<float, 26> length{};
-  const Vec3 pitch = pre.grid.spacing / pre.grid.spacing.mean();
-  for (size_t o = 0; o < 26; ++o)
-    length[o] = static_cast<float>(Vec3(offsets[o][0] * pitch.x(), offsets[o][1] * pitch.y(), offsets[o][2] * pitch.z()).norm());
-  using Item = std::pair<float, int64_t>;
-  std::priority_queue<Item, std::vector<Item>, std::greater<>> queue;
-  for (const int64_t s : seeds) {
-    if (s < 0 || s >= n || !pre.in_foreground(s)) continue;
-    distance[static_cast<size_t>(s)] = 0;
-    queue.push({0.0f, s});
-  }
-  if (queue.empty()) throw InputError("level sets: no seed lies on the foreground");
-  std::vector<int64_t> order;  // V_f voxels in the order they are settled (increasing distance)
-  while (!queue.empty()) {
-    const auto [dist, v] = queue.top();
-    queue.pop();
-    if (dist > distance[static_cast<size_t>(v)]) continue;
-    order.push_back(v);
-    const int64_t i = v % d[0], j = (v / d[0]) % d[1], k = v / (d[0] * d[1]);
-    for (size_t o = 0; o < 26; ++o) {
-      const int64_t ni = i + offsets[o][0], nj = j + offsets[o][1], nk = k + offsets[o][2];
-      if (ni < 0 || nj < 0 || nk < 0 || ni >= d[0] || nj >= d[1] || nk >= d[2]) continue;
-      const int64_t u = v + delta[o];
-      if (!pre.in_foreground(u)) continue;
-      const float nd = dist + length[o];
-      if (nd < distance[static_cast<size_t>(u)]) {
-        distance[static_cast<size_t>(u)] = nd;
-        queue.push({nd, u});
-      }
-    }
-  }
-  return order;
-}
-
 }  // namespace
 
 LevelGraph level_graph(const Preprocessed& pre, const std::vector<int64_t>& seeds, double step, int64_t min_voxels) {
@@ -88,8 +44,14 @@ LevelGraph level_graph(const Preprocessed& pre, const std::vector<int64_t>& seed
   const int64_t n = pre.grid.voxel_count();
   LevelGraph g;
   g.step = step;
-  g.distance.assign(static_cast<size_t>(n), kInf);
-  const std::vector<int64_t> order = geodesic_distance(pre, seeds, g.distance);
+  // The distance within V_f (the receptacle distance d^r's Dijkstra), and the reached voxels in
+  // increasing distance.
+  g.distance = distance_within_foreground(pre, seeds);
+  std::vector<int64_t> order;
+  for (int64_t v = 0; v < n; ++v)
+    if (std::isfinite(g.distance[static_cast<size_t>(v)])) order.push_back(v);
+  if (order.empty()) throw InputError("level sets: no seed lies on the foreground");
+  std::stable_sort(order.begin(), order.end(), [&](int64_t x, int64_t y) { return g.distance[static_cast<size_t>(x)] < g.distance[static_cast<size_t>(y)]; });
   const auto& offsets = neighbour_offsets();
   const std::array<int64_t, 26> delta = index_deltas(d);
   g.reached = static_cast<int64_t>(order.size());

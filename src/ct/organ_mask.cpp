@@ -65,8 +65,10 @@ std::vector<float> distance_within_foreground(const Preprocessed& pre, const std
     }
   std::array<float, 26> step{};
   const auto& off = neighbour_offsets();
+  const Vec3 pitch = pre.grid.spacing / pre.grid.spacing.mean();
   for (size_t o = 0; o < off.size(); ++o)
-    step[o] = static_cast<float>(std::sqrt(double(off[o][0] * off[o][0] + off[o][1] * off[o][1] + off[o][2] * off[o][2])));
+    // In mean voxel pitches, so an anisotropic grid measures true lengths.
+    step[o] = static_cast<float>(Vec3(off[o][0] * pitch.x(), off[o][1] * pitch.y(), off[o][2] * pitch.z()).norm());
   while (!queue.empty()) {
     const auto [du, u] = queue.top();
     queue.pop();
