@@ -106,4 +106,4 @@ endif()
 
 # The CT pipeline (paper 000): preprocessing, metrics, active curves.
 anthesis_test(test_ct WITH_LONG COST 50 anthesis::ct anthesis::synth anthesis::procedural anthesis::eval)
-target_sources(test_ct PRIVATE test_ct_organs.cpp test_ct_baseline.cpp test_ct_auto.cpp)
+target_sources(test_ct PRIVATE test_ct_organs.cpp test_ct_baseline.cpp test_ct_auto.cpp test_ct_refit.cpp)

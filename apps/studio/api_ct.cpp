@@ -8,6 +8,7 @@
 #include <list>
 #include <memory>
 #include <mutex>
+#include <optional>
 
 #include "api.h"
 #include "core/base64.h"
@@ -56,6 +57,74 @@ class OpenVolumes {
   std::mutex mutex_;
   std::list<std::pair<fs::path, std::shared_ptr<const OpenVolume>>> open_;
 };
+
+/// The fits of the volume being clicked: its preprocessing at the session's threshold and a
+/// SessionFitter, which keeps what an edit leaves as it was, so each organ is fitted as it is
+/// clicked; and the last fit's labels, which the sections show. One volume at a time: its
+/// preprocessing holds a structure tensor a voxel of V_f.
+class CtFits {
+ public:
+  struct Entry {
+    std::mutex mutex;  ///< one fit at a time; guards `fitter`
+    std::unique_ptr<ct::SessionFitter> fitter;
+  };
+
+  /// The entry for the volume at `path` with the session's threshold: the one kept when both
+  /// are the same as the last fit's, else a fresh one (preprocessed by its first fit).
+  std::shared_ptr<Entry> entry(const fs::path& path, const std::optional<double>& threshold) {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    if (!entry_ || path_ != path || threshold_ != threshold) {
+      entry_ = std::make_shared<Entry>();
+      path_ = path, threshold_ = threshold;
+      labels_.reset();
+    }
+    return entry_;
+  }
+
+  void set_labels(const fs::path& path, std::shared_ptr<const volume::Volume<uint16_t>> labels) {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    if (path == path_) labels_ = std::move(labels);
+  }
+
+  /// The last fit's labels on the volume at `path`, or null.
+  std::shared_ptr<const volume::Volume<uint16_t>> labels(const fs::path& path) {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    return path == path_ ? labels_ : nullptr;
+  }
+
+ private:
+  std::mutex mutex_;
+  fs::path path_;
+  std::optional<double> threshold_;
+  std::shared_ptr<Entry> entry_;
+  std::shared_ptr<const volume::Volume<uint16_t>> labels_;
+};
+
+/// The fitted organs on a section: each pixel's nearest voxel's label in its organ's colour,
+/// half transparent, and clear where no organ is.
+core::Image label_overlay(const volume::Section& s, const volume::Volume<uint16_t>& labels) {
+  static constexpr uint8_t palette[8][3] = {{230, 80, 60},  {70, 160, 230}, {250, 200, 40}, {90, 200, 110},
+                                            {200, 90, 210}, {40, 210, 200}, {250, 140, 40}, {160, 120, 250}};
+  core::Image img(s.width, s.height);
+  const auto& d = labels.grid.dims;
+  for (int y = 0; y < s.height; ++y)
+    for (int x = 0; x < s.width; ++x) {
+      const core::Vec3 q = labels.grid.index_of(s.point(x, y));
+      std::array<int64_t, 3> i{};
+      bool inside = true;
+      for (int k = 0; k < 3; ++k) {
+        if (!(q[k] > -0.5 && q[k] < static_cast<double>(d[static_cast<size_t>(k)]) - 0.5)) inside = false;
+        else i[static_cast<size_t>(k)] = static_cast<int64_t>(q[k] + 0.5);
+      }
+      if (!inside) continue;
+      const uint16_t l = labels.data[static_cast<size_t>(i[0] + d[0] * (i[1] + d[1] * i[2]))];
+      if (l == 0) continue;
+      uint8_t* p = img.pixel(x, y);
+      const uint8_t* c = palette[(l - 1) % 8];
+      p[0] = c[0], p[1] = c[1], p[2] = c[2], p[3] = 150;
+    }
+  return img;
+}
 
 json vec3_json(const core::Vec3& v) { return json::array({v.x(), v.y(), v.z()}); }
 
@@ -115,6 +184,7 @@ volume::Section section_of(const volume::AnyVolume& v, const json& j) {
 
 void add_ct_routes(httplib::Server& server, Context& ctx) {
   auto volumes = std::make_shared<OpenVolumes>();
+  auto fits = std::make_shared<CtFits>();
 
   // A volume's grid (the physical direction of each index axis too) and range, and the session
   // file beside it, if any (synth ct writes one).
@@ -144,9 +214,10 @@ void add_ct_routes(httplib::Server& server, Context& ctx) {
   // A cross section as grey PNG (base64) with the physical point (mm) of its corner pixels and
   // the steps a pixel right and down, which place a click on a plane or an axis slice; an
   // ellipsoid's pixels are not a plane's, so each click asks for its point (below).
-  server.Post("/api/ct/section", [&ctx, volumes](const httplib::Request& req, httplib::Response& res) {
+  server.Post("/api/ct/section", [&ctx, volumes, fits](const httplib::Request& req, httplib::Response& res) {
     const json j = body_object(req);
-    const auto v = volumes->get(ctx.files.resolve(string_field(j, "path", "")));
+    const fs::path file = ctx.files.resolve(string_field(j, "path", ""));
+    const auto v = volumes->get(file);
     const volume::Section s = section_of(v->volume, j);
     const volume::Stats& st = v->stats;
     const double lo = number_field(j, "low", st.min, -1e12, 1e12), hi = number_field(j, "high", st.max, -1e12, 1e12);
@@ -155,6 +226,9 @@ void add_ct_routes(httplib::Server& server, Context& ctx) {
     out["origin"] = vec3_json(s.point(0, 0));
     if (s.width > 1) out["right"] = vec3_json(s.point(1, 0) - s.point(0, 0));
     if (s.height > 1) out["down"] = vec3_json(s.point(0, 1) - s.point(0, 0));
+    // "labels": the last fit's organs on the same pixels, when the volume has been fitted.
+    if (j.contains("labels") && j["labels"].is_boolean() && j["labels"].get<bool>())
+      if (const auto labels = fits->labels(file)) out["labels_png"] = core::base64_encode(ctx.png.encode(label_overlay(s, *labels)));
     send_json(res, out);
   });
 
@@ -167,21 +241,33 @@ void add_ct_routes(httplib::Server& server, Context& ctx) {
     send_json(res, {{"point", vec3_json(s.point(x, y))}, {"value", s.value(x, y)}});
   });
 
-  // A session fitted on a volume (ct fit) as a job; its result is the flower as GLB.
-  server.Post("/api/jobs/ct-fit", [&ctx, volumes](const httplib::Request& req, httplib::Response& res) {
+  // A session fitted on a volume (ct fit) as a job; its result is the flower as GLB. The volume's
+  // fits are kept, so a session edited since the last fit has only what changed fitted again.
+  server.Post("/api/jobs/ct-fit", [&ctx, volumes, fits](const httplib::Request& req, httplib::Response& res) {
     const json j = body_object(req);
-    const auto v = volumes->get(ctx.files.resolve(string_field(j, "path", "")));
+    const fs::path file = ctx.files.resolve(string_field(j, "path", ""));
+    const auto v = volumes->get(file);
     if (!j.contains("session") || !j["session"].is_object()) throw InputError("'session' must be an anthesis-ct-session object");
     const flower::CtSession session = flower::ct_session_from_json(j["session"].dump());
-    const std::string id = ctx.jobs.start("ct-fit", [v, session](const core::ProgressFn& progress) {
-      ct::FitOptions opt;
-      opt.progress = progress;
-      const ct::Reconstruction r = ct::reconstruct(v->volume, session, opt);
+    const auto entry = fits->entry(file, session.threshold);
+    const std::string id = ctx.jobs.start("ct-fit", [v, session, entry, fits, file](const core::ProgressFn& progress) {
+      const std::lock_guard<std::mutex> lock(entry->mutex);
+      const core::Progress p(progress);
+      if (!entry->fitter) {
+        ct::PreprocessOptions po;
+        po.input_threshold = session.threshold;  // the volume's own units
+        po.progress = p.sub(0.0, 0.6).callback();
+        entry->fitter = std::make_unique<ct::SessionFitter>(std::make_shared<const ct::Preprocessed>(ct::preprocess(v->volume, po)));
+      }
+      ct::RefitCounts counts;
+      ct::Reconstruction r = entry->fitter->fit(session, &counts, p.sub(0.6, 1.0).callback());
+      fits->set_labels(file, std::make_shared<const volume::Volume<uint16_t>>(std::move(r.labels)));
       JobOutput o;
       o.bytes = io::gltf_bytes(r.plant);
       o.mime = "model/gltf-binary";
       o.filename = "ct-fit.glb";
-      o.summary = std::to_string(r.organs.size()) + (r.organs.size() == 1 ? " organ fitted" : " organs fitted");
+      o.summary = std::to_string(r.organs.size()) + (r.organs.size() == 1 ? " organ" : " organs") + " (" + std::to_string(counts.fitted) +
+                  " fitted now, " + std::to_string(counts.kept) + " kept)";
       for (const std::string& n : r.notes) o.summary += "; " + n;
       return o;
     });

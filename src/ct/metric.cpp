@@ -22,14 +22,6 @@ Metric::Metric(const Preprocessed& pre, MetricKind kind, const MetricOptions& op
   if (!(opt.w_dist >= 0.0)) throw InputError("w_dist must be >= 0 voxels");
 }
 
-int64_t Metric::voxel_of(const Vec3& p) const {
-  const auto& d = pre_.grid.dims;
-  const int64_t i = std::clamp<int64_t>(std::llround(p.x()), 0, d[0] - 1);
-  const int64_t j = std::clamp<int64_t>(std::llround(p.y()), 0, d[1] - 1);
-  const int64_t k = std::clamp<int64_t>(std::llround(p.z()), 0, d[2] - 1);
-  return i + d[0] * (j + d[1] * k);
-}
-
 Mat3 Metric::at(int64_t v) const {
   if (kind_ == MetricKind::Identity || near_receptacle(v)) return Mat3::Identity();
   if (kind_ == MetricKind::Shaft) return Mat3::Identity() / (1.0 + pre_.boundary.data[static_cast<size_t>(v)]);

@@ -32,14 +32,27 @@ class Metric {
   Mat3 surface(int64_t voxel) const;
   /// t^T M t at a voxel without forming M.
   double quadratic(int64_t voxel, const Vec3& t) const;
-  /// The voxel nearest a continuous index, clamped into the volume.
-  int64_t voxel_of(const Vec3& index) const;
+  /// The voxel nearest a continuous index, clamped into the volume (inline: the descents ask it
+  /// for every vertex and triangle at every step).
+  int64_t voxel_of(const Vec3& index) const {
+    const auto& d = pre_.grid.dims;
+    return nearest_index(index.x(), d[0]) + d[0] * (nearest_index(index.y(), d[1]) + d[1] * nearest_index(index.z(), d[2]));
+  }
   const Preprocessed& pre() const { return pre_; }
   double a() const { return opt_.a; }
   /// B is zero here (within w_dist of the receptacle).
   bool surface_off(int64_t voxel) const { return near_receptacle(voxel); }
 
  private:
+  /// llround(x) clamped to [0, n - 1] (NaN to 0), without the library call: a truncation of
+  /// x + 0.5 once that is at least 1, where the two agree.
+  static int64_t nearest_index(double x, int64_t n) {
+    const double r = x + 0.5;
+    if (!(r >= 1.0)) return 0;
+    if (r >= static_cast<double>(n)) return n - 1;
+    return static_cast<int64_t>(r);
+  }
+
   const Preprocessed& pre_;
   MetricKind kind_;
   MetricOptions opt_;

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <filesystem>
 #include <map>
+#include <optional>
 #include <string>
 
 #include "core/closest_point.h"
@@ -32,17 +33,44 @@ flower::Organ to_organ(const Preprocessed& pre, const OrganFit& fit) {
   return o;
 }
 
+}  // namespace
+
+/// A sheet as the last fit of a SessionFitter left it: its input, and its fit with the voxels
+/// it asked for (or the note that left it off), to be laid into the mask again as they were.
+struct SheetMemo {
+  flower::CtSheet input;
+  std::optional<OrganFit> fit;
+  std::vector<int64_t> voxels;
+  std::string note;
+};
+
+/// What a SessionFitter keeps of its last fit: the inputs of the stages before the sheets, the
+/// state they left (mask, organs, d^r), and each sheet's memo.
+struct FitMemo {
+  bool valid = false;
+  flower::CtStem stem;
+  std::vector<flower::CtShaft> pistils, stamens;
+  double w_dist_mm = 0;
+  flower::CtFrame frame;
+  std::vector<uint16_t> mask;
+  Reconstruction out;
+  std::vector<float> dr;
+  std::vector<SheetMemo> sheets;
+};
+
+namespace {
+
 /// The organs fitted so far, their mask, and what later fits need from them.
 struct Fitter {
   const Preprocessed& pre;
   const FitOptions& opt;
   Metric shaft_metric;
   OrganMask mask;
-  Reconstruction& out;
+  Reconstruction out;
   std::vector<float> dr;  ///< d^r, empty until a receptacle is fitted
 
-  Fitter(const Preprocessed& p, const FitOptions& o, const MetricOptions& mo, Reconstruction& r)
-      : pre(p), opt(o), shaft_metric(p, MetricKind::Shaft, mo), mask(p.grid.voxel_count()), out(r) {}
+  Fitter(const Preprocessed& p, const FitOptions& o, const MetricOptions& mo)
+      : pre(p), opt(o), shaft_metric(p, MetricKind::Shaft, mo), mask(p.grid.voxel_count()) {}
 
   void add(OrganFit fit, const std::vector<int64_t>& voxels) {
     fit.voxels = mask.add(voxels, static_cast<uint16_t>(out.organs.size() + 1));
@@ -234,7 +262,10 @@ struct Fitter {
   }
 
   /// Sec. 4.3: each petal and sepal, as the session orders them, each seeing the ones before.
-  void sheets(const flower::CtSession& session, const MetricOptions& mo, const core::Progress& progress) {
+  /// With a memo, the leading sheets whose input it holds unchanged are laid in from it instead
+  /// of fitted, and it is left holding this session's sheets.
+  void sheets(const flower::CtSession& session, const MetricOptions& mo, const core::Progress& progress, std::vector<SheetMemo>* memo,
+              RefitCounts& counts) {
     if (session.petals.empty()) return;
     Metric beam(pre, MetricKind::Beam, mo), bound(pre, MetricKind::Bound, mo), surface(pre, MetricKind::Beam, mo);
     if (!dr.empty()) {
@@ -257,6 +288,17 @@ struct Fitter {
     }
     for (size_t i = 0; i < session.petals.size(); ++i) {
       const flower::CtSheet& sh = session.petals[i];
+      if (memo && i < memo->size() && (*memo)[i].input == sh) {
+        const SheetMemo& m = (*memo)[i];
+        if (m.fit) add_sheet(*m.fit, m.voxels);
+        else out.notes.push_back(m.note);
+        ++counts.kept;
+        continue;
+      }
+      if (memo) {
+        memo->resize(i);
+        memo->push_back({sh, std::nullopt, {}, {}});
+      }
       const std::string field = "petals[" + std::to_string(i) + "]";
       const auto ts = Clock::now();
       std::vector<BeamInput> beams;
@@ -270,6 +312,7 @@ struct Fitter {
       } catch (const InputError& e) {
         if (!opt.skip_failed) throw InputError("session." + field + ": " + e.what());
         out.notes.push_back("left off: session." + field + ": " + e.what());
+        if (memo) memo->back().note = out.notes.back();
         continue;
       }
       OrganFit f;
@@ -283,7 +326,10 @@ struct Fitter {
       for (size_t v = 0; v < fit.front.size(); ++v) t += fit.front[v] + fit.back[v];
       f.mean_thickness = fit.front.empty() ? 0.0 : t / static_cast<double>(fit.front.size());
       f.seconds = seconds_since(ts);
-      add_sheet(f, voxels_of(f.mesh, pre.grid.dims));
+      std::vector<int64_t> voxels = voxels_of(f.mesh, pre.grid.dims);
+      if (memo) memo->back().fit = f, memo->back().voxels = voxels;
+      add_sheet(std::move(f), voxels);
+      ++counts.fitted;
       progress.report(static_cast<double>(i + 1) / static_cast<double>(session.petals.size()));
     }
   }
@@ -306,30 +352,84 @@ Reconstruction reconstruct(const volume::AnyVolume& input, const flower::CtSessi
   return out;
 }
 
-Reconstruction reconstruct(const Preprocessed& pre, const flower::CtSession& session, const FitOptions& opt) {
+namespace {
+
+/// The session's fit, with `memo` (may be null) holding and taking what stays between fits.
+Reconstruction fit_session(const Preprocessed& pre, const flower::CtSession& session, const FitOptions& opt, FitMemo* memo,
+                           RefitCounts& counts) {
   const core::Progress progress(opt.progress);
-  Reconstruction out;
-  out.threshold_8bit = pre.threshold;
   MetricOptions metric_opt = opt.metric;
   if (session.w_dist_mm > 0) metric_opt.w_dist = session.w_dist_mm / pre.grid.spacing.mean();
-  Fitter fitter(pre, opt, metric_opt, out);
-  if (session.stem.control_points.size() >= 2) {
-    try {
-      fitter.stem(session.stem);
-    } catch (const InputError& e) {
-      if (!opt.skip_failed) throw;
-      out.notes.push_back(std::string("the stem and receptacle left off: ") + e.what());
+  Fitter fitter(pre, opt, metric_opt);
+  fitter.out.threshold_8bit = pre.threshold;
+  const bool same = memo && memo->valid && memo->stem == session.stem && memo->pistils == session.pistils &&
+                    memo->stamens == session.stamens && memo->w_dist_mm == session.w_dist_mm;
+  if (same) {
+    fitter.mask.label = memo->mask;
+    fitter.out = memo->out;
+    fitter.dr = memo->dr;
+    counts.kept += static_cast<int>(fitter.out.organs.size());
+  } else {
+    if (session.stem.control_points.size() >= 2) {
+      try {
+        fitter.stem(session.stem);
+      } catch (const InputError& e) {
+        if (!opt.skip_failed) throw;
+        fitter.out.notes.push_back(std::string("the stem and receptacle left off: ") + e.what());
+      }
+    }
+    progress.report(0.25);
+    fitter.shafts(session, progress.sub(0.25, 0.5));
+    counts.fitted += static_cast<int>(fitter.out.organs.size());
+    if (memo) {
+      memo->valid = true;
+      memo->stem = session.stem, memo->pistils = session.pistils, memo->stamens = session.stamens;
+      memo->w_dist_mm = session.w_dist_mm;
+      memo->mask = fitter.mask.label, memo->out = fitter.out, memo->dr = fitter.dr;
+      memo->sheets.clear();
     }
   }
-  progress.report(0.25);
-  fitter.shafts(session, progress.sub(0.25, 0.5));
-  fitter.sheets(session, metric_opt, progress.sub(0.5, 1.0));
+  if (memo && !(memo->frame == session.frame)) {
+    memo->frame = session.frame;
+    memo->sheets.clear();
+  }
+  fitter.sheets(session, metric_opt, progress.sub(0.5, 1.0), memo ? &memo->sheets : nullptr, counts);
+  if (memo) memo->sheets.resize(session.petals.size());
+  Reconstruction out = std::move(fitter.out);
   if (out.organs.empty()) throw InputError("the session holds no organ that can be fitted (no stem, pistil or stamen control points)");
   out.plant.name = session.volume.empty() ? "ct" : std::filesystem::path(session.volume).stem().string();
   out.labels.grid = pre.grid;
   out.labels.data.assign(fitter.mask.label.begin(), fitter.mask.label.end());
   progress.report(1.0);
   return out;
+}
+
+}  // namespace
+
+Reconstruction reconstruct(const Preprocessed& pre, const flower::CtSession& session, const FitOptions& opt) {
+  RefitCounts counts;
+  return fit_session(pre, session, opt, nullptr, counts);
+}
+
+SessionFitter::SessionFitter(std::shared_ptr<const Preprocessed> pre, FitOptions opt)
+    : pre_(std::move(pre)), opt_(std::move(opt)), memo_(std::make_unique<FitMemo>()) {
+  if (!pre_) throw InputError("a session fitter needs a preprocessed volume");
+}
+
+SessionFitter::~SessionFitter() = default;
+
+Reconstruction SessionFitter::fit(const flower::CtSession& session, RefitCounts* counts, const core::ProgressFn& progress) {
+  RefitCounts c;
+  FitOptions opt = opt_;
+  opt.progress = progress;
+  try {
+    Reconstruction r = fit_session(*pre_, session, opt, memo_.get(), c);
+    if (counts) *counts = c;
+    return r;
+  } catch (...) {
+    *memo_ = FitMemo{};  // a fit cut short leaves nothing half-kept
+    throw;
+  }
 }
 
 }  // namespace anthesis::ct

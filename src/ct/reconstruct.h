@@ -5,6 +5,7 @@
 /// sepal (the sheet primitive), in the session's order. The result is a
 /// flower::Plant in metres, +Y up (the CT frame turned back, flower::plant_point_from_ct), with
 /// the per-organ fits and a label volume.
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -62,5 +63,36 @@ Reconstruction reconstruct(const volume::AnyVolume& volume, const flower::CtSess
 /// The same on a volume already preprocessed (the auto mode's, the studio's cached one): its
 /// foreground stands, whatever the session's threshold; `opt.preprocess` is not used.
 Reconstruction reconstruct(const Preprocessed& pre, const flower::CtSession& session, const FitOptions& opt = {});
+
+/// What a SessionFitter's fit did: organs fitted, and organs laid in as its last fit left them.
+struct RefitCounts {
+  int fitted = 0;
+  int kept = 0;
+};
+
+struct FitMemo;
+
+/// A session fitted again and again as it is edited (the studio's CT panel fits each organ as it
+/// is clicked). It keeps what an edit leaves as it was and fits only the stage edited and those
+/// after it. The stages are the stem and receptacle with the pistils and stamens (their heads
+/// grow together, competing), then each sheet in the session's order, each seeing the ones
+/// before it. A fit gives what `reconstruct` gives for the same session, to the bit.
+class SessionFitter {
+ public:
+  /// `opt.progress` is not used (each fit takes its own). Throws InputError for no volume.
+  explicit SessionFitter(std::shared_ptr<const Preprocessed> pre, FitOptions opt = {});
+  ~SessionFitter();
+  SessionFitter(const SessionFitter&) = delete;
+  SessionFitter& operator=(const SessionFitter&) = delete;
+
+  /// The session's flower. Throws as `reconstruct` does; a fit that throws forgets every stage.
+  Reconstruction fit(const flower::CtSession& session, RefitCounts* counts = nullptr, const core::ProgressFn& progress = {});
+  const Preprocessed& preprocessed() const { return *pre_; }
+
+ private:
+  std::shared_ptr<const Preprocessed> pre_;
+  FitOptions opt_;
+  std::unique_ptr<FitMemo> memo_;
+};
 
 }  // namespace anthesis::ct

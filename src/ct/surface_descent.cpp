@@ -1,41 +1,61 @@
 // The active surface's energy and descent (paper 000, Eq. 13-14) with the edge flips of Sec. 5.2.
 #include <algorithm>
 #include <cmath>
-#include <map>
+#include <cstdint>
 #include <utility>
 #include <vector>
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
 
 #include "ct/sheet.h"
 
 namespace anthesis::ct {
 namespace {
 
-/// One-ring neighbours of every vertex.
-std::vector<std::vector<int>> rings(const core::TriangleMesh& m) {
-  std::vector<std::vector<int>> r(m.positions.size());
+/// The one-ring neighbours of every vertex (sorted, each once) and the triangle corners at it
+/// (3 f + k), in compressed rows.
+struct Adjacency {
+  std::vector<int> ring_begin, ring;
+  std::vector<int> corner_begin, corners;
+};
+
+Adjacency adjacency(const core::TriangleMesh& m) {
+  const size_t n = m.positions.size();
+  std::vector<std::vector<int>> r(n);
+  Adjacency a;
+  a.corner_begin.assign(n + 1, 0);
   for (const core::Triangle& t : m.triangles)
     for (int k = 0; k < 3; ++k) {
-      const int a = t[k], b = t[(k + 1) % 3];
-      r[static_cast<size_t>(a)].push_back(b);
-      r[static_cast<size_t>(b)].push_back(a);
+      const int u = t[k], v = t[(k + 1) % 3];
+      r[static_cast<size_t>(u)].push_back(v);
+      r[static_cast<size_t>(v)].push_back(u);
+      ++a.corner_begin[static_cast<size_t>(u) + 1];
     }
-  for (auto& n : r) {
-    std::sort(n.begin(), n.end());
-    n.erase(std::unique(n.begin(), n.end()), n.end());
+  a.ring_begin.assign(n + 1, 0);
+  for (size_t i = 0; i < n; ++i) {
+    std::sort(r[i].begin(), r[i].end());
+    r[i].erase(std::unique(r[i].begin(), r[i].end()), r[i].end());
+    a.ring_begin[i + 1] = a.ring_begin[i] + static_cast<int>(r[i].size());
+    a.ring.insert(a.ring.end(), r[i].begin(), r[i].end());
+    a.corner_begin[i + 1] += a.corner_begin[i];
   }
-  return r;
+  a.corners.resize(3 * m.triangles.size());
+  std::vector<int> fill(a.corner_begin.begin(), a.corner_begin.end() - 1);
+  for (size_t f = 0; f < m.triangles.size(); ++f)
+    for (int k = 0; k < 3; ++k)
+      a.corners[static_cast<size_t>(fill[static_cast<size_t>(m.triangles[f][k])]++)] = static_cast<int>(3 * f) + k;
+  return a;
 }
 
-/// L_s(v) = v - the mean of its ring; zero at fixed vertices (the boundary condition).
-std::vector<Vec3> umbrella(const core::TriangleMesh& m, const std::vector<std::vector<int>>& ring, const std::vector<char>& fixed) {
-  std::vector<Vec3> l(m.positions.size(), Vec3::Zero());
-  for (size_t i = 0; i < l.size(); ++i) {
-    if (fixed[i] || ring[i].empty()) continue;
-    Vec3 s = Vec3::Zero();
-    for (const int j : ring[i]) s += m.positions[static_cast<size_t>(j)];
-    l[i] = m.positions[i] - s / static_cast<double>(ring[i].size());
-  }
-  return l;
+/// L_s(v_i) = v_i - the mean of its ring, of positions (or of their Laplacians); zero at fixed
+/// vertices (the boundary condition) and at a vertex with no ring.
+Vec3 ring_mean_offset(const std::vector<Vec3>& x, const Adjacency& a, const std::vector<char>& fixed, size_t i) {
+  const int b = a.ring_begin[i], e = a.ring_begin[i + 1];
+  if (fixed[i] || b == e) return Vec3::Zero();
+  Vec3 s = Vec3::Zero();
+  for (int q = b; q < e; ++q) s += x[static_cast<size_t>(a.ring[static_cast<size_t>(q)])];
+  return x[i] - s / static_cast<double>(e - b);
 }
 
 /// The triangle's area term |B e1 x B e2| with B = D diag(1, a, a) U^T at its centroid's voxel,
@@ -62,14 +82,20 @@ double triangle_energy(const Metric& m, const Vec3& p0, const Vec3& p1, const Ve
 }
 
 /// An interior edge whose opposite diagonal is shorter is flipped, when the flip keeps both
-/// triangles facing as before and makes no edge that exists. One pass.
+/// triangles facing as before and makes no edge that exists. One pass, over the edges in order of
+/// their vertices; the edges are those at the pass's start.
 int flip_edges(core::TriangleMesh& m, const std::vector<char>& fixed) {
-  std::map<std::pair<int, int>, std::vector<int>> faces;
+  // Every triangle side as (edge key, face), sorted: a face pair a row of equal keys.
+  const auto key = [](int a, int b) { return (static_cast<uint64_t>(std::min(a, b)) << 32) | static_cast<uint32_t>(std::max(a, b)); };
+  std::vector<std::pair<uint64_t, int>> sides;
+  sides.reserve(3 * m.triangles.size());
   for (int f = 0; f < static_cast<int>(m.triangles.size()); ++f)
-    for (int k = 0; k < 3; ++k) {
-      const int a = m.triangles[static_cast<size_t>(f)][k], b = m.triangles[static_cast<size_t>(f)][(k + 1) % 3];
-      faces[{std::min(a, b), std::max(a, b)}].push_back(f);
-    }
+    for (int k = 0; k < 3; ++k) sides.emplace_back(key(m.triangles[static_cast<size_t>(f)][k], m.triangles[static_cast<size_t>(f)][(k + 1) % 3]), f);
+  std::sort(sides.begin(), sides.end());
+  const auto exists = [&](uint64_t e) {
+    const auto it = std::lower_bound(sides.begin(), sides.end(), std::pair<uint64_t, int>(e, -1));
+    return it != sides.end() && it->first == e;
+  };
   std::vector<char> touched(m.triangles.size(), 0);
   int flips = 0;
   auto opposite = [&](int f, int a, int b) {
@@ -79,12 +105,18 @@ int flip_edges(core::TriangleMesh& m, const std::vector<char>& fixed) {
     }
     return -1;
   };
-  for (const auto& [edge, fs] : faces) {
-    if (fs.size() != 2 || touched[static_cast<size_t>(fs[0])] || touched[static_cast<size_t>(fs[1])]) continue;
-    const auto [a, b] = edge;
+  for (size_t r = 0; r < sides.size();) {
+    size_t end = r + 1;
+    while (end < sides.size() && sides[end].first == sides[r].first) ++end;
+    const size_t row = r, count = end - r;
+    r = end;
+    if (count != 2) continue;
+    const int fs[2] = {sides[row].second, sides[row + 1].second};
+    if (touched[static_cast<size_t>(fs[0])] || touched[static_cast<size_t>(fs[1])]) continue;
+    const int a = static_cast<int>(sides[row].first >> 32), b = static_cast<int>(sides[row].first & 0xffffffffu);
     if (fixed[static_cast<size_t>(a)] && fixed[static_cast<size_t>(b)]) continue;  // a network edge stays
     const int c = opposite(fs[0], a, b), d = opposite(fs[1], a, b);
-    if (c < 0 || d < 0 || c == d || faces.count({std::min(c, d), std::max(c, d)})) continue;
+    if (c < 0 || d < 0 || c == d || exists(key(c, d))) continue;
     const Vec3 &pa = m.positions[static_cast<size_t>(a)], &pb = m.positions[static_cast<size_t>(b)];
     const Vec3 &pc = m.positions[static_cast<size_t>(c)], &pd = m.positions[static_cast<size_t>(d)];
     if ((pc - pd).norm() >= (pa - pb).norm()) continue;
@@ -112,10 +144,9 @@ int flip_edges(core::TriangleMesh& m, const std::vector<char>& fixed) {
 }  // namespace
 
 double surface_energy(const Metric& m, const core::TriangleMesh& mesh, const std::vector<char>& fixed, double beta) {
-  const auto ring = rings(mesh);
-  const std::vector<Vec3> l = umbrella(mesh, ring, fixed);
+  const Adjacency adj = adjacency(mesh);
   double e = 0.0;
-  for (const Vec3& x : l) e += 0.5 * x.squaredNorm();
+  for (size_t i = 0; i < mesh.positions.size(); ++i) e += 0.5 * ring_mean_offset(mesh.positions, adj, fixed, i).squaredNorm();
   for (const core::Triangle& t : mesh.triangles)
     e += beta * triangle_energy(m, mesh.positions[static_cast<size_t>(t[0])], mesh.positions[static_cast<size_t>(t[1])],
                                 mesh.positions[static_cast<size_t>(t[2])]);
@@ -125,7 +156,7 @@ double surface_energy(const Metric& m, const core::TriangleMesh& mesh, const std
 int descend_surface(const Metric& m, core::TriangleMesh& mesh, const std::vector<char>& fixed, const SheetOptions& opt, bool& converged) {
   converged = false;
   const size_t n = mesh.positions.size();
-  auto ring = rings(mesh);
+  Adjacency adj = adjacency(mesh);
   const Preprocessed& pre = m.pre();
   struct CentroidTerms {
     int64_t voxel = -1;
@@ -133,23 +164,24 @@ int descend_surface(const Metric& m, core::TriangleMesh& mesh, const std::vector
     Vec3 dgrad = Vec3::Zero();
   };
   std::vector<CentroidTerms> cache(mesh.triangles.size());
+  std::vector<Vec3> l(n, Vec3::Zero()), next(n, Vec3::Zero()), corner(3 * mesh.triangles.size(), Vec3::Zero());
+  std::vector<double> moved(n, 0.0);
+  // Each pass runs over vertices or triangles whose items write only their own slots, so it
+  // runs in parallel and gives the same bits on any number of threads.
+  const auto each = [](size_t count, const auto& body) {
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, count, 256), [&](const tbb::blocked_range<size_t>& r) {
+      for (size_t i = r.begin(); i != r.end(); ++i) body(i);
+    });
+  };
   int it = 0;
   for (; it < opt.max_iterations; ++it) {
-    const std::vector<Vec3> l = umbrella(mesh, ring, fixed);
-    std::vector<Vec3> grad(n, Vec3::Zero());
-    // The smoothness part: L_s(L_s(v_i)) (the paper's form of the bi-Laplacian's gradient).
-    for (size_t i = 0; i < n; ++i) {
-      if (fixed[i] || ring[i].empty()) continue;
-      Vec3 s = Vec3::Zero();
-      for (const int j : ring[i]) s += l[static_cast<size_t>(j)];
-      grad[i] = l[i] - s / static_cast<double>(ring[i].size());
-    }
+    each(n, [&](size_t i) { l[i] = ring_mean_offset(mesh.positions, adj, fixed, i); });
     // The area part, triangle by triangle: with B held at the centroid's voxel, the gradient of
     // D^2 |W n| (n = e1 x e2) is analytic; D's change across the grid (which draws the sheet
     // towards the bright centre of the petal) is a central difference of one voxel, as the
     // paper estimates the whole term. All of what the voxel gives (D, W, the difference) is kept
     // a triangle and looked up again only when its centroid moves into another voxel.
-    for (size_t f = 0; f < mesh.triangles.size(); ++f) {
+    each(mesh.triangles.size(), [&](size_t f) {
       const core::Triangle& t = mesh.triangles[f];
       const Vec3 &p0 = mesh.positions[static_cast<size_t>(t[0])], &p1 = mesh.positions[static_cast<size_t>(t[1])],
                  &p2 = mesh.positions[static_cast<size_t>(t[2])];
@@ -167,32 +199,46 @@ int descend_surface(const Metric& m, core::TriangleMesh& mesh, const std::vector
           ct.dgrad[axis] = (dp * dp - dm * dm) / 2.0;  // d(D^2)/dc
         }
       }
+      Vec3* out = &corner[3 * f];
+      out[0] = out[1] = out[2] = Vec3::Zero();
       const AreaTerm& a = ct.area;
-      if (a.d <= 0.0) continue;
+      if (a.d <= 0.0) return;
       const Vec3 nrm = (p1 - p0).cross(p2 - p0);
       const Vec3 wn = a.w * nrm;
       const double len = wn.norm();
-      if (len < 1e-12) continue;
+      if (len < 1e-12) return;
       const Vec3 g = a.d * a.d * (a.w.transpose() * wn) / len;  // d|W n| / dn, times D^2
-      const Vec3 gd[3] = {g.cross(p2 - p1), g.cross(p0 - p2), g.cross(p1 - p0)};  // dn/dp_k contracted
-      for (int k = 0; k < 3; ++k) grad[static_cast<size_t>(t[k])] += opt.beta * (gd[k] + ct.dgrad * len / 3.0);
-    }
-    double moved = 0.0;
-    int movable = 0;
-    for (size_t i = 0; i < n; ++i) {
-      if (fixed[i]) continue;
-      const Vec3 step = opt.epsilon * grad[i];
-      Vec3 q = mesh.positions[i] - step;
-      if (!pre.in_foreground(m.voxel_of(q)) && pre.in_foreground(m.voxel_of(mesh.positions[i]))) q = mesh.positions[i];  // stays in V_f
-      moved += (q - mesh.positions[i]).norm();
-      ++movable;
+      const Vec3 shift = ct.dgrad * len / 3.0;
+      out[0] = opt.beta * (g.cross(p2 - p1) + shift);  // dn/dp_k contracted
+      out[1] = opt.beta * (g.cross(p0 - p2) + shift);
+      out[2] = opt.beta * (g.cross(p1 - p0) + shift);
+    });
+    // The gradient: the smoothness part L_s(L_s(v_i)) (the paper's form of the bi-Laplacian's)
+    // and the area part gathered from the vertex's corners; then the step of Eq. 14.
+    each(n, [&](size_t i) {
+      if (fixed[i]) return;
+      Vec3 g = ring_mean_offset(l, adj, fixed, i);
+      for (int c = adj.corner_begin[i]; c < adj.corner_begin[i + 1]; ++c) g += corner[static_cast<size_t>(adj.corners[static_cast<size_t>(c)])];
+      next[i] = mesh.positions[i] - opt.epsilon * g;
+    });
+    each(n, [&](size_t i) {
+      moved[i] = 0.0;
+      if (fixed[i]) return;
+      const Vec3& q = next[i];
+      if (!pre.in_foreground(m.voxel_of(q)) && pre.in_foreground(m.voxel_of(mesh.positions[i]))) return;  // stays in V_f
+      moved[i] = (q - mesh.positions[i]).norm();
       mesh.positions[i] = q;
-    }
+    });
+    double total = 0.0;
+    int movable = 0;
+    for (size_t i = 0; i < n; ++i)
+      if (!fixed[i]) total += moved[i], ++movable;
     if (opt.flip_every > 0 && (it + 1) % opt.flip_every == 0 && flip_edges(mesh, fixed) > 0) {
-      ring = rings(mesh);
+      adj = adjacency(mesh);
       cache.assign(mesh.triangles.size(), CentroidTerms{});  // flipped triangles have new centroids
+      corner.assign(3 * mesh.triangles.size(), Vec3::Zero());
     }
-    if (movable == 0 || moved / movable < opt.tolerance) {
+    if (movable == 0 || total / movable < opt.tolerance) {
       converged = true;
       ++it;
       break;

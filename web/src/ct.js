@@ -5,7 +5,10 @@
 // the session; the flower appears in the 3D view. The session's frame and threshold come from a
 // session file beside the volume when there is one (synth ct writes the careful user's), and the
 // session can be saved as an anthesis-ct-session file. "auto" finds the session without clicks
-// (the auto mode) and loads it for correction.
+// (the auto mode) and loads it for correction. With "fit as I click" on, each edit is fitted as
+// it is made: the server keeps the volume's preprocessing and every organ an edit leaves as it
+// was, so only the organ clicked (and those after it) is fitted again; the fitted organs are
+// drawn over the section in their colours.
 import { postJson, getJson, followJob } from './api.js';
 
 const html = (s) => { const t = document.createElement('template'); t.innerHTML = s.trim(); return t.content.firstChild; };
@@ -34,6 +37,12 @@ export class CtPanel {
     this.fitted = null;   // the last fit's summary
     this.extra = false;   // the next click is a tip point or a head seed
     this.family = 'axis'; // the sections shown: volume axis slices, planes across b1, spheres about the top
+    this.live = true;     // fit each edit as it is made
+    this.fitting = false; // a fit is running
+    this.pending = false; // an edit came while it ran
+    this.fittedKey = null; // the session the last fit was of
+    this.framedTriangles = 0; // the triangles of the fit the view was framed on
+    this.liveTimer = null;
   }
 
   init() {
@@ -44,7 +53,7 @@ export class CtPanel {
         <option value="axis">volume axis</option><option value="plane">planes across b1</option><option value="sphere">spheres about the top</option></select>
         <select id="ct-axis">${AXES.map((a, i) => `<option value="${i}" ${i === 2 ? 'selected' : ''}>${a}</option>`).join('')}</select></div>
       <div class="row"><input type="range" id="ct-index" min="0" max="0" value="0" style="flex:1"><span id="ct-index-label"></span></div>
-      <div id="ct-slice-box"><img id="ct-slice" alt="CT slice" draggable="false"><svg id="ct-marks"></svg></div>
+      <div id="ct-slice-box"><img id="ct-slice" alt="CT slice" draggable="false"><img id="ct-labels" alt="" draggable="false"><svg id="ct-marks"></svg></div>
       <div class="row"><label>organ</label><select id="ct-kind">
         <option value="petal">petal or sepal: beams on slices</option><option value="stem">stem and receptacle: control points</option>
         <option value="pistil">pistil: control points</option><option value="stamen">stamen: control points</option></select></div>
@@ -52,6 +61,8 @@ export class CtPanel {
         <button id="ct-extra" title="The next click is a petal's sheet-top point (a sharp tip) or a pistil's or stamen's head seed">tip / head seed</button>
         <button id="ct-undo">undo</button></div>
       <div class="hint" id="ct-session-info"></div>
+      <div class="row"><label title="Fit each organ as it is clicked, and draw the fitted organs on the section"><input type="checkbox" id="ct-live" checked> fit as I click</label>
+        <label title="Draw the fitted organs over the section"><input type="checkbox" id="ct-show-fit" checked> show fit</label></div>
       <div class="row"><button id="ct-fit" class="primary">fit</button><button id="ct-auto" title="Find the organs without clicks (stem, pistil, stamens, petals), fit them, and load the session to correct">auto</button>
         <button id="ct-load">load session beside</button>
         <button id="ct-clear">clear organs</button><button id="ct-save">save session</button></div>
@@ -73,11 +84,45 @@ export class CtPanel {
     q('ct-clear').addEventListener('click', () => { this.snapshot(); Object.assign(this.session, { stem: { control_points: [] }, pistils: [], stamens: [], petals: [] }); this.current = null; this.refresh(); });
     q('ct-save').addEventListener('click', () => this.save());
     q('ct-slice').addEventListener('click', (e) => this.click(e));
+    q('ct-live').addEventListener('change', (e) => { this.live = e.target.checked; this.scheduleFit(); });
+    q('ct-show-fit').addEventListener('change', () => this.redraw());
+  }
+
+  /// The section shown, asked for again (with the fitted organs over it).
+  redraw() {
+    if (!this.section) return Promise.resolve();
+    return this.section.family === 'plane' || this.section.family === 'sphere' ? this.showSection({ size: this.section.size })
+                                                                             : this.showSlice({ index: this.section.index });
+  }
+
+  /// Shows the fit's organs over a section's answer, or clears them.
+  showLabels(s) {
+    const img = this.root.querySelector('#ct-labels');
+    const on = this.root.querySelector('#ct-show-fit').checked && s.labels_png;
+    img.style.display = on ? 'block' : 'none';
+    if (on) img.src = 'data:image/png;base64,' + s.labels_png;
+  }
+
+  /// A fit of the session as it now is, soon after the last edit (with "fit as I click" on); an
+  /// edit made while a fit runs is fitted when it ends.
+  scheduleFit() {
+    if (!this.live || !this.volume) return;
+    clearTimeout(this.liveTimer);
+    this.liveTimer = setTimeout(() => this.liveFit(), 200);
+  }
+
+  async liveFit() {
+    if (this.fitting) { this.pending = true; return; }
+    const s = this.fitSession();
+    if (!s.stem.control_points.length && !s.pistils.length && !s.stamens.length && !s.petals.length) return;
+    if (JSON.stringify(s) === this.fittedKey) return;
+    await this.fit();
   }
 
   async open(path) {
     try {
       this.volume = await postJson('/api/ct/open', { path });
+      this.fittedKey = null;
       const v = this.volume;
       this.session.voxel_mm = Math.min(...v.spacing);
       this.session.volume = path.split('/').pop();
@@ -130,6 +175,7 @@ export class CtPanel {
     const q = (id) => this.root.querySelector('#' + id);
     const f = this.frameOf(), voxel = Math.min(...this.volume.spacing);
     q('ct-index').value = String(size);
+    const labels = q('ct-show-fit').checked;
     q('ct-index-label').textContent = `${this.family === 'plane' ? 'height' : 'radius'} ${Number(size).toFixed(2)} mm`;
     let request;
     if (this.family === 'plane') {
@@ -139,9 +185,10 @@ export class CtPanel {
     } else {
       request = { ellipsoid: { center: f.top, b1: f.b1, b2: f.b2, radii: [size, size, size], width: 720, height: 180, max_polar: 150 } };
     }
-    const s = await postJson('/api/ct/section', { path: this.volume.path, ...request });
+    const s = await postJson('/api/ct/section', { path: this.volume.path, labels, ...request });
     this.section = { ...s, family: this.family, size, frame: f, max_polar: 150 };
     q('ct-slice').src = 'data:image/png;base64,' + s.png;
+    this.showLabels(s);
     this.drawMarks();
   }
 
@@ -161,9 +208,10 @@ export class CtPanel {
     const a = Number(q('ct-axis').value);
     q('ct-index').value = String(index);
     q('ct-index-label').textContent = `${index} / ${this.volume.dims[a] - 1}`;
-    const s = await postJson('/api/ct/section', { path: this.volume.path, axis: a, index });
+    const s = await postJson('/api/ct/section', { path: this.volume.path, axis: a, index, labels: q('ct-show-fit').checked });
     this.section = { ...s, axis: a, index };
     q('ct-slice').src = 'data:image/png;base64,' + s.png;
+    this.showLabels(s);
     this.drawMarks();
   }
 
@@ -195,6 +243,7 @@ export class CtPanel {
     this.session = JSON.parse(this.history.pop());
     this.current = null;
     this.refresh();
+    this.scheduleFit();
   }
 
   click(e) {
@@ -230,6 +279,7 @@ export class CtPanel {
       this.current.beam.points.push(p);
     }
     this.refresh();
+    this.scheduleFit();
   }
 
   /// The clicks that lie on the slice shown, as marks over it.
@@ -297,20 +347,35 @@ export class CtPanel {
   async fit() {
     if (!this.volume) { this.status.error('open a volume first'); return null; }
     const info = this.root.querySelector('#ct-fit-info');
+    const session = this.fitSession();
+    this.fitting = true;
     try {
-      const { id } = await postJson('/api/jobs/ct-fit', { path: this.volume.path, session: this.fitSession() });
+      const { id } = await postJson('/api/jobs/ct-fit', { path: this.volume.path, session });
       const last = await followJob(id, (st) => { info.textContent = `fitting… ${Math.round(100 * st.progress)}%`; });
       if (last.state !== 'done') throw new Error(last.message || last.state);
       const res = await fetch(`/api/jobs/${id}/result`);
-      await this.viewer.show(await res.arrayBuffer(), { keepView: false });
-      this.fitted = { summary: last.message, seconds: last.seconds, triangles: this.viewer.triangleCount(), meshes: this.viewer.meshCount() };
-      info.textContent = `${last.message} in ${last.seconds.toFixed(1)} s · ${this.fitted.triangles.toLocaleString()} triangles`;
+      // The view is framed on the first fit, and again when the flower has grown by a third
+      // since (a petal beam by beam); otherwise the user's view is kept.
+      await this.viewer.show(await res.arrayBuffer(), { keepView: this.fittedKey !== null });
+      const triangles = this.viewer.triangleCount();
+      if (this.fittedKey === null || !(triangles <= 1.33 * this.framedTriangles)) {
+        this.viewer.frame();
+        this.viewer.requestRender();
+        this.framedTriangles = triangles;
+      }
+      this.fittedKey = JSON.stringify(session);
+      this.fitted = { summary: last.message, seconds: last.seconds, triangles, meshes: this.viewer.meshCount() };
+      info.textContent = `${last.message} in ${last.seconds.toFixed(2)} s · ${this.fitted.triangles.toLocaleString()} triangles`;
       this.status.ok(last.message);
+      await this.redraw();
       return this.fitted;
     } catch (err) {
       info.textContent = err.message;
       this.status.error(err.message);
       return null;
+    } finally {
+      this.fitting = false;
+      if (this.pending) { this.pending = false; this.scheduleFit(); }
     }
   }
 

@@ -309,11 +309,30 @@ try {
   }
   const session = await page.evaluate(() => window.studio.ct.fitSession());
   check(session.petals.length === 1 && session.petals[0].beam_curves.length === 3 && clicks === 9, `one petal of 3 beams from ${clicks} clicks`);
+  // "Fit as I click": the petal is fitted as its beams are clicked, and drawn over the section.
+  await page.waitForFunction(() => { const c = window.studio.ct; return !c.fitting && !c.pending && c.fittedKey === JSON.stringify(c.fitSession()); },
+                             null, { timeout: 60000 });
+  const live = await page.evaluate(() => window.studio.ct.fitted);
+  const overlay = await page.evaluate(async () => {
+    const img = document.querySelector('#ct-labels');
+    if (img.style.display === 'none' || !img.complete || !img.naturalWidth) return { shown: false };
+    const c = document.createElement('canvas');
+    c.width = img.naturalWidth, c.height = img.naturalHeight;
+    const g = c.getContext('2d');
+    g.drawImage(img, 0, 0);
+    const d = g.getImageData(0, 0, c.width, c.height).data;
+    let organ = 0;
+    for (let i = 3; i < d.length; i += 4) organ += d[i] > 0;
+    return { shown: true, organ, width: c.width };
+  });
+  check(live && /^1 organ \(/.test(live.summary) && live.triangles > 500 && overlay.shown && overlay.organ > 20,
+        `the petal fitted as it was clicked (${live && live.summary}) and drawn on the section (${JSON.stringify(overlay)})`);
   await shot('ct-slice');
+  // The fit button on the same session: the petal is kept, not fitted again.
   const fitted = await page.evaluate(() => window.studio.ct.fit());
-  results.ct = fitted;
-  check(fitted && /^1 organ fitted/.test(fitted.summary) && fitted.triangles > 500,
-        `a petal fitted from the clicks (${fitted && fitted.summary}, ${fitted && fitted.triangles} triangles, ${fitted && fitted.seconds} s)`);
+  results.ct = { live, fitted };
+  check(fitted && /^1 organ \(0 fitted now, 1 kept\)/.test(fitted.summary) && fitted.triangles === live.triangles,
+        `the same session fitted again keeps its petal (${fitted && fitted.summary}, ${fitted && fitted.triangles} triangles, ${fitted && fitted.seconds} s)`);
   await shot('ct');
   // The auto mode on the same volume: the session it finds is loaded for correction, its flower shown.
   const found = await page.evaluate(() => window.studio.ct.auto());

@@ -1,0 +1,133 @@
+// The CT session refitted as it is edited (ct::SessionFitter, the studio's "fit as I click"):
+// only what an edit changes is fitted again, and the flower is the one a fit from scratch gives.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <memory>
+
+#include "core/error.h"
+#include "ct/reconstruct.h"
+
+using namespace anthesis;
+using namespace anthesis::ct;
+using volume::Volume;
+
+namespace {
+
+/// 64^3 voxels of 0.2 mm: a pistil up the y axis through (32, 32) and two curved petals about
+/// it, one to +x and one to -x (arcs of radius 22 voxels, 3 thick), at 200 on 20.
+struct Scene {
+  Volume<uint8_t> v;
+  flower::CtSession session;
+};
+
+Vec3 mm(const Vec3& index) { return index * 0.2; }
+
+flower::CtSheet petal(double centre) {
+  flower::CtSheet s;
+  s.organ = "petal";
+  for (const double y : {14.0, 26.0, 38.0}) {
+    flower::CtBeamCurve b;
+    b.section.point = mm(Vec3(0, y, 0));
+    b.section.normal = Vec3::UnitY();
+    for (int k = 0; k < 5; ++k) {
+      const double a = centre - 0.8 + 1.6 * k / 4.0;
+      b.points.push_back(mm(Vec3(32 + 22 * std::cos(a), y, 32 + 22 * std::sin(a))));
+    }
+    s.beam_curves.push_back(b);
+  }
+  return s;
+}
+
+Scene scene() {
+  Scene s;
+  const int64_t n = 64;
+  s.v.grid.dims = {n, n, n};
+  s.v.grid.spacing = Vec3::Constant(0.2);
+  s.v.data.assign(static_cast<size_t>(n * n * n), 20);
+  for (int64_t k = 0; k < n; ++k)
+    for (int64_t j = 0; j < n; ++j)
+      for (int64_t i = 0; i < n; ++i) {
+        const double r = std::hypot(i - 32.0, k - 32.0), a = std::atan2(k - 32.0, i - 32.0);
+        const bool pistil = j >= 4 && j <= 56 && r <= 2.5;
+        const bool sheet = j >= 6 && j <= 54 && std::abs(r - 22) <= 1.5 && (std::abs(a) <= 1.0 || std::abs(a) >= M_PI - 1.0);
+        if (pistil || sheet) s.v.at(i, j, k) = 200;
+      }
+  s.session.voxel_mm = 0.2;
+  s.session.threshold = 100;
+  s.session.frame.receptacle_top = mm(Vec3(32, 4, 32));
+  s.session.frame.b1 = Vec3::UnitY(), s.session.frame.b2 = Vec3::UnitX(), s.session.frame.b3 = Vec3::UnitY().cross(Vec3::UnitX());
+  flower::CtShaft p;
+  p.organ = "pistil";
+  p.control_points = {mm(Vec3(32, 8, 32)), mm(Vec3(32, 30, 32)), mm(Vec3(32, 52, 32))};
+  s.session.pistils.push_back(p);
+  s.session.petals.push_back(petal(0.0));
+  return s;
+}
+
+void expect_same(const Reconstruction& a, const Reconstruction& b) {
+  ASSERT_EQ(a.organs.size(), b.organs.size());
+  for (size_t i = 0; i < a.organs.size(); ++i) {
+    EXPECT_EQ(a.organs[i].name, b.organs[i].name);
+    EXPECT_EQ(a.organs[i].mesh.positions, b.organs[i].mesh.positions) << a.organs[i].name;
+    EXPECT_EQ(a.organs[i].voxels, b.organs[i].voxels) << a.organs[i].name;
+  }
+  EXPECT_EQ(a.labels.data, b.labels.data);
+  EXPECT_EQ(a.notes, b.notes);
+}
+
+}  // namespace
+
+TEST(CtRefit, AnEditIsFittedAloneAndTheFlowerIsTheOneFromScratch) {
+  Scene s = scene();
+  PreprocessOptions po;
+  po.input_threshold = s.session.threshold;
+  const auto pre = std::make_shared<const Preprocessed>(preprocess(s.v, po));
+  SessionFitter fitter(pre);
+  RefitCounts c;
+  const Reconstruction first = fitter.fit(s.session, &c);
+  ASSERT_EQ(first.organs.size(), 2u);
+  EXPECT_EQ(c.fitted, 2);
+  EXPECT_EQ(c.kept, 0);
+  // The same session again: nothing fitted.
+  expect_same(fitter.fit(s.session, &c), first);
+  EXPECT_EQ(c.fitted, 0);
+  EXPECT_EQ(c.kept, 2);
+  // A second petal clicked: it alone is fitted, and the flower is the one fitted from scratch.
+  s.session.petals.push_back(petal(M_PI));
+  const Reconstruction second = fitter.fit(s.session, &c);
+  EXPECT_EQ(c.fitted, 1);
+  EXPECT_EQ(c.kept, 2);
+  ASSERT_EQ(second.organs.size(), 3u);
+  expect_same(second, reconstruct(*pre, s.session));
+  EXPECT_GT(second.organs[2].voxels, 100);
+  // The first petal's top beam moved a voxel: that petal and the one after it are fitted again.
+  for (Vec3& p : s.session.petals[0].beam_curves[2].points) p.y() += 0.2;
+  s.session.petals[0].beam_curves[2].section.point.y() += 0.2;
+  expect_same(fitter.fit(s.session, &c), reconstruct(*pre, s.session));
+  EXPECT_EQ(c.fitted, 2);
+  EXPECT_EQ(c.kept, 1);
+  // The pistil edited: everything after it is fitted again.
+  s.session.pistils[0].control_points[1].x() += 0.2;
+  expect_same(fitter.fit(s.session, &c), reconstruct(*pre, s.session));
+  EXPECT_EQ(c.fitted, 3);
+  EXPECT_EQ(c.kept, 0);
+  // The last petal taken away: nothing is fitted, and it is gone.
+  s.session.petals.pop_back();
+  const Reconstruction fewer = fitter.fit(s.session, &c);
+  EXPECT_EQ(fewer.organs.size(), 2u);
+  EXPECT_EQ(c.fitted, 0);
+  // A session that cannot be fitted throws and names its field; what was kept is forgotten, so
+  // the next fit starts from scratch.
+  flower::CtSession bad = s.session;
+  bad.petals[0].beam_curves[0].points[0] = Vec3(1e4, 0, 0);
+  try {
+    (void)fitter.fit(bad);
+    ADD_FAILURE() << "a point outside the volume was taken";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("petals[0].beam_curves[0].points[0]"), std::string::npos) << e.what();
+  }
+  (void)fitter.fit(s.session, &c);
+  EXPECT_EQ(c.fitted, 2);
+  EXPECT_THROW(SessionFitter(nullptr), InputError);
+}
