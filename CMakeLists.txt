@@ -19,12 +19,26 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 
+# Unity builds: each target's files compiled eight to a unit, so the templates they share (Eigen,
+# nlohmann::json, CLI11, the standard library) are instantiated once a unit instead of once a
+# file. Measured on two cores: (see docs/PERFORMANCE.md, "Build"). Files with their own flags
+# are compiled alone (CMake leaves them out), as is any file marked SKIP_UNITY_BUILD_INCLUSION.
+# Each file's file-local names must then be unique within its target.
+option(ANTHESIS_UNITY "Compile each target's files in unity units of eight" ON)
+if(ANTHESIS_UNITY)
+  set(CMAKE_UNITY_BUILD ON)
+  set(CMAKE_UNITY_BUILD_BATCH_SIZE 8)
+endif()
+
 add_library(anthesis_warnings INTERFACE)
 target_compile_options(anthesis_warnings INTERFACE -Wall -Wextra -Wpedantic
   $<$<CXX_COMPILER_ID:GNU>:-Wshadow=local> $<$<CXX_COMPILER_ID:Clang>:-Wshadow-uncaptured-local>
   -Wnon-virtual-dtor -Wcast-align -Woverloaded-virtual
   # GCC 12 at -O3 reports false -Wrestrict/-Wstringop-overflow in std::string and vector code.
-  $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict -Wno-stringop-overflow>)
+  $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict -Wno-stringop-overflow>
+  # In a unity unit GCC takes the .cpp files after the first for headers, and warns that a
+  # class there holding a file-local type has internal linkage, which is what it is meant to have.
+  $<$<AND:$<CXX_COMPILER_ID:GNU>,$<BOOL:${ANTHESIS_UNITY}>>:-Wno-subobject-linkage>)
 if(ANTHESIS_WERROR)
   target_compile_options(anthesis_warnings INTERFACE -Werror)
 endif()

@@ -58,6 +58,8 @@ anthesis_test(test_procedural anthesis::procedural anthesis::eval anthesis::io)
 target_compile_options(test_procedural PRIVATE -Wno-dangling-else)
 anthesis_test(test_cli COST 20 anthesis::io anthesis::eval anthesis::volume nlohmann_json::nlohmann_json)
 target_sources(test_cli PRIVATE test_cli_conventions.cpp)
+# Its helpers share test_cli.cpp's names.
+set_source_files_properties(test_cli_conventions.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 add_dependencies(test_cli anthesis)
 
 # The Khronos glTF validator (npm gltf-validator) on what the CLI writes; skipped when the

@@ -16,31 +16,31 @@ namespace {
 
 /// 64^3 voxels of 0.2 mm: a pistil up the y axis through (32, 32) and two curved petals about
 /// it, one to +x and one to -x (arcs of radius 22 voxels, 3 thick), at 200 on 20.
-struct Scene {
+struct RefitScene {
   Volume<uint8_t> v;
   flower::CtSession session;
 };
 
-Vec3 mm(const Vec3& index) { return index * 0.2; }
+Vec3 to_mm(const Vec3& index) { return index * 0.2; }
 
-flower::CtSheet petal(double centre) {
+flower::CtSheet arc_petal(double centre) {
   flower::CtSheet s;
   s.organ = "petal";
   for (const double y : {14.0, 26.0, 38.0}) {
     flower::CtBeamCurve b;
-    b.section.point = mm(Vec3(0, y, 0));
+    b.section.point = to_mm(Vec3(0, y, 0));
     b.section.normal = Vec3::UnitY();
     for (int k = 0; k < 5; ++k) {
       const double a = centre - 0.8 + 1.6 * k / 4.0;
-      b.points.push_back(mm(Vec3(32 + 22 * std::cos(a), y, 32 + 22 * std::sin(a))));
+      b.points.push_back(to_mm(Vec3(32 + 22 * std::cos(a), y, 32 + 22 * std::sin(a))));
     }
     s.beam_curves.push_back(b);
   }
   return s;
 }
 
-Scene scene() {
-  Scene s;
+RefitScene refit_scene() {
+  RefitScene s;
   const int64_t n = 64;
   s.v.grid.dims = {n, n, n};
   s.v.grid.spacing = Vec3::Constant(0.2);
@@ -55,17 +55,17 @@ Scene scene() {
       }
   s.session.voxel_mm = 0.2;
   s.session.threshold = 100;
-  s.session.frame.receptacle_top = mm(Vec3(32, 4, 32));
+  s.session.frame.receptacle_top = to_mm(Vec3(32, 4, 32));
   s.session.frame.b1 = Vec3::UnitY(), s.session.frame.b2 = Vec3::UnitX(), s.session.frame.b3 = Vec3::UnitY().cross(Vec3::UnitX());
   flower::CtShaft p;
   p.organ = "pistil";
-  p.control_points = {mm(Vec3(32, 8, 32)), mm(Vec3(32, 30, 32)), mm(Vec3(32, 52, 32))};
+  p.control_points = {to_mm(Vec3(32, 8, 32)), to_mm(Vec3(32, 30, 32)), to_mm(Vec3(32, 52, 32))};
   s.session.pistils.push_back(p);
-  s.session.petals.push_back(petal(0.0));
+  s.session.petals.push_back(arc_petal(0.0));
   return s;
 }
 
-void expect_same(const Reconstruction& a, const Reconstruction& b) {
+void expect_same_fit(const Reconstruction& a, const Reconstruction& b) {
   ASSERT_EQ(a.organs.size(), b.organs.size());
   for (size_t i = 0; i < a.organs.size(); ++i) {
     EXPECT_EQ(a.organs[i].name, b.organs[i].name);
@@ -79,7 +79,7 @@ void expect_same(const Reconstruction& a, const Reconstruction& b) {
 }  // namespace
 
 TEST(CtRefit, AnEditIsFittedAloneAndTheFlowerIsTheOneFromScratch) {
-  Scene s = scene();
+  RefitScene s = refit_scene();
   PreprocessOptions po;
   po.input_threshold = s.session.threshold;
   const auto pre = std::make_shared<const Preprocessed>(preprocess(s.v, po));
@@ -90,26 +90,26 @@ TEST(CtRefit, AnEditIsFittedAloneAndTheFlowerIsTheOneFromScratch) {
   EXPECT_EQ(c.fitted, 2);
   EXPECT_EQ(c.kept, 0);
   // The same session again: nothing fitted.
-  expect_same(fitter.fit(s.session, &c), first);
+  expect_same_fit(fitter.fit(s.session, &c), first);
   EXPECT_EQ(c.fitted, 0);
   EXPECT_EQ(c.kept, 2);
   // A second petal clicked: it alone is fitted, and the flower is the one fitted from scratch.
-  s.session.petals.push_back(petal(M_PI));
+  s.session.petals.push_back(arc_petal(M_PI));
   const Reconstruction second = fitter.fit(s.session, &c);
   EXPECT_EQ(c.fitted, 1);
   EXPECT_EQ(c.kept, 2);
   ASSERT_EQ(second.organs.size(), 3u);
-  expect_same(second, reconstruct(*pre, s.session));
+  expect_same_fit(second, reconstruct(*pre, s.session));
   EXPECT_GT(second.organs[2].voxels, 100);
   // The first petal's top beam moved a voxel: that petal and the one after it are fitted again.
   for (Vec3& p : s.session.petals[0].beam_curves[2].points) p.y() += 0.2;
   s.session.petals[0].beam_curves[2].section.point.y() += 0.2;
-  expect_same(fitter.fit(s.session, &c), reconstruct(*pre, s.session));
+  expect_same_fit(fitter.fit(s.session, &c), reconstruct(*pre, s.session));
   EXPECT_EQ(c.fitted, 2);
   EXPECT_EQ(c.kept, 1);
   // The pistil edited: everything after it is fitted again.
   s.session.pistils[0].control_points[1].x() += 0.2;
-  expect_same(fitter.fit(s.session, &c), reconstruct(*pre, s.session));
+  expect_same_fit(fitter.fit(s.session, &c), reconstruct(*pre, s.session));
   EXPECT_EQ(c.fitted, 3);
   EXPECT_EQ(c.kept, 0);
   // The last petal taken away: nothing is fitted, and it is gone.

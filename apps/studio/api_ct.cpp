@@ -180,11 +180,9 @@ volume::Section section_of(const volume::AnyVolume& v, const json& j) {
   return volume::axis_slice(v, axis, index);
 }
 
-}  // namespace
-
-void add_ct_routes(httplib::Server& server, Context& ctx) {
-  auto volumes = std::make_shared<OpenVolumes>();
-  auto fits = std::make_shared<CtFits>();
+/// The volume's own routes: open, sections (with the fitted organs over them) and points.
+void add_section_routes(httplib::Server& server, Context& ctx, const std::shared_ptr<OpenVolumes>& volumes,
+                        const std::shared_ptr<CtFits>& fits) {
 
   // A volume's grid (the physical direction of each index axis too) and range, and the session
   // file beside it, if any (synth ct writes one).
@@ -241,6 +239,11 @@ void add_ct_routes(httplib::Server& server, Context& ctx) {
     send_json(res, {{"point", vec3_json(s.point(x, y))}, {"value", s.value(x, y)}});
   });
 
+}
+
+/// The fits as jobs: a session (kept between fits), and the auto mode.
+void add_job_routes(httplib::Server& server, Context& ctx, const std::shared_ptr<OpenVolumes>& volumes,
+                    const std::shared_ptr<CtFits>& fits) {
   // A session fitted on a volume (ct fit) as a job; its result is the flower as GLB. The volume's
   // fits are kept, so a session edited since the last fit has only what changed fitted again.
   server.Post("/api/jobs/ct-fit", [&ctx, volumes, fits](const httplib::Request& req, httplib::Response& res) {
@@ -316,6 +319,15 @@ void add_ct_routes(httplib::Server& server, Context& ctx) {
     if (id.empty()) return send_error(res, 429, "too many jobs are running; wait for one to finish");
     send_json(res, {{"id", id}}, 202);
   });
+}
+
+}  // namespace
+
+void add_ct_routes(httplib::Server& server, Context& ctx) {
+  auto volumes = std::make_shared<OpenVolumes>();
+  auto fits = std::make_shared<CtFits>();
+  add_section_routes(server, ctx, volumes, fits);
+  add_job_routes(server, ctx, volumes, fits);
 }
 
 }  // namespace anthesis::studio

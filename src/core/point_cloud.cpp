@@ -19,7 +19,7 @@ namespace anthesis::core {
 namespace {
 
 /// nanoflann's view of the tree's points.
-struct Adaptor {
+struct CloudAdaptor {
   std::vector<Vec3> pts;
   size_t kdtree_get_point_count() const { return pts.size(); }
   double kdtree_get_pt(size_t i, size_t d) const { return pts[i][static_cast<int>(d)]; }
@@ -29,7 +29,7 @@ struct Adaptor {
   }
 };
 
-using Tree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, Adaptor>, Adaptor, 3, unsigned>;
+using NanoTree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, CloudAdaptor>, CloudAdaptor, 3, unsigned>;
 constexpr size_t kLeafSize = 16;
 
 /// Flips v so that its component of largest magnitude is positive: the eigen-solver's sign is
@@ -43,8 +43,8 @@ Vec3 canonical_sign(const Vec3& v) {
 }  // namespace
 
 struct KdTree::Impl {
-  Adaptor cloud;
-  Tree tree;
+  CloudAdaptor cloud;
+  NanoTree tree;
   explicit Impl(std::vector<Vec3> points)
       : cloud{std::move(points)}, tree(3, cloud, nanoflann::KDTreeSingleIndexAdaptorParams(kLeafSize)) {
     if (!cloud.pts.empty()) tree.buildIndex();

@@ -23,3 +23,5 @@ set_source_files_properties(filters.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contrac
 if(ANTHESIS_SANITIZE)
   set_source_files_properties(level_set.cpp PROPERTIES COMPILE_OPTIONS -fno-sanitize=alignment)
 endif()
+# ITK brings its own copy of Eigen, which cannot share a unity unit with the system's.
+set_source_files_properties(itk_io.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
