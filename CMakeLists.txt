@@ -21,7 +21,8 @@ set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 
 # Unity builds: each target's files compiled eight to a unit, so the templates they share (Eigen,
 # nlohmann::json, CLI11, the standard library) are instantiated once a unit instead of once a
-# file. Measured on two cores: (see docs/PERFORMANCE.md, "Build"). Files with their own flags
+# file: on two cores the Release build took 414 s instead of about 650 s, the sanitizer build 544 s
+# instead of about 700 s (docs/PERFORMANCE.md, "CI"). Files with their own flags
 # are compiled alone (CMake leaves them out), as is any file marked SKIP_UNITY_BUILD_INCLUSION.
 # Each file's file-local names must then be unique within its target.
 option(ANTHESIS_UNITY "Compile each target's files in unity units of eight" ON)

@@ -108,8 +108,9 @@ TEST(CtTracing, TwoPressedSheetsAreTracedApart) {
   frame.b1 = Vec3::UnitZ();
   frame.b2 = Vec3::UnitX();
   frame.b3 = Vec3::UnitY();
-  EXPECT_TRUE(is_upright(pre, frame));
-  const TraceResult r = trace_sheets(pre, frame, true);
+  const ForegroundExtent extent = foreground_extent(pre, frame);
+  EXPECT_TRUE(extent.upright);
+  const TraceResult r = trace_sheets(pre, frame, extent, true);
   ASSERT_EQ(r.sheets.size(), 2u);
   EXPECT_NEAR(r.median_thickness_voxels, 2.0, 1.0);
   for (const TracedSheet& s : r.sheets) {

@@ -1,14 +1,16 @@
 // Same input, same bytes, at any thread count: every output Anthesis writes (a preset's GLB,
 // its bloom, a garden, a solid, the simulated instruments' files) is byte-identical on one
 // worker thread and on two (and on four, oversubscribed, where it is cheap), so a cluster run
-// reproduces a laptop's.
+// reproduces a laptop's. A CT fit, whose descents run their passes in parallel, too.
 #include <gtest/gtest.h>
 
 #include <tbb/global_control.h>
 
+#include <algorithm>
 #include <functional>
 
 #include "core/image.h"
+#include "ct/reconstruct.h"
 #include "io/gltf.h"
 #include "io/threemf.h"
 #include "procedural/assembly.h"
@@ -126,6 +128,29 @@ TEST(Threads, SimulatedCtIsTheSameBytesOnOneTwoAndFourThreads) {
     for (const auto& organ : s.organs) append(b, std::to_string(organ.volume_mm3) + " " + std::to_string(organ.voxels));
     return b;
   }, {4});
+}
+
+TEST(Threads, CtFitIsTheSameBytesOnOneTwoAndFourThreads) {
+#if defined(ANTHESIS_SANITIZED)
+  GTEST_SKIP() << "a flower's fit three times: the parallel descent runs sanitized in CtSheet and CtRefit";
+#endif
+  const flower::Plant plant = procedural::generate_flower(procedural::preset_params("tulip"), 3);
+  synth::CtOptions o;
+  o.voxel = 0.4;
+  o.contact = true;
+  const synth::CtScan scan = synth::simulate_ct(plant, o);
+  flower::CtSession session = scan.session;
+  session.stamens.clear();
+  session.petals.resize(std::min<size_t>(session.petals.size(), 2));
+  size_t organs = 0;
+  expect_same_bytes("ct fit", [&] {
+    const ct::Reconstruction r = ct::reconstruct(scan.ct, session);
+    organs = r.organs.size();
+    Bytes b = io::gltf_bytes(r.plant);
+    append(b, r.labels.data);
+    return b;
+  }, {4});
+  EXPECT_GE(organs, 1 + session.pistils.size() + session.petals.size()) << "the receptacle (and the stem the scan holds), pistil and two petals";
 }
 
 TEST(Threads, SimulatedPhotoIsTheSameBytesOnOneTwoAndFourThreads) {

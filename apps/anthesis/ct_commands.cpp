@@ -97,6 +97,14 @@ CtTruth read_ct_truth(const std::string& path) {
   return t;
 }
 
+/// A label volume with each label's organ name in its header ("label_N": name).
+template <class NameOf>
+void write_labels(const volume::Volume<uint16_t>& labels, const std::string& path, const NameOf& name_of, size_t count) {
+  volume::VolumeWriteOptions lo;
+  for (size_t i = 0; i < count; ++i) lo.keys.emplace_back("label_" + std::to_string(i + 1), name_of(i));
+  volume::write_volume(labels, path, lo);
+}
+
 /// Scores a label volume against a truth file, prints the summary, returns the report's JSON.
 nlohmann::json score_labels(const volume::Volume<uint16_t>& labels, const std::string& truth_path, const char* what) {
   const CtTruth truth = read_ct_truth(truth_path);
@@ -156,11 +164,7 @@ int run_ct_fit(const CtFitArgs& a) {
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (r.plant.name == "ct") r.plant.name = fs::path(path).stem().string();
   for (const std::string& o : a.outputs) io::write_plant(r.plant, o);
-  if (!a.labels.empty()) {
-    volume::VolumeWriteOptions lo;
-    for (size_t i = 0; i < r.organs.size(); ++i) lo.keys.emplace_back("label_" + std::to_string(i + 1), r.organs[i].name);
-    volume::write_volume(r.labels, a.labels, lo);
-  }
+  if (!a.labels.empty()) write_labels(r.labels, a.labels, [&](size_t i) { return r.organs[i].name; }, r.organs.size());
   nlohmann::json report = report_json(r, volume::grid_of(v));
   if (!a.score.empty()) report["segmentation"] = score_labels(r.labels, a.score, "ct fit");
   if (!a.report.empty()) core::write_file_atomic(a.report, report.dump(1) + "\n");
@@ -224,11 +228,7 @@ int run_ct_auto(const CtAutoArgs& a) {
     r.preprocess_seconds = preprocess_seconds;
     r.plant.name = fs::path(a.volume).stem().string();
     for (const std::string& o : a.outputs) io::write_plant(r.plant, o);
-    if (!a.labels.empty()) {
-      volume::VolumeWriteOptions lo;
-      for (size_t i = 0; i < r.organs.size(); ++i) lo.keys.emplace_back("label_" + std::to_string(i + 1), r.organs[i].name);
-      volume::write_volume(r.labels, a.labels, lo);
-    }
+    if (!a.labels.empty()) write_labels(r.labels, a.labels, [&](size_t i) { return r.organs[i].name; }, r.organs.size());
     report["fit"] = report_json(r, volume::grid_of(v));
     if (!a.score.empty()) report["segmentation"] = score_labels(r.labels, a.score, "ct auto");
     std::printf("fitted %zu organs (%.2f s in all)\n", r.organs.size(),
@@ -252,11 +252,7 @@ int run_ct_baseline(const CtBaselineArgs& a) {
   ct::BaselineResult r = ct::run_baseline(*method, in.volume, in.session, opt);
   r.plant.name = fs::path(in.path).stem().string() + "-" + a.method;
   for (const std::string& o : a.outputs) io::write_plant(r.plant, o);
-  if (!a.labels.empty()) {
-    volume::VolumeWriteOptions lo;
-    for (size_t i = 0; i < r.segments.size(); ++i) lo.keys.emplace_back("label_" + std::to_string(i + 1), r.segments[i].name);
-    volume::write_volume(r.labels, a.labels, lo);
-  }
+  if (!a.labels.empty()) write_labels(r.labels, a.labels, [&](size_t i) { return r.segments[i].name; }, r.segments.size());
   nlohmann::json segments = nlohmann::json::array();
   for (size_t i = 0; i < r.segments.size(); ++i)
     segments.push_back({{"label", i + 1}, {"name", r.segments[i].name}, {"voxels", r.segments[i].voxels},

@@ -3,6 +3,7 @@
 // the physical point of every pixel a click needs, and a session fitted as a job whose result is
 // the flower as GLB.
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <list>
@@ -81,9 +82,16 @@ class CtFits {
     return entry_;
   }
 
-  void set_labels(const fs::path& path, std::shared_ptr<const volume::Volume<uint16_t>> labels) {
+  /// A number for a fit asked for now: a later request's is larger.
+  uint64_t ticket() { return ++tickets_; }
+
+  /// The labels of the fit with `ticket` on `entry` (null: that fit failed, so none are shown):
+  /// kept while `entry` is the current one and no later fit has given its own.
+  void set_labels(const std::shared_ptr<Entry>& entry, uint64_t ticket, std::shared_ptr<const volume::Volume<uint16_t>> labels) {
     const std::lock_guard<std::mutex> lock(mutex_);
-    if (path == path_) labels_ = std::move(labels);
+    if (entry != entry_ || ticket < labels_ticket_) return;
+    labels_ = std::move(labels);
+    labels_ticket_ = ticket;
   }
 
   /// The last fit's labels on the volume at `path`, or null.
@@ -98,6 +106,8 @@ class CtFits {
   std::optional<double> threshold_;
   std::shared_ptr<Entry> entry_;
   std::shared_ptr<const volume::Volume<uint16_t>> labels_;
+  uint64_t labels_ticket_ = 0;
+  std::atomic<uint64_t> tickets_{0};
 };
 
 /// The fitted organs on a section: each pixel's nearest voxel's label in its organ's colour,
@@ -253,8 +263,18 @@ void add_job_routes(httplib::Server& server, Context& ctx, const std::shared_ptr
     if (!j.contains("session") || !j["session"].is_object()) throw InputError("'session' must be an anthesis-ct-session object");
     const flower::CtSession session = flower::ct_session_from_json(j["session"].dump());
     const auto entry = fits->entry(file, session.threshold);
-    const std::string id = ctx.jobs.start("ct-fit", [v, session, entry, fits, file](const core::ProgressFn& progress) {
+    const uint64_t ticket = fits->ticket();
+    const std::string id = ctx.jobs.start("ct-fit", [v, session, entry, fits, ticket](const core::ProgressFn& progress) {
       const std::lock_guard<std::mutex> lock(entry->mutex);
+      struct Failed {  // a fit that throws takes the labels off the sections
+        const std::shared_ptr<CtFits>& fits;
+        const std::shared_ptr<CtFits::Entry>& entry;
+        uint64_t ticket;
+        bool done = false;
+        ~Failed() {
+          if (!done) fits->set_labels(entry, ticket, nullptr);
+        }
+      } failed{fits, entry, ticket};
       const core::Progress p(progress);
       if (!entry->fitter) {
         ct::PreprocessOptions po;
@@ -264,7 +284,8 @@ void add_job_routes(httplib::Server& server, Context& ctx, const std::shared_ptr
       }
       ct::RefitCounts counts;
       ct::Reconstruction r = entry->fitter->fit(session, &counts, p.sub(0.6, 1.0).callback());
-      fits->set_labels(file, std::make_shared<const volume::Volume<uint16_t>>(std::move(r.labels)));
+      fits->set_labels(entry, ticket, std::make_shared<const volume::Volume<uint16_t>>(std::move(r.labels)));
+      failed.done = true;
       JobOutput o;
       o.bytes = io::gltf_bytes(r.plant);
       o.mime = "model/gltf-binary";

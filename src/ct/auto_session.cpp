@@ -24,7 +24,9 @@ std::vector<int64_t> stem_cut(const Preprocessed& pre) {
   std::vector<uint8_t> seen(static_cast<size_t>(pre.grid.voxel_count()), 0);
   std::vector<int64_t> best;
   float best_depth = -1;
-  const auto& offsets = neighbour_offsets();
+  const auto border_foreground = [&](int64_t w) {
+    return pre.in_foreground(w) && on_border(w % d[0], (w / d[0]) % d[1], w / (d[0] * d[1]));
+  };
   for (int64_t k = 0; k < d[2]; ++k)
     for (int64_t j = 0; j < d[1]; ++j)
       for (int64_t i = 0; i < d[0]; ++i) {
@@ -32,22 +34,9 @@ std::vector<int64_t> stem_cut(const Preprocessed& pre) {
         if (!on_border(i, j, k) && i == 1) i = d[0] - 1;
         const int64_t v = i + d[0] * (j + d[1] * k);
         if (!pre.in_foreground(v) || seen[static_cast<size_t>(v)]) continue;
-        std::vector<int64_t> comp{v};
-        seen[static_cast<size_t>(v)] = 1;
+        std::vector<int64_t> comp = flood_component(pre.grid, v, seen, border_foreground);
         float depth = 0;
-        for (size_t q = 0; q < comp.size(); ++q) {
-          const int64_t u = comp[q];
-          depth = std::max(depth, pre.boundary.data[static_cast<size_t>(u)]);
-          const int64_t ui = u % d[0], uj = (u / d[0]) % d[1], uk = u / (d[0] * d[1]);
-          for (const auto& o : offsets) {
-            const int64_t ni = ui + o[0], nj = uj + o[1], nk = uk + o[2];
-            if (!pre.grid.contains(ni, nj, nk) || !on_border(ni, nj, nk)) continue;
-            const int64_t w = ni + d[0] * (nj + d[1] * nk);
-            if (seen[static_cast<size_t>(w)] || !pre.in_foreground(w)) continue;
-            seen[static_cast<size_t>(w)] = 1;
-            comp.push_back(w);
-          }
-        }
+        for (const int64_t u : comp) depth = std::max(depth, pre.boundary.data[static_cast<size_t>(u)]);
         if (depth > best_depth || (depth == best_depth && comp.size() > best.size())) best_depth = depth, best = std::move(comp);
       }
   return best;
@@ -103,31 +92,18 @@ void attach_detached_heads(const Preprocessed& pre, const LevelGraph& g, const A
       shafts.push_back(&b);
     }
   if (shafts.empty()) return;
-  const auto& d = pre.grid.dims;
-  const auto& offsets = neighbour_offsets();
   const double max_gap = opt.max_head_gap_mm / pre.grid.spacing.mean();
   std::vector<uint8_t> seen(static_cast<size_t>(pre.grid.voxel_count()), 0);
   std::vector<double> best(shafts.size(), max_gap);
   for (int64_t v = 0; v < pre.grid.voxel_count(); ++v) {
     if (!pre.in_foreground(v) || seen[static_cast<size_t>(v)] || std::isfinite(g.distance[static_cast<size_t>(v)])) continue;
-    std::vector<int64_t> blob{v};
-    seen[static_cast<size_t>(v)] = 1;
+    const std::vector<int64_t> blob = flood_component(pre.grid, v, seen, [&](int64_t w) { return pre.in_foreground(w); });
     Vec3 centroid = Vec3::Zero();
     std::vector<double> gap(shafts.size(), std::numeric_limits<double>::infinity());
-    for (size_t q = 0; q < blob.size(); ++q) {
-      const int64_t u = blob[q];
+    for (const int64_t u : blob) {
       const Vec3 p = pre.centre(u);
       centroid += p;
       for (size_t s = 0; s < shafts.size(); ++s) gap[s] = std::min(gap[s], (p - shafts[s]->end).norm());
-      const int64_t ui = u % d[0], uj = (u / d[0]) % d[1], uk = u / (d[0] * d[1]);
-      for (const auto& o : offsets) {
-        const int64_t ni = ui + o[0], nj = uj + o[1], nk = uk + o[2];
-        if (!pre.grid.contains(ni, nj, nk)) continue;
-        const int64_t w = ni + d[0] * (nj + d[1] * nk);
-        if (seen[static_cast<size_t>(w)] || !pre.in_foreground(w)) continue;
-        seen[static_cast<size_t>(w)] = 1;
-        blob.push_back(w);
-      }
     }
     if (static_cast<int64_t>(blob.size()) < opt.min_head_voxels) continue;
     centroid /= static_cast<double>(blob.size());
@@ -441,8 +417,9 @@ class Finder {
 
   /// The sheets, traced on sections.
   void sheets() {
-    out.upright = is_upright(pre, s.frame);
-    const TraceResult traced = trace_sheets(pre, s.frame, out.upright, opt.trace);
+    const ForegroundExtent extent = foreground_extent(pre, s.frame);
+    out.upright = extent.upright;
+    const TraceResult traced = trace_sheets(pre, s.frame, extent, out.upright, opt.trace);
     for (const TracedSheet& t : traced.sheets) {
       flower::CtSheet sh;
       sh.kind = flower::OrganKind::Petal;

@@ -45,31 +45,13 @@ void add_polyline(const Preprocessed& pre, const std::vector<Vec3>& pts, double 
 /// Connected components of the thresholded intensity (26-neighbours), largest first; those
 /// under `min_size` voxels are dropped.
 std::vector<std::vector<int64_t>> threshold_components(const Preprocessed& pre, int64_t min_size) {
-  const auto& d = pre.grid.dims;
   const int64_t n = pre.grid.voxel_count();
   std::vector<uint8_t> seen(static_cast<size_t>(n), 0);
   const auto above = [&](int64_t v) { return pre.intensity.data[static_cast<size_t>(v)] >= pre.threshold; };
   std::vector<std::vector<int64_t>> comps;
-  std::vector<int64_t> stack;
   for (int64_t start = 0; start < n; ++start) {
     if (seen[static_cast<size_t>(start)] || !above(start)) continue;
-    std::vector<int64_t> comp;
-    seen[static_cast<size_t>(start)] = 1;
-    stack.assign(1, start);
-    while (!stack.empty()) {
-      const int64_t v = stack.back();
-      stack.pop_back();
-      comp.push_back(v);
-      const int64_t i = v % d[0], j = (v / d[0]) % d[1], k = v / (d[0] * d[1]);
-      for (const auto& o : neighbour_offsets()) {
-        const int64_t a = i + o[0], b = j + o[1], c = k + o[2];
-        if (!pre.grid.contains(a, b, c)) continue;
-        const int64_t w = a + d[0] * (b + d[1] * c);
-        if (seen[static_cast<size_t>(w)] || !above(w)) continue;
-        seen[static_cast<size_t>(w)] = 1;
-        stack.push_back(w);
-      }
-    }
+    std::vector<int64_t> comp = flood_component(pre.grid, start, seen, above);
     if (static_cast<int64_t>(comp.size()) >= min_size) {
       std::sort(comp.begin(), comp.end());
       comps.push_back(std::move(comp));

@@ -44,8 +44,9 @@ class Metric {
   bool surface_off(int64_t voxel) const { return near_receptacle(voxel); }
 
  private:
-  /// llround(x) clamped to [0, n - 1] (NaN to 0), without the library call: a truncation of
-  /// x + 0.5 once that is at least 1, where the two agree.
+  /// llround(x) clamped to [0, n - 1] without the library call: a truncation of x + 0.5 once
+  /// that is at least 1. The two differ only at the largest double below 0.5 (1 here, 0 there)
+  /// and for +infinity (n - 1 here); NaN gives 0.
   static int64_t nearest_index(double x, int64_t n) {
     const double r = x + 0.5;
     if (!(r >= 1.0)) return 0;

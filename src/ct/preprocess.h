@@ -78,6 +78,29 @@ struct Preprocessed {
 /// The offsets (di, dj, dk) of a voxel's 26 neighbours.
 const std::array<std::array<int, 3>, 26>& neighbour_offsets();
 
+/// The 26-connected component of `seed` among the voxels `take(voxel)` accepts, in breadth-first
+/// order from the seed (which the caller has checked). Marks each voxel reached in `seen`, one
+/// byte a voxel of `grid`, which the caller keeps across calls so no voxel is flooded twice.
+template <class Take>
+std::vector<int64_t> flood_component(const volume::Grid& grid, int64_t seed, std::vector<uint8_t>& seen, const Take& take) {
+  const auto& d = grid.dims;
+  std::vector<int64_t> comp{seed};
+  seen[static_cast<size_t>(seed)] = 1;
+  for (size_t q = 0; q < comp.size(); ++q) {
+    const int64_t u = comp[q];
+    const int64_t ui = u % d[0], uj = (u / d[0]) % d[1], uk = u / (d[0] * d[1]);
+    for (const auto& o : neighbour_offsets()) {
+      const int64_t ni = ui + o[0], nj = uj + o[1], nk = uk + o[2];
+      if (!grid.contains(ni, nj, nk)) continue;
+      const int64_t w = ni + d[0] * (nj + d[1] * nk);
+      if (seen[static_cast<size_t>(w)] || !take(w)) continue;
+      seen[static_cast<size_t>(w)] = 1;
+      comp.push_back(w);
+    }
+  }
+  return comp;
+}
+
 /// I on the 8-bit scale: uint8 as it is, uint16 and float mapped linearly from [min, max]
 /// onto 0-255 (`range`, when given, receives that [min, max]). Throws InputError for an empty,
 /// constant or non-finite volume.

@@ -395,30 +395,37 @@ TracedSheet sheet_of(const std::vector<int>& track, const std::vector<Arc>& arcs
 
 }  // namespace
 
-bool is_upright(const Preprocessed& pre, const flower::CtFrame& frame) {
+ForegroundExtent foreground_extent(const Preprocessed& pre, const flower::CtFrame& frame) {
+  ForegroundExtent e;
   std::vector<double> heights, radial;
   const double voxel = pre.grid.spacing.mean();
+  const Vec3 b1 = frame.b1.normalized();
   const int64_t n = pre.grid.voxel_count();
-  const int64_t stride = std::max<int64_t>(1, pre.foreground_voxels / 200000);
+  const int64_t stride = std::max<int64_t>(1, pre.foreground_voxels / 200000);  // the percentiles' sample
   int64_t seen = 0;
   for (int64_t v = 0; v < n; ++v) {
-    if (!pre.in_foreground(v) || seen++ % stride != 0) continue;
+    if (!pre.in_foreground(v)) continue;
     const Vec3 q = pre.grid.point_of(pre.centre(v)) - frame.receptacle_top;
-    const double h = q.dot(frame.b1);
-    if (h < -2 * voxel) continue;
+    const double h = q.dot(b1), r = (q - h * b1).norm();
+    e.rise = std::max(e.rise, h);
+    e.radial = std::max(e.radial, r);
+    e.reach = std::max(e.reach, q.norm());
+    if (seen++ % stride != 0 || h < -2 * voxel) continue;
     heights.push_back(h);
-    radial.push_back((q - h * frame.b1).norm());
+    radial.push_back(r);
   }
-  if (heights.size() < 10) return true;
+  if (heights.size() < 10) return e;
   const auto pct = [](std::vector<double> x, double p) {
     const size_t k = static_cast<size_t>(p * static_cast<double>(x.size() - 1));
     std::nth_element(x.begin(), x.begin() + static_cast<std::ptrdiff_t>(k), x.end());
     return x[k];
   };
-  return pct(heights, 0.95) - pct(heights, 0.05) > pct(radial, 0.95);
+  e.upright = pct(heights, 0.95) - pct(heights, 0.05) > pct(radial, 0.95);
+  return e;
 }
 
-TraceResult trace_sheets(const Preprocessed& pre, const flower::CtFrame& frame, bool upright, const TraceOptions& opt) {
+TraceResult trace_sheets(const Preprocessed& pre, const flower::CtFrame& frame, const ForegroundExtent& extent, bool upright,
+                         const TraceOptions& opt) {
   if (!(opt.section_step > 0) || !(opt.sample_step > 0) || opt.azimuth_samples < 8 || !(opt.max_polar_degrees > 0 && opt.max_polar_degrees <= 180))
     throw InputError("sheet tracing: the section step and sample step must be positive, the azimuth samples at least 8 and the polar range in (0, 180]");
   TraceResult result;
@@ -426,20 +433,9 @@ TraceResult trace_sheets(const Preprocessed& pre, const flower::CtFrame& frame, 
   const double voxel = pre.grid.spacing.mean();
   Geometry geo{frame.receptacle_top, frame.b1.normalized(), frame.b2.normalized(), frame.b3.normalized(), upright,
                opt.sample_step * voxel, opt.max_polar_degrees * std::numbers::pi / 180.0, 0};
-  // The foreground's extent from the top: how far the sections reach.
-  double reach = 0, rise = 0;
-  const int64_t n = pre.grid.voxel_count();
-  for (int64_t v = 0; v < n; ++v) {
-    if (!pre.in_foreground(v)) continue;
-    const Vec3 q = pre.grid.point_of(pre.centre(v)) - geo.top;
-    const double h = q.dot(geo.b1);
-    if (upright) {
-      rise = std::max(rise, h);
-      reach = std::max(reach, (q - h * geo.b1).norm());
-    } else {
-      reach = std::max(reach, q.norm());
-    }
-  }
+  // How far the sections reach: planes up to the top of the foreground, each as wide as it
+  // spreads from b1; spheres out to its farthest voxel.
+  const double rise = extent.rise, reach = upright ? extent.radial : extent.reach;
   const double step_mm = opt.section_step * voxel;
   std::vector<double> sizes;
   for (double s = upright ? 0.5 * step_mm : 2 * step_mm; s < (upright ? rise : reach); s += step_mm) sizes.push_back(s);

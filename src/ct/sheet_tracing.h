@@ -52,12 +52,21 @@ struct TraceResult {
   int rings = 0;                     ///< arcs closed all round b1, left out (sheets pressed edge to edge)
 };
 
-/// Traces the sheets above the receptacle top of `frame` (mm). `upright` chooses the section
-/// family. Throws InputError for options out of range.
-TraceResult trace_sheets(const Preprocessed& pre, const flower::CtFrame& frame, bool upright, const TraceOptions& opt = {});
+/// The foreground about a receptacle top, from one pass over it: how far it rises along b1,
+/// spreads from b1 and reaches from the top (mm), and whether it is upright: rising more than
+/// it spreads (the 5-95% spread of heights above the top against the 95% radial distance, of
+/// voxels no lower than 2 voxels under it). A tulip's cup is upright (planar sections cross its
+/// petals); a daisy is not (spheres do).
+struct ForegroundExtent {
+  double rise = 0, radial = 0, reach = 0;
+  bool upright = true;
+};
+ForegroundExtent foreground_extent(const Preprocessed& pre, const flower::CtFrame& frame);
 
-/// Whether the foreground above the receptacle top rises along b1 more than it spreads from
-/// it (a tulip's cup: planar sections cross its petals; a daisy: spheres do).
-bool is_upright(const Preprocessed& pre, const flower::CtFrame& frame);
+/// Traces the sheets above the receptacle top of `frame` (mm), on planes across b1 when
+/// `upright`, else on spheres about the top, as far as `extent` reaches. Throws InputError for
+/// options out of range.
+TraceResult trace_sheets(const Preprocessed& pre, const flower::CtFrame& frame, const ForegroundExtent& extent, bool upright,
+                         const TraceOptions& opt = {});
 
 }  // namespace anthesis::ct

@@ -40,6 +40,7 @@ export class CtPanel {
     this.live = true;     // fit each edit as it is made
     this.fitting = false; // a fit is running
     this.pending = false; // an edit came while it ran
+    this.again = false;   // the fit button was pressed while it ran
     this.fittedKey = null; // the session the last fit was of
     this.framedTriangles = 0; // the triangles of the fit the view was framed on
     this.liveTimer = null;
@@ -78,13 +79,23 @@ export class CtPanel {
     q('ct-end-beam').addEventListener('click', () => { if (this.current) this.current.beam = null; this.refresh(); });
     q('ct-extra').addEventListener('click', () => { this.extra = true; this.status.ok('the next click is a tip point or a head seed'); });
     q('ct-undo').addEventListener('click', () => this.undo());
-    q('ct-fit').addEventListener('click', () => this.fit());
+    q('ct-fit').addEventListener('click', () => this.fitNow());
     q('ct-auto').addEventListener('click', () => this.auto());
     q('ct-load').addEventListener('click', () => this.loadSession());
-    q('ct-clear').addEventListener('click', () => { this.snapshot(); Object.assign(this.session, { stem: { control_points: [] }, pistils: [], stamens: [], petals: [] }); this.current = null; this.refresh(); });
+    q('ct-clear').addEventListener('click', () => {
+      this.snapshot();
+      Object.assign(this.session, { stem: { control_points: [] }, pistils: [], stamens: [], petals: [] });
+      this.current = null;
+      this.refresh();
+      this.scheduleFit();
+    });
     q('ct-save').addEventListener('click', () => this.save());
     q('ct-slice').addEventListener('click', (e) => this.click(e));
-    q('ct-live').addEventListener('change', (e) => { this.live = e.target.checked; this.scheduleFit(); });
+    q('ct-live').addEventListener('change', (e) => {
+      this.live = e.target.checked;
+      if (this.live) this.scheduleFit();
+      else clearTimeout(this.liveTimer);
+    });
     q('ct-show-fit').addEventListener('change', () => this.redraw());
   }
 
@@ -95,10 +106,11 @@ export class CtPanel {
                                                                              : this.showSlice({ index: this.section.index });
   }
 
-  /// Shows the fit's organs over a section's answer, or clears them.
+  /// Shows the fit's organs over a section's answer, or clears them (also while the session
+  /// shown has not been fitted: after auto, or when its last fit failed).
   showLabels(s) {
     const img = this.root.querySelector('#ct-labels');
-    const on = this.root.querySelector('#ct-show-fit').checked && s.labels_png;
+    const on = this.root.querySelector('#ct-show-fit').checked && s.labels_png && this.fittedKey !== null;
     img.style.display = on ? 'block' : 'none';
     if (on) img.src = 'data:image/png;base64,' + s.labels_png;
   }
@@ -112,11 +124,25 @@ export class CtPanel {
   }
 
   async liveFit() {
+    if (!this.live) return;
     if (this.fitting) { this.pending = true; return; }
     const s = this.fitSession();
-    if (!s.stem.control_points.length && !s.pistils.length && !s.stamens.length && !s.petals.length) return;
+    if (!s.stem.control_points.length && !s.pistils.length && !s.stamens.length && !s.petals.length) {
+      // Nothing left to fit (cleared, or undone to nothing): nothing shown.
+      this.fittedKey = null;
+      this.viewer.clear();
+      this.viewer.requestRender();
+      this.showLabels({});
+      return;
+    }
     if (JSON.stringify(s) === this.fittedKey) return;
     await this.fit();
+  }
+
+  /// The fit button: at once, or after the fit that is running.
+  fitNow() {
+    if (this.fitting) { this.again = true; return; }
+    this.fit();
   }
 
   async open(path) {
@@ -372,10 +398,13 @@ export class CtPanel {
     } catch (err) {
       info.textContent = err.message;
       this.status.error(err.message);
+      this.fittedKey = null;  // the server has taken the failed fit's labels off
+      this.showLabels({});
       return null;
     } finally {
       this.fitting = false;
-      if (this.pending) { this.pending = false; this.scheduleFit(); }
+      if (this.again) { this.again = false; this.pending = false; this.fit(); }
+      else if (this.pending) { this.pending = false; this.scheduleFit(); }
     }
   }
 
@@ -392,7 +421,10 @@ export class CtPanel {
       this.snapshot();
       this.session = { ...emptySession(), ...result.session };
       this.current = null;
+      this.fittedKey = null;  // its organs go on the sections when the session has been fitted for editing
+      this.showLabels({});
       this.refresh();
+      this.scheduleFit();
       const glb = Uint8Array.from(atob(result.glb), (c) => c.charCodeAt(0));
       await this.viewer.show(glb.buffer, { keepView: false });
       // The sections its first petal's beams lie on, with their clicks marked.
@@ -426,7 +458,10 @@ export class CtPanel {
       this.snapshot();
       this.session = { ...emptySession(), ...s };
       this.current = null;
+      this.fittedKey = null;
+      this.showLabels({});
       this.refresh();
+      this.scheduleFit();
       this.status.ok(`loaded ${this.volume.session}`);
     } catch (err) {
       this.status.error(err.message);
