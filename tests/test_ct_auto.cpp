@@ -110,7 +110,7 @@ TEST(CtTracing, TwoPressedSheetsAreTracedApart) {
   frame.b3 = Vec3::UnitY();
   const ForegroundExtent extent = foreground_extent(pre, frame);
   EXPECT_TRUE(extent.upright);
-  const TraceResult r = trace_sheets(pre, frame, extent, true);
+  const TraceResult r = trace_sheets(pre, frame, extent);
   ASSERT_EQ(r.sheets.size(), 2u);
   EXPECT_NEAR(r.median_thickness_voxels, 2.0, 1.0);
   for (const TracedSheet& s : r.sheets) {

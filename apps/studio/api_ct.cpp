@@ -266,26 +266,22 @@ void add_job_routes(httplib::Server& server, Context& ctx, const std::shared_ptr
     const uint64_t ticket = fits->ticket();
     const std::string id = ctx.jobs.start("ct-fit", [v, session, entry, fits, ticket](const core::ProgressFn& progress) {
       const std::lock_guard<std::mutex> lock(entry->mutex);
-      struct Failed {  // a fit that throws takes the labels off the sections
-        const std::shared_ptr<CtFits>& fits;
-        const std::shared_ptr<CtFits::Entry>& entry;
-        uint64_t ticket;
-        bool done = false;
-        ~Failed() {
-          if (!done) fits->set_labels(entry, ticket, nullptr);
-        }
-      } failed{fits, entry, ticket};
       const core::Progress p(progress);
-      if (!entry->fitter) {
-        ct::PreprocessOptions po;
-        po.input_threshold = session.threshold;  // the volume's own units
-        po.progress = p.sub(0.0, 0.6).callback();
-        entry->fitter = std::make_unique<ct::SessionFitter>(std::make_shared<const ct::Preprocessed>(ct::preprocess(v->volume, po)));
-      }
       ct::RefitCounts counts;
-      ct::Reconstruction r = entry->fitter->fit(session, &counts, p.sub(0.6, 1.0).callback());
+      ct::Reconstruction r;
+      try {
+        if (!entry->fitter) {
+          ct::PreprocessOptions po;
+          po.input_threshold = session.threshold;  // the volume's own units
+          po.progress = p.sub(0.0, 0.6).callback();
+          entry->fitter = std::make_unique<ct::SessionFitter>(std::make_shared<const ct::Preprocessed>(ct::preprocess(v->volume, po)));
+        }
+        r = entry->fitter->fit(session, &counts, p.sub(0.6, 1.0).callback());
+      } catch (...) {
+        fits->set_labels(entry, ticket, nullptr);  // a failed fit takes the labels off the sections
+        throw;
+      }
       fits->set_labels(entry, ticket, std::make_shared<const volume::Volume<uint16_t>>(std::move(r.labels)));
-      failed.done = true;
       JobOutput o;
       o.bytes = io::gltf_bytes(r.plant);
       o.mime = "model/gltf-binary";

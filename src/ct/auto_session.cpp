@@ -419,7 +419,7 @@ class Finder {
   void sheets() {
     const ForegroundExtent extent = foreground_extent(pre, s.frame);
     out.upright = extent.upright;
-    const TraceResult traced = trace_sheets(pre, s.frame, extent, out.upright, opt.trace);
+    const TraceResult traced = trace_sheets(pre, s.frame, extent, opt.trace);
     for (const TracedSheet& t : traced.sheets) {
       flower::CtSheet sh;
       sh.kind = flower::OrganKind::Petal;

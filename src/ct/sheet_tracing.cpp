@@ -424,8 +424,8 @@ ForegroundExtent foreground_extent(const Preprocessed& pre, const flower::CtFram
   return e;
 }
 
-TraceResult trace_sheets(const Preprocessed& pre, const flower::CtFrame& frame, const ForegroundExtent& extent, bool upright,
-                         const TraceOptions& opt) {
+TraceResult trace_sheets(const Preprocessed& pre, const flower::CtFrame& frame, const ForegroundExtent& extent, const TraceOptions& opt) {
+  const bool upright = extent.upright;
   if (!(opt.section_step > 0) || !(opt.sample_step > 0) || opt.azimuth_samples < 8 || !(opt.max_polar_degrees > 0 && opt.max_polar_degrees <= 180))
     throw InputError("sheet tracing: the section step and sample step must be positive, the azimuth samples at least 8 and the polar range in (0, 180]");
   TraceResult result;

@@ -64,9 +64,8 @@ struct ForegroundExtent {
 ForegroundExtent foreground_extent(const Preprocessed& pre, const flower::CtFrame& frame);
 
 /// Traces the sheets above the receptacle top of `frame` (mm), on planes across b1 when
-/// `upright`, else on spheres about the top, as far as `extent` reaches. Throws InputError for
-/// options out of range.
-TraceResult trace_sheets(const Preprocessed& pre, const flower::CtFrame& frame, const ForegroundExtent& extent, bool upright,
-                         const TraceOptions& opt = {});
+/// `extent` is upright, else on spheres about the top, as far as it reaches. Throws InputError
+/// for options out of range.
+TraceResult trace_sheets(const Preprocessed& pre, const flower::CtFrame& frame, const ForegroundExtent& extent, const TraceOptions& opt = {});
 
 }  // namespace anthesis::ct
