@@ -108,6 +108,7 @@ add_subdirectory(src/solid)
 add_subdirectory(src/volume)
 add_subdirectory(src/synth)
 add_subdirectory(src/ct)
+add_subdirectory(src/photo)
 add_subdirectory(apps/anthesis)
 add_subdirectory(apps/studio)
 

@@ -446,6 +446,28 @@ TEST(PlanarMesh, RefinedTriangulationKeepsItsBoundsWithAndWithoutTheLattice) {
   }
   EXPECT_THROW(mesh_polygon({{0, 0}, {1, 0}}, {}), InputError);
   EXPECT_THROW(mesh_polygon({{0, 0}, {1, 0}, {0, std::nan("")}}, {}), InputError);
+  // An outline that crosses itself is refused (CGAL's mesher would crash on it).
+  EXPECT_THROW(mesh_polygon({{0, 0}, {1, 1}, {1, 0}, {0, 1}}, {}), InputError);
+}
+
+TEST(PlanarMesh, SimplePolygons) {
+  EXPECT_TRUE(is_simple_polygon({{0, 0}, {1, 0}, {1, 1}, {0, 1}}));
+  EXPECT_TRUE(is_simple_polygon({{0, 0}, {0, 1}, {1, 1}, {1, 0}}));                 // either orientation
+  EXPECT_TRUE(is_simple_polygon({{0, 0}, {2, 0}, {2, 2}, {1, 0.5}, {0, 2}}));       // not convex
+  EXPECT_FALSE(is_simple_polygon({{0, 0}, {1, 1}, {1, 0}, {0, 1}}));                // a bow tie
+  EXPECT_FALSE(is_simple_polygon({{0, 0}, {2, 0}, {2, 2}, {1, 0}, {0, 2}}));        // a vertex on an edge
+  EXPECT_FALSE(is_simple_polygon({{0, 0}, {2, 0}, {1, 0}, {1, 1}}));                // folding back
+  EXPECT_FALSE(is_simple_polygon({{0, 0}, {1, 0}, {1, 1}, {0, 0}, {-1, 1}, {-1, 0}}));  // a repeated point
+  EXPECT_FALSE(is_simple_polygon({{0, 0}, {1, 0}}));
+  // A star of 200 points: simple; the same with two points swapped: not.
+  std::vector<Vec2> star;
+  for (int k = 0; k < 200; ++k) {
+    const double a = 2 * M_PI * k / 200, r = k % 2 ? 1.0 : 0.5;
+    star.emplace_back(r * std::cos(a), r * std::sin(a));
+  }
+  EXPECT_TRUE(is_simple_polygon(star));
+  std::swap(star[10], star[60]);
+  EXPECT_FALSE(is_simple_polygon(star));
 }
 
 TEST(SelfIntersection, SplitSearchFindsWhatTheChosenSearchFinds) {

@@ -28,6 +28,7 @@ void add_structure_commands(CLI::App& app, Commands& out);   ///< diagram, sketc
 void add_volume_commands(CLI::App& app, Commands& out);      ///< volume info, convert, slice
 void add_synth_commands(CLI::App& app, Commands& out);       ///< synth ct, photo, scan
 void add_ct_commands(CLI::App& app, Commands& out);          ///< ct fit
+void add_photo_commands(CLI::App& app, Commands& out);       ///< photo analyse
 void add_studio_command(CLI::App& app, Commands& out);       ///< studio (runs anthesis-studio)
 
 /// "min_thickness" -> "--min-thickness".

@@ -38,6 +38,7 @@ int main(int argc, char** argv) {
   cli::add_volume_commands(app, commands);
   cli::add_synth_commands(app, commands);
   cli::add_ct_commands(app, commands);
+  cli::add_photo_commands(app, commands);
   cli::add_studio_command(app, commands);
   try {
     app.parse(argc, argv);

@@ -26,12 +26,66 @@ using CDT = CGAL::Constrained_Delaunay_triangulation_2<K, Tds>;
 using Criteria = CGAL::Delaunay_mesh_size_criteria_2<CDT>;
 }  // namespace
 
+namespace {
+double orient(const Vec2& a, const Vec2& b, const Vec2& c) { return (b.x() - a.x()) * (c.y() - a.y()) - (b.y() - a.y()) * (c.x() - a.x()); }
+double point_segment(const Vec2& p, const Vec2& a, const Vec2& b) {
+  const Vec2 ab = b - a;
+  const double l2 = ab.squaredNorm();
+  const double t = l2 > 0 ? std::clamp((p - a).dot(ab) / l2, 0.0, 1.0) : 0.0;
+  return (a + t * ab - p).norm();
+}
+// Whether two segments cross or come within `tol` of each other.
+bool segments_meet(const Vec2& a, const Vec2& b, const Vec2& c, const Vec2& d, double tol) {
+  const double d1 = orient(c, d, a), d2 = orient(c, d, b), d3 = orient(a, b, c), d4 = orient(a, b, d);
+  if (((d1 > 0 && d2 < 0) || (d1 < 0 && d2 > 0)) && ((d3 > 0 && d4 < 0) || (d3 < 0 && d4 > 0))) return true;
+  return std::min({point_segment(a, c, d), point_segment(b, c, d), point_segment(c, a, b), point_segment(d, a, b)}) <= tol;
+}
+}  // namespace
+
+bool is_simple_polygon(const std::vector<Vec2>& loop) {
+  const size_t n = loop.size();
+  if (n < 3) return false;
+  // Points nearer than this (a billionth of the outline's size) count as touching: the
+  // mesher's refinement fails on them as on a true touch.
+  Vec2 lo_corner = loop[0], hi_corner = loop[0];
+  for (const Vec2& p : loop) lo_corner = lo_corner.cwiseMin(p), hi_corner = hi_corner.cwiseMax(p);
+  const double tol = 1e-9 * (hi_corner - lo_corner).norm();
+  // Segments by their leftmost x; each is tested against those whose x-ranges overlap it.
+  std::vector<size_t> order(n);
+  for (size_t i = 0; i < n; ++i) order[i] = i;
+  auto lo = [&](size_t i) { return std::min(loop[i].x(), loop[(i + 1) % n].x()); };
+  auto hi = [&](size_t i) { return std::max(loop[i].x(), loop[(i + 1) % n].x()); };
+  std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return lo(a) < lo(b); });
+  for (size_t u = 0; u < n; ++u) {
+    const size_t i = order[u];
+    for (size_t v = u + 1; v < n && lo(order[v]) <= hi(i) + tol; ++v) {
+      const size_t j = order[v];
+      const bool next = (i + 1) % n == j, prev = (j + 1) % n == i;
+      const Vec2 &a = loop[i], &b = loop[(i + 1) % n], &c = loop[j], &d = loop[(j + 1) % n];
+      if (next || prev) {
+        // Neighbours share a point; they may not fold back along each other.
+        const Vec2& shared = next ? b : a;
+        const Vec2& p = next ? a : b;
+        const Vec2& q = next ? d : c;
+        const Vec2 u1 = p - shared, u2 = q - shared;
+        if (std::abs(u1.x() * u2.y() - u1.y() * u2.x()) <= tol * (u1.norm() + u2.norm()) && u1.dot(u2) > 0) return false;
+        continue;
+      }
+      if (segments_meet(a, b, c, d, tol)) return false;
+    }
+  }
+  return true;
+}
+
 PlanarMesh mesh_polygon(const std::vector<Vec2>& outline, const std::vector<std::vector<Vec2>>& constraints,
                         const PlanarMeshOptions& opt) {
   if (outline.size() < 3) throw InputError("mesh_polygon: the outline has " + std::to_string(outline.size()) + " points");
   if (!(opt.max_edge > 0.0) || !std::isfinite(opt.max_edge)) throw InputError("mesh_polygon: max_edge must be positive");
   for (const Vec2& p : outline)
     if (!p.allFinite()) throw InputError("mesh_polygon: the outline has a non-finite point");
+  // CGAL's mesher assumes what its precondition says and crashes on an outline that crosses or
+  // touches itself, so that is refused here.
+  if (!is_simple_polygon(outline)) throw InputError("mesh_polygon: the outline crosses or touches itself");
   CDT cdt;
   auto insert_chain = [&](const std::vector<Vec2>& pts, bool closed) {
     std::vector<CDT::Vertex_handle> vh;

@@ -151,6 +151,31 @@ flower::PhotoSession make_session(const Photo& p, const flower::Plant& plant, co
     r.min = Vec2(std::max(0.0, x0 - margin), std::max(0.0, y0 - margin));
     r.max = Vec2(std::min(static_cast<double>(s.width), x1 + 1 + margin), std::min(static_cast<double>(s.height), y1 + 1 + margin));
     s.rectangle = r;
+    // Where a leaf or the stem shows inside the box, the user marks it as background with a
+    // dot on five of its pixels at least 3 pixels inside it, from nearest the box's centre
+    // outward (GrabCut takes the box's inside for the flower otherwise).
+    std::map<int, std::vector<std::pair<double, Vec2>>> inner;
+    const Vec2 mid = 0.5 * (r.min + r.max);
+    for (int y = static_cast<int>(r.min.y()) + 3; y < static_cast<int>(r.max.y()) - 3; ++y)
+      for (int x = static_cast<int>(r.min.x()) + 3; x < static_cast<int>(r.max.x()) - 3; ++x) {
+        const int o = p.organ[static_cast<size_t>(y) * s.width + x];
+        if (o < 0) continue;
+        const OrganKind k = plant.organs[static_cast<size_t>(o)].kind;
+        if (k != OrganKind::Stem && k != OrganKind::Leaf) continue;
+        bool interior = true;
+        for (int dy = -3; dy <= 3 && interior; ++dy)
+          for (int dx = -3; dx <= 3 && interior; ++dx) interior = p.organ[static_cast<size_t>(y + dy) * s.width + (x + dx)] == o;
+        if (interior) inner[o].emplace_back((Vec2(x + 0.5, y + 0.5) - mid).norm(), Vec2(x + 0.5, y + 0.5));
+      }
+    for (auto& [organ, px] : inner) {
+      if (px.size() < 30) continue;
+      std::sort(px.begin(), px.end(), [](const auto& a, const auto& b) {
+        return a.first != b.first ? a.first < b.first : (a.second.y() != b.second.y() ? a.second.y() < b.second.y() : a.second.x() < b.second.x());
+      });
+      // Dots, not one stroke: a line between two of them may cross a petal in front.
+      for (double q : {0.0, 0.25, 0.5, 0.75, 1.0})
+        s.background.push_back({px[static_cast<size_t>(std::lround(q * static_cast<double>(px.size() - 1)))].second});
+    }
   }
   // Sec. 5, Fig. 9f: with petals in several layers the user groups them by scribbles, top layer
   // first. Each visible petal gets one stroke of five points on its visible pixels, from near
@@ -269,7 +294,7 @@ Photo simulate_photo(const flower::Plant& plant, const PhotoOptions& o) {
         f[3] = 255;
       }
   }
-  Vec3 axis;
+  Vec3& axis = p.axis;
   receptacle_top(plant, p.centre_point, axis);
   for (int i = 0; i < static_cast<int>(plant.organs.size()); ++i) p.organ_names.push_back(plant.organ_name(i));
   p.centre_pixel = p.camera.project(p.centre_point);
@@ -333,6 +358,9 @@ std::string Photo::truth_json() const {
                  {camera.projection == render::Projection::Orthographic ? "half_height" : "tan_half_fov", camera.half_height}};
   j["centre_pixel"] = {centre_pixel.x(), centre_pixel.y()};
   j["centre_point"] = v3(centre_point);
+  j["axis"] = v3(axis);
+  // The axis in the camera's frame (x right, y up, z toward the camera), as photo fits give it.
+  j["axis_camera"] = v3(Vec3(axis.dot(camera.right), axis.dot(camera.up), -axis.dot(camera.forward)));
   auto names = [&](const std::vector<int>& organs) {
     nlohmann::json a = nlohmann::json::array();
     for (int o : organs) a.push_back(organ_names[static_cast<size_t>(o)]);

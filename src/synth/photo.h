@@ -49,10 +49,11 @@ struct Photo {
   render::Camera camera;
   core::Vec2 centre_pixel;           ///< where the receptacle's top projects
   core::Vec3 centre_point;           ///< the receptacle's top, plant units
+  core::Vec3 axis = core::Vec3::UnitY();  ///< the receptacle's axis (unit, plant frame): the flower's axis R
   std::vector<std::string> organ_names;  ///< every organ's name, by index
   /// What a careful user gives paper 001's method: the centre click (the truth's), a GrabCut
-  /// box about the head, a scribble a petal in its layer when petals hide petals, the tilt. Its
-  /// image is "photo.png".
+  /// box about the head, background dots on the leaves and stem that show inside it, a scribble
+  /// a petal in its layer when petals hide petals, the tilt. Its image is "photo.png".
   flower::PhotoSession session;
   /// A binary mask (white where the petal is seen), for `PetalTruth` number `n`.
   core::Image mask(size_t n) const;

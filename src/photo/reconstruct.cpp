@@ -1,0 +1,159 @@
+// Petal meshes lifted from the photo onto the underlying surface, and the plant they make.
+#include "photo/reconstruct.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <memory>
+
+#include "core/check.h"
+#include "core/error.h"
+#include "core/planar_mesh.h"
+
+namespace anthesis::photo {
+
+namespace {
+
+// The closed contour resampled at about `step` pixels, its points at least half a step apart.
+std::vector<Vec2> resample_closed(const std::vector<Vec2>& loop, double step) {
+  const double length = closed_length(loop);
+  const int n = std::max(8, static_cast<int>(std::lround(length / step)));
+  std::vector<Vec2> out;
+  for (int k = 0; k < n; ++k) out.push_back(point_at_arc(loop, length * k / n));
+  return out;
+}
+
+core::Vec4 mean_colour(const core::Image& im, const Vec2& p, int r) {
+  core::Vec3 sum = core::Vec3::Zero();
+  int n = 0;
+  for (int y = static_cast<int>(p.y()) - r; y <= static_cast<int>(p.y()) + r; ++y)
+    for (int x = static_cast<int>(p.x()) - r; x <= static_cast<int>(p.x()) + r; ++x) {
+      if (x < 0 || y < 0 || x >= im.width || y >= im.height) continue;
+      const uint8_t* c = im.pixel(x, y);
+      for (int k = 0; k < 3; ++k) sum[k] += core::srgb_to_linear(c[k] / 255.0);
+      ++n;
+    }
+  if (n == 0) return core::Vec4(0.8, 0.7, 0.2, 1);
+  sum /= n;
+  return core::Vec4(sum.x(), sum.y(), sum.z(), 1);
+}
+
+// Camera frame (pixels, o at the origin) to the plant's frame: R to +Y, the image's right kept
+// as near +X as R allows, pixels to metres.
+core::Mat4 plant_frame(const Vec3& axis, double metres_per_pixel) {
+  const Vec3 y = axis.normalized();
+  Vec3 x = Vec3::UnitX() - Vec3::UnitX().dot(y) * y;
+  if (x.norm() < 1e-6) x = Vec3::UnitZ() - Vec3::UnitZ().dot(y) * y;
+  x.normalize();
+  const Vec3 z = x.cross(y);
+  core::Mat4 m = core::Mat4::Identity();
+  m.block<1, 3>(0, 0) = x.transpose() * metres_per_pixel;
+  m.block<1, 3>(1, 0) = y.transpose() * metres_per_pixel;
+  m.block<1, 3>(2, 0) = z.transpose() * metres_per_pixel;
+  return m;
+}
+
+}  // namespace
+
+PhotoFit fit_photo(const core::Image& photo, const flower::PhotoSession* session, const FitOptions& opt) {
+  core::require_range("fit.diameter", opt.diameter, 1e-4, 100.0);
+  core::require_range("fit.mesh_edge", opt.mesh_edge, 0.002, 0.2);
+  core::require_range("fit.cone_reach", opt.cone_reach, 1.0, 3.0);
+  const auto start = std::chrono::steady_clock::now();
+  PhotoFit out;
+  out.analysis = analyse_photo(photo, session, opt.analysis);
+  const Analysis& a = out.analysis;
+  if (!a.cone) throw InputError("photo: " + a.cone_error);
+  out.surface = cone_revolution(*a.cone, opt.cone_reach);
+  const Vec2 o = a.partition.centre;
+  const double metres_per_pixel = opt.diameter / (2.0 * std::max(a.cone->major, 1.0));
+  out.camera_to_plant = plant_frame(out.surface.axis, metres_per_pixel);
+  auto texture = std::make_shared<const core::Image>(fill_background(photo, a.segmentation));
+
+  flower::Plant& plant = out.plant;
+  plant.name = "photo";
+  // The receptacle: a flattened sphere at o, the colour of the photo there.
+  {
+    flower::Organ rec;
+    rec.kind = flower::OrganKind::Receptacle;
+    const double r = 0.1 * a.cone->major;
+    const int rings = 8, segs = 16;
+    for (int i = 0; i <= rings; ++i)
+      for (int j = 0; j < segs; ++j) {
+        const double th = M_PI * i / rings, ph = 2 * M_PI * j / segs;
+        const Vec3 p(r * std::sin(th) * std::cos(ph), 0.4 * r * std::cos(th), r * std::sin(th) * std::sin(ph));
+        rec.mesh.add_vertex(p);
+      }
+    for (int i = 0; i < rings; ++i)
+      for (int j = 0; j < segs; ++j) {
+        const int a0 = i * segs + j, a1 = i * segs + (j + 1) % segs, b0 = a0 + segs, b1 = a1 + segs;
+        rec.mesh.add_triangle(a0, a1, b0);
+        rec.mesh.add_triangle(a1, b1, b0);
+      }
+    for (Vec3& p : rec.mesh.positions) p *= metres_per_pixel;
+    rec.mesh.compute_normals();
+    rec.material.base_color = mean_colour(photo, o, std::max(1, static_cast<int>(0.04 * a.cone->major)));
+    plant.organs.push_back(std::move(rec));
+  }
+  int index = 0;
+  for (size_t k = 0; k < a.partition.petals.size(); ++k) {
+    const PetalContour& pc = a.partition.petals[k];
+    // The contour as traced; where its sides cross (traces meeting before o), with straight
+    // sides; where even that crosses itself, the petal is left out and counted.
+    core::PlanarMesh pm;
+    bool meshed = false;
+    const std::vector<Vec2> loops[2] = {pc.contour, straight_contour(a.partition, k)};
+    for (int attempt = 0; attempt < 2 && !meshed; ++attempt) {
+      const double step = std::max(1.0, opt.mesh_edge * closed_length(loops[attempt]));
+      core::PlanarMeshOptions mo;
+      mo.max_edge = step * 1.5;
+      try {
+        pm = core::mesh_polygon(resample_closed(loops[attempt], step), {}, mo);
+        meshed = !pm.triangles.empty();
+      } catch (const std::exception&) {
+        meshed = false;  // CGAL's mesher refuses constraints that cross
+      }
+      if (meshed && attempt == 1) ++out.straightened;
+    }
+    if (!meshed) {
+      ++out.dropped;
+      continue;
+    }
+    flower::Organ petal;
+    petal.kind = flower::OrganKind::Petal;
+    petal.material.double_sided = true;
+    petal.material.base_color = core::Vec4(1, 1, 1, 1);
+    petal.material.texture = texture;
+    std::vector<std::optional<Vec3>> lifted(pm.points.size());
+    for (size_t i = 0; i < pm.points.size(); ++i) lifted[i] = out.surface.lift(Vec2(pm.points[i].x() - o.x(), o.y() - pm.points[i].y()));
+    // A ray that misses takes the depth of the nearest vertex that was lifted.
+    for (size_t i = 0; i < pm.points.size(); ++i) {
+      if (lifted[i]) {
+        ++out.lifted;
+        continue;
+      }
+      double best = std::numeric_limits<double>::infinity();
+      double depth = 0;
+      for (size_t j = 0; j < pm.points.size(); ++j)
+        if (lifted[j] && (pm.points[j] - pm.points[i]).squaredNorm() < best) best = (pm.points[j] - pm.points[i]).squaredNorm(), depth = lifted[j]->z();
+      lifted[i] = Vec3(pm.points[i].x() - o.x(), o.y() - pm.points[i].y(), depth);
+      ++out.filled;
+    }
+    for (size_t i = 0; i < pm.points.size(); ++i) {
+      const Vec3 p = (out.camera_to_plant * lifted[i]->homogeneous()).head<3>();
+      petal.mesh.add_vertex(p);
+    }
+    petal.mesh.uvs.reserve(pm.points.size());
+    for (const Vec2& p : pm.points) petal.mesh.uvs.emplace_back(p.x() / photo.width, p.y() / photo.height);
+    petal.mesh.triangles = pm.triangles;
+    petal.mesh.compute_normals();
+    petal.attributes["photo_petal"] = static_cast<double>(index++);
+    petal.attributes["photo_tip_pixel"] = std::vector<double>{pc.tip.x(), pc.tip.y()};
+    petal.parent = 0;
+    plant.organs.push_back(std::move(petal));
+  }
+  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return out;
+}
+
+}  // namespace anthesis::photo

@@ -1,0 +1,44 @@
+#pragma once
+/// A flower from one photo (paper 001): the analysis (segmentation, petals, cone), the
+/// underlying surface, and each petal's mesh on it, textured from the photo, as a flower::Plant.
+///
+/// This stage lifts each petal's observed contour and inside onto the underlying surface along
+/// the viewing rays (parallel projection), so every petal projects exactly onto its region of
+/// the photo: the individual fit of Sec. 4.4 with the cone of Sec. 4.1 as the surface.
+#include <string>
+
+#include "core/image.h"
+#include "core/types.h"
+#include "flower/plant.h"
+#include "flower/session.h"
+#include "photo/analysis.h"
+#include "photo/revolution.h"
+
+namespace anthesis::photo {
+
+struct FitOptions {
+  AnalysisOptions analysis;
+  /// The flower's diameter across its tips' circle, metres (a photo has no scale of its own).
+  double diameter = 0.08;
+  /// Petal meshes: the longest edge, as a fraction of the contour's length.
+  double mesh_edge = 0.03;
+  double cone_reach = 1.4;  ///< the surface reaches this many times the tips' distance from o
+};
+
+struct PhotoFit {
+  Analysis analysis;
+  Revolution surface;        ///< camera frame, pixels, o at the origin
+  flower::Plant plant;       ///< +Y along R, metres, o at the origin
+  core::Mat4 camera_to_plant = core::Mat4::Identity();  ///< camera-frame pixels (o at the origin) to the plant's metres
+  int lifted = 0;            ///< petal vertices whose ray met the surface
+  int filled = 0;            ///< vertices whose ray missed it, given a neighbour's depth
+  int straightened = 0;      ///< petals whose traced sides crossed, meshed with straight sides
+  int dropped = 0;           ///< petals left out: even their straight-sided contour crossed itself
+  double seconds = 0;
+};
+
+/// Throws InputError where analyse_photo does, for options out of range, and when fewer than 4
+/// petals are found ("the cone needs at least 4 tips").
+PhotoFit fit_photo(const core::Image& photo, const flower::PhotoSession* session, const FitOptions& opt = {});
+
+}  // namespace anthesis::photo
