@@ -11,6 +11,7 @@
 #include "io/mesh_io.h"
 #include "photo/analysis.h"
 #include "photo/reconstruct.h"
+#include "photo/surface_fit.h"
 #include "procedural/assembly.h"
 #include "procedural/presets.h"
 #include "synth/photo.h"
@@ -233,6 +234,50 @@ Vec3 camera_pixels(const synth::Photo& ph, const Vec3& p) {
   const double k = ph.camera.height / (2.0 * ph.camera.half_height);
   const Vec3 d = p - ph.centre_point;
   return k * Vec3(d.dot(ph.camera.right), d.dot(ph.camera.up), -d.dot(ph.camera.forward));
+}
+
+TEST(PhotoSurface, ContourErrorFallsEachRoundOnABowl) {
+  // Six petals of one template shape on a paraboloid bowl tilted 40 degrees, seen under parallel
+  // projection: from the cone through their tips, each round of Sec. 4.2 lowers the contour
+  // error, and the surface found bends toward the bowl.
+  const Vec2 o(300, 300);
+  Revolution bowl;
+  bowl.axis = tilted(40, 110);
+  for (int k = 0; k <= 30; ++k) {
+    const double t = 1.3 * k / 30.0;
+    bowl.profile.emplace_back(70 * t * t, 150 * t);
+  }
+  std::vector<Vec2> shape;
+  for (int k = 0; k <= 30; ++k) shape.emplace_back(30 + 140.0 * k / 30, 34 * std::sin(M_PI * k / 30));
+  for (int k = 29; k >= 1; --k) shape.emplace_back(30 + 140.0 * k / 30, -34 * std::sin(M_PI * k / 30));
+  std::vector<PetalContour> petals;
+  std::vector<Vec2> tips;
+  for (int p = 0; p < 6; ++p) {
+    PetalContour pc;
+    pc.contour = project_template(bowl, shape, 2 * M_PI * p / 6 + 0.3, o);
+    pc.tip = pc.contour[30];
+    tips.push_back(pc.tip);
+    petals.push_back(pc);
+  }
+  const Cone cone = fit_cone(tips, o);
+  EXPECT_LT(degrees_between(cone.axis, bowl.axis), 1e-3);
+  const SurfaceFit f = fit_surface(cone_revolution(cone), petals, o);
+  ASSERT_GE(f.errors.size(), 3u);
+  for (size_t k = 1; k < f.errors.size(); ++k) EXPECT_LT(f.errors[k], f.errors[k - 1]) << k;
+  EXPECT_LT(f.errors.back(), 0.5 * f.errors.front());
+  std::printf("bowl: contour error %.2f px on the cone, %.2f px after %d rounds\n", f.errors.front(), f.errors.back(), f.rounds);
+  // The petals' middles (60% out) lifted onto the surface found lie nearer the bowl than on the cone.
+  const Revolution start = cone_revolution(cone);
+  double on_cone = 0, on_fit = 0;
+  for (int p = 0; p < 6; ++p) {
+    const Vec3 truth = bowl.at(30 + 0.6 * 140, 2 * M_PI * p / 6 + 0.3);
+    const Vec2 d(truth.x(), truth.y());
+    on_cone += std::abs(start.lift(d)->z() - truth.z());
+    on_fit += std::abs(f.surface.lift(d)->z() - truth.z());
+  }
+  EXPECT_LT(on_fit, 0.7 * on_cone);
+  std::printf("bowl: the petals' middles %.1f px deep off on the cone, %.1f on the surface found\n", on_cone / 6, on_fit / 6);
+  EXPECT_THROW(fit_surface(start, {petals[0]}, o), InputError);
 }
 
 TEST(PhotoFit, SimulatedCosmosFromItsSession) {

@@ -75,6 +75,9 @@ int run_photo_fit(PhotoFitArgs a) {
     flower::write_photo_session(s, a.write_session);
   }
   summary(a.photo, f.analysis);
+  const std::vector<double>& e = f.surface_fit.errors;
+  if (e.size() >= 2)
+    std::printf("; the surface of revolution in %d rounds, contour error %.1f to %.1f px", f.surface_fit.rounds, e.front(), e.back());
   std::printf("; %d petal meshes (%d vertices on the surface, %d filled", f.plant.count(flower::OrganKind::Petal), f.lifted, f.filled);
   if (f.straightened) std::printf(", %d with straight sides where the traced ones crossed", f.straightened);
   if (f.dropped) std::printf(", %d left out whose outline crossed itself", f.dropped);
@@ -130,6 +133,7 @@ void add_photo_commands(CLI::App& app, Commands& out) {
   f->add_option("--overlay", fi->overlay, "Also write the photo with the analysis drawn on it (PNG)");
   f->add_flag("--straight", fi->straight, "Trace petal sides as straight lines from the centre");
   f->add_flag("--flip-tilt", fi->flip_tilt, "The flower faces away from the camera (the cone's other solution)");
+  f->add_flag("--cone", [fi](int64_t) { fi->options.refine_surface = false; }, "Keep the cone as the underlying surface (no Sec. 4.2 refinement)");
   f->add_option("--diameter", fi->options.diameter, "The flower's diameter across its petal tips, metres (a photo has no scale)")
       ->check(CLI::Range(1e-4, 100.0));
   out.push_back({f, [fi] { return run_photo_fit(*fi); }});

@@ -65,6 +65,10 @@ PhotoFit fit_photo(const core::Image& photo, const flower::PhotoSession* session
   const Analysis& a = out.analysis;
   if (!a.cone) throw InputError("photo: " + a.cone_error);
   out.surface = cone_revolution(*a.cone, opt.cone_reach);
+  if (opt.refine_surface && a.partition.petals.size() >= 2) {
+    out.surface_fit = fit_surface(out.surface, a.partition.petals, a.partition.centre, opt.surface);
+    out.surface = out.surface_fit.surface;
+  }
   const Vec2 o = a.partition.centre;
   const double metres_per_pixel = opt.diameter / (2.0 * std::max(a.cone->major, 1.0));
   out.camera_to_plant = plant_frame(out.surface.axis, metres_per_pixel);

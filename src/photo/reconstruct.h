@@ -2,9 +2,10 @@
 /// A flower from one photo (paper 001): the analysis (segmentation, petals, cone), the
 /// underlying surface, and each petal's mesh on it, textured from the photo, as a flower::Plant.
 ///
-/// This stage lifts each petal's observed contour and inside onto the underlying surface along
-/// the viewing rays (parallel projection), so every petal projects exactly onto its region of
-/// the photo: the individual fit of Sec. 4.4 with the cone of Sec. 4.1 as the surface.
+/// The surface is the cone of Sec. 4.1 refined as a surface of revolution (Sec. 4.2); each
+/// petal's observed contour and inside are lifted onto it along the viewing rays (parallel
+/// projection), so every petal projects exactly onto its region of the photo, as Sec. 4.4's
+/// individual fit ends. The joint template mesh and its deformation (Sec. 4.3) are not built yet.
 #include <string>
 
 #include "core/image.h"
@@ -13,6 +14,7 @@
 #include "flower/session.h"
 #include "photo/analysis.h"
 #include "photo/revolution.h"
+#include "photo/surface_fit.h"
 
 namespace anthesis::photo {
 
@@ -23,11 +25,14 @@ struct FitOptions {
   /// Petal meshes: the longest edge, as a fraction of the contour's length.
   double mesh_edge = 0.03;
   double cone_reach = 1.4;  ///< the surface reaches this many times the tips' distance from o
+  bool refine_surface = true;  ///< Sec. 4.2; false: the cone itself
+  SurfaceFitOptions surface;
 };
 
 struct PhotoFit {
   Analysis analysis;
   Revolution surface;        ///< camera frame, pixels, o at the origin
+  SurfaceFit surface_fit;    ///< the refinement's template, main axes and contour errors
   flower::Plant plant;       ///< +Y along R, metres, o at the origin
   core::Mat4 camera_to_plant = core::Mat4::Identity();  ///< camera-frame pixels (o at the origin) to the plant's metres
   int lifted = 0;            ///< petal vertices whose ray met the surface

@@ -28,6 +28,45 @@ Vec3 Revolution::point(double s, double angle) const {
   return zr.x() * axis.normalized() + zr.y() * (std::cos(angle) * e1() + std::sin(angle) * e2());
 }
 
+double Revolution::length() const {
+  double l = 0;
+  for (size_t k = 1; k < profile.size(); ++k) l += (profile[k] - profile[k - 1]).norm();
+  return l;
+}
+
+Vec2 Revolution::profile_at(double s) const {
+  if (profile.empty()) return Vec2::Zero();
+  double left = std::max(0.0, s);
+  for (size_t k = 1; k < profile.size(); ++k) {
+    const double l = (profile[k] - profile[k - 1]).norm();
+    if (left <= l) return l > 0 ? Vec2(profile[k - 1] + (profile[k] - profile[k - 1]) * (left / l)) : profile[k];
+    left -= l;
+  }
+  return profile.back();
+}
+
+Vec3 Revolution::at(double s, double angle) const {
+  const Vec2 zr = profile_at(s);
+  return zr.x() * axis.normalized() + zr.y() * (std::cos(angle) * e1() + std::sin(angle) * e2());
+}
+
+Vec2 Revolution::chart(const Vec3& p) const {
+  const Vec3 r = axis.normalized();
+  const double h = p.dot(r);
+  const Vec3 radial = p - h * r;
+  const Vec2 q(h, radial.norm());
+  double best = std::numeric_limits<double>::infinity(), s_best = 0, run = 0;
+  for (size_t k = 1; k < profile.size(); ++k) {
+    const Vec2 a = profile[k - 1], d = profile[k] - profile[k - 1];
+    const double l2 = d.squaredNorm();
+    const double t = l2 > 0 ? std::clamp((q - a).dot(d) / l2, 0.0, 1.0) : 0.0;
+    const double dist = (a + t * d - q).squaredNorm();
+    if (dist < best) best = dist, s_best = run + t * std::sqrt(l2);
+    run += std::sqrt(l2);
+  }
+  return Vec2(s_best, std::atan2(radial.dot(e2()), radial.dot(e1())));
+}
+
 std::optional<Vec3> Revolution::lift(const Vec2& d) const {
   const Vec3 r = axis.normalized();
   const Vec3 a(d.x(), d.y(), 0.0);

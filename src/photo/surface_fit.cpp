@@ -1,0 +1,275 @@
+// Template contour and surface of revolution in alternation (paper 001, Sec. 4.2).
+#include "photo/surface_fit.h"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <optional>
+
+#include "core/check.h"
+#include "core/error.h"
+
+namespace anthesis::photo {
+
+namespace {
+
+double wrap(double a) { return std::remainder(a, 2 * M_PI); }
+
+std::vector<Vec2> resample(const std::vector<Vec2>& loop, int n) {
+  const double l = closed_length(loop);
+  std::vector<Vec2> out;
+  for (int k = 0; k < n; ++k) out.push_back(point_at_arc(loop, l * k / n));
+  return out;
+}
+
+// Distances along the ray from `a` in unit direction `d` to where it crosses the closed polyline.
+std::vector<double> ray_hits(const Vec2& a, const Vec2& d, const std::vector<Vec2>& loop) {
+  std::vector<double> out;
+  for (size_t i = 0; i < loop.size(); ++i) {
+    const Vec2 p = loop[i], q = loop[(i + 1) % loop.size()], e = q - p;
+    const double den = d.x() * e.y() - d.y() * e.x();
+    if (std::abs(den) < 1e-12) continue;
+    const Vec2 w = p - a;
+    const double t = (w.x() * e.y() - w.y() * e.x()) / den;   // along the ray
+    const double u = (w.x() * d.y() - w.y() * d.x()) / den;   // along the segment
+    if (t > 0 && u >= 0 && u <= 1) out.push_back(t);
+  }
+  return out;
+}
+
+double point_polyline(const Vec2& p, const std::vector<Vec2>& loop) {
+  double best = std::numeric_limits<double>::infinity();
+  for (size_t i = 0; i < loop.size(); ++i) {
+    const Vec2 a = loop[i], d = loop[(i + 1) % loop.size()] - a;
+    const double l2 = d.squaredNorm();
+    const double t = l2 > 0 ? std::clamp((p - a).dot(d) / l2, 0.0, 1.0) : 0.0;
+    best = std::min(best, (a + t * d - p).squaredNorm());
+  }
+  return std::sqrt(best);
+}
+
+// A petal on the surface: its contour's chart points (arc length, angle relative to its tip).
+struct OnSurface {
+  std::vector<Vec2> chart;  // (s, angle - tip angle)
+  double tip_angle = 0;
+  double axis = 0;          // main axis, relative to the tip
+  bool ok = false;
+};
+
+// The integral of r(s) ds dphi over the polygon's part with phi <= cut (Green: the sum over its
+// edges of R(s) dphi with R the integral of r, at each edge's midpoint), by Sutherland-Hodgman.
+double area_left(const Revolution& surf, const std::vector<Vec2>& poly, double cut) {
+  std::vector<Vec2> clipped;
+  for (size_t i = 0; i < poly.size(); ++i) {
+    const Vec2 a = poly[i], b = poly[(i + 1) % poly.size()];
+    const bool ina = a.y() <= cut, inb = b.y() <= cut;
+    if (ina) clipped.push_back(a);
+    if (ina != inb) clipped.push_back(a + (b - a) * ((cut - a.y()) / (b.y() - a.y())));
+  }
+  double area = 0;
+  for (size_t i = 0; i < clipped.size(); ++i) {
+    const Vec2 a = clipped[i], b = clipped[(i + 1) % clipped.size()];
+    const double s = 0.5 * (a.x() + b.x());
+    // R(s) = the integral of r from 0 to s, by the trapezoid rule on 8 steps.
+    double integral = 0;
+    for (int k = 0; k < 8; ++k) integral += 0.5 * (surf.profile_at(s * k / 8).y() + surf.profile_at(s * (k + 1) / 8).y()) * s / 8;
+    area += integral * (b.y() - a.y());
+  }
+  return std::abs(area);
+}
+
+OnSurface back_project(const Revolution& surf, const PetalContour& pc, const Vec2& o, int samples) {
+  OnSurface out;
+  const std::optional<Vec3> tip = surf.lift(Vec2(pc.tip.x() - o.x(), o.y() - pc.tip.y()));
+  if (!tip) return out;
+  out.tip_angle = surf.chart(*tip).y();
+  for (const Vec2& p : resample(pc.contour, samples)) {
+    const std::optional<Vec3> q = surf.lift(Vec2(p.x() - o.x(), o.y() - p.y()));
+    if (!q) continue;
+    const Vec2 c = surf.chart(*q);
+    out.chart.emplace_back(c.x(), wrap(c.y() - out.tip_angle));
+  }
+  if (out.chart.size() < static_cast<size_t>(samples) / 2) return out;
+  // The main axis: the meridian halving the petal's area, by bisection.
+  double lo = 1e300, hi = -1e300;
+  for (const Vec2& c : out.chart) lo = std::min(lo, c.y()), hi = std::max(hi, c.y());
+  const double total = area_left(surf, out.chart, hi + 1.0);
+  for (int it = 0; it < 40; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    (area_left(surf, out.chart, mid) < 0.5 * total ? lo : hi) = mid;
+  }
+  out.axis = 0.5 * (lo + hi);
+  out.ok = total > 0;
+  return out;
+}
+
+// The petal's contour in its own chart: (s, arc along the parallel from its main axis).
+std::vector<Vec2> petal_chart(const Revolution& surf, const OnSurface& p) {
+  std::vector<Vec2> out;
+  for (const Vec2& c : p.chart) out.emplace_back(c.x(), surf.profile_at(c.x()).y() * (c.y() - p.axis));
+  return out;
+}
+
+// C_t: the petals' charts averaged by polar samples about their mean centroid.
+std::vector<Vec2> average_template(const std::vector<std::vector<Vec2>>& charts, int samples) {
+  double uc = 0;
+  for (const auto& c : charts) {
+    double u = 0;
+    for (const Vec2& p : c) u += p.x();
+    uc += u / static_cast<double>(c.size());
+  }
+  uc /= static_cast<double>(charts.size());
+  const Vec2 centre(uc, 0);
+  std::vector<Vec2> out;
+  for (int j = 0; j < samples; ++j) {
+    const double a = 2 * M_PI * j / samples;
+    const Vec2 d(std::cos(a), std::sin(a));
+    double sum = 0;
+    int n = 0;
+    for (const auto& c : charts) {
+      const std::vector<double> hits = ray_hits(centre, d, c);
+      if (hits.empty()) continue;
+      sum += *std::max_element(hits.begin(), hits.end());
+      ++n;
+    }
+    if (n > 0) out.push_back(centre + d * (sum / n));
+  }
+  return out;
+}
+
+double contour_error(const Revolution& surf, const std::vector<Vec2>& tmpl, const std::vector<double>& axes,
+                     const std::vector<std::vector<Vec2>>& observed, const Vec2& o) {
+  double total = 0;
+  int n = 0;
+  for (size_t p = 0; p < axes.size(); ++p) {
+    if (observed[p].empty()) continue;
+    const std::vector<Vec2> image = project_template(surf, tmpl, axes[p], o);
+    double a = 0, b = 0;
+    for (const Vec2& q : image) a += point_polyline(q, observed[p]);
+    for (const Vec2& q : observed[p]) b += point_polyline(q, image);
+    total += 0.5 * (a / static_cast<double>(image.size()) + b / static_cast<double>(observed[p].size()));
+    ++n;
+  }
+  return n ? total / n : std::numeric_limits<double>::infinity();
+}
+
+// Fig. 6(b-c): each circle's radius rescaled so its ellipse meets the observed contours where the
+// template's images cross it, then a cubic through the apex over the circles.
+Revolution update_surface(const Revolution& surf, const std::vector<Vec2>& tmpl, const std::vector<double>& axes,
+                          const std::vector<std::vector<Vec2>>& observed, const Vec2& o, int circles) {
+  const double length = surf.length();
+  const Vec3 r = surf.axis.normalized();
+  std::vector<double> t_k, r_k, w_k;
+  for (int k = 1; k <= circles; ++k) {
+    const double s = length * k / circles;
+    const Vec2 zr = surf.profile_at(s);
+    if (zr.y() < 1e-6) continue;
+    const Vec2 centre = project_to_image(zr.x() * r, o);
+    double num = 0, den = 0;
+    int count = 0;
+    for (size_t p = 0; p < axes.size(); ++p) {
+      if (observed[p].empty()) continue;
+      for (size_t i = 0; i < tmpl.size(); ++i) {
+        const Vec2 a = tmpl[i], b = tmpl[(i + 1) % tmpl.size()];
+        if ((a.x() - s) * (b.x() - s) > 0 || a.x() == b.x()) continue;
+        const double v = a.y() + (b.y() - a.y()) * (s - a.x()) / (b.x() - a.x());
+        const Vec2 blue = project_to_image(surf.at(s, axes[p] + v / zr.y()), o);
+        const Vec2 d = blue - centre;
+        const double rho = d.norm() / zr.y();
+        if (d.norm() < 1e-9) continue;
+        const std::vector<double> hits = ray_hits(centre, d.normalized(), observed[p]);
+        if (hits.empty()) continue;
+        const double lambda = *std::min_element(hits.begin(), hits.end(), [&](double x, double y) { return std::abs(x - d.norm()) < std::abs(y - d.norm()); });
+        num += rho * lambda;
+        den += rho * rho;
+        ++count;
+      }
+    }
+    if (count >= 2 && den > 0) {
+      t_k.push_back(s / length);
+      r_k.push_back(num / den);
+      w_k.push_back(std::sqrt(static_cast<double>(count)));
+    }
+  }
+  if (t_k.size() < 3) return surf;
+  // r(t) = c1 t + c2 t^2 + c3 t^3 (zero at the apex), weighted least squares.
+  Eigen::MatrixXd a(static_cast<Eigen::Index>(t_k.size()), 3);
+  Eigen::VectorXd y(static_cast<Eigen::Index>(t_k.size()));
+  for (size_t i = 0; i < t_k.size(); ++i) {
+    const double t = t_k[i], w = w_k[i];
+    a.row(static_cast<Eigen::Index>(i)) << w * t, w * t * t, w * t * t * t;
+    y[static_cast<Eigen::Index>(i)] = w * r_k[i];
+  }
+  const Eigen::Vector3d c = a.colPivHouseholderQr().solve(y);
+  Revolution out = surf;
+  out.profile.clear();
+  for (int k = 0; k <= circles; ++k) {
+    const double t = static_cast<double>(k) / circles;
+    const double z = surf.profile_at(length * t).x();
+    out.profile.emplace_back(z, std::max(0.0, c[0] * t + c[1] * t * t + c[2] * t * t * t));
+  }
+  return out;
+}
+
+}  // namespace
+
+std::vector<Vec2> project_template(const Revolution& surface, const std::vector<Vec2>& template_contour, double main_axis, const Vec2& o) {
+  std::vector<Vec2> out;
+  for (const Vec2& q : template_contour) {
+    const double radius = std::max(surface.profile_at(q.x()).y(), 1e-6);
+    out.push_back(project_to_image(surface.at(q.x(), main_axis + q.y() / radius), o));
+  }
+  return out;
+}
+
+SurfaceFit fit_surface(const Revolution& start, const std::vector<PetalContour>& petals, const Vec2& o, const SurfaceFitOptions& opt) {
+  core::require_range("surface.circles", opt.circles, 3, 200);
+  core::require_range("surface.max_rounds", opt.max_rounds, 0, 100);
+  core::require_range("surface.min_gain", opt.min_gain, 0.0, 1.0);
+  core::require_range("surface.contour_samples", opt.contour_samples, 16, 10000);
+  core::require_range("surface.template_samples", opt.template_samples, 16, 10000);
+  if (petals.size() < 2) throw InputError("surface: " + std::to_string(petals.size()) + " petals; the template needs at least 2");
+  std::vector<std::vector<Vec2>> observed;
+  for (const PetalContour& p : petals) observed.push_back(resample(p.contour, opt.contour_samples));
+
+  // One round's template and axes on a surface; the error of that template on that surface.
+  struct Round {
+    std::vector<Vec2> tmpl;
+    std::vector<double> axes;
+    std::vector<std::vector<Vec2>> used;  // observed contours of the petals that back-projected
+    double error = std::numeric_limits<double>::infinity();
+  };
+  auto analyse = [&](const Revolution& surf) {
+    Round r;
+    std::vector<std::vector<Vec2>> charts;
+    for (size_t p = 0; p < petals.size(); ++p) {
+      const OnSurface s = back_project(surf, petals[p], o, opt.contour_samples);
+      r.axes.push_back(s.ok ? wrap(s.tip_angle + s.axis) : 0.0);
+      r.used.push_back(s.ok ? observed[p] : std::vector<Vec2>{});
+      if (s.ok) charts.push_back(petal_chart(surf, s));
+    }
+    if (charts.size() < 2) return r;
+    r.tmpl = average_template(charts, opt.template_samples);
+    if (r.tmpl.size() >= 3) r.error = contour_error(surf, r.tmpl, r.axes, r.used, o);
+    return r;
+  };
+
+  SurfaceFit out;
+  out.surface = start;
+  Round best = analyse(start);
+  out.errors.push_back(best.error);
+  for (int round = 0; round < opt.max_rounds && std::isfinite(best.error); ++round) {
+    const Revolution next = update_surface(out.surface, best.tmpl, best.axes, best.used, o, opt.circles);
+    const Round r = analyse(next);
+    if (!(r.error < best.error * (1.0 - opt.min_gain))) break;
+    out.surface = next;
+    best = r;
+    out.errors.push_back(r.error);
+    ++out.rounds;
+  }
+  out.template_contour = best.tmpl;
+  out.main_axes = best.axes;
+  return out;
+}
+
+}  // namespace anthesis::photo
