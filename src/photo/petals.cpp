@@ -210,6 +210,20 @@ std::vector<Vec2> straight_contour(const Partition& p, size_t k) {
   return out;
 }
 
+double distance_to_polyline(const Vec2& p, const std::vector<Vec2>& line, bool closed) {
+  if (line.empty()) return std::numeric_limits<double>::infinity();
+  if (line.size() == 1) return (line[0] - p).norm();
+  double best = std::numeric_limits<double>::infinity();
+  const size_t segments = closed ? line.size() : line.size() - 1;
+  for (size_t i = 0; i < segments; ++i) {
+    const Vec2 a = line[i], d = line[(i + 1) % line.size()] - a;
+    const double l2 = d.squaredNorm();
+    const double t = l2 > 0 ? std::clamp((p - a).dot(d) / l2, 0.0, 1.0) : 0.0;
+    best = std::min(best, (a + t * d - p).squaredNorm());
+  }
+  return std::sqrt(best);
+}
+
 double closed_length(const std::vector<Vec2>& loop) {
   double l = 0;
   for (size_t i = 0; i < loop.size(); ++i) l += (loop[(i + 1) % loop.size()] - loop[i]).norm();
@@ -321,6 +335,7 @@ Partition partition_petals(const core::Image& photo, const Segmentation& seg, co
   core::require_range("partition.valley_depth", opt.valley_depth, 0.0, 1.0);
   core::require_range("partition.trace_side", opt.trace_side, 32, 100000);
   core::require_range("partition.max_detour", opt.max_detour, 1.0, 10.0);
+  core::require_range("partition.min_petal_area", opt.min_petal_area, 0.0, 1.0);
   core::require_range("partition.trace_band", opt.trace_band, 0.01, 2.0);
   core::require_range("partition.trace_base", opt.trace_base, 0.0, 100.0);
   core::require_range("partition.trace_line", opt.trace_line, 0.0, 100.0);
@@ -360,6 +375,35 @@ Partition partition_petals(const core::Image& photo, const Segmentation& seg, co
   }
   std::sort(out.valleys.begin(), out.valleys.end());
   out.valleys.erase(std::unique(out.valleys.begin(), out.valleys.end()), out.valleys.end());
+  if (out.valleys.size() < 2) return out;
+  // A piece far smaller than the others between two valleys is no petal (a stem's stub, a
+  // sepal's tip peeking out): its valleys become one, where the piece is nearest to o.
+  for (bool merged = true; merged && out.valleys.size() > 2;) {
+    merged = false;
+    const size_t m = out.valleys.size();
+    std::vector<double> area(m);
+    for (size_t k = 0; k < m; ++k) {
+      std::vector<Vec2> loop{o};
+      const int i0 = out.valleys[k], span = ((out.valleys[(k + 1) % m] - i0) % n + n) % n;
+      for (int j = 0; j <= span; ++j) loop.push_back(out.silhouette[static_cast<size_t>((i0 + j) % n)]);
+      area[k] = std::abs(polygon_area(loop));
+    }
+    std::vector<double> sorted = area;
+    std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(m / 2), sorted.end());
+    const size_t k = static_cast<size_t>(std::min_element(area.begin(), area.end()) - area.begin());
+    if (area[k] >= opt.min_petal_area * sorted[m / 2]) break;
+    const int i0 = out.valleys[k], span = ((out.valleys[(k + 1) % m] - i0) % n + n) % n;
+    int nearest = i0;
+    for (int j = 0; j <= span; ++j) {
+      const int i = (i0 + j) % n;
+      if (raw[static_cast<size_t>(i)] < raw[static_cast<size_t>(nearest)]) nearest = i;
+    }
+    out.valleys.erase(out.valleys.begin() + static_cast<std::ptrdiff_t>((k + 1) % m));
+    out.valleys[k < (k + 1) % m ? k : k - 1] = nearest;
+    std::sort(out.valleys.begin(), out.valleys.end());
+    out.valleys.erase(std::unique(out.valleys.begin(), out.valleys.end()), out.valleys.end());
+    merged = true;
+  }
   if (out.valleys.size() < 2) return out;
 
   std::vector<Vec2> ends;

@@ -37,17 +37,6 @@ std::vector<double> ray_hits(const Vec2& a, const Vec2& d, const std::vector<Vec
   return out;
 }
 
-double point_polyline(const Vec2& p, const std::vector<Vec2>& loop) {
-  double best = std::numeric_limits<double>::infinity();
-  for (size_t i = 0; i < loop.size(); ++i) {
-    const Vec2 a = loop[i], d = loop[(i + 1) % loop.size()] - a;
-    const double l2 = d.squaredNorm();
-    const double t = l2 > 0 ? std::clamp((p - a).dot(d) / l2, 0.0, 1.0) : 0.0;
-    best = std::min(best, (a + t * d - p).squaredNorm());
-  }
-  return std::sqrt(best);
-}
-
 // A petal on the surface: its contour's chart points (arc length, angle relative to its tip).
 struct OnSurface {
   std::vector<Vec2> chart;  // (s, angle - tip angle)
@@ -145,8 +134,8 @@ double contour_error(const Revolution& surf, const std::vector<Vec2>& tmpl, cons
     if (observed[p].empty()) continue;
     const std::vector<Vec2> image = project_template(surf, tmpl, axes[p], o);
     double a = 0, b = 0;
-    for (const Vec2& q : image) a += point_polyline(q, observed[p]);
-    for (const Vec2& q : observed[p]) b += point_polyline(q, image);
+    for (const Vec2& q : image) a += distance_to_polyline(q, observed[p], true);
+    for (const Vec2& q : observed[p]) b += distance_to_polyline(q, image, true);
     total += 0.5 * (a / static_cast<double>(image.size()) + b / static_cast<double>(observed[p].size()));
     ++n;
   }
