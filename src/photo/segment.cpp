@@ -90,6 +90,29 @@ void automatic_start(const cv::Mat& rgb, double border, cv::Mat& gc, Vec2& box_m
   box_max = Vec2(box.x + box.width, box.y + box.height);
 }
 
+// Whether the mask's inside differs in colour from its outside (mean RGB, 0-255) by at least
+// `least`: a box over a plain photo comes back as "flower" from GrabCut otherwise.
+bool stands_out(const core::Image& photo, const Segmentation& s, double least) {
+  double in[3] = {0, 0, 0}, out[3] = {0, 0, 0};
+  double n_in = 0, n_out = 0;
+  for (int y = 0; y < s.height; ++y)
+    for (int x = 0; x < s.width; ++x) {
+      const uint8_t* p = photo.pixel(x, y);
+      double* acc = s.at(x, y) ? in : out;
+      (s.at(x, y) ? n_in : n_out) += 1;
+      for (int k = 0; k < 3; ++k) acc[k] += p[k];
+    }
+  if (n_in == 0 || n_out == 0) return false;
+  double d2 = 0;
+  for (int k = 0; k < 3; ++k) d2 += (in[k] / n_in - out[k] / n_out) * (in[k] / n_in - out[k] / n_out);
+  return std::sqrt(d2) >= least;
+}
+
+// The segmentation from a box over the photo's middle 80%, for when the automatic start finds
+// nothing (a flower filling the frame, whose border is more flower than background); "no
+// flower found" when what it keeps does not stand out.
+Segmentation centred_box(const core::Image& photo, const flower::PhotoSession* session, const SegmentOptions& opt);
+
 }  // namespace
 
 Segmentation segment_flower(const core::Image& photo, const flower::PhotoSession* session, const SegmentOptions& opt) {
@@ -139,7 +162,12 @@ Segmentation segment_flower(const core::Image& photo, const flower::PhotoSession
   } else {
     // Strokes alone do not start GrabCut well (its background model would learn the flower's
     // colours from everything unmarked), so they constrain the automatic start.
-    automatic_start(small, opt.border, gc, out.box_min, out.box_max);
+    try {
+      automatic_start(small, opt.border, gc, out.box_min, out.box_max);
+    } catch (const InputError&) {
+      if (strokes || (session && session->rectangle)) throw;
+      return centred_box(photo, session, opt);
+    }
     out.box_min = Vec2(out.box_min.x() / sx, out.box_min.y() / sy);
     out.box_max = Vec2(out.box_max.x() / sx, out.box_max.y() / sy);
     out.source = strokes ? "strokes" : (session && session->rectangle ? "automatic (the box covers the photo)" : "automatic");
@@ -204,9 +232,30 @@ Segmentation segment_flower(const core::Image& photo, const flower::PhotoSession
     for (int x = 0; x < w; ++x) out.mask[static_cast<size_t>(y) * w + x] = row[x] ? 1 : 0;
   }
   out.pixels = cv::countNonZero(big);
-  if (out.pixels < std::max(16, w * h / 4000)) throw InputError("photo: no flower found (the segmentation kept " + std::to_string(out.pixels) + " pixels)");
+  if (out.pixels < std::max(16, w * h / 4000)) {
+    // The automatic start failed (a flower filling the frame, whose border is more flower than
+    // background): a box over the photo's middle 80%, as most photos are framed, before giving up.
+    if (out.source == "automatic") {
+      return centred_box(photo, session, opt);
+    }
+    throw InputError("photo: no flower found (the segmentation kept " + std::to_string(out.pixels) + " pixels)");
+  }
   return out;
 }
+
+namespace {
+Segmentation centred_box(const core::Image& photo, const flower::PhotoSession* session, const SegmentOptions& opt) {
+  const int w = photo.width, h = photo.height;
+  flower::PhotoSession centred = session ? *session : flower::PhotoSession{};
+  centred.width = w;
+  centred.height = h;
+  centred.rectangle = flower::PixelRect{Vec2(0.1 * w, 0.1 * h), Vec2(0.9 * w, 0.9 * h)};
+  Segmentation s = segment_flower(photo, &centred, opt);
+  if (!stands_out(photo, s, 12.0)) throw InputError("photo: no flower found (nothing in it stands out from its background)");
+  s.source = "automatic (a centred box)";
+  return s;
+}
+}  // namespace
 
 core::Image fill_background(const core::Image& photo, const Segmentation& s) {
   if (photo.width != s.width || photo.height != s.height) throw InputError("fill_background: the segmentation is not the photo's size");

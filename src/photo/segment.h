@@ -32,7 +32,8 @@ struct Segmentation {
   std::vector<uint8_t> mask;  ///< row-major, 1 on the flower, 0 on the background
   int pixels = 0;             ///< flower pixels
   /// How GrabCut was started: "rectangle", "rectangle and strokes", "strokes" (on the automatic
-  /// start), "automatic", "automatic (the box covers the photo)".
+  /// start), "automatic", "automatic (the box covers the photo)", "automatic (a centred box)"
+  /// (the automatic start found nothing: a box over the photo's middle 80%).
   std::string source;
   core::Vec2 box_min = core::Vec2::Zero();  ///< the box GrabCut started from, pixels
   core::Vec2 box_max = core::Vec2::Zero();
