@@ -6,6 +6,7 @@
 #include <httplib.h>
 
 #include <cctype>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -401,6 +402,50 @@ TEST_F(StudioTest, ACtVolumeOpensSectionsAndFitsItsSession) {
   EXPECT_EQ(post("/api/ct/point", {{"path", "data/ct/tube.nrrd"}, {"axis", 2}, {"x", 99}, {"y", 0}})->status, 400);
 }
 
+TEST_F(StudioTest, PhotoPanelFitsAPhotoOfADataFolder) {
+  // A drawn flower: six elliptic petals round a yellow disc on a plain background.
+  core::Image im(240, 220, core::Vec4(0.92, 0.93, 0.9, 1));
+  const core::Vec2 o(120.5, 110.5);
+  for (int y = 0; y < im.height; ++y)
+    for (int x = 0; x < im.width; ++x) {
+      const core::Vec2 d = core::Vec2(x + 0.5, y + 0.5) - o;
+      if (d.norm() < 13) {
+        im.set(x, y, core::Vec4(0.95, 0.8, 0.1, 1));
+        continue;
+      }
+      for (int k = 0; k < 6; ++k) {
+        const double a = 2 * M_PI * k / 6 + 0.2;
+        const double along = d.dot(core::Vec2(std::cos(a), std::sin(a))) - 45, across = d.dot(core::Vec2(-std::sin(a), std::cos(a)));
+        if (along * along / (45.0 * 45.0) + across * across / (26.0 * 26.0) <= 1.0) {
+          im.set(x, y, core::Vec4(0.8, 0.15, 0.3, 1));
+          break;
+        }
+      }
+    }
+  std::filesystem::create_directories(dir_.path() / "data/photo");
+  core::write_png(im, (dir_.path() / "data/photo/drawn.png").string());
+  const auto fit = post("/api/photo/fit", {{"path", "data/photo/drawn.png"}});
+  ASSERT_EQ(fit->status, 200) << fit->body;
+  const json r = body(fit);
+  EXPECT_EQ(r["petals"], 6);
+  EXPECT_EQ(r["session_used"], "automatic");
+  EXPECT_LT(std::hypot(r["analysis"]["centre"][0].get<double>() - o.x(), r["analysis"]["centre"][1].get<double>() - o.y()), 3.0);
+  const core::Image overlay = core::decode_image(core::base64_decode(r["overlay_png"].get<std::string>()));
+  EXPECT_EQ(overlay.width, 240);
+  EXPECT_EQ(io::gltf_from_bytes(core::base64_decode(r["glb"].get<std::string>())).count(flower::OrganKind::Petal), 6);
+  // The centre clicked replaces the one found.
+  const auto moved = post("/api/photo/fit", {{"path", "data/photo/drawn.png"}, {"centre", {118, 112}}});
+  ASSERT_EQ(moved->status, 200) << moved->body;
+  EXPECT_EQ(body(moved)["analysis"]["centre"], json::array({118.0, 112.0}));
+  // Refused by name: a missing photo, a centre that is no point, a blank photo.
+  EXPECT_EQ(post("/api/photo/fit", {{"path", "data/photo/missing.png"}})->status, 404);
+  EXPECT_EQ(post("/api/photo/fit", {{"path", "data/photo/drawn.png"}, {"centre", "middle"}})->status, 400);
+  core::write_png(core::Image(64, 64, core::Vec4(0.5, 0.5, 0.5, 1)), (dir_.path() / "data/photo/blank.png").string());
+  const auto blank = post("/api/photo/fit", {{"path", "data/photo/blank.png"}});
+  EXPECT_EQ(blank->status, 400);
+  EXPECT_NE(blank->body.find("no flower found"), std::string::npos) << blank->body;
+}
+
 // Random routes, bodies and queries: malformed JSON, wrong types, NaN-like text, huge numbers,
 // paths that try to leave. Every answer is below 500, none holds the file outside, and the
 // server answers afterwards.
@@ -409,7 +454,7 @@ TEST_F(StudioTest, ABoundedFuzzOfTheApiKeepsTheServerUp) {
   const std::vector<std::string> posts = {"/api/flower", "/api/bloom", "/api/export", "/api/garden", "/api/structure/inflorescence",
                                           "/api/structure/floral", "/api/structure/component", "/api/structure/sketch",
                                           "/api/params/save?name=f.json", "/api/files/upload?name=f.bin", "/api/ct/open",
-                                          "/api/ct/section", "/api/ct/point", "/api/jobs/ct-fit", "/api/jobs/ct-auto"};
+                                          "/api/ct/section", "/api/ct/point", "/api/jobs/ct-fit", "/api/jobs/ct-auto", "/api/photo/fit"};
   const std::vector<std::string> gets = {"/api/files/raw?path=", "/api/files?path=", "/api/params/load?path=", "/api/presets/",
                                          "/api/jobs/", "/"};
   const std::vector<std::string> bodies = {

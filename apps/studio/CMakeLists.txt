@@ -2,10 +2,10 @@
 # the front end bundled from web/ by esbuild into <build>/web.
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 
-add_library(anthesis_studio STATIC server.cpp data_folders.cpp jobs.cpp api_model.cpp api_structure.cpp api_files.cpp api_jobs.cpp api_ct.cpp)
+add_library(anthesis_studio STATIC server.cpp data_folders.cpp jobs.cpp api_model.cpp api_structure.cpp api_files.cpp api_jobs.cpp api_ct.cpp api_photo.cpp)
 target_include_directories(anthesis_studio PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(anthesis_studio PUBLIC anthesis::core PkgConfig::HTTPLIB nlohmann_json::nlohmann_json
-  PRIVATE anthesis_warnings anthesis_driver_code anthesis::procedural anthesis::io anthesis::render anthesis::solid anthesis::structure anthesis::ct anthesis::volume)
+  PRIVATE anthesis_warnings anthesis_driver_code anthesis::procedural anthesis::io anthesis::render anthesis::solid anthesis::structure anthesis::ct anthesis::photo anthesis::volume)
 target_compile_definitions(anthesis_studio PRIVATE ANTHESIS_VERSION="${PROJECT_VERSION}")
 
 add_executable(anthesis-studio main.cpp)

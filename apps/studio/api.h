@@ -62,5 +62,6 @@ void add_structure_routes(httplib::Server& server, Context& ctx);
 void add_file_routes(httplib::Server& server, Context& ctx);
 void add_job_routes(httplib::Server& server, Context& ctx);
 void add_ct_routes(httplib::Server& server, Context& ctx);
+void add_photo_routes(httplib::Server& server, Context& ctx);
 
 }  // namespace anthesis::studio

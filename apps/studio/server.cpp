@@ -109,6 +109,7 @@ Studio::Studio(StudioOptions opt) {
   add_file_routes(s, impl_->ctx);
   add_job_routes(s, impl_->ctx);
   add_ct_routes(s, impl_->ctx);
+  add_photo_routes(s, impl_->ctx);
   if (!s.set_mount_point("/", impl_->opt.web)) throw InputError("cannot serve the front end from " + impl_->opt.web);
 }
 

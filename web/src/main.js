@@ -1,11 +1,12 @@
-// The studio's front end: a 3D view and one side panel per pipeline. Later pipelines (photo,
-// scan) add their panels here.
+// The studio's front end: a 3D view and one side panel per pipeline. Later pipelines (scan)
+// add their panels here.
 import { Viewer } from './viewer.js';
 import { ProceduralPanel } from './procedural.js';
 import { StructurePanel } from './structure.js';
 import { GalleryPanel } from './gallery.js';
 import { GardenPanel } from './garden.js';
 import { CtPanel } from './ct.js';
+import { PhotoPanel } from './photo.js';
 
 const statusEl = document.getElementById('status');
 const status = {
@@ -18,6 +19,7 @@ const procedural = new ProceduralPanel(document.getElementById('panel-procedural
 const structure = new StructurePanel(document.getElementById('panel-structure'), viewer, status);
 const gardenPanel = new GardenPanel(document.getElementById('panel-garden'), viewer, status);
 const ctPanel = new CtPanel(document.getElementById('panel-ct'), viewer, status);
+const photoPanel = new PhotoPanel(document.getElementById('panel-photo'), viewer, status);
 let current = 'procedural';
 
 async function switchTo(name) {
@@ -79,11 +81,12 @@ viewer.onPick = (organ) => {
   window.studio.picked = organ;
 };
 
-window.studio = { viewer, procedural, structure, gallery, garden: gardenPanel, ct: ctPanel, switchTo, ready: false };
+window.studio = { viewer, procedural, structure, gallery, garden: gardenPanel, ct: ctPanel, photo: photoPanel, switchTo, ready: false };
 (async () => {
   try {
     await procedural.init();
     ctPanel.init();
+    photoPanel.init();
     await Promise.all([structure.init(), gallery.init(), gardenPanel.init()]);
     window.studio.ready = true;
   } catch (err) {

@@ -360,6 +360,29 @@ try {
   check(sphere.width === 720 && sphere.height === 180 && sphereBeam && sphereBeam.section.type === 'ellipsoid' && Math.abs(sphereBeam.section.radii[0] - sphere.size) < 1e-9 &&
         Math.abs(r - sphere.size) < 1e-6, `a click on a sphere of radius ${sphere.size} mm starts a beam on it, ${r} mm from the top`);
   await shot('ct-sphere');
+  // Photo: a cosmos's simulated photo in the data folder; the session beside it gives the centre
+  // and box. The fit gives its eight petals over the photo and in 3D; a click on the photo moves
+  // the centre there.
+  execFileSync(args.cli, ['synth', 'photo', '--preset', 'cosmos', '--elevation', '60', '--width', '400', '--height', '400',
+                          '-o', path.join(data, 'photo')], { stdio: 'ignore' });
+  await page.click('#tabs button[data-panel=photo]');
+  await page.fill('#photo-path', `${path.basename(data)}/photo/photo.png`);
+  const photoStart = Date.now();
+  await page.click('#photo-fit');
+  await page.waitForFunction(() => window.studio.photo.result && !window.studio.photo.fitting, null, { timeout: 60000 });
+  const photoSeconds = (Date.now() - photoStart) / 1000;
+  const fittedPhoto = await page.evaluate(() => ({ petals: window.studio.photo.result.petals, cone: window.studio.photo.result.analysis.cone,
+                                                   triangles: window.studio.viewer.triangleCount(),
+                                                   overlay: document.querySelector('#photo-overlay').naturalWidth }));
+  results.photo = { ...fittedPhoto, seconds: photoSeconds };
+  check(fittedPhoto.petals === 8 && fittedPhoto.cone && fittedPhoto.triangles > 500 && fittedPhoto.overlay === 400,
+        `photo: ${fittedPhoto.petals} petals, tilt ${fittedPhoto.cone && fittedPhoto.cone.tilt_degrees.toFixed(1)} degrees, ${fittedPhoto.triangles} triangles in view (${photoSeconds} s)`);
+  const pbox = await page.locator('#photo-overlay').boundingBox();
+  await page.mouse.click(pbox.x + pbox.width * 0.52, pbox.y + pbox.height * 0.5);
+  await page.waitForFunction(() => !window.studio.photo.fitting && window.studio.photo.centre && window.studio.photo.result.analysis.centre[0] > 200);
+  const moved = await page.evaluate(() => window.studio.photo.result.analysis.centre);
+  check(Math.abs(moved[0] - 208) < 2 && Math.abs(moved[1] - 200) < 2, `a click on the photo moves the centre to (${moved.map((x) => x.toFixed(1)).join(', ')})`);
+  await shot('photo');
   check(consoleErrors.length === 0, `no errors in the page (${consoleErrors.slice(0, 3).join(' | ')})`);
 } catch (err) {
   check(false, 'the workflow stopped: ' + (err.stack || err));
