@@ -282,6 +282,39 @@ TEST(PhotoSurface, ContourErrorFallsEachRoundOnABowl) {
   EXPECT_THROW(fit_surface(start, {petals[0]}, o), InputError);
 }
 
+TEST(PhotoSegment, GrabCutScaleAgainstTheTruth) {
+  // The segmentation at GrabCut's default scale and at full size against the simulated photo's
+  // truth (the flower head's pixels: every organ but stem and leaves), from the careful user's
+  // box: the accuracy that downscaling costs. Full size is run only in the Release build.
+  const flower::Plant truth = procedural::generate_flower(procedural::preset_params("cosmos"), 1);
+  synth::PhotoOptions po;
+  po.width = po.height = test::cases(800, 400);
+  po.elevation = 60;
+  const synth::Photo ph = synth::simulate_photo(truth, po);
+  auto iou = [&](const Segmentation& s) {
+    int both = 0, either = 0;
+    for (int y = 0; y < s.height; ++y)
+      for (int x = 0; x < s.width; ++x) {
+        const int o = ph.organ[static_cast<size_t>(y) * s.width + x];
+        const bool head = o >= 0 && truth.organs[static_cast<size_t>(o)].kind != flower::OrganKind::Stem &&
+                          truth.organs[static_cast<size_t>(o)].kind != flower::OrganKind::Leaf;
+        both += head && s.at(x, y) ? 1 : 0;
+        either += head || s.at(x, y) ? 1 : 0;
+      }
+    return static_cast<double>(both) / either;
+  };
+  SegmentOptions scaled, small, full;
+  small.max_side = 200;
+  full.max_side = 0;
+  const double a = iou(segment_flower(ph.image, &ph.session, scaled)), b = iou(segment_flower(ph.image, &ph.session, small)),
+               c = test::kSanitized ? 1.0 : iou(segment_flower(ph.image, &ph.session, full));
+  std::printf("GrabCut against the truth (intersection over union): %.4f at 320 px, %.4f at 200 px, %.4f at full size\n", a, b, c);
+  // Measured: 0.916, 0.881, 0.996 (0.921 at 320 px with a full-size pass over a 4-pixel band).
+  EXPECT_GT(a, 0.90);
+  EXPECT_GT(b, 0.87);
+  EXPECT_GT(c, 0.99);
+}
+
 TEST(PhotoFit, SimulatedCosmosFromItsSession) {
   const flower::Plant truth = procedural::generate_flower(procedural::preset_params("cosmos"), 1);
   synth::PhotoOptions po;

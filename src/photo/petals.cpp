@@ -173,6 +173,40 @@ std::vector<std::vector<Vec2>> livewire(const core::Image& photo, const Segmenta
   return out;
 }
 
+// A piece far smaller than the others between two valleys is no petal (a stem's stub, a sepal's
+// tip peeking out): its valleys become one, where the piece is nearest to o (`raw` holds each
+// silhouette point's distance to o). Areas are taken with straight sides.
+void merge_small_pieces(const std::vector<Vec2>& silhouette, const std::vector<double>& raw, const Vec2& o, double min_area,
+                        std::vector<int>& valleys) {
+  const int n = static_cast<int>(silhouette.size());
+  for (bool merged = true; merged && valleys.size() > 2;) {
+    merged = false;
+    const size_t m = valleys.size();
+    std::vector<double> area(m);
+    for (size_t k = 0; k < m; ++k) {
+      std::vector<Vec2> loop{o};
+      const int i0 = valleys[k], span = ((valleys[(k + 1) % m] - i0) % n + n) % n;
+      for (int j = 0; j <= span; ++j) loop.push_back(silhouette[static_cast<size_t>((i0 + j) % n)]);
+      area[k] = std::abs(polygon_area(loop));
+    }
+    std::vector<double> sorted = area;
+    std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(m / 2), sorted.end());
+    const size_t k = static_cast<size_t>(std::min_element(area.begin(), area.end()) - area.begin());
+    if (area[k] >= min_area * sorted[m / 2]) break;
+    const int i0 = valleys[k], span = ((valleys[(k + 1) % m] - i0) % n + n) % n;
+    int nearest = i0;
+    for (int j = 0; j <= span; ++j) {
+      const int i = (i0 + j) % n;
+      if (raw[static_cast<size_t>(i)] < raw[static_cast<size_t>(nearest)]) nearest = i;
+    }
+    valleys.erase(valleys.begin() + static_cast<std::ptrdiff_t>((k + 1) % m));
+    valleys[k < (k + 1) % m ? k : k - 1] = nearest;
+    std::sort(valleys.begin(), valleys.end());
+    valleys.erase(std::unique(valleys.begin(), valleys.end()), valleys.end());
+    merged = true;
+  }
+}
+
 // A closed contour without its spikes: where two traces leave o along the same pixels, the
 // contour runs out and back along them; a point whose neighbours (nearly) coincide goes, with one
 // of them, until none is left. Repeated points go too.
@@ -376,34 +410,7 @@ Partition partition_petals(const core::Image& photo, const Segmentation& seg, co
   std::sort(out.valleys.begin(), out.valleys.end());
   out.valleys.erase(std::unique(out.valleys.begin(), out.valleys.end()), out.valleys.end());
   if (out.valleys.size() < 2) return out;
-  // A piece far smaller than the others between two valleys is no petal (a stem's stub, a
-  // sepal's tip peeking out): its valleys become one, where the piece is nearest to o.
-  for (bool merged = true; merged && out.valleys.size() > 2;) {
-    merged = false;
-    const size_t m = out.valleys.size();
-    std::vector<double> area(m);
-    for (size_t k = 0; k < m; ++k) {
-      std::vector<Vec2> loop{o};
-      const int i0 = out.valleys[k], span = ((out.valleys[(k + 1) % m] - i0) % n + n) % n;
-      for (int j = 0; j <= span; ++j) loop.push_back(out.silhouette[static_cast<size_t>((i0 + j) % n)]);
-      area[k] = std::abs(polygon_area(loop));
-    }
-    std::vector<double> sorted = area;
-    std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(m / 2), sorted.end());
-    const size_t k = static_cast<size_t>(std::min_element(area.begin(), area.end()) - area.begin());
-    if (area[k] >= opt.min_petal_area * sorted[m / 2]) break;
-    const int i0 = out.valleys[k], span = ((out.valleys[(k + 1) % m] - i0) % n + n) % n;
-    int nearest = i0;
-    for (int j = 0; j <= span; ++j) {
-      const int i = (i0 + j) % n;
-      if (raw[static_cast<size_t>(i)] < raw[static_cast<size_t>(nearest)]) nearest = i;
-    }
-    out.valleys.erase(out.valleys.begin() + static_cast<std::ptrdiff_t>((k + 1) % m));
-    out.valleys[k < (k + 1) % m ? k : k - 1] = nearest;
-    std::sort(out.valleys.begin(), out.valleys.end());
-    out.valleys.erase(std::unique(out.valleys.begin(), out.valleys.end()), out.valleys.end());
-    merged = true;
-  }
+  merge_small_pieces(out.silhouette, raw, o, opt.min_petal_area, out.valleys);
   if (out.valleys.size() < 2) return out;
 
   std::vector<Vec2> ends;

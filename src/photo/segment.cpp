@@ -19,6 +19,7 @@ namespace {
 void check_options(const SegmentOptions& o) {
   if (o.max_side != 0) core::require_range("segment.max_side", o.max_side, 32, 100000);
   core::require_range("segment.iterations", o.iterations, 1, 50);
+  core::require_range("segment.refine_band", o.refine_band, 0, 64);
   core::require_range("segment.stem_cut", o.stem_cut, 0.0, 0.5);
   core::require_range("segment.border", o.border, 0.001, 0.25);
 }
@@ -88,6 +89,63 @@ void automatic_start(const cv::Mat& rgb, double border, cv::Mat& gc, Vec2& box_m
       if (labels.at<int>(y, x) == best) gc.at<uchar>(y, x) = cv::GC_PR_FGD;
   box_min = Vec2(box.x, box.y);
   box_max = Vec2(box.x + box.width, box.y + box.height);
+}
+
+// GrabCut's flower labels as a 0/255 mask at the photo's size: the largest piece, holes filled,
+// thin parts cut. Thin parts are those an opening removes; what the opening keeps is grown back
+// by the same radius, so petal outlines keep their shape but for sharp tips. Both at GrabCut's
+// scale (an opening of a megapixel mask by a disc 50 pixels across takes seconds).
+cv::Mat clean_mask(const cv::Mat& gc, const cv::Size& size, double stem_cut) {
+  cv::Mat fg = largest_filled((gc & 1) * 255);
+  cv::Mat keep;
+  if (stem_cut > 0 && cv::countNonZero(fg) > 0) {
+    const double diameter = std::sqrt(4.0 * cv::countNonZero(fg) / M_PI);
+    const int r = static_cast<int>(std::lround(stem_cut * diameter));
+    if (r >= 1) {
+      const cv::Mat disc = cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * r + 1, 2 * r + 1));
+      cv::morphologyEx(fg, keep, cv::MORPH_OPEN, disc);
+      keep = largest_filled(keep);
+      if (cv::countNonZero(keep) > 0)
+        cv::dilate(keep, keep, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * r + 3, 2 * r + 3)));
+      else
+        keep.release();
+    }
+  }
+  cv::Mat big;
+  if (fg.size() != size) {
+    cv::resize(fg, big, size, 0, 0, cv::INTER_LINEAR);
+    cv::threshold(big, big, 127, 255, cv::THRESH_BINARY);
+    if (!keep.empty()) {
+      cv::resize(keep, keep, size, 0, 0, cv::INTER_LINEAR);
+      cv::threshold(keep, keep, 127, 255, cv::THRESH_BINARY);
+    }
+  } else {
+    big = fg;
+  }
+  if (!keep.empty()) big &= keep;
+  return largest_filled(big);
+}
+
+// GrabCut once more at full size in a band about the upscaled mask's edge (its inside and outside
+// beyond the band fixed), from the colour models found downscaled: the edge downscaling blurred.
+cv::Mat refine_edges(const cv::Mat& full, const cv::Mat& mask, int band, cv::Mat& bgd, cv::Mat& fgd) {
+  const cv::Rect all(0, 0, full.cols, full.rows);
+  cv::Rect box = cv::boundingRect(mask);
+  box = cv::Rect(box.x - 2 * band, box.y - 2 * band, box.width + 4 * band, box.height + 4 * band) & all;
+  const cv::Mat disc = cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * band + 1, 2 * band + 1));
+  cv::Mat m = mask(box), inner, outer;
+  cv::erode(m, inner, disc);
+  cv::dilate(m, outer, disc);
+  cv::Mat gc(m.size(), CV_8UC1, cv::Scalar(cv::GC_BGD));
+  gc.setTo(cv::GC_PR_BGD, outer);
+  gc.setTo(cv::GC_PR_FGD, m);
+  gc.setTo(cv::GC_FGD, inner);
+  cv::Mat crop = full(box).clone();
+  cv::setRNGSeed(0x5eed);
+  cv::grabCut(crop, gc, cv::Rect(), bgd, fgd, 1, cv::GC_EVAL);
+  cv::Mat out = cv::Mat::zeros(full.size(), CV_8UC1);
+  out(box).setTo(255, (gc & 1));
+  return largest_filled(out);
 }
 
 // Whether the mask's inside differs in colour from its outside (mean RGB, 0-255) by at least
@@ -193,39 +251,13 @@ Segmentation segment_flower(const core::Image& photo, const flower::PhotoSession
   if (cv::countNonZero(gc & 1) == 0) throw InputError("photo: GrabCut has no flower pixel to start from (the box or strokes are empty)");
   if (cv::countNonZero((gc & 1) == 0) == 0) throw InputError("photo: GrabCut has no background pixel to start from (the box covers the whole photo)");
   cv::Mat bgd, fgd;
+  // GrabCut's k-means draws from OpenCV's random generator (one a thread): seeded, the same photo
+  // gives the same mask whatever ran before it.
+  cv::setRNGSeed(0x5eed);
   cv::grabCut(small, gc, cv::Rect(), bgd, fgd, opt.iterations, cv::GC_INIT_WITH_MASK);
 
-  // Thin parts are those an opening removes; what the opening keeps is grown back by the same
-  // radius, so petal outlines keep their shape but for sharp tips. Both at GrabCut's scale (an
-  // opening of a megapixel mask by a disc 50 pixels across takes seconds).
-  cv::Mat fg = largest_filled((gc & 1) * 255);
-  cv::Mat keep;
-  if (opt.stem_cut > 0 && cv::countNonZero(fg) > 0) {
-    const double diameter = std::sqrt(4.0 * cv::countNonZero(fg) / M_PI);
-    const int r = static_cast<int>(std::lround(opt.stem_cut * diameter));
-    if (r >= 1) {
-      const cv::Mat disc = cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * r + 1, 2 * r + 1));
-      cv::morphologyEx(fg, keep, cv::MORPH_OPEN, disc);
-      keep = largest_filled(keep);
-      if (cv::countNonZero(keep) > 0)
-        cv::dilate(keep, keep, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * r + 3, 2 * r + 3)));
-      else
-        keep.release();
-    }
-  }
-  cv::Mat big;
-  if (small.size() != full.size()) {
-    cv::resize(fg, big, full.size(), 0, 0, cv::INTER_LINEAR);
-    cv::threshold(big, big, 127, 255, cv::THRESH_BINARY);
-    if (!keep.empty()) {
-      cv::resize(keep, keep, full.size(), 0, 0, cv::INTER_LINEAR);
-      cv::threshold(keep, keep, 127, 255, cv::THRESH_BINARY);
-    }
-  } else {
-    big = fg;
-  }
-  if (!keep.empty()) big &= keep;
-  big = largest_filled(big);
+  cv::Mat big = clean_mask(gc, full.size(), opt.stem_cut);
+  if (opt.refine_band > 0 && small.size() != full.size() && cv::countNonZero(big) > 0) big = refine_edges(full, big, opt.refine_band, bgd, fgd);
   out.mask.assign(static_cast<size_t>(w) * h, 0);
   for (int y = 0; y < h; ++y) {
     const uchar* row = big.ptr<uchar>(y);

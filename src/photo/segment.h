@@ -16,6 +16,10 @@ struct SegmentOptions {
   /// GrabCut runs on the photo scaled so its longer side is at most this many pixels (the mask is
   /// scaled back up); 0: at full size. 320 keeps a megapixel photo's segmentation near 0.1 s.
   int max_side = 320;
+  /// Downscaled, the edge is then cut again at full size within this many pixels of it, from
+  /// the colour models found (0: not). On a simulated cosmos at 800 x 800 a band of 4 raised the
+  /// agreement with the truth from 0.916 to 0.921 for a sixth of a second more on a megapixel.
+  int refine_band = 0;
   int iterations = 5;          ///< GrabCut's iterations (OpenCV's own default is 1; RKB04 iterate to convergence)
   /// Thin parts cut off (stems, a leaf's petiole): an opening of this radius, as a fraction of
   /// the flower's equivalent diameter (the diameter of a disc of its area); 0: none.
