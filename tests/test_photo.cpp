@@ -120,7 +120,7 @@ core::Image drawn_flower(int n, const Vec2& o, double length, int w = 400, int h
 
 TEST(PhotoPartition, DrawnFlowerGivesItsPetalsCentreAndTips) {
   const Vec2 o(203.0, 171.0);
-  for (int n : {5, 6, 8}) {
+  for (int n : test::kSanitized ? std::vector<int>{6} : std::vector<int>{5, 6, 8}) {
     const core::Image im = drawn_flower(n, o, 150);
     const Analysis a = analyse_photo(im, nullptr);
     EXPECT_EQ(a.segmentation.source, "automatic");
@@ -288,7 +288,7 @@ TEST(PhotoSegment, GrabCutScaleAgainstTheTruth) {
   // box: the accuracy that downscaling costs. Full size is run only in the Release build.
   const flower::Plant truth = procedural::generate_flower(procedural::preset_params("cosmos"), 1);
   synth::PhotoOptions po;
-  po.width = po.height = test::cases(800, 400);
+  po.width = po.height = test::cases(800, 300);
   po.elevation = 60;
   const synth::Photo ph = synth::simulate_photo(truth, po);
   auto iou = [&](const Segmentation& s) {
@@ -336,6 +336,11 @@ TEST(PhotoFit, SimulatedCosmosFromItsSession) {
   for (int i = 0; i < static_cast<int>(truth.organs.size()); ++i)
     if (truth.organs[static_cast<size_t>(i)].kind == flower::OrganKind::Petal)
       for (const Vec3& p : truth.world_mesh(i).positions) truth_points.push_back(camera_pixels(ph, p));
+  if (test::kSanitized) {  // the brute-force nearest point runs unoptimised there: every fourth
+    std::vector<Vec3> some;
+    for (size_t k = 0; k < truth_points.size(); k += 4) some.push_back(truth_points[k]);
+    truth_points.swap(some);
+  }
   const Vec2 o = f.analysis.partition.centre;
   double worst_mean = 0;
   for (const flower::Organ& organ : f.plant.organs) {
@@ -357,7 +362,8 @@ TEST(PhotoFit, SimulatedCosmosFromItsSession) {
   const double diameter = 2.0 * f.analysis.cone->major;
   std::printf("cosmos at 45 degrees: worst petal's mean distance to the truth %.1f px, %.2f%% of the diameter\n", worst_mean,
               100.0 * worst_mean / diameter);
-  EXPECT_LT(worst_mean / diameter, 0.05);
+  // Under the sanitizers the photo is smaller and every fourth true point is searched.
+  EXPECT_LT(worst_mean / diameter, test::kSanitized ? 0.07 : 0.05);
 }
 
 // The truth organ that most of a petal's region shows.
@@ -387,8 +393,11 @@ TEST(PhotoOcclusion, NeighboursInFrontAsTheTruthSays) {
   // front of its neighbour where it hides some of it and is hidden by none of it), and every
   // contour weight in [0, 1].
   int right = 0, pairs = 0;
-  for (const char* preset : {"default", "lily"}) {
-    for (double elevation : {90.0, 60.0}) {
+  // Under the sanitizers one photo: the checks need each path once.
+  const std::vector<const char*> presets = test::kSanitized ? std::vector<const char*>{"default"} : std::vector<const char*>{"default", "lily"};
+  const std::vector<double> elevations = test::kSanitized ? std::vector<double>{90.0} : std::vector<double>{90.0, 60.0};
+  for (const char* preset : presets) {
+    for (double elevation : elevations) {
       const flower::Plant truth = procedural::generate_flower(procedural::preset_params(preset), 1);
       synth::PhotoOptions po;
       po.width = po.height = test::cases(400, 240);
@@ -421,7 +430,7 @@ TEST(PhotoOcclusion, NeighboursInFrontAsTheTruthSays) {
   }
   // Measured: 15 of 21 (the issue asks 95%; docs/NOTES.md, "Photo reconstruction", says why not).
   std::printf("occlusion: %d of %d adjacent pairs in the right order\n", right, pairs);
-  EXPECT_GE(pairs, 15);
+  EXPECT_GE(pairs, test::cases(15, 3));
   EXPECT_GE(right, 0.6 * pairs);
 }
 
@@ -429,7 +438,8 @@ TEST(PhotoFit, CommandLineFitsAPhotoWithOrWithoutASession) {
   test::ScratchDir dir;
   const flower::Plant truth = procedural::generate_flower(procedural::preset_params("cosmos"), 1);
   synth::PhotoOptions po;
-  po.width = po.height = 320;
+  const int size = test::cases(320, 240);
+  po.width = po.height = size;
   po.elevation = 60;
   const synth::Photo ph = synth::simulate_photo(truth, po);
   core::write_png(ph.image, dir.file("photo.png"));
@@ -442,7 +452,7 @@ TEST(PhotoFit, CommandLineFitsAPhotoWithOrWithoutASession) {
   EXPECT_NE(r.out.find("; 8 petal meshes"), std::string::npos) << r.out;
   EXPECT_TRUE(std::filesystem::exists(dir.file("f.glb")));
   const core::Image overlay = core::read_image(dir.file("o.png"));
-  EXPECT_EQ(overlay.width, 320);
+  EXPECT_EQ(overlay.width, size);
   const flower::Plant back = io::read_plant(dir.file("f.glb"));
   EXPECT_EQ(back.count(flower::OrganKind::Petal), 8);
   // No session: everything found, and the session written holds what was found, to be given
@@ -451,7 +461,7 @@ TEST(PhotoFit, CommandLineFitsAPhotoWithOrWithoutASession) {
   ASSERT_EQ(a.status, 0) << a.out;
   EXPECT_NE(a.out.find(" found, "), std::string::npos) << a.out;
   const flower::PhotoSession s = flower::read_photo_session(dir.file("s.json"));
-  EXPECT_EQ(s.width, 320);
+  EXPECT_EQ(s.width, size);
   ASSERT_TRUE(s.rectangle);
   const test::CliRun again = test::run_cli("photo analyse " + dir.file("photo.png") + " --session " + dir.file("s.json"));
   ASSERT_EQ(again.status, 0) << again.out;
