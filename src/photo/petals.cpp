@@ -173,8 +173,8 @@ std::vector<std::vector<Vec2>> livewire(const core::Image& photo, const Segmenta
   return out;
 }
 
-// A piece far smaller than the others between two valleys is no petal (a stem's stub, a sepal's
-// tip peeking out): its valleys become one, where the piece is nearest to o (`raw` holds each
+// A piece far smaller than the others between two valleys is no petal (what the stem cut left
+// of a stem, a sepal's tip peeking out): its valleys become one, where the piece is nearest to o (`raw` holds each
 // silhouette point's distance to o). Areas are taken with straight sides.
 void merge_small_pieces(const std::vector<Vec2>& silhouette, const std::vector<double>& raw, const Vec2& o, double min_area,
                         std::vector<int>& valleys) {
@@ -258,6 +258,13 @@ double distance_to_polyline(const Vec2& p, const std::vector<Vec2>& line, bool c
   return std::sqrt(best);
 }
 
+std::vector<Vec2> resample_loop(const std::vector<Vec2>& loop, int n) {
+  const double l = closed_length(loop);
+  std::vector<Vec2> out;
+  for (int k = 0; k < n; ++k) out.push_back(point_at_arc(loop, l * k / n));
+  return out;
+}
+
 double closed_length(const std::vector<Vec2>& loop) {
   double l = 0;
   for (size_t i = 0; i < loop.size(); ++i) l += (loop[(i + 1) % loop.size()] - loop[i]).norm();
@@ -291,12 +298,8 @@ Vec2 find_centre(const core::Image& photo, const Segmentation& seg) {
   // about it, and a leaf or stem beside the head moves it less than the centroid) and its
   // equivalent radius.
   std::vector<cv::Point> pts;
-  cv::Mat m(seg.height, seg.width, CV_8UC1);
-  for (int y = 0; y < seg.height; ++y)
-    for (int x = 0; x < seg.width; ++x) {
-      m.at<uchar>(y, x) = seg.at(x, y) ? 255 : 0;
-      if (seg.at(x, y)) pts.emplace_back(x, y);
-    }
+  const cv::Mat m = mask_mat(seg);
+  cv::findNonZero(m, pts);
   if (pts.empty()) throw InputError("photo: the segmentation is empty, so the flower has no centre");
   cv::Mat depth;
   cv::distanceTransform(m, depth, cv::DIST_L2, cv::DIST_MASK_5);

@@ -50,7 +50,7 @@ struct PartitionOptions {
   double trace_line = 0.5;   ///< the cost of straying from the straight segment, at the band's edge
   TipMethod tip = TipMethod::contour_midpoint;
   /// A piece between two valleys under this fraction of the median piece's area (with straight
-  /// sides) is no petal (a stem's stub, a sepal's tip): its two valleys become one.
+  /// sides) is no petal (what the stem cut left of a stem, a sepal's tip): its two valleys become one.
   double min_petal_area = 0.2;
 };
 
@@ -93,6 +93,8 @@ std::vector<Vec2> straight_contour(const Partition& p, size_t k);
 double closed_length(const std::vector<Vec2>& loop);
 double polygon_area(const std::vector<Vec2>& loop);  ///< signed, in image coordinates (y down)
 Vec2 point_at_arc(const std::vector<Vec2>& loop, double s);  ///< s in [0, length)
+/// `n` points equally spaced by arc length round the closed polyline, from its first point.
+std::vector<Vec2> resample_loop(const std::vector<Vec2>& loop, int n);
 /// The distance from a point to a polyline, closed (its last point joined to its first) or open.
 double distance_to_polyline(const Vec2& p, const std::vector<Vec2>& line, bool closed);
 

@@ -9,19 +9,11 @@
 #include "core/check.h"
 #include "core/error.h"
 #include "core/planar_mesh.h"
+#include "core/shapes.h"
 
 namespace anthesis::photo {
 
 namespace {
-
-// The closed contour resampled at about `step` pixels, its points at least half a step apart.
-std::vector<Vec2> resample_closed(const std::vector<Vec2>& loop, double step) {
-  const double length = closed_length(loop);
-  const int n = std::max(8, static_cast<int>(std::lround(length / step)));
-  std::vector<Vec2> out;
-  for (int k = 0; k < n; ++k) out.push_back(point_at_arc(loop, length * k / n));
-  return out;
-}
 
 core::Vec4 mean_colour(const core::Image& im, const Vec2& p, int r) {
   core::Vec3 sum = core::Vec3::Zero();
@@ -81,19 +73,7 @@ PhotoFit fit_photo(const core::Image& photo, const flower::PhotoSession* session
     flower::Organ rec;
     rec.kind = flower::OrganKind::Receptacle;
     const double r = 0.1 * a.cone->major;
-    const int rings = 8, segs = 16;
-    for (int i = 0; i <= rings; ++i)
-      for (int j = 0; j < segs; ++j) {
-        const double th = M_PI * i / rings, ph = 2 * M_PI * j / segs;
-        const Vec3 p(r * std::sin(th) * std::cos(ph), 0.4 * r * std::cos(th), r * std::sin(th) * std::sin(ph));
-        rec.mesh.add_vertex(p);
-      }
-    for (int i = 0; i < rings; ++i)
-      for (int j = 0; j < segs; ++j) {
-        const int a0 = i * segs + j, a1 = i * segs + (j + 1) % segs, b0 = a0 + segs, b1 = a1 + segs;
-        rec.mesh.add_triangle(a0, a1, b0);
-        rec.mesh.add_triangle(a1, b1, b0);
-      }
+    rec.mesh = core::ellipsoid(Vec3(r, 0.4 * r, r), Vec3::Zero(), 8, 16);
     for (Vec3& p : rec.mesh.positions) p *= metres_per_pixel;
     rec.mesh.compute_normals();
     rec.material.base_color = mean_colour(photo, o, std::max(1, static_cast<int>(0.04 * a.cone->major)));
@@ -112,7 +92,7 @@ PhotoFit fit_photo(const core::Image& photo, const flower::PhotoSession* session
       core::PlanarMeshOptions mo;
       mo.max_edge = step * 1.5;
       try {
-        pm = core::mesh_polygon(resample_closed(loops[attempt], step), {}, mo);
+        pm = core::mesh_polygon(resample_loop(loops[attempt], std::max(8, static_cast<int>(std::lround(closed_length(loops[attempt]) / step)))), {}, mo);
         meshed = !pm.triangles.empty();
       } catch (const std::exception&) {
         meshed = false;  // CGAL's mesher refuses constraints that cross

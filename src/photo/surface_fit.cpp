@@ -15,13 +15,6 @@ namespace {
 
 double wrap(double a) { return std::remainder(a, 2 * M_PI); }
 
-std::vector<Vec2> resample(const std::vector<Vec2>& loop, int n) {
-  const double l = closed_length(loop);
-  std::vector<Vec2> out;
-  for (int k = 0; k < n; ++k) out.push_back(point_at_arc(loop, l * k / n));
-  return out;
-}
-
 // Distances along the ray from `a` in unit direction `d` to where it crosses the closed polyline.
 std::vector<double> ray_hits(const Vec2& a, const Vec2& d, const std::vector<Vec2>& loop) {
   std::vector<double> out;
@@ -72,7 +65,7 @@ OnSurface back_project(const Revolution& surf, const PetalContour& pc, const Vec
   const std::optional<Vec3> tip = surf.lift(Vec2(pc.tip.x() - o.x(), o.y() - pc.tip.y()));
   if (!tip) return out;
   out.tip_angle = surf.chart(*tip).y();
-  for (const Vec2& p : resample(pc.contour, samples)) {
+  for (const Vec2& p : resample_loop(pc.contour, samples)) {
     const std::optional<Vec3> q = surf.lift(Vec2(p.x() - o.x(), o.y() - p.y()));
     if (!q) continue;
     const Vec2 c = surf.chart(*q);
@@ -219,7 +212,7 @@ SurfaceFit fit_surface(const Revolution& start, const std::vector<PetalContour>&
   core::require_range("surface.template_samples", opt.template_samples, 16, 10000);
   if (petals.size() < 2) throw InputError("surface: " + std::to_string(petals.size()) + " petals; the template needs at least 2");
   std::vector<std::vector<Vec2>> observed;
-  for (const PetalContour& p : petals) observed.push_back(resample(p.contour, opt.contour_samples));
+  for (const PetalContour& p : petals) observed.push_back(resample_loop(p.contour, opt.contour_samples));
 
   // One round's template and axes on a surface; the error of that template on that surface.
   struct Round {
