@@ -45,6 +45,7 @@ anthesis_test(test_core anthesis::core)
 target_sources(test_core PRIVATE test_core_shared.cpp)
 target_sources(test_core PRIVATE test_core_numerics.cpp)
 target_sources(test_core PRIVATE test_core_geometry.cpp)
+target_sources(test_core PRIVATE test_core_deform.cpp)
 anthesis_test(test_flower anthesis::flower)
 anthesis_test(test_sessions anthesis::flower anthesis::synth anthesis::procedural)
 anthesis_test(test_io anthesis::io)
@@ -111,3 +112,4 @@ anthesis_test(test_ct WITH_LONG COST 50 anthesis::ct anthesis::synth anthesis::p
 target_sources(test_ct PRIVATE test_ct_organs.cpp test_ct_baseline.cpp test_ct_auto.cpp test_ct_refit.cpp)
 # The photo pipeline (paper 001): segmentation, partition, cone.
 anthesis_test(test_photo anthesis::photo anthesis::synth anthesis::procedural anthesis::io)
+target_sources(test_photo PRIVATE test_photo_mesh.cpp)

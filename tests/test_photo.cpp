@@ -17,6 +17,7 @@
 #include "procedural/assembly.h"
 #include "procedural/presets.h"
 #include "synth/photo.h"
+#include "photo_truth.h"
 #include "test_util.h"
 
 namespace anthesis::photo {
@@ -229,14 +230,8 @@ TEST(PhotoSegment, GrabCutFromABoxAndFromStrokes) {
 
 namespace anthesis::photo {
 namespace {
-
-// A plant point in the photo's camera frame, pixels, the flower centre at the origin (what
-// PhotoFit's camera frame is).
-Vec3 camera_pixels(const synth::Photo& ph, const Vec3& p) {
-  const double k = ph.camera.height / (2.0 * ph.camera.half_height);
-  const Vec3 d = p - ph.centre_point;
-  return k * Vec3(d.dot(ph.camera.right), d.dot(ph.camera.up), -d.dot(ph.camera.forward));
-}
+using test_truth::camera_pixels;
+using test_truth::organ_of;
 
 TEST(PhotoSurface, ContourErrorFallsEachRoundOnABowl) {
   // Six petals of one template shape on a paraboloid bowl tilted 40 degrees, seen under parallel
@@ -321,7 +316,9 @@ TEST(PhotoFit, SimulatedCosmosFromItsSession) {
   po.width = po.height = test::cases(400, 240);
   po.elevation = 45;
   const synth::Photo ph = synth::simulate_photo(truth, po);
-  const PhotoFit f = fit_photo(ph.image, &ph.session);
+  FitOptions fo;
+  fo.petals = PetalModel::lifted;  // test_photo_mesh.cpp measures the fitted petals
+  const PhotoFit f = fit_photo(ph.image, &ph.session, fo);
   ASSERT_TRUE(f.analysis.cone);
   // Eight petals round the disc, the axis within a few degrees of the truth's.
   EXPECT_EQ(f.plant.count(flower::OrganKind::Petal), 8);
@@ -364,28 +361,6 @@ TEST(PhotoFit, SimulatedCosmosFromItsSession) {
               100.0 * worst_mean / diameter);
   // Under the sanitizers the photo is smaller and every fourth true point is searched.
   EXPECT_LT(worst_mean / diameter, test::kSanitized ? 0.07 : 0.05);
-}
-
-// The truth organ that most of a petal's region shows.
-int organ_of(const synth::Photo& ph, const PetalContour& pc) {
-  double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
-  for (const Vec2& q : pc.contour) x0 = std::min(x0, q.x()), y0 = std::min(y0, q.y()), x1 = std::max(x1, q.x()), y1 = std::max(y1, q.y());
-  std::map<int, int> count;
-  for (int y = std::max(0, static_cast<int>(y0)); y < std::min(ph.image.height, static_cast<int>(y1) + 1); ++y)
-    for (int x = std::max(0, static_cast<int>(x0)); x < std::min(ph.image.width, static_cast<int>(x1) + 1); ++x) {
-      // Crossing number: inside the contour.
-      const Vec2 c(x + 0.5, y + 0.5);
-      bool in = false;
-      for (size_t i = 0, j = pc.contour.size() - 1; i < pc.contour.size(); j = i++) {
-        const Vec2 &a = pc.contour[i], &b = pc.contour[j];
-        if ((a.y() > c.y()) != (b.y() > c.y()) && c.x() < (b.x() - a.x()) * (c.y() - a.y()) / (b.y() - a.y()) + a.x()) in = !in;
-      }
-      if (in) ++count[ph.organ[static_cast<size_t>(y) * ph.image.width + x]];
-    }
-  int best = -1, most = 0;
-  for (const auto& [o, c] : count)
-    if (o >= 0 && c > most) most = c, best = o;
-  return best;
 }
 
 TEST(PhotoOcclusion, NeighboursInFrontAsTheTruthSays) {

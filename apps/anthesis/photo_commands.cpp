@@ -35,6 +35,7 @@ struct PhotoFitArgs {
   std::string overlay;
   bool straight = false;
   bool flip_tilt = false;
+  std::string petals = "fitted";
   photo::FitOptions options;
 };
 
@@ -59,6 +60,7 @@ int run_photo_fit(PhotoFitArgs a) {
   const core::Image image = core::read_image(a.photo);
   std::optional<flower::PhotoSession> session = read_session_arg(a.session);
   if (a.straight) a.options.analysis.partition.trace = photo::TraceMethod::straight;
+  a.options.petals = a.petals == "lifted" ? photo::PetalModel::lifted : photo::PetalModel::fitted;
   a.options.analysis.cone.flip_tilt = a.flip_tilt;
   if (session && a.flip_tilt) session->flip_tilt = true;
   const photo::PhotoFit f = photo::fit_photo(image, session ? &*session : nullptr, a.options);
@@ -78,7 +80,12 @@ int run_photo_fit(PhotoFitArgs a) {
   const std::vector<double>& e = f.surface_fit.errors;
   if (e.size() >= 2)
     std::printf("; the surface of revolution in %d rounds, contour error %.1f to %.1f px", f.surface_fit.rounds, e.front(), e.back());
-  std::printf("; %d petal meshes (%d vertices on the surface, %d filled", f.plant.count(flower::OrganKind::Petal), f.lifted, f.filled);
+  const photo::PetalMeshFit& m = f.petal_meshes;
+  if (a.options.petals == photo::PetalModel::fitted && !m.joint_errors.empty())
+    std::printf("; %d petal meshes fitted (joint fit in %zu rounds, %.1f to %.1f px from the contours", f.plant.count(flower::OrganKind::Petal),
+                m.joint_errors.size() - 1, m.joint_errors.front(), m.joint_errors.back());
+  else
+    std::printf("; %d petal meshes (%d vertices on the surface, %d filled", f.plant.count(flower::OrganKind::Petal), f.lifted, f.filled);
   if (f.straightened) std::printf(", %d with straight sides where the traced ones crossed", f.straightened);
   if (f.dropped) std::printf(", %d left out whose outline crossed itself", f.dropped);
   std::printf(") in %.2f s\n", f.seconds);
@@ -134,6 +141,9 @@ void add_photo_commands(CLI::App& app, Commands& out) {
   f->add_flag("--straight", fi->straight, "Trace petal sides as straight lines from the centre");
   f->add_flag("--flip-tilt", fi->flip_tilt, "The flower faces away from the camera (the cone's other solution)");
   f->add_flag("--cone", [fi](int64_t) { fi->options.refine_surface = false; }, "Keep the cone as the underlying surface (no Sec. 4.2 refinement)");
+  f->add_option("--petals", fi->petals, "fitted: the template petal mesh fitted jointly, then to each petal, hidden parts filled (Sec. "
+                                        "4.3-4.5); lifted: each petal's seen region lifted onto the surface")
+      ->check(CLI::IsMember({"fitted", "lifted"}));
   f->add_option("--diameter", fi->options.diameter, "The flower's diameter across its petal tips, metres (a photo has no scale)")
       ->check(CLI::Range(1e-4, 100.0));
   out.push_back({f, [fi] { return run_photo_fit(*fi); }});

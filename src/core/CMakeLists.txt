@@ -9,6 +9,6 @@ anthesis_module(core
           progress.cpp camera.cpp raycast.cpp topology.cpp wall_thickness.cpp
           json_reader.cpp
           graph.cpp sparse_solve.cpp optimize.cpp rigid_fit.cpp
-          curve_fit.cpp nurbs.cpp point_cloud.cpp sampling.cpp closest_point.cpp
+          curve_fit.cpp nurbs.cpp point_cloud.cpp sampling.cpp closest_point.cpp mean_value_deform.cpp
   PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
   PRIVATE nanoflann::nanoflann PkgConfig::STB meshoptimizer::meshoptimizer CGAL::CGAL TBB::tbb embree Ceres::ceres ZLIB::ZLIB)

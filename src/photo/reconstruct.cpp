@@ -45,6 +45,51 @@ core::Mat4 plant_frame(const Vec3& axis, double metres_per_pixel) {
   return m;
 }
 
+// Petal k's seen region meshed in the image and lifted along its rays onto the surface (camera
+// frame); empty when even its straight-sided contour crosses itself.
+core::TriangleMesh lifted_petal(PhotoFit& out, size_t k, const FitOptions& opt) {
+  const Analysis& a = out.analysis;
+  const Vec2 o = a.partition.centre;
+  const PetalContour& pc = a.partition.petals[k];
+  // The contour as traced; where its sides cross (traces meeting before o), with straight
+  // sides; where even that crosses itself, the petal is left out.
+  core::PlanarMesh pm;
+  bool meshed = false;
+  const std::vector<Vec2> loops[2] = {pc.contour, straight_contour(a.partition, k)};
+  for (int attempt = 0; attempt < 2 && !meshed; ++attempt) {
+    const double step = std::max(1.0, opt.mesh_edge * closed_length(loops[attempt]));
+    core::PlanarMeshOptions mo;
+    mo.max_edge = step * 1.5;
+    try {
+      pm = core::mesh_polygon(resample_loop(loops[attempt], std::max(8, static_cast<int>(std::lround(closed_length(loops[attempt]) / step)))), {}, mo);
+      meshed = !pm.triangles.empty();
+    } catch (const std::exception&) {
+      meshed = false;  // CGAL's mesher refuses constraints that cross
+    }
+    if (meshed && attempt == 1) ++out.straightened;
+  }
+  core::TriangleMesh mesh;
+  if (!meshed) return mesh;
+  std::vector<std::optional<Vec3>> lifted(pm.points.size());
+  for (size_t i = 0; i < pm.points.size(); ++i) lifted[i] = out.surface.lift(Vec2(pm.points[i].x() - o.x(), o.y() - pm.points[i].y()));
+  // A ray that misses takes the depth of the nearest vertex that was lifted.
+  for (size_t i = 0; i < pm.points.size(); ++i) {
+    if (lifted[i]) {
+      ++out.lifted;
+      continue;
+    }
+    double best = std::numeric_limits<double>::infinity();
+    double depth = 0;
+    for (size_t j = 0; j < pm.points.size(); ++j)
+      if (lifted[j] && (pm.points[j] - pm.points[i]).squaredNorm() < best) best = (pm.points[j] - pm.points[i]).squaredNorm(), depth = lifted[j]->z();
+    lifted[i] = Vec3(pm.points[i].x() - o.x(), o.y() - pm.points[i].y(), depth);
+    ++out.filled;
+  }
+  for (const std::optional<Vec3>& p : lifted) mesh.add_vertex(*p);
+  mesh.triangles = pm.triangles;
+  return mesh;
+}
+
 }  // namespace
 
 PhotoFit fit_photo(const core::Image& photo, const flower::PhotoSession* session, const FitOptions& opt) {
@@ -79,27 +124,19 @@ PhotoFit fit_photo(const core::Image& photo, const flower::PhotoSession* session
     rec.material.base_color = mean_colour(photo, o, std::max(1, static_cast<int>(0.04 * a.cone->major)));
     plant.organs.push_back(std::move(rec));
   }
-  int index = 0;
+  if (opt.petals == PetalModel::fitted) {
+    if (out.surface_fit.template_contour.empty()) {
+      SurfaceFitOptions once = opt.surface;
+      once.max_rounds = 0;  // the template and axes on the surface as it is
+      out.surface_fit = fit_surface(out.surface, a.partition.petals, o, once);
+    }
+    out.occlusion = detect_occlusion(a.partition, opt.occlusion);
+    out.petal_meshes = fit_petal_meshes(out.surface, out.surface_fit, a.partition, out.occlusion, opt.petal_mesh);
+  }
   for (size_t k = 0; k < a.partition.petals.size(); ++k) {
     const PetalContour& pc = a.partition.petals[k];
-    // The contour as traced; where its sides cross (traces meeting before o), with straight
-    // sides; where even that crosses itself, the petal is left out and counted.
-    core::PlanarMesh pm;
-    bool meshed = false;
-    const std::vector<Vec2> loops[2] = {pc.contour, straight_contour(a.partition, k)};
-    for (int attempt = 0; attempt < 2 && !meshed; ++attempt) {
-      const double step = std::max(1.0, opt.mesh_edge * closed_length(loops[attempt]));
-      core::PlanarMeshOptions mo;
-      mo.max_edge = step * 1.5;
-      try {
-        pm = core::mesh_polygon(resample_loop(loops[attempt], std::max(8, static_cast<int>(std::lround(closed_length(loops[attempt]) / step)))), {}, mo);
-        meshed = !pm.triangles.empty();
-      } catch (const std::exception&) {
-        meshed = false;  // CGAL's mesher refuses constraints that cross
-      }
-      if (meshed && attempt == 1) ++out.straightened;
-    }
-    if (!meshed) {
+    core::TriangleMesh mesh = opt.petals == PetalModel::fitted ? out.petal_meshes.petals[k] : lifted_petal(out, k, opt);
+    if (mesh.empty()) {
       ++out.dropped;
       continue;
     }
@@ -108,30 +145,16 @@ PhotoFit fit_photo(const core::Image& photo, const flower::PhotoSession* session
     petal.material.double_sided = true;
     petal.material.base_color = core::Vec4(1, 1, 1, 1);
     petal.material.texture = texture;
-    std::vector<std::optional<Vec3>> lifted(pm.points.size());
-    for (size_t i = 0; i < pm.points.size(); ++i) lifted[i] = out.surface.lift(Vec2(pm.points[i].x() - o.x(), o.y() - pm.points[i].y()));
-    // A ray that misses takes the depth of the nearest vertex that was lifted.
-    for (size_t i = 0; i < pm.points.size(); ++i) {
-      if (lifted[i]) {
-        ++out.lifted;
-        continue;
-      }
-      double best = std::numeric_limits<double>::infinity();
-      double depth = 0;
-      for (size_t j = 0; j < pm.points.size(); ++j)
-        if (lifted[j] && (pm.points[j] - pm.points[i]).squaredNorm() < best) best = (pm.points[j] - pm.points[i]).squaredNorm(), depth = lifted[j]->z();
-      lifted[i] = Vec3(pm.points[i].x() - o.x(), o.y() - pm.points[i].y(), depth);
-      ++out.filled;
+    // UVs: each vertex's pixel (a hidden part shows the petal in front of it there).
+    mesh.uvs.clear();
+    for (const Vec3& c : mesh.positions) {
+      const Vec2 pixel = project_to_image(c, o);
+      mesh.uvs.emplace_back(pixel.x() / photo.width, pixel.y() / photo.height);
     }
-    for (size_t i = 0; i < pm.points.size(); ++i) {
-      const Vec3 p = (out.camera_to_plant * lifted[i]->homogeneous()).head<3>();
-      petal.mesh.add_vertex(p);
-    }
-    petal.mesh.uvs.reserve(pm.points.size());
-    for (const Vec2& p : pm.points) petal.mesh.uvs.emplace_back(p.x() / photo.width, p.y() / photo.height);
-    petal.mesh.triangles = pm.triangles;
-    petal.mesh.compute_normals();
-    petal.attributes["photo_petal"] = static_cast<double>(index++);
+    mesh.transform(out.camera_to_plant);
+    mesh.compute_normals();
+    petal.mesh = std::move(mesh);
+    petal.attributes["photo_petal"] = static_cast<double>(k);  // the partition's petal, so the analysis's
     petal.attributes["photo_tip_pixel"] = std::vector<double>{pc.tip.x(), pc.tip.y()};
     petal.parent = 0;
     plant.organs.push_back(std::move(petal));

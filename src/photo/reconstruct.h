@@ -4,8 +4,9 @@
 ///
 /// The surface is the cone of Sec. 4.1 refined as a surface of revolution (Sec. 4.2); each
 /// petal's observed contour and inside are lifted onto it along the viewing rays (parallel
-/// projection), so every petal projects exactly onto its region of the photo, as Sec. 4.4's
-/// individual fit ends. The joint template mesh and its deformation (Sec. 4.3) are not built yet.
+/// projection). The petals are the template mesh fitted jointly and then one by one (Sec.
+/// 4.3-4.5, photo/petal_mesh.h), hidden parts included; or, as an option, each petal's seen
+/// region lifted onto the surface along the viewing rays, which projects exactly onto it.
 #include <string>
 
 #include "core/image.h"
@@ -13,10 +14,18 @@
 #include "flower/plant.h"
 #include "flower/session.h"
 #include "photo/analysis.h"
+#include "photo/occlusion.h"
+#include "photo/petal_mesh.h"
 #include "photo/revolution.h"
 #include "photo/surface_fit.h"
 
 namespace anthesis::photo {
+
+/// What a petal's mesh is.
+enum class PetalModel {
+  fitted,  ///< the template mesh, fitted jointly and on its own (Sec. 4.3-4.5)
+  lifted,  ///< the petal's seen region lifted onto the surface (no hidden part)
+};
 
 struct FitOptions {
   AnalysisOptions analysis;
@@ -27,18 +36,23 @@ struct FitOptions {
   double cone_reach = 1.4;  ///< the surface reaches this many times the tips' distance from o
   bool refine_surface = true;  ///< Sec. 4.2; false: the cone itself
   SurfaceFitOptions surface;
+  PetalModel petals = PetalModel::fitted;
+  OcclusionOptions occlusion;
+  PetalMeshOptions petal_mesh;
 };
 
 struct PhotoFit {
   Analysis analysis;
   Revolution surface;        ///< camera frame, pixels, o at the origin
   SurfaceFit surface_fit;    ///< the refinement's template, main axes and contour errors
+  Occlusion occlusion;       ///< which petal is in front at each valley, and the contour weights
+  PetalMeshFit petal_meshes; ///< the fitted template and petals (PetalModel::fitted)
   flower::Plant plant;       ///< +Y along R, metres, o at the origin
   core::Mat4 camera_to_plant = core::Mat4::Identity();  ///< camera-frame pixels (o at the origin) to the plant's metres
-  int lifted = 0;            ///< petal vertices whose ray met the surface
-  int filled = 0;            ///< vertices whose ray missed it, given a neighbour's depth
+  int lifted = 0;            ///< PetalModel::lifted: petal vertices whose ray met the surface
+  int filled = 0;            ///< PetalModel::lifted: vertices whose ray missed it, given a neighbour's depth
   int straightened = 0;      ///< petals whose traced sides crossed, meshed with straight sides
-  int dropped = 0;           ///< petals left out: even their straight-sided contour crossed itself
+  int dropped = 0;           ///< petals left out: even their straight-sided contour crossed itself, or (fitted) it missed the surface
   double seconds = 0;
 };
 

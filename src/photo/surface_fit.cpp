@@ -135,19 +135,45 @@ double contour_error(const Revolution& surf, const std::vector<Vec2>& tmpl, cons
   return n ? total / n : std::numeric_limits<double>::infinity();
 }
 
-// Fig. 6(b-c): each circle's radius rescaled so its ellipse meets the observed contours where the
-// template's images cross it, then a cubic through the apex over the circles.
+// A cubic through the apex by weighted least squares: c1 t + c2 t^2 + c3 t^3 (c0 = 0).
+Eigen::Vector4d fit_cubic(const std::vector<double>& t, const std::vector<double>& y, const std::vector<double>& w) {
+  const int first = 1;
+  Eigen::MatrixXd a(static_cast<Eigen::Index>(t.size()), 4 - first);
+  Eigen::VectorXd b(static_cast<Eigen::Index>(t.size()));
+  for (size_t i = 0; i < t.size(); ++i) {
+    for (int k = first; k < 4; ++k) a(static_cast<Eigen::Index>(i), k - first) = w[i] * std::pow(t[i], k);
+    b[static_cast<Eigen::Index>(i)] = w[i] * y[i];
+  }
+  const Eigen::VectorXd x = a.colPivHouseholderQr().solve(b);
+  Eigen::Vector4d c = Eigen::Vector4d::Zero();
+  for (int k = first; k < 4; ++k) c[k] = x[k - first];
+  return c;
+}
+
+double cubic(const Eigen::Vector4d& c, double t) { return c[0] + c[1] * t + c[2] * t * t + c[3] * t * t * t; }
+
+// Fig. 6(b-c): where the template's images cross each circle (the blue points), the ray from the
+// circle's ellipse centre through them meets the observed contours (yellow). The paper rescales
+// each circle's radius so its blue points land on the yellow ones (its height kept), then fits a
+// cubic r(t). With `move_heights` (the parametric generatrix) the circle's height moves
+// too: its image is the ellipse z P R + r P u(phi), so (z, r) are a linear least-squares fit of
+// the yellow points at the blue points' angles (a little of the present height kept, for front
+// views where P R vanishes), and cubics z(t) and r(t) through the apex follow.
 Revolution update_surface(const Revolution& surf, const std::vector<Vec2>& tmpl, const std::vector<double>& axes,
-                          const std::vector<std::vector<Vec2>>& observed, const Vec2& o, int circles) {
+                          const std::vector<std::vector<Vec2>>& observed, const Vec2& o, const SurfaceFitOptions& opt) {
+  const int circles = opt.circles;
   const double length = surf.length();
   const Vec3 r = surf.axis.normalized();
-  std::vector<double> t_k, r_k, w_k;
+  const Vec2 pr(r.x(), -r.y());  // the image of R (pixels a unit of height)
+  std::vector<double> t_k, z_k, r_k, w_k;
   for (int k = 1; k <= circles; ++k) {
     const double s = length * k / circles;
     const Vec2 zr = surf.profile_at(s);
     if (zr.y() < 1e-6) continue;
     const Vec2 centre = project_to_image(zr.x() * r, o);
     double num = 0, den = 0;
+    Eigen::Matrix2d ata = Eigen::Matrix2d::Zero();
+    Eigen::Vector2d atb = Eigen::Vector2d::Zero();
     int count = 0;
     for (size_t p = 0; p < axes.size(); ++p) {
       if (observed[p].empty()) continue;
@@ -155,40 +181,56 @@ Revolution update_surface(const Revolution& surf, const std::vector<Vec2>& tmpl,
         const Vec2 a = tmpl[i], b = tmpl[(i + 1) % tmpl.size()];
         if ((a.x() - s) * (b.x() - s) > 0 || a.x() == b.x()) continue;
         const double v = a.y() + (b.y() - a.y()) * (s - a.x()) / (b.x() - a.x());
-        const Vec2 blue = project_to_image(surf.at(s, axes[p] + v / zr.y()), o);
+        const double angle = axes[p] + v / zr.y();
+        const Vec2 blue = project_to_image(surf.at(s, angle), o);
         const Vec2 d = blue - centre;
         const double rho = d.norm() / zr.y();
         if (d.norm() < 1e-9) continue;
         const std::vector<double> hits = ray_hits(centre, d.normalized(), observed[p]);
         if (hits.empty()) continue;
         const double lambda = *std::min_element(hits.begin(), hits.end(), [&](double x, double y) { return std::abs(x - d.norm()) < std::abs(y - d.norm()); });
+        // Near o a petal's sides run along the rays from the centre, which then meet the
+        // contour only far out: such a crossing says nothing of the circle.
+        if (std::abs(lambda - d.norm()) > opt.max_jump * d.norm()) continue;
         num += rho * lambda;
         den += rho * rho;
+        const Vec2 yellow = centre + d.normalized() * lambda;
+        const Vec3 u = std::cos(angle) * surf.e1() + std::sin(angle) * surf.e2();
+        Eigen::Matrix2d m;  // columns: the image of a unit of height, of a unit of radius
+        m << pr.x(), u.x(), pr.y(), -u.y();
+        ata += m.transpose() * m;
+        atb += m.transpose() * Eigen::Vector2d(yellow.x() - o.x(), yellow.y() - o.y());
         ++count;
       }
     }
-    if (count >= 2 && den > 0) {
-      t_k.push_back(s / length);
-      r_k.push_back(num / den);
-      w_k.push_back(std::sqrt(static_cast<double>(count)));
+    if (count < 2 || den <= 0) continue;
+    double height = zr.x(), radius = num / den;
+    if (opt.move_heights) {
+      const double keep = opt.height_prior * count;
+      ata(0, 0) += keep;
+      atb[0] += keep * zr.x();
+      const Eigen::Vector2d x = ata.ldlt().solve(atb);
+      if (x.allFinite() && x[1] > 0) height = x[0], radius = x[1];
     }
+    t_k.push_back(s / length);
+    z_k.push_back(height);
+    r_k.push_back(radius);
+    w_k.push_back(std::sqrt(static_cast<double>(count)));
   }
   if (t_k.size() < 3) return surf;
-  // r(t) = c1 t + c2 t^2 + c3 t^3 (zero at the apex), weighted least squares.
-  Eigen::MatrixXd a(static_cast<Eigen::Index>(t_k.size()), 3);
-  Eigen::VectorXd y(static_cast<Eigen::Index>(t_k.size()));
-  for (size_t i = 0; i < t_k.size(); ++i) {
-    const double t = t_k[i], w = w_k[i];
-    a.row(static_cast<Eigen::Index>(i)) << w * t, w * t * t, w * t * t * t;
-    y[static_cast<Eigen::Index>(i)] = w * r_k[i];
-  }
-  const Eigen::Vector3d c = a.colPivHouseholderQr().solve(y);
+  const Eigen::Vector4d cr = fit_cubic(t_k, r_k, w_k);
+  const Eigen::Vector4d cz = opt.move_heights ? fit_cubic(t_k, z_k, w_k) : Eigen::Vector4d::Zero();
+  // Beyond the last circle with crossings the cubics would be extrapolated: the generatrix goes
+  // on along its tangent there.
+  const double last = t_k.back();
+  auto slope = [&](const Eigen::Vector4d& c) { return c[1] + 2 * c[2] * last + 3 * c[3] * last * last; };
   Revolution out = surf;
   out.profile.clear();
   for (int k = 0; k <= circles; ++k) {
     const double t = static_cast<double>(k) / circles;
-    const double z = surf.profile_at(length * t).x();
-    out.profile.emplace_back(z, std::max(0.0, c[0] * t + c[1] * t * t + c[2] * t * t * t));
+    const double u = std::min(t, last), beyond = std::max(0.0, t - last);
+    const double z = opt.move_heights ? cubic(cz, u) + beyond * slope(cz) : surf.profile_at(length * t).x();
+    out.profile.emplace_back(z, std::max(0.0, cubic(cr, u) + beyond * slope(cr)));
   }
   return out;
 }
@@ -210,6 +252,8 @@ SurfaceFit fit_surface(const Revolution& start, const std::vector<PetalContour>&
   core::require_range("surface.min_gain", opt.min_gain, 0.0, 1.0);
   core::require_range("surface.contour_samples", opt.contour_samples, 16, 10000);
   core::require_range("surface.template_samples", opt.template_samples, 16, 10000);
+  core::require_range("surface.height_prior", opt.height_prior, 0.0, 1e6);
+  core::require_range("surface.max_jump", opt.max_jump, 0.01, 10.0);
   if (petals.size() < 2) throw InputError("surface: " + std::to_string(petals.size()) + " petals; the template needs at least 2");
   std::vector<std::vector<Vec2>> observed;
   for (const PetalContour& p : petals) observed.push_back(resample_loop(p.contour, opt.contour_samples));
@@ -241,7 +285,7 @@ SurfaceFit fit_surface(const Revolution& start, const std::vector<PetalContour>&
   Round best = analyse(start);
   out.errors.push_back(best.error);
   for (int round = 0; round < opt.max_rounds && std::isfinite(best.error); ++round) {
-    const Revolution next = update_surface(out.surface, best.tmpl, best.axes, best.used, o, opt.circles);
+    const Revolution next = update_surface(out.surface, best.tmpl, best.axes, best.used, o, opt);
     const Round r = analyse(next);
     if (!(r.error < best.error * (1.0 - opt.min_gain))) break;
     out.surface = next;
@@ -251,6 +295,7 @@ SurfaceFit fit_surface(const Revolution& start, const std::vector<PetalContour>&
   }
   out.template_contour = best.tmpl;
   out.main_axes = best.axes;
+  for (const auto& u : best.used) out.placed.push_back(u.empty() ? 0 : 1);
   return out;
 }
 

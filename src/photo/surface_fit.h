@@ -18,6 +18,16 @@ struct SurfaceFitOptions {
   double min_gain = 0.005;     ///< stop once a round lowers the contour error by less than this fraction
   int contour_samples = 120;   ///< points a petal's contour is resampled to
   int template_samples = 90;   ///< polar samples of the template contour about its centroid
+  /// The generatrix as a parametric cubic (z(t), r(t)): each circle's height fitted with its
+  /// radius, so a bowl can rise from a flat start and a recurved lily tepal bend back. false: the
+  /// paper's circles keep their heights and only r(t) is fitted.
+  bool move_heights = true;
+  /// With move_heights, the weight (per crossing, against the image's pixels) keeping a circle's
+  /// present height: it decides the height where the view along R cannot (a front view).
+  double height_prior = 0.05;
+  /// A crossing whose observed point lies further than this fraction of its distance from the
+  /// circle's centre is left out (near o, where the petals' sides run along the rays).
+  double max_jump = 0.5;
 };
 
 struct SurfaceFit {
@@ -26,6 +36,7 @@ struct SurfaceFit {
   /// main axis), pixels.
   std::vector<Vec2> template_contour;
   std::vector<double> main_axes;  ///< each petal's main axis X_p, as its angle about R
+  std::vector<char> placed;       ///< 1 where the petal's contour back-projected onto the surface (its axis is known)
   /// The contour error (pixels: the mean distance between each petal's contour and the image of
   /// the template placed on its axis, both ways, averaged over petals) of the start and after
   /// each round kept.
