@@ -5,6 +5,7 @@
 #include <cmath>
 #include <filesystem>
 #include <map>
+#include <optional>
 #include <random>
 
 #include "core/error.h"
@@ -326,8 +327,8 @@ TEST(PhotoFit, SimulatedCosmosFromItsSession) {
   const double err = degrees_between(f.analysis.cone->axis, axis);
   EXPECT_LT(err, 3.0);
   std::printf("cosmos at 45 degrees: axis %.2f degrees off (uncertainty %.2f)\n", err, f.analysis.cone->axis_uncertainty);
-  // Every petal vertex lies on its viewing ray through the flower's pixels, on the cone's side
-  // of o that R points to, and each petal lies near the true petals.
+  // Every petal vertex lies on its viewing ray through the flower's pixels, on the surface, and
+  // each petal lies near the true petals.
   const core::Mat4 to_camera = f.camera_to_plant.inverse();
   std::vector<Vec3> truth_points;
   for (int i = 0; i < static_cast<int>(truth.organs.size()); ++i)
@@ -349,7 +350,12 @@ TEST(PhotoFit, SimulatedCosmosFromItsSession) {
       const Vec2 uv = organ.mesh.uvs[v];
       EXPECT_NEAR(pixel.x(), uv.x() * ph.image.width, 1e-6);
       EXPECT_NEAR(pixel.y(), uv.y() * ph.image.height, 1e-6);
-      EXPECT_GT(c.dot(f.surface.axis), -1e-6);  // on the cone's nappe that opens along R
+      // On the surface where its ray first meets it (a vertex whose ray missed takes a
+      // neighbour's depth, and the fit reports it).
+      const std::optional<Vec3> on = f.surface.lift(Vec2(c.x(), c.y()));
+      if (on) {
+        EXPECT_NEAR(on->z(), c.z(), 1e-6);
+      }
       double best = 1e300;
       for (const Vec3& t : truth_points) best = std::min(best, (t - c).squaredNorm());
       sum += std::sqrt(best);
@@ -361,6 +367,7 @@ TEST(PhotoFit, SimulatedCosmosFromItsSession) {
               100.0 * worst_mean / diameter);
   // Under the sanitizers the photo is smaller and every fourth true point is searched.
   EXPECT_LT(worst_mean / diameter, test::kSanitized ? 0.07 : 0.05);
+  EXPECT_EQ(f.filled, 0);
 }
 
 TEST(PhotoOcclusion, NeighboursInFrontAsTheTruthSays) {

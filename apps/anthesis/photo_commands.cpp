@@ -131,7 +131,7 @@ void add_photo_commands(CLI::App& app, Commands& out) {
   out.push_back({c, [an] { return run_photo_analyse(*an); }});
 
   auto fi = std::make_shared<PhotoFitArgs>();
-  auto* f = ph->add_subcommand("fit", "Reconstruct the flower in a photo: petals found, oriented by the cone and lifted onto it, textured from the photo; no session needed");
+  auto* f = ph->add_subcommand("fit", "Reconstruct the flower in a photo: petals found, the orientation cone, the surface of revolution, the template petal mesh fitted to every petal, textured from the photo; no session needed");
   f->add_option("photo", fi->photo, "The photo (PNG, JPEG, BMP, TGA)")->required();
   f->add_option("--session", fi->session, "A photo session (anthesis-photo-session): centre, GrabCut box and strokes, tilt; default: all automatic");
   f->add_option("-o,--output", fi->outputs, "Output model (.glb .gltf .obj .ply .stl .json); repeatable")->required();

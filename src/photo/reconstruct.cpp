@@ -102,8 +102,10 @@ PhotoFit fit_photo(const core::Image& photo, const flower::PhotoSession* session
   const Analysis& a = out.analysis;
   if (!a.cone) throw InputError("photo: " + a.cone_error);
   out.surface = cone_revolution(*a.cone, opt.cone_reach);
+  out.occlusion = detect_occlusion(a.partition, opt.occlusion);
+  const std::vector<std::vector<double>>* weights = opt.occlusion_weights ? &out.occlusion.weights : nullptr;
   if (opt.refine_surface && a.partition.petals.size() >= 2) {
-    out.surface_fit = fit_surface(out.surface, a.partition.petals, a.partition.centre, opt.surface);
+    out.surface_fit = fit_surface(out.surface, a.partition.petals, a.partition.centre, opt.surface, weights);
     out.surface = out.surface_fit.surface;
   }
   const Vec2 o = a.partition.centre;
@@ -128,10 +130,9 @@ PhotoFit fit_photo(const core::Image& photo, const flower::PhotoSession* session
     if (out.surface_fit.template_contour.empty()) {
       SurfaceFitOptions once = opt.surface;
       once.max_rounds = 0;  // the template and axes on the surface as it is
-      out.surface_fit = fit_surface(out.surface, a.partition.petals, o, once);
+      out.surface_fit = fit_surface(out.surface, a.partition.petals, o, once, weights);
     }
-    out.occlusion = detect_occlusion(a.partition, opt.occlusion);
-    out.petal_meshes = fit_petal_meshes(out.surface, out.surface_fit, a.partition, out.occlusion, opt.petal_mesh);
+    out.petal_meshes = fit_petal_meshes(out.surface, out.surface_fit, a.partition, opt.occlusion_weights ? out.occlusion : Occlusion{}, opt.petal_mesh);
   }
   for (size_t k = 0; k < a.partition.petals.size(); ++k) {
     const PetalContour& pc = a.partition.petals[k];

@@ -38,6 +38,9 @@ struct FitOptions {
   SurfaceFitOptions surface;
   PetalModel petals = PetalModel::fitted;
   OcclusionOptions occlusion;
+  /// Sec. 4.5: occluded contour points weigh less in C_t, the radius fit and the joint fit, are
+  /// left out of the individual fit, and E_occ moves hidden petals. false: every point counts.
+  bool occlusion_weights = true;
   PetalMeshOptions petal_mesh;
 };
 

@@ -15,17 +15,24 @@ namespace {
 
 double wrap(double a) { return std::remainder(a, 2 * M_PI); }
 
-// Distances along the ray from `a` in unit direction `d` to where it crosses the closed polyline.
-std::vector<double> ray_hits(const Vec2& a, const Vec2& d, const std::vector<Vec2>& loop) {
-  std::vector<double> out;
+// Where the ray from `a` in unit direction `d` crosses the closed polyline: the distance along
+// it, and the polyline's weight there (interpolated along the segment; 1 without weights).
+struct Hit {
+  double t = 0;
+  double weight = 1;
+};
+
+std::vector<Hit> ray_crossings(const Vec2& a, const Vec2& d, const std::vector<Vec2>& loop, const std::vector<double>* weights) {
+  std::vector<Hit> out;
   for (size_t i = 0; i < loop.size(); ++i) {
-    const Vec2 p = loop[i], q = loop[(i + 1) % loop.size()], e = q - p;
+    const size_t j = (i + 1) % loop.size();
+    const Vec2 p = loop[i], q = loop[j], e = q - p;
     const double den = d.x() * e.y() - d.y() * e.x();
     if (std::abs(den) < 1e-12) continue;
     const Vec2 w = p - a;
-    const double t = (w.x() * e.y() - w.y() * e.x()) / den;   // along the ray
-    const double u = (w.x() * d.y() - w.y() * d.x()) / den;   // along the segment
-    if (t > 0 && u >= 0 && u <= 1) out.push_back(t);
+    const double t = (w.x() * e.y() - w.y() * e.x()) / den;
+    const double u = (w.x() * d.y() - w.y() * d.x()) / den;
+    if (t > 0 && u >= 0 && u <= 1) out.push_back({t, weights ? (1 - u) * (*weights)[i] + u * (*weights)[j] : 1.0});
   }
   return out;
 }
@@ -33,6 +40,7 @@ std::vector<double> ray_hits(const Vec2& a, const Vec2& d, const std::vector<Vec
 // A petal on the surface: its contour's chart points (arc length, angle relative to its tip).
 struct OnSurface {
   std::vector<Vec2> chart;  // (s, angle - tip angle)
+  std::vector<double> weight;  // each chart point's occlusion weight
   double tip_angle = 0;
   double axis = 0;          // main axis, relative to the tip
   bool ok = false;
@@ -60,16 +68,19 @@ double area_left(const Revolution& surf, const std::vector<Vec2>& poly, double c
   return std::abs(area);
 }
 
-OnSurface back_project(const Revolution& surf, const PetalContour& pc, const Vec2& o, int samples) {
+OnSurface back_project(const Revolution& surf, const Vec2& tip_pixel, const std::vector<Vec2>& contour, const std::vector<double>& weights,
+                       const Vec2& o, int samples) {
   OnSurface out;
-  const std::optional<Vec3> tip = surf.lift(Vec2(pc.tip.x() - o.x(), o.y() - pc.tip.y()));
+  const std::optional<Vec3> tip = surf.lift(Vec2(tip_pixel.x() - o.x(), o.y() - tip_pixel.y()));
   if (!tip) return out;
   out.tip_angle = surf.chart(*tip).y();
-  for (const Vec2& p : resample_loop(pc.contour, samples)) {
+  for (size_t i = 0; i < contour.size(); ++i) {
+    const Vec2& p = contour[i];
     const std::optional<Vec3> q = surf.lift(Vec2(p.x() - o.x(), o.y() - p.y()));
     if (!q) continue;
     const Vec2 c = surf.chart(*q);
     out.chart.emplace_back(c.x(), wrap(c.y() - out.tip_angle));
+    out.weight.push_back(weights[i]);
   }
   if (out.chart.size() < static_cast<size_t>(samples) / 2) return out;
   // The main axis: the meridian halving the petal's area, by bisection.
@@ -92,8 +103,9 @@ std::vector<Vec2> petal_chart(const Revolution& surf, const OnSurface& p) {
   return out;
 }
 
-// C_t: the petals' charts averaged by polar samples about their mean centroid.
-std::vector<Vec2> average_template(const std::vector<std::vector<Vec2>>& charts, int samples) {
+// C_t: the petals' charts averaged by polar samples about their mean centroid, each crossing
+// weighted by the occlusion weight there (Sec. 4.5), plainly where every weight is 0.
+std::vector<Vec2> average_template(const std::vector<std::vector<Vec2>>& charts, const std::vector<std::vector<double>>& weights, int samples) {
   double uc = 0;
   for (const auto& c : charts) {
     double u = 0;
@@ -106,15 +118,18 @@ std::vector<Vec2> average_template(const std::vector<std::vector<Vec2>>& charts,
   for (int j = 0; j < samples; ++j) {
     const double a = 2 * M_PI * j / samples;
     const Vec2 d(std::cos(a), std::sin(a));
-    double sum = 0;
+    double sum = 0, plain = 0, wsum = 0;
     int n = 0;
-    for (const auto& c : charts) {
-      const std::vector<double> hits = ray_hits(centre, d, c);
+    for (size_t k = 0; k < charts.size(); ++k) {
+      const std::vector<Hit> hits = ray_crossings(centre, d, charts[k], &weights[k]);
       if (hits.empty()) continue;
-      sum += *std::max_element(hits.begin(), hits.end());
+      const Hit far = *std::max_element(hits.begin(), hits.end(), [](const Hit& x, const Hit& y) { return x.t < y.t; });
+      sum += far.weight * far.t;
+      wsum += far.weight;
+      plain += far.t;
       ++n;
     }
-    if (n > 0) out.push_back(centre + d * (sum / n));
+    if (n > 0) out.push_back(centre + d * (wsum > 1e-6 ? sum / wsum : plain / n));
   }
   return out;
 }
@@ -160,7 +175,8 @@ double cubic(const Eigen::Vector4d& c, double t) { return c[0] + c[1] * t + c[2]
 // the yellow points at the blue points' angles (a little of the present height kept, for front
 // views where P R vanishes), and cubics z(t) and r(t) through the apex follow.
 Revolution update_surface(const Revolution& surf, const std::vector<Vec2>& tmpl, const std::vector<double>& axes,
-                          const std::vector<std::vector<Vec2>>& observed, const Vec2& o, const SurfaceFitOptions& opt) {
+                          const std::vector<std::vector<Vec2>>& observed, const std::vector<std::vector<double>>& weights, const Vec2& o,
+                          const SurfaceFitOptions& opt) {
   const int circles = opt.circles;
   const double length = surf.length();
   const Vec3 r = surf.axis.normalized();
@@ -186,20 +202,22 @@ Revolution update_surface(const Revolution& surf, const std::vector<Vec2>& tmpl,
         const Vec2 d = blue - centre;
         const double rho = d.norm() / zr.y();
         if (d.norm() < 1e-9) continue;
-        const std::vector<double> hits = ray_hits(centre, d.normalized(), observed[p]);
+        const std::vector<Hit> hits = ray_crossings(centre, d.normalized(), observed[p], &weights[p]);
         if (hits.empty()) continue;
-        const double lambda = *std::min_element(hits.begin(), hits.end(), [&](double x, double y) { return std::abs(x - d.norm()) < std::abs(y - d.norm()); });
+        const Hit hit = *std::min_element(hits.begin(), hits.end(), [&](const Hit& x, const Hit& y) { return std::abs(x.t - d.norm()) < std::abs(y.t - d.norm()); });
+        const double lambda = hit.t, weight = hit.weight;  // an occluded point counts less (Sec. 4.5)
         // Near o a petal's sides run along the rays from the centre, which then meet the
         // contour only far out: such a crossing says nothing of the circle.
         if (std::abs(lambda - d.norm()) > opt.max_jump * d.norm()) continue;
-        num += rho * lambda;
-        den += rho * rho;
+        if (weight <= 0) continue;
+        num += weight * rho * lambda;
+        den += weight * rho * rho;
         const Vec2 yellow = centre + d.normalized() * lambda;
         const Vec3 u = std::cos(angle) * surf.e1() + std::sin(angle) * surf.e2();
         Eigen::Matrix2d m;  // columns: the image of a unit of height, of a unit of radius
         m << pr.x(), u.x(), pr.y(), -u.y();
-        ata += m.transpose() * m;
-        atb += m.transpose() * Eigen::Vector2d(yellow.x() - o.x(), yellow.y() - o.y());
+        ata += weight * m.transpose() * m;
+        atb += weight * m.transpose() * Eigen::Vector2d(yellow.x() - o.x(), yellow.y() - o.y());
         ++count;
       }
     }
@@ -246,7 +264,8 @@ std::vector<Vec2> project_template(const Revolution& surface, const std::vector<
   return out;
 }
 
-SurfaceFit fit_surface(const Revolution& start, const std::vector<PetalContour>& petals, const Vec2& o, const SurfaceFitOptions& opt) {
+SurfaceFit fit_surface(const Revolution& start, const std::vector<PetalContour>& petals, const Vec2& o, const SurfaceFitOptions& opt,
+                       const std::vector<std::vector<double>>* weights) {
   core::require_range("surface.circles", opt.circles, 3, 200);
   core::require_range("surface.max_rounds", opt.max_rounds, 0, 100);
   core::require_range("surface.min_gain", opt.min_gain, 0.0, 1.0);
@@ -255,8 +274,23 @@ SurfaceFit fit_surface(const Revolution& start, const std::vector<PetalContour>&
   core::require_range("surface.height_prior", opt.height_prior, 0.0, 1e6);
   core::require_range("surface.max_jump", opt.max_jump, 0.01, 10.0);
   if (petals.size() < 2) throw InputError("surface: " + std::to_string(petals.size()) + " petals; the template needs at least 2");
+  if (weights && weights->size() != petals.size())
+    throw InputError("surface: " + std::to_string(weights->size()) + " weight lists for " + std::to_string(petals.size()) + " petals");
+  // Each contour resampled, with the weight of the nearest point of the contour as given.
   std::vector<std::vector<Vec2>> observed;
-  for (const PetalContour& p : petals) observed.push_back(resample_loop(p.contour, opt.contour_samples));
+  std::vector<std::vector<double>> observed_weights;
+  for (size_t p = 0; p < petals.size(); ++p) {
+    observed.push_back(resample_loop(petals[p].contour, opt.contour_samples));
+    std::vector<double> w(observed.back().size(), 1.0);
+    const std::vector<double>* given = weights ? &(*weights)[p] : nullptr;
+    if (given && given->size() == petals[p].contour.size())
+      for (size_t i = 0; i < w.size(); ++i) {
+        double best = 1e300;
+        for (size_t j = 0; j < given->size(); ++j)
+          if (const double d = (petals[p].contour[j] - observed.back()[i]).squaredNorm(); d < best) best = d, w[i] = (*given)[j];
+      }
+    observed_weights.push_back(std::move(w));
+  }
 
   // One round's template and axes on a surface; the error of that template on that surface.
   struct Round {
@@ -268,14 +302,15 @@ SurfaceFit fit_surface(const Revolution& start, const std::vector<PetalContour>&
   auto analyse = [&](const Revolution& surf) {
     Round r;
     std::vector<std::vector<Vec2>> charts;
+    std::vector<std::vector<double>> chart_weights;
     for (size_t p = 0; p < petals.size(); ++p) {
-      const OnSurface s = back_project(surf, petals[p], o, opt.contour_samples);
+      const OnSurface s = back_project(surf, petals[p].tip, observed[p], observed_weights[p], o, opt.contour_samples);
       r.axes.push_back(s.ok ? wrap(s.tip_angle + s.axis) : 0.0);
       r.used.push_back(s.ok ? observed[p] : std::vector<Vec2>{});
-      if (s.ok) charts.push_back(petal_chart(surf, s));
+      if (s.ok) charts.push_back(petal_chart(surf, s)), chart_weights.push_back(s.weight);
     }
     if (charts.size() < 2) return r;
-    r.tmpl = average_template(charts, opt.template_samples);
+    r.tmpl = average_template(charts, chart_weights, opt.template_samples);
     if (r.tmpl.size() >= 3) r.error = contour_error(surf, r.tmpl, r.axes, r.used, o);
     return r;
   };
@@ -285,7 +320,7 @@ SurfaceFit fit_surface(const Revolution& start, const std::vector<PetalContour>&
   Round best = analyse(start);
   out.errors.push_back(best.error);
   for (int round = 0; round < opt.max_rounds && std::isfinite(best.error); ++round) {
-    const Revolution next = update_surface(out.surface, best.tmpl, best.axes, best.used, o, opt);
+    const Revolution next = update_surface(out.surface, best.tmpl, best.axes, best.used, observed_weights, o, opt);
     const Round r = analyse(next);
     if (!(r.error < best.error * (1.0 - opt.min_gain))) break;
     out.surface = next;

@@ -45,9 +45,12 @@ struct SurfaceFit {
 };
 
 /// Refines `start` (a cone_revolution) from the petals' contours; `o` is the centre, pixels.
-/// Petals whose contour misses the surface are left out of the averages. Throws InputError for
-/// options out of range or fewer than 2 petals.
-SurfaceFit fit_surface(const Revolution& start, const std::vector<PetalContour>& petals, const Vec2& o, const SurfaceFitOptions& opt = {});
+/// `weights` (optional, one a contour point of each petal, Occlusion::weights) make occluded
+/// points count less in C_t and the radius fit (Sec. 4.5). Petals whose contour misses the
+/// surface are left out of the averages. Throws InputError for options out of range, fewer than
+/// 2 petals, or weights for another number of petals.
+SurfaceFit fit_surface(const Revolution& start, const std::vector<PetalContour>& petals, const Vec2& o, const SurfaceFitOptions& opt = {},
+                       const std::vector<std::vector<double>>* weights = nullptr);
 
 /// The image of the template contour placed on a petal's main axis.
 std::vector<Vec2> project_template(const Revolution& surface, const std::vector<Vec2>& template_contour, double main_axis, const Vec2& o);
