@@ -259,7 +259,9 @@ TEST(PhotoSurface, ContourErrorFallsEachRoundOnABowl) {
   }
   const Cone cone = fit_cone(tips, o);
   EXPECT_LT(degrees_between(cone.axis, bowl.axis), 1e-3);
-  const SurfaceFit f = fit_surface(cone_revolution(cone), petals, o);
+  SurfaceFitOptions so;
+  so.max_rounds = test::cases(10, 4);  // under the sanitizers, fewer rounds: each is the same code
+  const SurfaceFit f = fit_surface(cone_revolution(cone), petals, o, so);
   ASSERT_GE(f.errors.size(), 3u);
   for (size_t k = 1; k < f.errors.size(); ++k) EXPECT_LT(f.errors[k], f.errors[k - 1]) << k;
   EXPECT_LT(f.errors.back(), 0.5 * f.errors.front());

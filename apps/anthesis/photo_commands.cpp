@@ -66,7 +66,7 @@ int run_photo_fit(PhotoFitArgs a) {
   const photo::PhotoFit f = photo::fit_photo(image, session ? &*session : nullptr, a.options);
   for (const std::string& o : a.outputs) write_model(f.plant, o);
   if (!a.analysis.empty()) core::write_file_atomic(a.analysis, photo::analysis_json(f.analysis) + "\n");
-  if (!a.overlay.empty()) core::write_png(photo::draw_analysis(image, f.analysis), a.overlay);
+  if (!a.overlay.empty()) core::write_png(photo::draw_analysis(image, f.analysis, photo::fitted_outlines(f)), a.overlay);
   if (!a.write_session.empty()) {
     flower::PhotoSession s = session ? *session : flower::PhotoSession{};
     s.width = image.width;
@@ -137,7 +137,7 @@ void add_photo_commands(CLI::App& app, Commands& out) {
   f->add_option("-o,--output", fi->outputs, "Output model (.glb .gltf .obj .ply .stl .json); repeatable")->required();
   f->add_option("--write-session", fi->write_session, "Also write the session used (the centre and box found), for the studio to correct");
   f->add_option("--analysis", fi->analysis, "Also write the analysis as JSON (centre, petals, tips, cone)");
-  f->add_option("--overlay", fi->overlay, "Also write the photo with the analysis drawn on it (PNG)");
+  f->add_option("--overlay", fi->overlay, "Also write the photo with the analysis and the fitted petals' outlines (white) drawn on it (PNG)");
   f->add_flag("--straight", fi->straight, "Trace petal sides as straight lines from the centre");
   f->add_flag("--flip-tilt", fi->flip_tilt, "The flower faces away from the camera (the cone's other solution)");
   f->add_flag("--cone", [fi](int64_t) { fi->options.refine_surface = false; }, "Keep the cone as the underlying surface (no Sec. 4.2 refinement)");

@@ -47,7 +47,7 @@ void add_photo_routes(httplib::Server& server, Context& ctx) {
              {"width", image.width},
              {"height", image.height},
              {"analysis", json::parse(photo::analysis_json(a))},
-             {"overlay_png", core::base64_encode(ctx.png.encode(photo::draw_analysis(image, a)))},
+             {"overlay_png", core::base64_encode(ctx.png.encode(photo::draw_analysis(image, a, photo::fitted_outlines(f))))},
              {"glb", core::base64_encode(io::gltf_bytes(f.plant))},
              {"petals", f.plant.count(flower::OrganKind::Petal)},
              {"session_used", session ? "given" : "automatic"},

@@ -81,7 +81,7 @@ std::string analysis_json(const Analysis& a, int stride) {
   return j.dump(1);
 }
 
-core::Image draw_analysis(const core::Image& photo, const Analysis& a) {
+core::Image draw_analysis(const core::Image& photo, const Analysis& a, const std::vector<std::vector<Vec2>>& fitted) {
   cv::Mat m = to_rgb_mat(photo);
   const double scale = std::max(1.0, std::max(photo.width, photo.height) / 600.0);
   const int thin = std::max(1, static_cast<int>(std::lround(scale)));
@@ -98,6 +98,7 @@ core::Image draw_analysis(const core::Image& photo, const Analysis& a) {
     line(cone_ellipse(*a.cone, 128), true, cv::Scalar(30, 90, 255), thin);
     cv::line(m, p(a.cone->apex), p(a.cone->ellipse_centre), cv::Scalar(255, 140, 0), thin, cv::LINE_AA);
   }
+  for (const auto& f : fitted) line(f, true, cv::Scalar(255, 255, 255), thin);
   for (const PetalContour& pc : a.partition.petals) cv::circle(m, p(pc.tip), 4 * thin, cv::Scalar(0, 200, 60), cv::FILLED, cv::LINE_AA);
   cv::circle(m, p(a.partition.centre), 5 * thin, cv::Scalar(230, 20, 20), cv::FILLED, cv::LINE_AA);
   core::Image out(photo.width, photo.height);

@@ -40,6 +40,6 @@ std::string analysis_json(const Analysis& a, int stride = 4);
 
 /// The photo with the analysis drawn over it (Fig. 3 and 4): the silhouette, the traces, each
 /// petal's tip, the centre and the cone's ellipse with its minor axis.
-core::Image draw_analysis(const core::Image& photo, const Analysis& a);
+core::Image draw_analysis(const core::Image& photo, const Analysis& a, const std::vector<std::vector<Vec2>>& fitted = {});
 
 }  // namespace anthesis::photo

@@ -92,6 +92,18 @@ core::TriangleMesh lifted_petal(PhotoFit& out, size_t k, const FitOptions& opt) 
 
 }  // namespace
 
+std::vector<std::vector<Vec2>> fitted_outlines(const PhotoFit& fit) {
+  std::vector<std::vector<Vec2>> out;
+  const Vec2 o = fit.analysis.partition.centre;
+  for (const core::TriangleMesh& m : fit.petal_meshes.petals) {
+    if (m.empty()) continue;
+    std::vector<Vec2> loop;
+    for (int v : fit.petal_meshes.boundary) loop.push_back(project_to_image(m.positions[static_cast<size_t>(v)], o));
+    out.push_back(std::move(loop));
+  }
+  return out;
+}
+
 PhotoFit fit_photo(const core::Image& photo, const flower::PhotoSession* session, const FitOptions& opt) {
   core::require_range("fit.diameter", opt.diameter, 1e-4, 100.0);
   core::require_range("fit.mesh_edge", opt.mesh_edge, 0.002, 0.2);

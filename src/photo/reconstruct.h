@@ -59,6 +59,10 @@ struct PhotoFit {
   double seconds = 0;
 };
 
+/// Each fitted petal's outline in the photo (pixels): its mesh's boundary, projected; for
+/// draw_analysis, which draws them in white.
+std::vector<std::vector<Vec2>> fitted_outlines(const PhotoFit& fit);
+
 /// Throws InputError where analyse_photo does, for options out of range, and when fewer than 4
 /// petals are found ("the cone needs at least 4 tips").
 PhotoFit fit_photo(const core::Image& photo, const flower::PhotoSession* session, const FitOptions& opt = {});
