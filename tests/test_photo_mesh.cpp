@@ -98,13 +98,24 @@ TEST(PhotoPetalMesh, JointFitFallsAndEachPetalMeetsItsContour) {
     EXPECT_LT(m.individual_errors[p], 0.03 * f.analysis.cone->major) << "petal " << p;
     for (const Vec3& v : m.petals[p].positions) ASSERT_TRUE(v.allFinite());
   }
-  // The fitted petals carry their pixels as UVs, each inside the photo.
-  for (const flower::Organ& o : f.plant.organs)
-    if (o.kind == flower::OrganKind::Petal)
-      for (const Vec2& uv : o.mesh.uvs) {
-        EXPECT_GE(uv.x(), -0.05);
-        EXPECT_LE(uv.x(), 1.05);
+  // Each fitted vertex takes its colour from its own petal's seen region: its UV's pixel is inside
+  // the petal's contour or on it (a hidden vertex from its mirror image or the nearest edge).
+  EXPECT_GT(f.hidden_vertices, 0);
+  for (const flower::Organ& o : f.plant.organs) {
+    if (o.kind != flower::OrganKind::Petal) continue;
+    const auto k = static_cast<size_t>(std::get<double>(o.attributes.at("photo_petal")));
+    const std::vector<Vec2>& contour = f.analysis.partition.petals[k].contour;
+    for (const Vec2& uv : o.mesh.uvs) {
+      const Vec2 pixel(uv.x() * c.photo.image.width, uv.y() * c.photo.image.height);
+      bool in = false;
+      for (size_t i = 0, j = contour.size() - 1; i < contour.size(); j = i++) {
+        const Vec2 &a = contour[i], &b = contour[j];
+        if ((a.y() > pixel.y()) != (b.y() > pixel.y()) && pixel.x() < (b.x() - a.x()) * (pixel.y() - a.y()) / (b.y() - a.y()) + a.x()) in = !in;
       }
+      EXPECT_TRUE(in || distance_to_polyline(pixel, contour, true) < 1e-6) << "petal " << k;
+    }
+  }
+  std::printf("%d fitted vertices hidden, coloured from their own petal\n", f.hidden_vertices);
 }
 
 TEST(PhotoPetalMesh, OcclusionPushesBackAndTurns) {

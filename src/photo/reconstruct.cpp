@@ -90,6 +90,52 @@ core::TriangleMesh lifted_petal(PhotoFit& out, size_t k, const FitOptions& opt) 
   return mesh;
 }
 
+std::vector<Vec2> projected(const core::TriangleMesh& mesh, const Vec2& o) {
+  std::vector<Vec2> out;
+  for (const Vec3& c : mesh.positions) out.push_back(project_to_image(c, o));
+  return out;
+}
+
+bool inside(const Vec2& c, const std::vector<Vec2>& loop) {
+  bool in = false;
+  for (size_t i = 0, j = loop.size() - 1; i < loop.size(); j = i++) {
+    const Vec2 &a = loop[i], &b = loop[j];
+    if ((a.y() > c.y()) != (b.y() > c.y()) && c.x() < (b.x() - a.x()) * (c.y() - a.y()) / (b.y() - a.y()) + a.x()) in = !in;
+  }
+  return in;
+}
+
+// The pixel each vertex of fitted petal k takes its colour from: its own where it shows (inside
+// the petal's contour); where it is hidden, the pixel of its mirror image across the main axis
+// (petals are near symmetric) if that shows, else the nearest point of the contour. So a hidden
+// part is coloured from the petal itself, not from the petal in front of it.
+std::vector<Vec2> petal_pixels(PhotoFit& out, size_t k) {
+  const PetalMeshFit& m = out.petal_meshes;
+  const std::vector<Vec2>& contour = out.analysis.partition.petals[k].contour;
+  const std::vector<Vec2> pixel = projected(m.petals[k], out.analysis.partition.centre);
+  std::vector<Vec2> uv = pixel;
+  for (size_t i = 0; i < pixel.size(); ++i) {
+    if (inside(pixel[i], contour)) continue;
+    ++out.hidden_vertices;
+    const Vec2 mirror(m.template_chart[i].x(), -m.template_chart[i].y());
+    size_t j = i;
+    double best = std::numeric_limits<double>::infinity();
+    for (size_t q = 0; q < m.template_chart.size(); ++q)
+      if (const double d = (m.template_chart[q] - mirror).squaredNorm(); d < best) best = d, j = q;
+    if (inside(pixel[j], contour)) {
+      uv[i] = pixel[j];
+      continue;
+    }
+    double near = std::numeric_limits<double>::infinity();
+    for (size_t a = 0; a < contour.size(); ++a) {
+      const Vec2 p = contour[a], e = contour[(a + 1) % contour.size()] - p;
+      const double t = e.squaredNorm() > 0 ? std::clamp((pixel[i] - p).dot(e) / e.squaredNorm(), 0.0, 1.0) : 0.0;
+      if (const double d = (p + t * e - pixel[i]).squaredNorm(); d < near) near = d, uv[i] = p + t * e;
+    }
+  }
+  return uv;
+}
+
 }  // namespace
 
 std::vector<std::vector<Vec2>> fitted_outlines(const PhotoFit& fit) {
@@ -158,12 +204,9 @@ PhotoFit fit_photo(const core::Image& photo, const flower::PhotoSession* session
     petal.material.double_sided = true;
     petal.material.base_color = core::Vec4(1, 1, 1, 1);
     petal.material.texture = texture;
-    // UVs: each vertex's pixel (a hidden part shows the petal in front of it there).
     mesh.uvs.clear();
-    for (const Vec3& c : mesh.positions) {
-      const Vec2 pixel = project_to_image(c, o);
+    for (const Vec2& pixel : opt.petals == PetalModel::fitted ? petal_pixels(out, k) : projected(mesh, o))
       mesh.uvs.emplace_back(pixel.x() / photo.width, pixel.y() / photo.height);
-    }
     mesh.transform(out.camera_to_plant);
     mesh.compute_normals();
     petal.mesh = std::move(mesh);

@@ -52,6 +52,7 @@ struct PhotoFit {
   PetalMeshFit petal_meshes; ///< the fitted template and petals (PetalModel::fitted)
   flower::Plant plant;       ///< +Y along R, metres, o at the origin
   core::Mat4 camera_to_plant = core::Mat4::Identity();  ///< camera-frame pixels (o at the origin) to the plant's metres
+  int hidden_vertices = 0;   ///< PetalModel::fitted: vertices outside their petal's seen region, coloured from the petal itself
   int lifted = 0;            ///< PetalModel::lifted: petal vertices whose ray met the surface
   int filled = 0;            ///< PetalModel::lifted: vertices whose ray missed it, given a neighbour's depth
   int straightened = 0;      ///< petals whose traced sides crossed, meshed with straight sides
