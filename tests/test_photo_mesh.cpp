@@ -219,6 +219,7 @@ TEST(PhotoPetalMesh, LongChamferOverPresetsAndElevations) {
       for (PetalModel model : {PetalModel::lifted, PetalModel::fitted}) {
         FitOptions fo;
         fo.petals = model;
+        if (const char* w = std::getenv("WCONI")) fo.petal_mesh.w_con_individual = std::atof(w);
         const int k = model == PetalModel::fitted;
         try {
           f[k] = fit_photo(c.photo.image, &c.photo.session, fo);

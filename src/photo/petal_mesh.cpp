@@ -233,24 +233,28 @@ core::TriangleMesh individual_fit(const Revolution& surface, const SurfaceFit& f
   if (out.moves[p] == OcclusionMove::turned)
     for (const core::SoftTarget& t : occ_targets) c[static_cast<size_t>(t.vertex)] = t.position;
   std::vector<Vec3> best_c = c;
-  double best = std::numeric_limits<double>::infinity();
-  for (int round = 0; round <= opt.individual_rounds; ++round) {
-    std::vector<Vec2> q(c.size());
-    for (size_t i = 0; i < c.size(); ++i) q[i] = project_to_image(c[i], o);
-    std::vector<core::SoftTarget> targets = occ_targets;
+  // The seen boundary's targets at positions x, each the closest point to its vertex that
+  // projects onto its target (its depth kept), with weight `weight`; and their mean distance.
+  auto contour_targets = [&](const std::vector<Vec3>& x, double weight, std::vector<core::SoftTarget>& targets) {
+    std::vector<Vec2> q(x.size());
+    for (size_t i = 0; i < x.size(); ++i) q[i] = project_to_image(x[i], o);
     double err = 0;
     int n = 0;
     for (size_t k = 0; k < out.boundary.size(); ++k) {
       const size_t v = static_cast<size_t>(out.boundary[k]);
       const Target t = find_target(q[v], loop_tangent(q, out.boundary, k), part.petals[p].contour, w, opt.reach * radius);
       if (!t.found || t.weight < opt.visible_weight) continue;
-      // The closest point to the vertex that projects onto the target: its depth kept.
-      targets.push_back({static_cast<int>(v), Vec3(t.point.x() - o.x(), o.y() - t.point.y(), c[v].z()), opt.w_con});
+      targets.push_back({static_cast<int>(v), Vec3(t.point.x() - o.x(), o.y() - t.point.y(), x[v].z()), weight});
       err += (q[v] - t.point).norm();
       ++n;
     }
-    if (n == 0) break;
-    err /= n;
+    return n ? err / n : std::numeric_limits<double>::quiet_NaN();
+  };
+  double best = std::numeric_limits<double>::infinity();
+  for (int round = 0; round <= opt.individual_rounds; ++round) {
+    std::vector<core::SoftTarget> targets = occ_targets;
+    const double err = contour_targets(c, opt.w_con_individual, targets);
+    if (std::isnan(err)) break;
     // E_occ moves the petal off its contour's depth, so the error alone does not stop a fit
     // that has it before its first rounds are done.
     if (!(err < best * (1 - opt.min_gain)) && (occ_targets.empty() || round >= opt.individual_rounds / 2)) break;
@@ -259,8 +263,15 @@ core::TriangleMesh individual_fit(const Revolution& surface, const SurfaceFit& f
     c = core::deform_mean_value(code, c, targets, {opt.w_geo, 2});
     ++out.individual_rounds;
   }
-  out.individual_errors[p] = std::isfinite(best) ? best : 0.0;
   mesh.positions = occ_targets.empty() ? best_c : c;
+  // Sec. 4.4 ends with each petal deformed to its own contour: the seen boundary is put on it
+  // (a strong last pull, `snap_weight`), the shape term carrying the rest along.
+  std::vector<core::SoftTarget> targets = occ_targets;
+  if (opt.snap_weight > 0 && !std::isnan(contour_targets(mesh.positions, opt.snap_weight, targets)))
+    mesh.positions = core::deform_mean_value(code, mesh.positions, targets, {opt.w_geo, 3});
+  targets.clear();
+  const double end = contour_targets(mesh.positions, 1.0, targets);
+  out.individual_errors[p] = std::isnan(end) ? 0.0 : end;
   mesh.compute_normals();
   return mesh;
 }
@@ -272,6 +283,8 @@ PetalMeshFit fit_petal_meshes(const Revolution& surface, const SurfaceFit& fit, 
   core::require_range("petal_mesh.mesh_edge", opt.mesh_edge, 0.005, 0.5);
   core::require_range("petal_mesh.w_geo", opt.w_geo, 1e-6, 1e6);
   core::require_range("petal_mesh.w_con", opt.w_con, 1e-6, 1e6);
+  core::require_range("petal_mesh.w_con_individual", opt.w_con_individual, 1e-6, 1e6);
+  core::require_range("petal_mesh.snap_weight", opt.snap_weight, 0.0, 1e9);
   core::require_range("petal_mesh.w_occ", opt.w_occ, 0.0, 1e6);
   core::require_range("petal_mesh.joint_rounds", opt.joint_rounds, 0, 1000);
   core::require_range("petal_mesh.individual_rounds", opt.individual_rounds, 0, 1000);

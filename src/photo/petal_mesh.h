@@ -21,7 +21,13 @@ namespace anthesis::photo {
 struct PetalMeshOptions {
   double mesh_edge = 0.04;      ///< the template mesh's longest edge, as a fraction of C_t's length
   double w_geo = 1.0;           ///< Eq. 1: keeping the template's geometry
-  double w_con = 0.02;          ///< Eq. 1: dragging the boundary to its new locations
+  double w_con = 0.02;          ///< Eq. 1: dragging the boundary to its new locations (the joint fit)
+  double w_con_individual = 0.02;  ///< Eq. 1's w_con in each petal's own fit (the paper's 0.02 for both)
+  /// The individual fit's last solve pulls the seen boundary onto its targets with this weight
+  /// (0: off). With w_con = 0.02 and our E_geo's scale the boundary stayed 1-3 pixels (at 400 x
+  /// 400) inside its contour, and gaps between neighbouring petals showed near o (a real
+  /// sunflower's wedges); Sec. 4.4 ends with each petal deformed to its own contour.
+  double snap_weight = 100;
   double w_occ = 0.02;          ///< Sec. 4.5: E_occ's weight
   int joint_rounds = 60;        ///< target and deformation alternations of the joint fit, at most
   int individual_rounds = 60;   ///< the same for each petal's own fit
