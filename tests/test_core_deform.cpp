@@ -88,6 +88,23 @@ TEST(MeanValueDeform, BoundaryPullKeepsTheCup) {
   EXPECT_GT(depth, 0.7 * rest_depth);
 }
 
+TEST(MeanValueDeform, TargetsOnSomeCoordinates) {
+  // Every vertex held at its depth alone and the boundary's x and y alone: the flattened start
+  // comes back to the cup, each coordinate solved with its own weights.
+  const TriangleMesh m = cupped_sheet();
+  const MeanValueEncoding code = encode_mean_value(m);
+  std::vector<SoftTarget> targets;
+  for (int i = 0; i < m.vertex_count(); ++i) targets.push_back({i, m.positions[static_cast<size_t>(i)], 1.0, Vec3(0, 0, 1)});
+  const std::vector<std::vector<int>> loops = boundary_loops(m);
+  for (int v : loops.front()) targets.push_back({v, m.positions[static_cast<size_t>(v)], 0.02, Vec3(1, 1, 0)});
+  std::vector<Vec3> start = m.positions;
+  for (Vec3& p : start) p *= 0.8;
+  const std::vector<Vec3> x = deform_mean_value(code, start, targets, {1.0, 20});
+  EXPECT_LT(max_distance(x, m.positions), 1e-2);
+  // A coordinate no target weighs on is refused.
+  EXPECT_THROW(deform_mean_value(code, m.positions, {{0, Vec3::Zero(), 1.0, Vec3(1, 1, 0)}}), InputError);
+}
+
 TEST(MeanValueDeform, BadInputIsNamed) {
   const TriangleMesh m = cupped_sheet();
   const MeanValueEncoding code = encode_mean_value(m);

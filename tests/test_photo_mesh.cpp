@@ -169,8 +169,7 @@ TEST(PhotoPetalMesh, OcclusionPushesBackAndTurns) {
               "plain fit, %.1f px on the template's copy)\n",
               push, turn, -side_gap(plain.petals[2]), -side_gap(start_copy));
   EXPECT_GT(push, 2.0);
-  // The turn is made but does not hold: the fit ends within a pixel of the plain fit's depths
-  // (measured 0.5 px; docs/NOTES.md, "Photo reconstruction"), so only the move is checked.
+  EXPECT_GT(turn, 1.0);  // measured 2.1 px (the petal is narrow near o; 5 degrees)
   // A petal E_occ leaves alone is fitted as before.
   for (size_t i = 0; i < plain.petals[4].positions.size(); ++i)
     EXPECT_NEAR((plain.petals[4].positions[i] - moved.petals[4].positions[i]).norm(), 0.0, 1e-9);

@@ -87,29 +87,50 @@ std::vector<Vec3> deform_mean_value(const MeanValueEncoding& code, const std::ve
   SparseMatrix identity(size, size);
   identity.setIdentity();
   const SparseMatrix l = identity - code.weights;
-  SparseMatrix a = opt.w_geo * SparseMatrix(l.transpose() * l);
+  const SparseMatrix lt_l = opt.w_geo * SparseMatrix(l.transpose() * l);
+  // Each coordinate's targets: the weight times that axis's factor.
   Eigen::MatrixXd fixed = Eigen::MatrixXd::Zero(size, 3);
-  Eigen::VectorXd diagonal = Eigen::VectorXd::Zero(size);
+  Eigen::MatrixXd diagonal = Eigen::MatrixXd::Zero(size, 3);
   for (const SoftTarget& t : targets) {
-    if (t.vertex < 0 || t.vertex >= size || !(t.weight >= 0) || !t.position.allFinite())
+    if (t.vertex < 0 || t.vertex >= size || !(t.weight >= 0) || !t.position.allFinite() || !(t.axes.minCoeff() >= 0) || !t.axes.allFinite())
       throw InputError("mean value deformation: target on vertex " + std::to_string(t.vertex) + " is out of range or not finite");
-    diagonal[t.vertex] += t.weight;
-    fixed.row(t.vertex) += t.weight * t.position.transpose();
+    const Vec3 w = t.weight * t.axes;
+    diagonal.row(t.vertex) += w.transpose();
+    fixed.row(t.vertex) += w.cwiseProduct(t.position).transpose();
   }
-  if (!(diagonal.sum() > 0)) throw InputError("mean value deformation: every target's weight is 0");
-  for (Eigen::Index i = 0; i < size; ++i)
-    if (diagonal[i] > 0) a.coeffRef(i, i) += diagonal[i];
-  SymmetricSolver solver;
-  const FactorReport report = solver.factor(a);
-  if (!report.ok()) throw InputError("mean value deformation: " + report.message);
+  for (int k = 0; k < 3; ++k)
+    if (!(diagonal.col(k).sum() > 0))
+      throw InputError("mean value deformation: no target weighs on coordinate " + std::to_string(k) + " (its place would be undetermined)");
+  // One factorisation a distinct column of weights (one when every target weighs all three alike).
+  std::vector<SymmetricSolver> solvers;
+  int column_solver[3] = {0, 0, 0};
+  for (int k = 0; k < 3; ++k) {
+    int same = -1;
+    for (int j = 0; j < k; ++j)
+      if (diagonal.col(j) == diagonal.col(k)) same = column_solver[j];
+    if (same >= 0) {
+      column_solver[k] = same;
+      continue;
+    }
+    SparseMatrix a = lt_l;
+    for (Eigen::Index i = 0; i < size; ++i)
+      if (diagonal(i, k) > 0) a.coeffRef(i, i) += diagonal(i, k);
+    SymmetricSolver solver;
+    const FactorReport report = solver.factor(a);
+    if (!report.ok()) throw InputError("mean value deformation: " + report.message);
+    column_solver[k] = static_cast<int>(solvers.size());
+    solvers.push_back(std::move(solver));
+  }
   std::vector<Vec3> x = start;
   for (int it = 0; it < opt.iterations; ++it) {
     const std::vector<Eigen::Matrix3d> r = ring_rotations(code, code.rest, x);
     Eigen::MatrixXd b(size, 3);
     for (size_t i = 0; i < n; ++i) b.row(static_cast<Eigen::Index>(i)) = (r[i] * code.offsets[i]).transpose();
     const Eigen::MatrixXd rhs = opt.w_geo * (l.transpose() * b) + fixed;
-    const Eigen::MatrixXd solution = solver.solve(rhs);
-    for (size_t i = 0; i < n; ++i) x[i] = solution.row(static_cast<Eigen::Index>(i)).transpose();
+    for (int k = 0; k < 3; ++k) {
+      const Eigen::VectorXd col = solvers[static_cast<size_t>(column_solver[k])].solve(Eigen::VectorXd(rhs.col(k)));
+      for (size_t i = 0; i < n; ++i) x[i][k] = col[static_cast<Eigen::Index>(i)];
+    }
   }
   return x;
 }

@@ -33,6 +33,7 @@ struct SoftTarget {
   int vertex = 0;
   Vec3 position = Vec3::Zero();
   double weight = 0;                ///< w_k, against w_geo
+  Vec3 axes = Vec3::Ones();         ///< the weight's factor on each coordinate (0: that coordinate is free)
 };
 
 struct MeanValueDeformOptions {
@@ -41,7 +42,8 @@ struct MeanValueDeformOptions {
 };
 
 /// The positions (starting from `start`) that best keep the code and meet the targets. Throws
-/// InputError for a start of the wrong size, no target, or a target out of range.
+/// InputError for a start of the wrong size, no target, a coordinate no target weighs on, or a
+/// target out of range.
 std::vector<Vec3> deform_mean_value(const MeanValueEncoding& code, const std::vector<Vec3>& start, const std::vector<SoftTarget>& targets,
                                     const MeanValueDeformOptions& opt = {});
 

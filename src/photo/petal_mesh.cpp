@@ -232,6 +232,21 @@ core::TriangleMesh individual_fit(const Revolution& surface, const SurfaceFit& f
   // frames follow a rotation only a little each solve, so a soft pull alone turned it by little.
   if (out.moves[p] == OcclusionMove::turned)
     for (const core::SoftTarget& t : occ_targets) c[static_cast<size_t>(t.vertex)] = t.position;
+  // "Vertices keeping their depth" (Sec. 4.4): every vertex is held at its starting depth, so
+  // the fit moves the petal in the image plane. Left free, the depths took up what the image
+  // asked (a rotation-invariant shape term shrinks a petal's image most cheaply by tilting it),
+  // and a real sunflower's flat petals came out bent up and down by a fifth of their length.
+  // A petal pushed back (E_occ) keeps depths that fall linearly to the push at its tip.
+  std::vector<core::SoftTarget> depth_targets;
+  if (opt.keep_depth > 0) {
+    double length = 0;
+    for (const Vec2& ch : out.template_chart) length = std::max(length, ch.x());
+    const double push = out.moves[p] == OcclusionMove::pushed_back ? opt.occ_push * length : 0.0;
+    for (size_t i = 0; i < c.size(); ++i) {
+      const double ramp = length > 0 ? std::max(0.0, out.template_chart[i].x()) / length : 0.0;
+      depth_targets.push_back({static_cast<int>(i), c[i] - Vec3(0, 0, push * ramp), opt.keep_depth, Vec3(0, 0, 1)});
+    }
+  }
   std::vector<Vec3> best_c = c;
   // The seen boundary's targets at positions x, each the closest point to its vertex that
   // projects onto its target (its depth kept), with weight `weight`; and their mean distance.
@@ -244,7 +259,8 @@ core::TriangleMesh individual_fit(const Revolution& surface, const SurfaceFit& f
       const size_t v = static_cast<size_t>(out.boundary[k]);
       const Target t = find_target(q[v], loop_tangent(q, out.boundary, k), part.petals[p].contour, w, opt.reach * radius);
       if (!t.found || t.weight < opt.visible_weight) continue;
-      targets.push_back({static_cast<int>(v), Vec3(t.point.x() - o.x(), o.y() - t.point.y(), x[v].z()), weight});
+      targets.push_back({static_cast<int>(v), Vec3(t.point.x() - o.x(), o.y() - t.point.y(), x[v].z()), weight,
+                         depth_targets.empty() ? Vec3(1, 1, 1) : Vec3(1, 1, 0)});
       err += (q[v] - t.point).norm();
       ++n;
     }
@@ -253,6 +269,7 @@ core::TriangleMesh individual_fit(const Revolution& surface, const SurfaceFit& f
   double best = std::numeric_limits<double>::infinity();
   for (int round = 0; round <= opt.individual_rounds; ++round) {
     std::vector<core::SoftTarget> targets = occ_targets;
+    targets.insert(targets.end(), depth_targets.begin(), depth_targets.end());
     const double err = contour_targets(c, opt.w_con_individual, targets);
     if (std::isnan(err)) break;
     // E_occ moves the petal off its contour's depth, so the error alone does not stop a fit
@@ -267,6 +284,7 @@ core::TriangleMesh individual_fit(const Revolution& surface, const SurfaceFit& f
   // Sec. 4.4 ends with each petal deformed to its own contour: the seen boundary is put on it
   // (a strong last pull, `snap_weight`), the shape term carrying the rest along.
   std::vector<core::SoftTarget> targets = occ_targets;
+  targets.insert(targets.end(), depth_targets.begin(), depth_targets.end());
   if (opt.snap_weight > 0 && !std::isnan(contour_targets(mesh.positions, opt.snap_weight, targets)))
     mesh.positions = core::deform_mean_value(code, mesh.positions, targets, {opt.w_geo, 3});
   targets.clear();
@@ -285,6 +303,7 @@ PetalMeshFit fit_petal_meshes(const Revolution& surface, const SurfaceFit& fit, 
   core::require_range("petal_mesh.w_con", opt.w_con, 1e-6, 1e6);
   core::require_range("petal_mesh.w_con_individual", opt.w_con_individual, 1e-6, 1e6);
   core::require_range("petal_mesh.snap_weight", opt.snap_weight, 0.0, 1e9);
+  core::require_range("petal_mesh.keep_depth", opt.keep_depth, 0.0, 1e9);
   core::require_range("petal_mesh.w_occ", opt.w_occ, 0.0, 1e6);
   core::require_range("petal_mesh.joint_rounds", opt.joint_rounds, 0, 1000);
   core::require_range("petal_mesh.individual_rounds", opt.individual_rounds, 0, 1000);

@@ -28,6 +28,9 @@ struct PetalMeshOptions {
   /// 400) inside its contour, and gaps between neighbouring petals showed near o (a real
   /// sunflower's wedges); Sec. 4.4 ends with each petal deformed to its own contour.
   double snap_weight = 100;
+  /// Sec. 4.4's "vertices keeping their depth": each vertex's pull to its starting depth in the
+  /// individual fit (0: depths kept only round by round, at the seen boundary).
+  double keep_depth = 1.0;
   double w_occ = 0.02;          ///< Sec. 4.5: E_occ's weight
   int joint_rounds = 60;        ///< target and deformation alternations of the joint fit, at most
   int individual_rounds = 60;   ///< the same for each petal's own fit
@@ -40,8 +43,8 @@ struct PetalMeshOptions {
   /// E_occ (the paper gives no amounts): a petal hidden on both sides has its tip pushed back by
   /// this fraction of the template's length; one hidden on one side is turned about its main
   /// axis by `occ_turn` degrees, its hidden side back.
-  double occ_push = 0.15;
-  double occ_turn = 15;
+  double occ_push = 0.05;
+  double occ_turn = 5;
 };
 
 /// What E_occ did to a petal.
