@@ -18,8 +18,10 @@
 #include "procedural/presets.h"
 #include "solid/solid.h"
 #include "synth/ct.h"
+#include "photo/reconstruct.h"
 #include "synth/photo.h"
 #include "synth/scan.h"
+#include "test_util.h"
 
 namespace anthesis {
 namespace {
@@ -164,6 +166,27 @@ TEST(Threads, SimulatedPhotoIsTheSameBytesOnOneTwoAndFourThreads) {
     append(b, p.truth_json());
     return b;
   }, {4});
+}
+
+TEST(Threads, PhotoFitIsTheSameBytesOnOneTwoAndFourThreads) {
+  // The petal meshes are fitted one by one in parallel (Sec. 4.4).
+  const flower::Plant plant = procedural::generate_flower(procedural::preset_params("cosmos"), 1);
+  synth::PhotoOptions o;
+  o.width = o.height = 240;
+  o.elevation = 45;
+  const synth::Photo p = synth::simulate_photo(plant, o);
+  int petals = 0;
+  const auto fit = [&] {
+    const photo::PhotoFit f = photo::fit_photo(p.image, &p.session);
+    petals = f.plant.count(flower::OrganKind::Petal);
+    return io::gltf_bytes(f.plant);
+  };
+  // Under the sanitizers (a fit there takes seconds) one and two threads only.
+  if (test::kSanitized)
+    expect_same_bytes("photo fit", fit);
+  else
+    expect_same_bytes("photo fit", fit, {4});
+  EXPECT_EQ(petals, 8);
 }
 
 TEST(Threads, SimulatedScanIsTheSameBytesOnOneTwoAndFourThreads) {

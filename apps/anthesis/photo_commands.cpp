@@ -101,8 +101,8 @@ int run_photo_fit(PhotoFitArgs a) {
     std::printf("; the surface of revolution in %d rounds, contour error %.1f to %.1f px", f.surface_fit.rounds, e.front(), e.back());
   const photo::PetalMeshFit& m = f.petal_meshes;
   if (a.options.petals == photo::PetalModel::fitted && !m.joint_errors.empty())
-    std::printf("; %d petal meshes fitted (joint fit in %zu rounds, %.1f to %.1f px from the contours", f.plant.count(flower::OrganKind::Petal),
-                m.joint_errors.size() - 1, m.joint_errors.front(), m.joint_errors.back());
+    std::printf("; %d petal meshes fitted (joint fit in %zu rounds, %.1f to %.1f px from the contours; %d rounds one by one",
+                f.plant.count(flower::OrganKind::Petal), m.joint_errors.size() - 1, m.joint_errors.front(), m.joint_errors.back(), m.individual_rounds);
   else
     std::printf("; %d petal meshes (%d vertices on the surface, %d filled", f.plant.count(flower::OrganKind::Petal), f.lifted, f.filled);
   if (f.straightened) std::printf(", %d with straight sides where the traced ones crossed", f.straightened);

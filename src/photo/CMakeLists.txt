@@ -6,5 +6,5 @@ find_library(OPENCV_IMGPROC_LIBRARY NAMES opencv_imgproc REQUIRED)
 anthesis_module(photo
   SOURCES opencv_bridge.cpp segment.cpp petals.cpp cone.cpp analysis.cpp revolution.cpp surface_fit.cpp occlusion.cpp petal_mesh.cpp reconstruct.cpp
   PUBLIC anthesis::flower
-  PRIVATE nlohmann_json::nlohmann_json ${OPENCV_IMGPROC_LIBRARY} ${OPENCV_CORE_LIBRARY})
+  PRIVATE nlohmann_json::nlohmann_json TBB::tbb ${OPENCV_IMGPROC_LIBRARY} ${OPENCV_CORE_LIBRARY})
 target_include_directories(anthesis_photo SYSTEM PRIVATE ${OPENCV_INCLUDE_DIR})

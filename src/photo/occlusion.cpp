@@ -89,16 +89,26 @@ Occlusion detect_occlusion(const Partition& p, const OcclusionOptions& opt) {
     const double total = arc.empty() ? 0.0 : arc.back() + (c.front() - c.back()).norm();
     std::vector<double>& w = out.weights[k];
     w.assign(c.size(), 1.0);
-    for (size_t i = 0; i < c.size(); ++i) {
-      if (seen[i]) continue;
-      double d = std::numeric_limits<double>::infinity();
-      for (size_t j = 0; j < c.size(); ++j)
-        if (seen[j]) {
-          const double a = std::abs(arc[i] - arc[j]);
-          d = std::min(d, std::min(a, total - a));
-        }
-      w[i] = std::isfinite(d) ? std::exp(-(d / sigma) * (d / sigma)) : 0.0;
+    // The arc distance to the nearest seen point, both ways round the closed contour, in two
+    // sweeps of two laps each (linear; the pairwise search took 0.1 s on a megapixel's contours).
+    const size_t count = c.size();
+    std::vector<double> d(count, std::numeric_limits<double>::infinity());
+    double last = -std::numeric_limits<double>::infinity();  // arc of the last seen point, unrolled
+    for (size_t step = 0; step < 2 * count; ++step) {
+      const size_t i = step % count;
+      const double a = arc[i] + (step >= count ? total : 0.0);
+      if (seen[i]) last = a;
+      d[i] = std::min(d[i], a - last);
     }
+    last = std::numeric_limits<double>::infinity();
+    for (size_t step = 2 * count; step-- > 0;) {
+      const size_t i = step % count;
+      const double a = arc[i] + (step >= count ? total : 0.0);
+      if (seen[i]) last = a;
+      d[i] = std::min(d[i], last - a);
+    }
+    for (size_t i = 0; i < count; ++i)
+      if (!seen[i]) w[i] = std::isfinite(d[i]) ? std::exp(-(d[i] / sigma) * (d[i] / sigma)) : 0.0;
   }
   return out;
 }

@@ -2,6 +2,8 @@
 // Sec. 4.3-4.5).
 #include "photo/petal_mesh.h"
 
+#include <tbb/parallel_for.h>
+
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
@@ -219,7 +221,7 @@ std::vector<core::SoftTarget> occlusion_targets(const Revolution& surface, const
 // that is seen, each vertex keeping its depth; the hidden rest is filled by Eq. 1's shape term.
 core::TriangleMesh individual_fit(const Revolution& surface, const SurfaceFit& fit, const Partition& part, const Occlusion& occ,
                                   const core::MeanValueEncoding& code, size_t p, double radius, const PetalMeshOptions& opt,
-                                  PetalMeshFit& out) {
+                                  PetalMeshFit& out, int& rounds) {
   const Vec2 o = part.centre;
   const PetalFrame f = petal_frame(surface, fit.main_axes[p]);
   core::TriangleMesh mesh = out.template_mesh;
@@ -278,7 +280,7 @@ core::TriangleMesh individual_fit(const Revolution& surface, const SurfaceFit& f
     if (err < best) best = err, best_c = c;
     if (round == opt.individual_rounds) break;
     c = core::deform_mean_value(code, c, targets, {opt.w_geo, 2});
-    ++out.individual_rounds;
+    ++rounds;
   }
   mesh.positions = occ_targets.empty() ? best_c : c;
   // Sec. 4.4 ends with each petal deformed to its own contour: the seen boundary is put on it
@@ -326,8 +328,12 @@ PetalMeshFit fit_petal_meshes(const Revolution& surface, const SurfaceFit& fit, 
   out.petals.resize(n);
   out.moves.assign(n, OcclusionMove::none);
   out.individual_errors.assign(n, 0.0);
-  for (size_t p = 0; p < n; ++p)
-    if (fit.placed[p]) out.petals[p] = individual_fit(surface, fit, partition, occlusion, code, p, std::max(radius, 1.0), opt, out);
+  // The petals one by one in parallel: each writes only its own entries of `out`.
+  std::vector<int> rounds(n, 0);
+  tbb::parallel_for(size_t{0}, n, [&](size_t p) {
+    if (fit.placed[p]) out.petals[p] = individual_fit(surface, fit, partition, occlusion, code, p, std::max(radius, 1.0), opt, out, rounds[p]);
+  });
+  for (int r : rounds) out.individual_rounds += r;
   return out;
 }
 
