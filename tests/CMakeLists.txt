@@ -111,5 +111,5 @@ endif()
 anthesis_test(test_ct WITH_LONG COST 50 anthesis::ct anthesis::synth anthesis::procedural anthesis::eval)
 target_sources(test_ct PRIVATE test_ct_organs.cpp test_ct_baseline.cpp test_ct_auto.cpp test_ct_refit.cpp)
 # The photo pipeline (paper 001): segmentation, partition, cone.
-anthesis_test(test_photo anthesis::photo anthesis::synth anthesis::procedural anthesis::io)
+anthesis_test(test_photo WITH_LONG anthesis::photo anthesis::synth anthesis::procedural anthesis::io)
 target_sources(test_photo PRIVATE test_photo_mesh.cpp)

@@ -74,9 +74,26 @@ Case simulated(const char* preset, double elevation, int side) {
   return c;
 }
 
+// The cosmos at 45 degrees and its fit with the default options, made once for the tests that
+// share it (under the sanitizers a fit takes seconds).
+struct CosmosFit {
+  Case c;
+  PhotoFit fit;
+};
+
+const CosmosFit& cosmos_45() {
+  static const CosmosFit shared = [] {
+    CosmosFit f;
+    f.c = simulated("cosmos", 45, test::cases(400, 240));
+    f.fit = fit_photo(f.c.photo.image, &f.c.photo.session);
+    return f;
+  }();
+  return shared;
+}
+
 TEST(PhotoPetalMesh, JointFitFallsAndEachPetalMeetsItsContour) {
-  const Case c = simulated("cosmos", 45, test::cases(400, 240));
-  const PhotoFit f = fit_photo(c.photo.image, &c.photo.session);
+  const Case& c = cosmos_45().c;
+  const PhotoFit& f = cosmos_45().fit;
   const PetalMeshFit& m = f.petal_meshes;
   ASSERT_EQ(m.petals.size(), f.analysis.partition.petals.size());
   EXPECT_EQ(f.plant.count(flower::OrganKind::Petal), 8);
@@ -122,8 +139,7 @@ TEST(PhotoPetalMesh, OcclusionPushesBackAndTurns) {
   // Fig. 8: a petal hidden on both sides has its tip pushed away from the camera; one hidden on
   // one side is turned about its main axis, that side back. Against the same fit without E_occ,
   // on occlusion given by hand (detection is PhotoOcclusion's test).
-  const Case c = simulated("cosmos", 45, test::cases(400, 240));
-  const Analysis a = analyse_photo(c.photo.image, &c.photo.session);
+  const Analysis& a = cosmos_45().fit.analysis;
   ASSERT_TRUE(a.cone);
   const Revolution start = cone_revolution(*a.cone);
   const SurfaceFit sf = fit_surface(start, a.partition.petals, a.partition.centre);
@@ -178,15 +194,16 @@ TEST(PhotoPetalMesh, OcclusionPushesBackAndTurns) {
 TEST(PhotoPetalMesh, ChamferAgainstTheTruth) {
   // Each petal against the true petal its region shows, the fitted meshes beside the lifted
   // regions (which have no hidden part).
-  const Case c = simulated("cosmos", 45, test::cases(400, 240));
-  // Under the sanitizers the photo is 240 pixels, the fitted model alone and every third point.
+  const Case& c = cosmos_45().c;
+  // Under the sanitizers the photo is 240 pixels, the fitted model alone (the shared fit) and
+  // every third point.
   double worst[2] = {0, 0};
   const std::vector<PetalModel> models = test::kSanitized ? std::vector<PetalModel>{PetalModel::fitted}
                                                           : std::vector<PetalModel>{PetalModel::lifted, PetalModel::fitted};
   for (PetalModel model : models) {
     FitOptions fo;
     fo.petals = model;
-    const PhotoFit f = fit_photo(c.photo.image, &c.photo.session, fo);
+    const PhotoFit f = model == PetalModel::fitted ? cosmos_45().fit : fit_photo(c.photo.image, &c.photo.session, fo);
     const PetalScores s = score_petals(c.photo, c.truth, f, test::kSanitized ? 3 : 1);
     std::printf("cosmos at 45, %s: %d petals, Chamfer worst %.2f%% mean %.2f%% of the diameter\n", model == PetalModel::fitted ? "fitted" : "lifted",
                 s.petals, 100 * s.worst, 100 * s.mean);

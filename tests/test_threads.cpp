@@ -169,7 +169,9 @@ TEST(Threads, SimulatedPhotoIsTheSameBytesOnOneTwoAndFourThreads) {
 }
 
 TEST(Threads, PhotoFitIsTheSameBytesOnOneTwoAndFourThreads) {
-  // The petal meshes are fitted one by one in parallel (Sec. 4.4).
+  // The petal meshes are fitted one by one in parallel (Sec. 4.4). The Release build's check
+  // (under the sanitizers the fits took 16 s here, and the photo tests there check the code).
+  if (test::kSanitized) GTEST_SKIP() << "the Release build checks the thread counts";
   const flower::Plant plant = procedural::generate_flower(procedural::preset_params("cosmos"), 1);
   synth::PhotoOptions o;
   o.width = o.height = 240;
@@ -181,11 +183,7 @@ TEST(Threads, PhotoFitIsTheSameBytesOnOneTwoAndFourThreads) {
     petals = f.plant.count(flower::OrganKind::Petal);
     return io::gltf_bytes(f.plant);
   };
-  // Under the sanitizers (a fit there takes seconds) one and two threads only.
-  if (test::kSanitized)
-    expect_same_bytes("photo fit", fit);
-  else
-    expect_same_bytes("photo fit", fit, {4});
+  expect_same_bytes("photo fit", fit, {4});
   EXPECT_EQ(petals, 8);
 }
 
