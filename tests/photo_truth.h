@@ -3,6 +3,8 @@
 #include <map>
 
 #include "photo/petals.h"
+#include "procedural/assembly.h"
+#include "procedural/presets.h"
 #include "synth/photo.h"
 
 namespace anthesis::photo::test_truth {
@@ -22,19 +24,29 @@ inline int organ_of(const synth::Photo& ph, const PetalContour& pc) {
   std::map<int, int> count;
   for (int y = std::max(0, static_cast<int>(y0)); y < std::min(ph.image.height, static_cast<int>(y1) + 1); ++y)
     for (int x = std::max(0, static_cast<int>(x0)); x < std::min(ph.image.width, static_cast<int>(x1) + 1); ++x) {
-      // Crossing number: inside the contour.
-      const Vec2 c(x + 0.5, y + 0.5);
-      bool in = false;
-      for (size_t i = 0, j = pc.contour.size() - 1; i < pc.contour.size(); j = i++) {
-        const Vec2 &a = pc.contour[i], &b = pc.contour[j];
-        if ((a.y() > c.y()) != (b.y() > c.y()) && c.x() < (b.x() - a.x()) * (c.y() - a.y()) / (b.y() - a.y()) + a.x()) in = !in;
-      }
+      const bool in = inside_polygon(Vec2(x + 0.5, y + 0.5), pc.contour);
       if (in) ++count[ph.organ[static_cast<size_t>(y) * ph.image.width + x]];
     }
   int best = -1, most = 0;
   for (const auto& [o, c] : count)
     if (o >= 0 && c > most) most = c, best = o;
   return best;
+}
+
+// A preset's flower (seed 1) and its simulated photo, square, at an elevation.
+struct Case {
+  flower::Plant truth;
+  synth::Photo photo;
+};
+
+inline Case simulated(const char* preset, double elevation, int side) {
+  Case c;
+  c.truth = procedural::generate_flower(procedural::preset_params(preset), 1);
+  synth::PhotoOptions po;
+  po.width = po.height = side;
+  po.elevation = elevation;
+  c.photo = synth::simulate_photo(c.truth, po);
+  return c;
 }
 
 }  // namespace anthesis::photo::test_truth

@@ -284,11 +284,9 @@ TEST(PhotoSegment, GrabCutScaleAgainstTheTruth) {
   // The segmentation at GrabCut's default scale and at full size against the simulated photo's
   // truth (the flower head's pixels: every organ but stem and leaves), from the careful user's
   // box: the accuracy that downscaling costs. Full size is run only in the Release build.
-  const flower::Plant truth = procedural::generate_flower(procedural::preset_params("cosmos"), 1);
-  synth::PhotoOptions po;
-  po.width = po.height = test::cases(800, 300);
-  po.elevation = 60;
-  const synth::Photo ph = synth::simulate_photo(truth, po);
+  const test_truth::Case sim = test_truth::simulated("cosmos", 60, test::cases(800, 300));
+  const flower::Plant& truth = sim.truth;
+  const synth::Photo& ph = sim.photo;
   auto iou = [&](const Segmentation& s) {
     int both = 0, either = 0;
     for (int y = 0; y < s.height; ++y)
@@ -314,11 +312,9 @@ TEST(PhotoSegment, GrabCutScaleAgainstTheTruth) {
 }
 
 TEST(PhotoFit, SimulatedCosmosFromItsSession) {
-  const flower::Plant truth = procedural::generate_flower(procedural::preset_params("cosmos"), 1);
-  synth::PhotoOptions po;
-  po.width = po.height = test::cases(400, 240);
-  po.elevation = 45;
-  const synth::Photo ph = synth::simulate_photo(truth, po);
+  const test_truth::Case sim = test_truth::simulated("cosmos", 45, test::cases(400, 240));
+  const flower::Plant& truth = sim.truth;
+  const synth::Photo& ph = sim.photo;
   FitOptions fo;
   fo.petals = PetalModel::lifted;  // test_photo_mesh.cpp measures the fitted petals
   const PhotoFit f = fit_photo(ph.image, &ph.session, fo);

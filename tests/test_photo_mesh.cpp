@@ -58,21 +58,8 @@ PetalScores score_petals(const synth::Photo& ph, const flower::Plant& truth, con
   return s;
 }
 
-// A simulated photo and what the pipeline makes of it from the careful user's session.
-struct Case {
-  flower::Plant truth;
-  synth::Photo photo;
-};
-
-Case simulated(const char* preset, double elevation, int side) {
-  Case c;
-  c.truth = procedural::generate_flower(procedural::preset_params(preset), 1);
-  synth::PhotoOptions po;
-  po.width = po.height = side;
-  po.elevation = elevation;
-  c.photo = synth::simulate_photo(c.truth, po);
-  return c;
-}
+using test_truth::Case;
+using test_truth::simulated;
 
 // The cosmos at 45 degrees and its fit with the default options, made once for the tests that
 // share it (under the sanitizers a fit takes seconds).
@@ -124,12 +111,7 @@ TEST(PhotoPetalMesh, JointFitFallsAndEachPetalMeetsItsContour) {
     const std::vector<Vec2>& contour = f.analysis.partition.petals[k].contour;
     for (const Vec2& uv : o.mesh.uvs) {
       const Vec2 pixel(uv.x() * c.photo.image.width, uv.y() * c.photo.image.height);
-      bool in = false;
-      for (size_t i = 0, j = contour.size() - 1; i < contour.size(); j = i++) {
-        const Vec2 &a = contour[i], &b = contour[j];
-        if ((a.y() > pixel.y()) != (b.y() > pixel.y()) && pixel.x() < (b.x() - a.x()) * (pixel.y() - a.y()) / (b.y() - a.y()) + a.x()) in = !in;
-      }
-      EXPECT_TRUE(in || distance_to_polyline(pixel, contour, true) < 1e-6) << "petal " << k;
+      EXPECT_TRUE(inside_polygon(pixel, contour) || distance_to_polyline(pixel, contour, true) < 1e-6) << "petal " << k;
     }
   }
   std::printf("%d fitted vertices hidden, coloured from their own petal\n", f.hidden_vertices);

@@ -66,6 +66,10 @@ MeanValueEncoding encode_mean_value(const TriangleMesh& rest) {
   code.weights.resize(size, size);
   code.weights.setFromTriplets(entries.begin(), entries.end());
   code.rows = code.weights.transpose();
+  SparseMatrix identity(size, size);
+  identity.setIdentity();
+  code.laplacian = identity - code.weights;
+  code.normal = code.laplacian.transpose() * code.laplacian;
   code.rest = rest.positions;
   // delta = x - W x, row by row.
   Eigen::MatrixXd x(size, 3);
@@ -84,10 +88,8 @@ std::vector<Vec3> deform_mean_value(const MeanValueEncoding& code, const std::ve
   if (targets.empty()) throw InputError("mean value deformation: no target (the shape's place would be undetermined)");
   if (!(opt.w_geo > 0) || opt.iterations < 1) throw InputError("mean value deformation: w_geo must be > 0 and iterations >= 1");
   const auto size = static_cast<Eigen::Index>(n);
-  SparseMatrix identity(size, size);
-  identity.setIdentity();
-  const SparseMatrix l = identity - code.weights;
-  const SparseMatrix lt_l = opt.w_geo * SparseMatrix(l.transpose() * l);
+  const SparseMatrix& l = code.laplacian;
+  const SparseMatrix lt_l = opt.w_geo * code.normal;
   // Each coordinate's targets: the weight times that axis's factor.
   Eigen::MatrixXd fixed = Eigen::MatrixXd::Zero(size, 3);
   Eigen::MatrixXd diagonal = Eigen::MatrixXd::Zero(size, 3);

@@ -21,6 +21,8 @@ struct MeanValueEncoding {
   std::vector<Triangle> triangles;
   SparseMatrix weights;             ///< W: row i holds the normalised mean value weights of i's neighbours
   SparseMatrix rows;                ///< W transposed: column i lists i's neighbours and weights
+  SparseMatrix laplacian;           ///< L = I - W
+  SparseMatrix normal;              ///< L^T L, the shape term's matrix (kept: a fit solves with it hundreds of times)
   std::vector<Vec3> rest;           ///< the rest positions
   std::vector<Vec3> offsets;        ///< c_i = x_i - (W x)_i at rest
 };

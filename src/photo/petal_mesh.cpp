@@ -183,6 +183,13 @@ void joint_fit(const Revolution& surface, const SurfaceFit& fit, const Partition
   out.template_mesh.positions = best_l;
 }
 
+// The template's length along the generatrix: its farthest vertex's arc length.
+double template_length(const PetalMeshFit& out) {
+  double length = 0;
+  for (const Vec2& c : out.template_chart) length = std::max(length, c.x());
+  return length;
+}
+
 // E_occ's fixed targets for petal p, from its starting copy `c0` (camera frame).
 std::vector<core::SoftTarget> occlusion_targets(const Revolution& surface, const Partition& part, const Occlusion& occ, size_t p,
                                                 double main_axis, const std::vector<Vec3>& c0, const PetalMeshOptions& opt,
@@ -190,9 +197,7 @@ std::vector<core::SoftTarget> occlusion_targets(const Revolution& surface, const
   std::vector<core::SoftTarget> targets;
   if (p >= occ.hidden_sides.size() || opt.w_occ <= 0) return targets;
   if (occ.hidden_sides[p] >= 2) {
-    double length = 0;
-    for (const Vec2& c : out.template_chart) length = std::max(length, c.x());
-    targets.push_back({out.tip, c0[static_cast<size_t>(out.tip)] - Vec3(0, 0, opt.occ_push * length), opt.w_occ});
+    targets.push_back({out.tip, c0[static_cast<size_t>(out.tip)] - Vec3(0, 0, opt.occ_push * template_length(out)), opt.w_occ});
     out.moves[p] = OcclusionMove::pushed_back;
   } else if (occ.hidden_sides[p] == 1) {
     // The hidden side: where the junction whose back this petal is lies about R from its axis
@@ -241,8 +246,7 @@ core::TriangleMesh individual_fit(const Revolution& surface, const SurfaceFit& f
   // A petal pushed back (E_occ) keeps depths that fall linearly to the push at its tip.
   std::vector<core::SoftTarget> depth_targets;
   if (opt.keep_depth > 0) {
-    double length = 0;
-    for (const Vec2& ch : out.template_chart) length = std::max(length, ch.x());
+    const double length = template_length(out);
     const double push = out.moves[p] == OcclusionMove::pushed_back ? opt.occ_push * length : 0.0;
     for (size_t i = 0; i < c.size(); ++i) {
       const double ramp = length > 0 ? std::max(0.0, out.template_chart[i].x()) / length : 0.0;

@@ -244,6 +244,15 @@ std::vector<Vec2> straight_contour(const Partition& p, size_t k) {
   return out;
 }
 
+bool inside_polygon(const Vec2& p, const std::vector<Vec2>& loop) {
+  bool in = false;
+  for (size_t i = 0, j = loop.size() - 1; i < loop.size(); j = i++) {
+    const Vec2 &a = loop[i], &b = loop[j];
+    if ((a.y() > p.y()) != (b.y() > p.y()) && p.x() < (b.x() - a.x()) * (p.y() - a.y()) / (b.y() - a.y()) + a.x()) in = !in;
+  }
+  return in;
+}
+
 double distance_to_polyline(const Vec2& p, const std::vector<Vec2>& line, bool closed) {
   if (line.empty()) return std::numeric_limits<double>::infinity();
   if (line.size() == 1) return (line[0] - p).norm();

@@ -95,6 +95,8 @@ double polygon_area(const std::vector<Vec2>& loop);  ///< signed, in image coord
 Vec2 point_at_arc(const std::vector<Vec2>& loop, double s);  ///< s in [0, length)
 /// `n` points equally spaced by arc length round the closed polyline, from its first point.
 std::vector<Vec2> resample_loop(const std::vector<Vec2>& loop, int n);
+/// Whether a point lies inside a closed polygon (crossing number; either orientation).
+bool inside_polygon(const Vec2& p, const std::vector<Vec2>& loop);
 /// The distance from a point to a polyline, closed (its last point joined to its first) or open.
 double distance_to_polyline(const Vec2& p, const std::vector<Vec2>& line, bool closed);
 

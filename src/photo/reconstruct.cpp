@@ -96,15 +96,6 @@ std::vector<Vec2> projected(const core::TriangleMesh& mesh, const Vec2& o) {
   return out;
 }
 
-bool inside(const Vec2& c, const std::vector<Vec2>& loop) {
-  bool in = false;
-  for (size_t i = 0, j = loop.size() - 1; i < loop.size(); j = i++) {
-    const Vec2 &a = loop[i], &b = loop[j];
-    if ((a.y() > c.y()) != (b.y() > c.y()) && c.x() < (b.x() - a.x()) * (c.y() - a.y()) / (b.y() - a.y()) + a.x()) in = !in;
-  }
-  return in;
-}
-
 // The pixel each vertex of fitted petal k takes its colour from: its own where it shows (inside
 // the petal's contour); where it is hidden, the pixel of its mirror image across the main axis
 // (petals are near symmetric) if that shows, else the nearest point of the contour. So a hidden
@@ -115,14 +106,14 @@ std::vector<Vec2> petal_pixels(PhotoFit& out, size_t k) {
   const std::vector<Vec2> pixel = projected(m.petals[k], out.analysis.partition.centre);
   std::vector<Vec2> uv = pixel;
   for (size_t i = 0; i < pixel.size(); ++i) {
-    if (inside(pixel[i], contour)) continue;
+    if (inside_polygon(pixel[i], contour)) continue;
     ++out.hidden_vertices;
     const Vec2 mirror(m.template_chart[i].x(), -m.template_chart[i].y());
     size_t j = i;
     double best = std::numeric_limits<double>::infinity();
     for (size_t q = 0; q < m.template_chart.size(); ++q)
       if (const double d = (m.template_chart[q] - mirror).squaredNorm(); d < best) best = d, j = q;
-    if (inside(pixel[j], contour)) {
+    if (inside_polygon(pixel[j], contour)) {
       uv[i] = pixel[j];
       continue;
     }
