@@ -253,18 +253,23 @@ bool inside_polygon(const Vec2& p, const std::vector<Vec2>& loop) {
   return in;
 }
 
-double distance_to_polyline(const Vec2& p, const std::vector<Vec2>& line, bool closed) {
-  if (line.empty()) return std::numeric_limits<double>::infinity();
-  if (line.size() == 1) return (line[0] - p).norm();
+Vec2 closest_on_polyline(const Vec2& p, const std::vector<Vec2>& line, bool closed) {
+  if (line.size() <= 1) return line.empty() ? p : line[0];
   double best = std::numeric_limits<double>::infinity();
+  Vec2 out = line[0];
   const size_t segments = closed ? line.size() : line.size() - 1;
   for (size_t i = 0; i < segments; ++i) {
     const Vec2 a = line[i], d = line[(i + 1) % line.size()] - a;
     const double l2 = d.squaredNorm();
     const double t = l2 > 0 ? std::clamp((p - a).dot(d) / l2, 0.0, 1.0) : 0.0;
-    best = std::min(best, (a + t * d - p).squaredNorm());
+    if (const double e = (a + t * d - p).squaredNorm(); e < best) best = e, out = a + t * d;
   }
-  return std::sqrt(best);
+  return out;
+}
+
+double distance_to_polyline(const Vec2& p, const std::vector<Vec2>& line, bool closed) {
+  if (line.empty()) return std::numeric_limits<double>::infinity();
+  return (closest_on_polyline(p, line, closed) - p).norm();
 }
 
 std::vector<Vec2> resample_loop(const std::vector<Vec2>& loop, int n) {

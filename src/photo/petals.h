@@ -97,6 +97,9 @@ Vec2 point_at_arc(const std::vector<Vec2>& loop, double s);  ///< s in [0, lengt
 std::vector<Vec2> resample_loop(const std::vector<Vec2>& loop, int n);
 /// Whether a point lies inside a closed polygon (crossing number; either orientation).
 bool inside_polygon(const Vec2& p, const std::vector<Vec2>& loop);
+/// The point of a polyline, closed (its last point joined to its first) or open, nearest a point
+/// (the point itself for an empty polyline).
+Vec2 closest_on_polyline(const Vec2& p, const std::vector<Vec2>& line, bool closed);
 /// The distance from a point to a polyline, closed (its last point joined to its first) or open.
 double distance_to_polyline(const Vec2& p, const std::vector<Vec2>& line, bool closed);
 

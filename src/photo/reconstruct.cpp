@@ -117,12 +117,7 @@ std::vector<Vec2> petal_pixels(PhotoFit& out, size_t k) {
       uv[i] = pixel[j];
       continue;
     }
-    double near = std::numeric_limits<double>::infinity();
-    for (size_t a = 0; a < contour.size(); ++a) {
-      const Vec2 p = contour[a], e = contour[(a + 1) % contour.size()] - p;
-      const double t = e.squaredNorm() > 0 ? std::clamp((pixel[i] - p).dot(e) / e.squaredNorm(), 0.0, 1.0) : 0.0;
-      if (const double d = (p + t * e - pixel[i]).squaredNorm(); d < near) near = d, uv[i] = p + t * e;
-    }
+    uv[i] = closest_on_polyline(pixel[i], contour, true);
   }
   return uv;
 }
