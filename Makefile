@@ -4,7 +4,7 @@ ASAN_BUILD ?= build-asan
 JOBS ?= $(shell nproc)
 ANTHESIS := $(BUILD)/bin/anthesis
 
-.PHONY: all deps build build-asan test test-long test-asan fuzz demo bench clean
+.PHONY: all deps build build-asan test test-long test-asan fuzz demo bench bench-studio clean
 
 all: build
 
@@ -95,6 +95,13 @@ bench: build
 	cmake -S . -B $(BUILD) -DANTHESIS_BUILD_BENCH=ON
 	cmake --build $(BUILD) -j $(JOBS) --target anthesis_bench
 	$(BUILD)/bin/anthesis_bench
+
+# The studio's live-preview latency (50 slider moves in headless Chromium), on its own: run it on
+# an otherwise idle machine; the figures are in out/bench-studio/results.json.
+bench-studio: build
+	@mkdir -p out/bench-studio
+	node web/test/browser.test.mjs --studio $(BUILD)/bin/anthesis-studio --cli $(ANTHESIS) --out out/bench-studio
+	@node -e 'const r=require("./out/bench-studio/results.json").latency;console.log("studio latency: median "+r.median_ms.toFixed(1)+" ms, p90 "+r.p90_ms.toFixed(1)+" ms, max "+r.max_ms.toFixed(1)+" ms")'
 
 clean:
 	rm -rf $(BUILD) $(ASAN_BUILD)

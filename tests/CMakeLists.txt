@@ -12,8 +12,10 @@ set(ANTHESIS_TEST_TIMEOUT 300)
 # label "long": `make test` and `make test-asan` leave them out, `make test-long` runs them.
 # COST n: ctest starts the suite's tests before cheaper ones (a fresh build has no timings), so
 # the slow ones do not run alone at the end of `ctest -j`.
+# SHARED_UNDER_SANITIZERS suite...: under the sanitizers each of these gtest suites runs as one
+# ctest test (one process), so what its tests share (a static fit) is made once, not once a test.
 function(anthesis_test name)
-  cmake_parse_arguments(T "WITH_LONG" "COST" "" ${ARGN})
+  cmake_parse_arguments(T "WITH_LONG" "COST" "SHARED_UNDER_SANITIZERS" ${ARGN})
   # Release only: under the sanitizers the order by test number measured faster (307 s against
   # 353 s for the sanitizer ctest on a fresh clone).
   if(NOT T_COST OR ANTHESIS_SANITIZE)
@@ -28,11 +30,21 @@ function(anthesis_test name)
   if(ANTHESIS_SANITIZE)
     target_compile_definitions(${name} PRIVATE ANTHESIS_SANITIZED=1)
   endif()
+  set(shared_out "")
+  if(ANTHESIS_SANITIZE AND T_SHARED_UNDER_SANITIZERS)
+    foreach(suite ${T_SHARED_UNDER_SANITIZERS})
+      add_test(NAME ${suite}.all COMMAND ${name} --gtest_filter=${suite}.*:-*Long*)
+      set_tests_properties(${suite}.all PROPERTIES TIMEOUT ${ANTHESIS_TEST_TIMEOUT})
+      string(APPEND shared_out ":${suite}.*")
+    endforeach()
+  endif()
   if(T_WITH_LONG)
-    gtest_discover_tests(${name} TEST_FILTER "-*Long*" TEST_LIST ${name}_short DISCOVERY_TIMEOUT 60
+    gtest_discover_tests(${name} TEST_FILTER "-*Long*${shared_out}" TEST_LIST ${name}_short DISCOVERY_TIMEOUT 60
                          PROPERTIES TIMEOUT ${ANTHESIS_TEST_TIMEOUT} COST ${T_COST})
     gtest_discover_tests(${name} TEST_FILTER "*Long*" TEST_LIST ${name}_long DISCOVERY_TIMEOUT 60
                          PROPERTIES TIMEOUT ${ANTHESIS_TEST_TIMEOUT} LABELS long)
+  elseif(shared_out)
+    gtest_discover_tests(${name} TEST_FILTER "-${shared_out}" DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT ${ANTHESIS_TEST_TIMEOUT} COST ${T_COST})
   else()
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT ${ANTHESIS_TEST_TIMEOUT} COST ${T_COST})
   endif()
@@ -111,5 +123,5 @@ endif()
 anthesis_test(test_ct WITH_LONG COST 50 anthesis::ct anthesis::synth anthesis::procedural anthesis::eval)
 target_sources(test_ct PRIVATE test_ct_organs.cpp test_ct_baseline.cpp test_ct_auto.cpp test_ct_refit.cpp)
 # The photo pipeline (paper 001): segmentation, partition, cone.
-anthesis_test(test_photo WITH_LONG anthesis::photo anthesis::synth anthesis::procedural anthesis::io)
+anthesis_test(test_photo WITH_LONG anthesis::photo anthesis::synth anthesis::procedural anthesis::io SHARED_UNDER_SANITIZERS PhotoPetalMesh)
 target_sources(test_photo PRIVATE test_photo_mesh.cpp)

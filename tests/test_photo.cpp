@@ -120,6 +120,31 @@ core::Image drawn_flower(int n, const Vec2& o, double length, int w = 400, int h
   return im;
 }
 
+TEST(PhotoTruth, RowFillIsThePixelTest) {
+  // The tests' row-by-row fill of a contour gives exactly the pixels inside_polygon accepts, on
+  // a star with sharp spikes, edges through pixel centres and parts outside the image.
+  std::vector<Vec2> star;
+  for (int i = 0; i < 34; ++i) {
+    const double a = 2 * M_PI * i / 34, r = i % 2 ? 9.5 : 31.0 + (i % 4);
+    star.emplace_back(30 + r * std::cos(a), 28.5 + r * std::sin(a));
+  }
+  std::vector<char> fill(60 * 50, 0);
+  int filled = 0;
+  test_truth::for_pixels_inside(star, 60, 50, [&](int x, int y) {
+    ++filled;
+    fill[static_cast<size_t>(y) * 60 + x] += 1;
+  });
+  int inside = 0;
+  for (int y = 0; y < 50; ++y)
+    for (int x = 0; x < 60; ++x) {
+      const bool in = inside_polygon(Vec2(x + 0.5, y + 0.5), star);
+      inside += in;
+      ASSERT_EQ(fill[static_cast<size_t>(y) * 60 + x], in ? 1 : 0) << x << ", " << y;
+    }
+  EXPECT_EQ(filled, inside);
+  EXPECT_GT(inside, 900);
+}
+
 TEST(PhotoPartition, DrawnFlowerGivesItsPetalsCentreAndTips) {
   const Vec2 o(203.0, 171.0);
   for (int n : test::kSanitized ? std::vector<int>{6} : std::vector<int>{5, 6, 8}) {
@@ -436,8 +461,11 @@ TEST(PhotoFit, CommandLineFitsAPhotoWithOrWithoutASession) {
   const flower::Plant back = io::read_plant(dir.file("f.glb"));
   EXPECT_EQ(back.count(flower::OrganKind::Petal), 8);
   // No session: everything found, and the session written holds what was found, to be given
-  // back (as the studio does after a correction).
-  const test::CliRun a = test::run_cli("photo fit " + dir.file("photo.png") + " -o " + dir.file("g.glb") + " --write-session " + dir.file("s.json"));
+  // back (as the studio does after a correction). Under the sanitizers this second fit keeps the
+  // cone and lifts the petals (the fitted meshes ran sanitized above).
+  const std::string quick = test::kSanitized ? " --cone --petals lifted" : "";
+  const test::CliRun a =
+      test::run_cli("photo fit " + dir.file("photo.png") + quick + " -o " + dir.file("g.glb") + " --write-session " + dir.file("s.json"));
   ASSERT_EQ(a.status, 0) << a.out;
   EXPECT_NE(a.out.find(" found, "), std::string::npos) << a.out;
   const flower::PhotoSession s = flower::read_photo_session(dir.file("s.json"));

@@ -27,11 +27,10 @@ struct Geometry {
   const flower::Organ* organ;
 };
 
-/// Cosine-weighted direction about n from a point (u1, u2) of the unit square.
-Vec3 cosine_sample(const Vec3& n, double u1, double u2) {
+/// Cosine-weighted direction about n, in the frame (t, b, n), from a point (u1, u2) of the unit
+/// square.
+Vec3 cosine_sample(const Vec3& n, const Vec3& t, const Vec3& b, double u1, double u2) {
   const double r = std::sqrt(u1), a = 2.0 * core::kPi * u2;
-  const Vec3 t = core::any_perpendicular(n);
-  const Vec3 b = n.cross(t);
   return (r * std::cos(a) * t + r * std::sin(a) * b + std::sqrt(std::max(0.0, 1.0 - u1)) * n).normalized();
 }
 
@@ -221,10 +220,11 @@ class Shader {
     if (opt_.ao_samples <= 0) return 0.55 + 0.45 * n.y();
     double sky = 0.0;
     const double r1 = rng.uniform(), r2 = rng.uniform();
+    const Vec3 t = core::any_perpendicular(n), b = n.cross(t);
     for (int s = 0; s < opt_.ao_samples; ++s) {
       double u1, u2;
       lattice(s, opt_.ao_samples, r1, r2, u1, u2);
-      Vec3 l = cosine_sample(n, u1, u2);
+      Vec3 l = cosine_sample(n, t, b, u1, u2);
       // Rays about the shading normal may dip below the true surface: mirror them up.
       if (l.dot(ng) < 0) l -= 2.0 * l.dot(ng) * ng;
       if (!caster_.occluded(p, l, ao_dist_, bias)) sky += 0.55 + 0.45 * l.y();
