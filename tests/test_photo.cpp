@@ -120,29 +120,26 @@ core::Image drawn_flower(int n, const Vec2& o, double length, int w = 400, int h
   return im;
 }
 
-TEST(PhotoTruth, RowFillIsThePixelTest) {
-  // The tests' row-by-row fill of a contour gives exactly the pixels inside_polygon accepts, on
-  // a star with sharp spikes, edges through pixel centres and parts outside the image.
+TEST(PhotoPartition, PolygonMaskIsThePixelTest) {
+  // polygon_mask's pixels are exactly those inside_polygon accepts, on a star with sharp spikes,
+  // edges through pixel centres and parts outside the image.
   std::vector<Vec2> star;
   for (int i = 0; i < 34; ++i) {
     const double a = 2 * M_PI * i / 34, r = i % 2 ? 9.5 : 31.0 + (i % 4);
     star.emplace_back(30 + r * std::cos(a), 28.5 + r * std::sin(a));
   }
-  std::vector<char> fill(60 * 50, 0);
-  int filled = 0;
-  test_truth::for_pixels_inside(star, 60, 50, [&](int x, int y) {
-    ++filled;
-    fill[static_cast<size_t>(y) * 60 + x] += 1;
-  });
+  star.emplace_back(12.5, 3.5);  // a vertex on a pixel centre
+  const std::vector<uint8_t> mask = polygon_mask(star, 60, 50);
+  ASSERT_EQ(mask.size(), 3000u);
   int inside = 0;
   for (int y = 0; y < 50; ++y)
     for (int x = 0; x < 60; ++x) {
       const bool in = inside_polygon(Vec2(x + 0.5, y + 0.5), star);
       inside += in;
-      ASSERT_EQ(fill[static_cast<size_t>(y) * 60 + x], in ? 1 : 0) << x << ", " << y;
+      ASSERT_EQ(mask[static_cast<size_t>(y) * 60 + x], in ? 1 : 0) << x << ", " << y;
     }
-  EXPECT_EQ(filled, inside);
   EXPECT_GT(inside, 900);
+  EXPECT_EQ(std::count(mask.begin(), mask.end(), 0), 3000 - inside);
 }
 
 TEST(PhotoPartition, DrawnFlowerGivesItsPetalsCentreAndTips) {

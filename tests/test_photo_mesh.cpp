@@ -79,7 +79,6 @@ const CosmosFit& cosmos_45() {
 }
 
 TEST(PhotoPetalMesh, JointFitFallsAndEachPetalMeetsItsContour) {
-  const Case& c = cosmos_45().c;
   const PhotoFit& f = cosmos_45().fit;
   const PetalMeshFit& m = f.petal_meshes;
   ASSERT_EQ(m.petals.size(), f.analysis.partition.petals.size());
@@ -102,19 +101,86 @@ TEST(PhotoPetalMesh, JointFitFallsAndEachPetalMeetsItsContour) {
     EXPECT_LT(m.individual_errors[p], 0.03 * f.analysis.cone->major) << "petal " << p;
     for (const Vec3& v : m.petals[p].positions) ASSERT_TRUE(v.allFinite());
   }
-  // Each fitted vertex takes its colour from its own petal's seen region: its UV's pixel is inside
-  // the petal's contour or on it (a hidden vertex from its mirror image or the nearest edge).
+  std::printf("%d fitted vertices hidden\n", f.hidden_vertices);
   EXPECT_GT(f.hidden_vertices, 0);
+}
+
+TEST(PhotoPetalMesh, EachPetalHasItsOwnTextureHiddenPartsFromItself) {
+  // Each fitted petal gets its own texture over the template's chart (the UVs the same for all):
+  // the photo where the petal shows, its mirror image or inpainting where it is hidden. No texel
+  // the mesh covers has the background's colour or the petal in front's; the seen texels are
+  // the photo's colour there.
+  const Case& c = cosmos_45().c;
+  const PhotoFit& f = cosmos_45().fit;
+  const PetalTextures& t = f.textures;
+  ASSERT_EQ(t.textures.size(), f.analysis.partition.petals.size());
+  ASSERT_EQ(t.uvs.size(), f.petal_meshes.template_chart.size());
+  const core::Image& photo = c.photo.image;
+  // The background's mean colour (outside the segmentation) and each petal's seen region's.
+  auto mean_of = [&](const std::vector<uint8_t>& in, bool value) {
+    core::Vec3 sum = core::Vec3::Zero();
+    int n = 0;
+    for (size_t i = 0; i < in.size(); ++i)
+      if ((in[i] != 0) == value) sum += core::Vec3(photo.rgba[4 * i], photo.rgba[4 * i + 1], photo.rgba[4 * i + 2]), ++n;
+    return core::Vec3(sum / std::max(n, 1));
+  };
+  std::vector<uint8_t> head(f.analysis.segmentation.mask.begin(), f.analysis.segmentation.mask.end());
+  const core::Vec3 background = mean_of(head, false);
+  int petals = 0;
   for (const flower::Organ& o : f.plant.organs) {
     if (o.kind != flower::OrganKind::Petal) continue;
+    ++petals;
     const auto k = static_cast<size_t>(std::get<double>(o.attributes.at("photo_petal")));
-    const std::vector<Vec2>& contour = f.analysis.partition.petals[k].contour;
-    for (const Vec2& uv : o.mesh.uvs) {
-      const Vec2 pixel(uv.x() * c.photo.image.width, uv.y() * c.photo.image.height);
-      EXPECT_TRUE(inside_polygon(pixel, contour) || distance_to_polyline(pixel, contour, true) < 1e-6) << "petal " << k;
+    ASSERT_TRUE(o.material.texture);
+    EXPECT_EQ(o.material.texture.get(), t.textures[k].get());
+    EXPECT_EQ(o.mesh.uvs, t.uvs);
+    const core::Image& tex = *o.material.texture;
+    EXPECT_EQ(tex.width, t.width);
+    std::vector<uint8_t> seen = polygon_mask(f.analysis.partition.petals[k].contour, photo.width, photo.height);
+    for (size_t i = 0; i < seen.size(); ++i) seen[i] = seen[i] && head[i];
+    const core::Vec3 own = mean_of(seen, true);
+    // The hidden texels (from the mirror image or inpainted) are, on the whole, the petal's own
+    // colour rather than the background's (near o they take in the disc's and the sepals' colours,
+    // which the contour holds there; petals' pale edges, inpainted from, make single texels pale).
+    core::Vec3 hidden_sum = core::Vec3::Zero();
+    int hidden = 0;
+    const std::vector<uint8_t>& from = t.sources[k];
+    ASSERT_EQ(from.size(), static_cast<size_t>(tex.width) * tex.height);
+    for (size_t i = 0; i < from.size(); ++i) {
+      if (from[i] != PetalTextures::from_mirror && from[i] != PetalTextures::inpainted) continue;
+      hidden_sum += core::Vec3(tex.rgba[4 * i], tex.rgba[4 * i + 1], tex.rgba[4 * i + 2]);
+      ++hidden;
+    }
+    if (hidden > 0) {
+      const core::Vec3 mean = hidden_sum / hidden;
+      EXPECT_LT((mean - own).norm(), (mean - background).norm()) << "petal " << k << ": " << hidden << " hidden texels";
+    }
+    EXPECT_GT(t.seen[k], 0.3) << "petal " << k;
+    EXPECT_LE(t.seen[k] + t.mirrored[k], 1.0);
+    std::printf("petal %zu: %.0f%% of its texels seen, %.0f%% from the mirror image, the rest inpainted\n", k, 100 * t.seen[k], 100 * t.mirrored[k]);
+  }
+  EXPECT_EQ(petals, 8);
+  // A vertex's nearest texel, where that shows, is the photo's colour where the vertex projects
+  // (within half a texel's offset).
+  const PetalMeshFit& m = f.petal_meshes;
+  int compared = 0;
+  double worst = 0;
+  for (size_t k = 0; k < m.petals.size(); ++k) {
+    const core::Image& tex = *t.textures[k];
+    for (size_t v = 0; v < m.petals[k].positions.size(); ++v) {
+      const int tx = std::min(tex.width - 1, static_cast<int>(t.uvs[v].x() * tex.width));
+      const int ty = std::min(tex.height - 1, static_cast<int>(t.uvs[v].y() * tex.height));
+      if (t.sources[k][static_cast<size_t>(ty) * tex.width + tx] != PetalTextures::from_photo) continue;
+      const Vec2 q = project_to_image(m.petals[k].positions[v], f.analysis.partition.centre);
+      const uint8_t* a = tex.pixel(tx, ty);
+      const uint8_t* b = photo.pixel(static_cast<int>(q.x()), static_cast<int>(q.y()));
+      for (int ch = 0; ch < 3; ++ch) worst = std::max(worst, std::abs(double(a[ch]) - double(b[ch])));
+      ++compared;
     }
   }
-  std::printf("%d fitted vertices hidden, coloured from their own petal\n", f.hidden_vertices);
+  std::printf("%d seen vertices against the photo: worst %.1f of 255\n", compared, worst);
+  EXPECT_GT(compared, 200);
+  EXPECT_LT(worst, 40.0);
 }
 
 TEST(PhotoPetalMesh, OcclusionPushesBackAndTurns) {

@@ -105,6 +105,13 @@ int run_photo_fit(PhotoFitArgs a) {
                 f.plant.count(flower::OrganKind::Petal), m.joint_errors.size() - 1, m.joint_errors.front(), m.joint_errors.back(), m.individual_rounds);
   else
     std::printf("; %d petal meshes (%d vertices on the surface, %d filled", f.plant.count(flower::OrganKind::Petal), f.lifted, f.filled);
+  if (!f.textures.seen.empty()) {
+    double seen = 0, mirrored = 0;
+    for (size_t k = 0; k < f.textures.seen.size(); ++k) seen += f.textures.seen[k], mirrored += f.textures.mirrored[k];
+    const double n = static_cast<double>(f.textures.seen.size());
+    std::printf("; each textured at %d x %d, %.0f%% seen, %.0f%% mirrored, the rest inpainted", f.textures.width, f.textures.height, 100 * seen / n,
+                100 * mirrored / n);
+  }
   if (f.straightened) std::printf(", %d with straight sides where the traced ones crossed", f.straightened);
   if (f.dropped) std::printf(", %d left out whose outline crossed itself", f.dropped);
   std::printf(") in %.2f s\n", f.seconds);

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <queue>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
@@ -251,6 +252,30 @@ bool inside_polygon(const Vec2& p, const std::vector<Vec2>& loop) {
     if ((a.y() > p.y()) != (b.y() > p.y()) && p.x() < (b.x() - a.x()) * (p.y() - a.y()) / (b.y() - a.y()) + a.x()) in = !in;
   }
   return in;
+}
+
+std::vector<uint8_t> polygon_mask(const std::vector<Vec2>& loop, int width, int height) {
+  std::vector<uint8_t> mask(static_cast<size_t>(std::max(width, 0)) * static_cast<size_t>(std::max(height, 0)), 0);
+  if (loop.size() < 3) return mask;
+  double y0 = std::numeric_limits<double>::infinity(), y1 = -y0;
+  for (const Vec2& q : loop) y0 = std::min(y0, q.y()), y1 = std::max(y1, q.y());
+  std::vector<double> xs;
+  for (int y = std::max(0, static_cast<int>(std::floor(y0))); y < std::min(height, static_cast<int>(std::floor(y1)) + 1); ++y) {
+    const double py = y + 0.5;
+    xs.clear();
+    // The crossings inside_polygon counts: a pixel is inside where an odd number lie right of it.
+    for (size_t i = 0, j = loop.size() - 1; i < loop.size(); j = i++) {
+      const Vec2 &a = loop[i], &b = loop[j];
+      if ((a.y() > py) != (b.y() > py)) xs.push_back((b.x() - a.x()) * (py - a.y()) / (b.y() - a.y()) + a.x());
+    }
+    std::sort(xs.begin(), xs.end());
+    uint8_t* row = mask.data() + static_cast<size_t>(y) * static_cast<size_t>(width);
+    for (size_t k = 1; k < xs.size(); k += 2) {
+      const double from = std::max(0.0, std::ceil(xs[k - 1] - 0.5));
+      for (int x = static_cast<int>(std::min(from, static_cast<double>(width))); x < width && x + 0.5 < xs[k]; ++x) row[x] = 1;
+    }
+  }
+  return mask;
 }
 
 Vec2 closest_on_polyline(const Vec2& p, const std::vector<Vec2>& line, bool closed) {

@@ -3,6 +3,7 @@
 /// session's click, or found here), the valleys of the silhouette's distance to o where
 /// neighbouring petals meet, a trace from o to each valley along the petals' shared edge, each
 /// petal's closed contour c_p and its tip t_p (the midpoint of c_p).
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
@@ -97,6 +98,10 @@ Vec2 point_at_arc(const std::vector<Vec2>& loop, double s);  ///< s in [0, lengt
 std::vector<Vec2> resample_loop(const std::vector<Vec2>& loop, int n);
 /// Whether a point lies inside a closed polygon (crossing number; either orientation).
 bool inside_polygon(const Vec2& p, const std::vector<Vec2>& loop);
+/// The pixels of a width x height image whose centres (x + 0.5, y + 0.5) lie inside a closed
+/// polygon, exactly as inside_polygon decides, as one byte a pixel (1 inside), row-major; found
+/// row by row from each row's sorted crossings, O(rows x edges).
+std::vector<uint8_t> polygon_mask(const std::vector<Vec2>& loop, int width, int height);
 /// The point of a polyline, closed (its last point joined to its first) or open, nearest a point
 /// (the point itself for an empty polyline).
 Vec2 closest_on_polyline(const Vec2& p, const std::vector<Vec2>& line, bool closed);

@@ -96,30 +96,12 @@ std::vector<Vec2> projected(const core::TriangleMesh& mesh, const Vec2& o) {
   return out;
 }
 
-// The pixel each vertex of fitted petal k takes its colour from: its own where it shows (inside
-// the petal's contour); where it is hidden, the pixel of its mirror image across the main axis
-// (petals are near symmetric) if that shows, else the nearest point of the contour. So a hidden
-// part is coloured from the petal itself, not from the petal in front of it.
-std::vector<Vec2> petal_pixels(PhotoFit& out, size_t k) {
-  const PetalMeshFit& m = out.petal_meshes;
+// How many of fitted petal k's vertices project outside its seen region (are hidden).
+int hidden_vertices(const PhotoFit& out, size_t k) {
   const std::vector<Vec2>& contour = out.analysis.partition.petals[k].contour;
-  const std::vector<Vec2> pixel = projected(m.petals[k], out.analysis.partition.centre);
-  std::vector<Vec2> uv = pixel;
-  for (size_t i = 0; i < pixel.size(); ++i) {
-    if (inside_polygon(pixel[i], contour)) continue;
-    ++out.hidden_vertices;
-    const Vec2 mirror(m.template_chart[i].x(), -m.template_chart[i].y());
-    size_t j = i;
-    double best = std::numeric_limits<double>::infinity();
-    for (size_t q = 0; q < m.template_chart.size(); ++q)
-      if (const double d = (m.template_chart[q] - mirror).squaredNorm(); d < best) best = d, j = q;
-    if (inside_polygon(pixel[j], contour)) {
-      uv[i] = pixel[j];
-      continue;
-    }
-    uv[i] = closest_on_polyline(pixel[i], contour, true);
-  }
-  return uv;
+  int n = 0;
+  for (const Vec2& p : projected(out.petal_meshes.petals[k], out.analysis.partition.centre)) n += inside_polygon(p, contour) ? 0 : 1;
+  return n;
 }
 
 }  // namespace
@@ -155,7 +137,9 @@ PhotoFit fit_photo(const core::Image& photo, const flower::PhotoSession* session
   const Vec2 o = a.partition.centre;
   const double metres_per_pixel = opt.diameter / (2.0 * std::max(a.cone->major, 1.0));
   out.camera_to_plant = plant_frame(out.surface.axis, metres_per_pixel);
-  auto texture = std::make_shared<const core::Image>(fill_background(photo, a.segmentation));
+  // Lifted petals are textured by the photo itself (their UVs are their pixels).
+  std::shared_ptr<const core::Image> texture;
+  if (opt.petals == PetalModel::lifted) texture = std::make_shared<const core::Image>(fill_background(photo, a.segmentation));
 
   flower::Plant& plant = out.plant;
   plant.name = "photo";
@@ -177,6 +161,7 @@ PhotoFit fit_photo(const core::Image& photo, const flower::PhotoSession* session
       out.surface_fit = fit_surface(out.surface, a.partition.petals, o, once, weights);
     }
     out.petal_meshes = fit_petal_meshes(out.surface, out.surface_fit, a.partition, opt.occlusion_weights ? out.occlusion : Occlusion{}, opt.petal_mesh);
+    out.textures = texture_petals(photo, a.segmentation, a.partition, out.petal_meshes, opt.texture);
   }
   for (size_t k = 0; k < a.partition.petals.size(); ++k) {
     const PetalContour& pc = a.partition.petals[k];
@@ -189,10 +174,15 @@ PhotoFit fit_photo(const core::Image& photo, const flower::PhotoSession* session
     petal.kind = flower::OrganKind::Petal;
     petal.material.double_sided = true;
     petal.material.base_color = core::Vec4(1, 1, 1, 1);
-    petal.material.texture = texture;
     mesh.uvs.clear();
-    for (const Vec2& pixel : opt.petals == PetalModel::fitted ? petal_pixels(out, k) : projected(mesh, o))
-      mesh.uvs.emplace_back(pixel.x() / photo.width, pixel.y() / photo.height);
+    if (opt.petals == PetalModel::fitted) {
+      petal.material.texture = out.textures.textures[k];
+      mesh.uvs = out.textures.uvs;
+      out.hidden_vertices += hidden_vertices(out, k);
+    } else {
+      petal.material.texture = texture;
+      for (const Vec2& pixel : projected(mesh, o)) mesh.uvs.emplace_back(pixel.x() / photo.width, pixel.y() / photo.height);
+    }
     mesh.transform(out.camera_to_plant);
     mesh.compute_normals();
     petal.mesh = std::move(mesh);

@@ -7,6 +7,8 @@
 /// projection). The petals are the template mesh fitted jointly and then one by one (Sec.
 /// 4.3-4.5, photo/petal_mesh.h), hidden parts included; or, as an option, each petal's seen
 /// region lifted onto the surface along the viewing rays, which projects exactly onto it.
+/// Fitted petals each get their own texture over the template's chart, hidden parts filled from
+/// the petal itself (photo/petal_texture.h); lifted ones are textured by the photo itself.
 #include <string>
 
 #include "core/image.h"
@@ -16,6 +18,7 @@
 #include "photo/analysis.h"
 #include "photo/occlusion.h"
 #include "photo/petal_mesh.h"
+#include "photo/petal_texture.h"
 #include "photo/revolution.h"
 #include "photo/surface_fit.h"
 
@@ -42,6 +45,7 @@ struct FitOptions {
   /// left out of the individual fit, and E_occ moves hidden petals. false: every point counts.
   bool occlusion_weights = true;
   PetalMeshOptions petal_mesh;
+  PetalTextureOptions texture;  ///< PetalModel::fitted: each petal's own texture
 };
 
 struct PhotoFit {
@@ -50,9 +54,10 @@ struct PhotoFit {
   SurfaceFit surface_fit;    ///< the refinement's template, main axes and contour errors
   Occlusion occlusion;       ///< which petal is in front at each valley, and the contour weights
   PetalMeshFit petal_meshes; ///< the fitted template and petals (PetalModel::fitted)
+  PetalTextures textures;    ///< PetalModel::fitted: each petal's texture over the template's chart
   flower::Plant plant;       ///< +Y along R, metres, o at the origin
   core::Mat4 camera_to_plant = core::Mat4::Identity();  ///< camera-frame pixels (o at the origin) to the plant's metres
-  int hidden_vertices = 0;   ///< PetalModel::fitted: vertices outside their petal's seen region, coloured from the petal itself
+  int hidden_vertices = 0;   ///< PetalModel::fitted: vertices outside their petal's seen region (textured from the petal itself)
   int lifted = 0;            ///< PetalModel::lifted: petal vertices whose ray met the surface
   int filled = 0;            ///< PetalModel::lifted: vertices whose ray missed it, given a neighbour's depth
   int straightened = 0;      ///< petals whose traced sides crossed, meshed with straight sides
