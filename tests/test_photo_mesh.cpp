@@ -184,6 +184,38 @@ TEST(PhotoPetalMesh, EachPetalHasItsOwnTextureHiddenPartsFromItself) {
   EXPECT_LT(worst, test::kSanitized ? 80.0 : 45.0);
 }
 
+TEST(PhotoPetalMesh, TheReceptacleIsTheDiscUnderThePetalsTrimmedToTheFlower) {
+  // The receptacle is a disc on the surface about o, under the petals, textured by the photo
+  // (its UVs its pixels), trimmed to the flower: no triangle's middle falls off the segmentation.
+  const Case& c = cosmos_45().c;
+  const PhotoFit& f = cosmos_45().fit;
+  ASSERT_FALSE(f.plant.organs.empty());
+  const flower::Organ& rec = f.plant.organs[0];
+  ASSERT_EQ(rec.kind, flower::OrganKind::Receptacle);
+  EXPECT_GT(rec.mesh.triangle_count(), 500);
+  ASSERT_TRUE(rec.material.texture);
+  EXPECT_EQ(rec.material.texture->width, c.photo.image.width);
+  ASSERT_EQ(rec.mesh.uvs.size(), rec.mesh.positions.size());
+  const Segmentation& seg = f.analysis.segmentation;
+  int off = 0;
+  for (const core::Triangle& t : rec.mesh.triangles) {
+    const Vec2 uv = (rec.mesh.uvs[static_cast<size_t>(t[0])] + rec.mesh.uvs[static_cast<size_t>(t[1])] + rec.mesh.uvs[static_cast<size_t>(t[2])]) / 3;
+    const int x = static_cast<int>(uv.x() * seg.width), y = static_cast<int>(uv.y() * seg.height);
+    off += x >= 0 && y >= 0 && x < seg.width && y < seg.height && seg.at(x, y) ? 0 : 1;
+  }
+  EXPECT_EQ(off, 0);
+  // Under the petals: each vertex set back along R from the surface they lie on (camera frame).
+  const core::Mat4 to_camera = f.camera_to_plant.inverse();
+  int below = 0;
+  for (const Vec3& p : rec.mesh.positions) {
+    const Vec3 q = (to_camera * p.homogeneous()).head<3>();
+    const Vec2 ch = f.surface.chart(q);
+    below += (f.surface.at(ch.x(), ch.y()) - q).dot(f.surface.axis) > 0 ? 1 : 0;
+  }
+  EXPECT_EQ(below, rec.mesh.vertex_count());
+  std::printf("receptacle: %d triangles, %d of %d vertices under the surface\n", rec.mesh.triangle_count(), below, rec.mesh.vertex_count());
+}
+
 TEST(PhotoPetalMesh, OcclusionPushesBackAndTurns) {
   // Fig. 8: a petal hidden on both sides has its tip pushed away from the camera; one hidden on
   // one side is turned about its main axis, that side back. Against the same fit without E_occ,

@@ -74,40 +74,15 @@ Cover cover_chart(const core::TriangleMesh& tmpl, const std::vector<Vec2>& texel
   return c;
 }
 
-// The background's colour off the flower: its per-channel median, and its spread (the median
-// distance to that, robust to the stem and leaves, which are off the flower too). Spread 0: none.
-struct Background {
-  core::Vec3 colour = core::Vec3::Zero();
-  double spread = 0;
-};
-
 core::Vec3 rgb_at(const core::Image& photo, size_t i) {
   return core::Vec3(photo.rgba[4 * i], photo.rgba[4 * i + 1], photo.rgba[4 * i + 2]);
-}
-
-Background background_of(const core::Image& photo, const std::vector<uint8_t>& flower) {
-  Background b;
-  std::vector<double> channel[3], distance;
-  for (size_t i = 0; i < flower.size(); i += 3)
-    if (!flower[i])
-      for (int c = 0; c < 3; ++c) channel[c].push_back(photo.rgba[4 * i + static_cast<size_t>(c)]);
-  if (channel[0].empty()) return b;
-  auto median = [](std::vector<double>& v) {
-    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
-    return v[v.size() / 2];
-  };
-  for (int c = 0; c < 3; ++c) b.colour[c] = median(channel[c]);
-  for (size_t i = 0; i < flower.size(); i += 3)
-    if (!flower[i]) distance.push_back((rgb_at(photo, i) - b.colour).norm());
-  b.spread = std::max(median(distance), 1.0);
-  return b;
 }
 
 // A petal's seen region: inside its contour and on the flower (where neighbouring petals do not
 // touch, the contour's traced sides enclose some background between them), less its pixels the
 // colour of the background (PetalTextureOptions::background_reject).
 std::vector<uint8_t> seen_region(const core::Image& photo, const std::vector<uint8_t>* flower, const std::vector<Vec2>& contour,
-                                 const Background& bg, double reject) {
+                                 const BackgroundColour& bg, double reject) {
   std::vector<uint8_t> region = polygon_mask(contour, photo.width, photo.height);
   if (flower == nullptr) return region;
   for (size_t i = 0; i < region.size(); ++i) region[i] = region[i] && (*flower)[i];
@@ -121,8 +96,7 @@ std::vector<uint8_t> seen_region(const core::Image& photo, const std::vector<uin
   for (size_t i = 0; i < region.size(); ++i) {
     if (!region[i]) continue;
     const core::Vec3 c = rgb_at(photo, i);
-    const double db = (c - bg.colour).norm();
-    if (db < (c - mean).norm() && db < reject * bg.spread) region[i] = 0;
+    if (bg.near(c, reject) && (c - bg.colour).norm() < (c - mean).norm()) region[i] = 0;
   }
   return region;
 }
@@ -251,7 +225,7 @@ PetalTextures texture_petals(const core::Image& photo, const Segmentation& segme
   }
   const std::vector<uint8_t>* flower =
       segmentation.width == photo.width && segmentation.height == photo.height && !segmentation.mask.empty() ? &segmentation.mask : nullptr;
-  const Background bg = flower != nullptr && opt.background_reject > 0 ? background_of(photo, *flower) : Background{};
+  const BackgroundColour bg = flower != nullptr && opt.background_reject > 0 ? background_colour(photo, segmentation) : BackgroundColour{};
   const size_t n = std::min(fit.petals.size(), partition.petals.size());
   out.textures.assign(n, nullptr);
   out.seen.assign(n, 0.0);

@@ -9,26 +9,10 @@
 #include "core/check.h"
 #include "core/error.h"
 #include "core/planar_mesh.h"
-#include "core/shapes.h"
 
 namespace anthesis::photo {
 
 namespace {
-
-core::Vec4 mean_colour(const core::Image& im, const Vec2& p, int r) {
-  core::Vec3 sum = core::Vec3::Zero();
-  int n = 0;
-  for (int y = static_cast<int>(p.y()) - r; y <= static_cast<int>(p.y()) + r; ++y)
-    for (int x = static_cast<int>(p.x()) - r; x <= static_cast<int>(p.x()) + r; ++x) {
-      if (x < 0 || y < 0 || x >= im.width || y >= im.height) continue;
-      const uint8_t* c = im.pixel(x, y);
-      for (int k = 0; k < 3; ++k) sum[k] += core::srgb_to_linear(c[k] / 255.0);
-      ++n;
-    }
-  if (n == 0) return core::Vec4(0.8, 0.7, 0.2, 1);
-  sum /= n;
-  return core::Vec4(sum.x(), sum.y(), sum.z(), 1);
-}
 
 // Camera frame (pixels, o at the origin) to the plant's frame: R to +Y, the image's right kept
 // as near +X as R allows, pixels to metres.
@@ -90,6 +74,56 @@ core::TriangleMesh lifted_petal(PhotoFit& out, size_t k, const FitOptions& opt) 
   return mesh;
 }
 
+// The receptacle as a disc on the surface about o, reaching the median valley (where
+// neighbouring petals part) and trimmed to the flower's silhouette, set back along -R by 1% of
+// its reach so that it lies under the petals: it shows only where fitted petals do not meet
+// (about a sunflower's disc, at a hibiscus's throat), and shows there what the photo does.
+// Camera frame; its UVs are its pixels.
+core::TriangleMesh disc_under_petals(const PhotoFit& out, const core::Image& photo) {
+  const Analysis& a = out.analysis;
+  const Vec2 o = a.partition.centre;
+  std::vector<double> reach;
+  for (int v : a.partition.valleys) {
+    const Vec2 q = a.partition.silhouette[static_cast<size_t>(v)];
+    if (const std::optional<Vec3> p = out.surface.lift(Vec2(q.x() - o.x(), o.y() - q.y()))) reach.push_back(out.surface.chart(*p).x());
+  }
+  double s = 0.3 * out.surface.length();
+  if (!reach.empty()) {
+    std::nth_element(reach.begin(), reach.begin() + static_cast<std::ptrdiff_t>(reach.size() / 2), reach.end());
+    s = std::min(reach[reach.size() / 2], out.surface.length());
+  }
+  constexpr int kRings = 32, kSpokes = 128;
+  core::TriangleMesh disc;
+  const Vec3 back = -0.01 * s * out.surface.axis;
+  disc.add_vertex(out.surface.at(0.0, 0.0) + back);
+  for (int i = 1; i <= kRings; ++i)
+    for (int j = 0; j < kSpokes; ++j) disc.add_vertex(out.surface.at(s * i / kRings, 2 * core::kPi * j / kSpokes) + back);
+  auto ring = [](int i, int j) { return 1 + (i - 1) * kSpokes + (j % kSpokes); };
+  for (int j = 0; j < kSpokes; ++j) disc.triangles.push_back({0, ring(1, j), ring(1, j + 1)});
+  for (int i = 1; i < kRings; ++i)
+    for (int j = 0; j < kSpokes; ++j) {
+      disc.triangles.push_back({ring(i, j), ring(i + 1, j), ring(i + 1, j + 1)});
+      disc.triangles.push_back({ring(i, j), ring(i + 1, j + 1), ring(i, j + 1)});
+    }
+  // Trimmed to the flower: a triangle whose middle projects off the segmentation, or onto a
+  // pixel of the background's colour (a gap GrabCut joined to the flower), is left out, so the
+  // gaps between a cosmos's petals stay open.
+  const Segmentation& seg = a.segmentation;
+  const BackgroundColour bg = background_colour(photo, seg);
+  std::vector<core::Triangle> kept;
+  for (const core::Triangle& t : disc.triangles) {
+    const Vec3 mid = (disc.positions[static_cast<size_t>(t[0])] + disc.positions[static_cast<size_t>(t[1])] + disc.positions[static_cast<size_t>(t[2])]) / 3;
+    const Vec2 q = project_to_image(mid, o);
+    const int x = static_cast<int>(std::floor(q.x())), y = static_cast<int>(std::floor(q.y()));
+    if (x < 0 || y < 0 || x >= seg.width || y >= seg.height || !seg.at(x, y)) continue;
+    const uint8_t* c = photo.pixel(x, y);
+    if (!bg.near(core::Vec3(c[0], c[1], c[2]), 2.0)) kept.push_back(t);
+  }
+  disc.triangles = std::move(kept);
+  disc.remove_unused_vertices();
+  return disc;
+}
+
 std::vector<Vec2> projected(const core::TriangleMesh& mesh, const Vec2& o) {
   std::vector<Vec2> out;
   for (const Vec3& c : mesh.positions) out.push_back(project_to_image(c, o));
@@ -137,21 +171,22 @@ PhotoFit fit_photo(const core::Image& photo, const flower::PhotoSession* session
   const Vec2 o = a.partition.centre;
   const double metres_per_pixel = opt.diameter / (2.0 * std::max(a.cone->major, 1.0));
   out.camera_to_plant = plant_frame(out.surface.axis, metres_per_pixel);
-  // Lifted petals are textured by the photo itself (their UVs are their pixels).
-  std::shared_ptr<const core::Image> texture;
-  if (opt.petals == PetalModel::lifted) texture = std::make_shared<const core::Image>(fill_background(photo, a.segmentation));
+  // The photo with the background filled in: the receptacle's texture, and the lifted petals'
+  // (their UVs are their pixels).
+  auto texture = std::make_shared<const core::Image>(fill_background(photo, a.segmentation));
 
   flower::Plant& plant = out.plant;
   plant.name = "photo";
-  // The receptacle: a flattened sphere at o, the colour of the photo there.
   {
     flower::Organ rec;
     rec.kind = flower::OrganKind::Receptacle;
-    const double r = 0.1 * a.cone->major;
-    rec.mesh = core::ellipsoid(Vec3(r, 0.4 * r, r), Vec3::Zero(), 8, 16);
-    for (Vec3& p : rec.mesh.positions) p *= metres_per_pixel;
+    rec.mesh = disc_under_petals(out, photo);
+    for (const Vec2& pixel : projected(rec.mesh, o)) rec.mesh.uvs.emplace_back(pixel.x() / photo.width, pixel.y() / photo.height);
+    rec.mesh.transform(out.camera_to_plant);
     rec.mesh.compute_normals();
-    rec.material.base_color = mean_colour(photo, o, std::max(1, static_cast<int>(0.04 * a.cone->major)));
+    rec.material.base_color = core::Vec4(1, 1, 1, 1);
+    rec.material.texture = texture;
+    rec.material.double_sided = true;
     plant.organs.push_back(std::move(rec));
   }
   if (opt.petals == PetalModel::fitted) {

@@ -289,6 +289,26 @@ Segmentation centred_box(const core::Image& photo, const flower::PhotoSession* s
 }
 }  // namespace
 
+BackgroundColour background_colour(const core::Image& photo, const Segmentation& s) {
+  BackgroundColour b;
+  if (s.width != photo.width || s.height != photo.height) return b;
+  std::vector<double> channel[3], distance;
+  // Every third pixel: the medians of a megapixel photo's background in a few milliseconds.
+  for (size_t i = 0; i < s.mask.size(); i += 3)
+    if (!s.mask[i])
+      for (int c = 0; c < 3; ++c) channel[c].push_back(photo.rgba[4 * i + static_cast<size_t>(c)]);
+  if (channel[0].empty()) return b;
+  auto median = [](std::vector<double>& v) {
+    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
+    return v[v.size() / 2];
+  };
+  for (int c = 0; c < 3; ++c) b.colour[c] = median(channel[c]);
+  for (size_t i = 0; i < s.mask.size(); i += 3)
+    if (!s.mask[i]) distance.push_back((core::Vec3(photo.rgba[4 * i], photo.rgba[4 * i + 1], photo.rgba[4 * i + 2]) - b.colour).norm());
+  b.spread = std::max(median(distance), 1.0);
+  return b;
+}
+
 core::Image fill_background(const core::Image& photo, const Segmentation& s) {
   if (photo.width != s.width || photo.height != s.height) throw InputError("fill_background: the segmentation is not the photo's size");
   cv::Mat outside(s.height, s.width, CV_8UC1);

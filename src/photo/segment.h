@@ -51,6 +51,17 @@ struct Segmentation {
 /// background gives InputError too ("no flower found").
 Segmentation segment_flower(const core::Image& photo, const flower::PhotoSession* session, const SegmentOptions& opt = {});
 
+/// The background's colour off the flower (sRGB bytes): its per-channel median, and its spread,
+/// the median distance to that (robust to the stem and leaves, which are off the flower too).
+/// spread is 0 when the mask covers the photo.
+struct BackgroundColour {
+  core::Vec3 colour = core::Vec3::Zero();
+  double spread = 0;
+  /// Whether a colour is the background's: within `spreads` of its median.
+  bool near(const core::Vec3& c, double spreads) const { return spread > 0 && (c - colour).norm() < spreads * spread; }
+};
+BackgroundColour background_colour(const core::Image& photo, const Segmentation& s);
+
 /// The photo with each background pixel given the colour of the nearest flower pixel: a texture
 /// whose filtering at a petal's edge does not pick up the background.
 core::Image fill_background(const core::Image& photo, const Segmentation& s);
