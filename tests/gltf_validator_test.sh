@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Runs the Khronos glTF validator on what the CLI writes: every preset (GLB), the default flower
-# as text glTF, a bloom animation, a garden and a level of detail.
+# as text glTF, a bloom animation, a garden (instanced, and with a node a flower) and a level of
+# detail.
 # Usage: gltf_validator_test.sh ANTHESIS NODE VALIDATE_SCRIPT WORK_DIR. Exit 77 (skip) when the
 # validator is not installed.
 set -u
@@ -12,6 +13,7 @@ for p in $("$anthesis" presets | awk '{print $1}'); do
 done
 "$anthesis" bloom --preset rose -o "$work/bloom.glb" 2>/dev/null || exit 1
 "$anthesis" garden --count 50 -o "$work/garden.glb" 2>/dev/null || exit 1
+"$anthesis" garden --count 50 --plain-nodes -o "$work/garden_plain.glb" 2>/dev/null || exit 1
 "$node" "$script" "$work"/*.glb "$work"/*.gltf
 rc=$?
 [ $rc -eq 77 ] && { echo "gltf-validator is not installed (scripts/install-deps installs it); skipping"; exit 77; }

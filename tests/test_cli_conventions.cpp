@@ -78,7 +78,8 @@ TEST(CliConventions, ParameterGroupsAndScaleExplained) {
 TEST(CliConventions, GardensOfOnesOwnFlowers) {
   test::ScratchDir dir;
   core::write_file_atomic(dir.file("blue.json"), std::string_view(R"({"petal_texture": {"color": [0.1, 0.2, 0.9]}})"));
-  const test::CliRun g = run("garden --count 1200 --presets tulip --params " + dir.file("blue.json") + " --mix 1,3 --set petal.width=0.3 -o " +
+  // A node a flower (--plain-nodes), named after its species, to count them by.
+  const test::CliRun g = run("garden --count 1200 --plain-nodes --presets tulip --params " + dir.file("blue.json") + " --mix 1,3 --set petal.width=0.3 -o " +
                              dir.file("g.glb"));
   ASSERT_EQ(g.status, 0) << g.out;
   const std::string json = core::read_text_file(dir.file("g.glb"));  // the GLB's JSON chunk names the nodes

@@ -2,6 +2,8 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
+#include <nlohmann/json.hpp>
 #include <set>
 
 #include "core/error.h"
@@ -583,6 +585,50 @@ TEST(Lod, LevelsKeepTheOrgansWithFewerTriangles) {
     EXPECT_GT(l2.organs[i].mesh.triangle_count(), 0);
     EXPECT_NO_THROW(l2.organs[i].mesh.check());
   }
+}
+
+TEST(Garden, InstancedWithExtMeshGpuInstancingAndReadBackTheSame) {
+  // One node a distinct flower carrying EXT_mesh_gpu_instancing, its instances' TRS in the
+  // scene's order; read back, the same organs in the same places as the file with a node a
+  // flower, in fewer bytes.
+  GardenOptions o;
+  o.count = 120;
+  o.variants = 2;
+  const flower::Scene s = make_garden(o);
+  const std::vector<uint8_t> inst = io::scene_gltf_bytes(s, true, true), plain = io::scene_gltf_bytes(s, true, false);
+  EXPECT_LT(inst.size(), plain.size());
+  // The GLB's JSON chunk.
+  uint32_t json_length = 0;
+  std::memcpy(&json_length, inst.data() + 12, 4);
+  const nlohmann::json j = nlohmann::json::parse(std::string(inst.begin() + 20, inst.begin() + 20 + json_length));
+  ASSERT_TRUE(j.contains("extensionsUsed"));
+  EXPECT_EQ(j["extensionsUsed"], nlohmann::json::array({"EXT_mesh_gpu_instancing"}));
+  EXPECT_FALSE(j.contains("extensionsRequired"));
+  std::set<int> prototypes;
+  for (const auto& i : s.instances) prototypes.insert(i.prototype);
+  ASSERT_EQ(j["nodes"].size(), prototypes.size());
+  size_t instances = 0;
+  for (const auto& n : j["nodes"]) {
+    const auto& at = n["extensions"]["EXT_mesh_gpu_instancing"]["attributes"];
+    const size_t count = j["accessors"][at["TRANSLATION"].get<size_t>()]["count"];
+    EXPECT_EQ(j["accessors"][at["ROTATION"].get<size_t>()]["count"].get<size_t>(), count);
+    EXPECT_EQ(j["accessors"][at["ROTATION"].get<size_t>()]["type"], "VEC4");
+    // Instance attributes' buffer views have no target.
+    EXPECT_FALSE(j["bufferViews"][j["accessors"][at["TRANSLATION"].get<size_t>()]["bufferView"].get<size_t>()].contains("target"));
+    instances += count;
+  }
+  EXPECT_EQ(instances, s.instances.size());
+  // Read back: the same organs, the same world-space vertices (as float), whichever the file.
+  const flower::Plant a = io::gltf_from_bytes(inst, "instanced"), b = io::gltf_from_bytes(plain, "plain");
+  ASSERT_EQ(a.organs.size(), b.organs.size());
+  double sa = 0, sb = 0;
+  size_t va = 0, vb = 0;
+  for (int i = 0; i < static_cast<int>(a.organs.size()); ++i) {
+    for (const core::Vec3& p : a.world_mesh(i).positions) sa += p.sum(), ++va;
+    for (const core::Vec3& p : b.world_mesh(i).positions) sb += p.sum(), ++vb;
+  }
+  EXPECT_EQ(va, vb);
+  EXPECT_NEAR(sa, sb, 1e-6 * static_cast<double>(va));
 }
 
 TEST(Garden, ClustersOfSharedFlowers) {

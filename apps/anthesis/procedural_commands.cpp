@@ -146,6 +146,7 @@ struct GardenArgs {
   std::vector<std::string> sets;          ///< applied to every species
   std::vector<double> mix;                ///< weights, presets then parameter files
   std::string output;
+  bool plain_nodes = false;               ///< a node an instance instead of EXT_mesh_gpu_instancing
 };
 
 int run_garden(GardenArgs a) {
@@ -163,9 +164,9 @@ int run_garden(GardenArgs a) {
     for (size_t i = 0; i < a.mix.size(); ++i) a.options.species[i].weight = a.mix[i];
   }
   const flower::Scene scene = procedural::make_garden(a.options);
-  io::write_scene_gltf(scene, a.output);
-  std::cerr << "wrote " << a.output << " (" << a.options.count << " flowers from " << scene.prototypes.size() - 1
-            << " distinct ones)\n";
+  io::write_scene_gltf(scene, a.output, !a.plain_nodes);
+  std::cerr << "wrote " << a.output << " (" << a.options.count << " flowers from " << scene.prototypes.size() - 1 << " distinct ones, "
+            << (a.plain_nodes ? "a node each" : "instanced with EXT_mesh_gpu_instancing") << ")\n";
   return 0;
 }
 
@@ -217,6 +218,8 @@ void add_procedural_commands(CLI::App& app, Commands& out) {
   gd->add_option("--mix", ga->mix, "Share of each species, comma-separated weights: the presets, then the parameter files")
       ->delimiter(',');
   gd->add_option("-o,--output", ga->output, "Output .glb or .gltf")->required();
+  gd->add_flag("--plain-nodes", ga->plain_nodes,
+               "A node for each flower instead of one instanced node a distinct flower (EXT_mesh_gpu_instancing), for viewers without the extension");
   out.push_back({gd, [ga] { return run_garden(*ga); }});
 }
 

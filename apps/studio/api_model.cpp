@@ -231,7 +231,8 @@ void add_output_routes(httplib::Server& server, Context& ctx) {
       }
     }
     const flower::Scene scene = procedural::make_garden(g);
-    std::vector<uint8_t> glb = io::scene_gltf_bytes(scene, true);
+    // A node an instance: the viewer instances them itself (and names each flower).
+    std::vector<uint8_t> glb = io::scene_gltf_bytes(scene, true, false);
     const auto flowers = std::count_if(scene.instances.begin(), scene.instances.end(), [](const auto& i) { return i.name != "ground"; });
     res.set_header("X-Anthesis-Flowers", std::to_string(flowers));
     res.set_header("X-Anthesis-Instances", std::to_string(scene.instances.size()));

@@ -26,9 +26,13 @@ std::vector<uint8_t> gltf_bytes(const flower::Plant& plant, const GltfWriteOptio
 void write_gltf(const flower::Plant& plant, const std::string& path);
 
 /// A scene of many plants (a garden): each prototype becomes one glTF mesh with a primitive a
-/// material (its organs merged in the prototype's frame), each instance a node using it.
-std::vector<uint8_t> scene_gltf_bytes(const flower::Scene& scene, bool binary = true);
-void write_scene_gltf(const flower::Scene& scene, const std::string& path);
+/// material (its organs merged in the prototype's frame). With `instancing`, each prototype is
+/// one node carrying EXT_mesh_gpu_instancing (its instances' translations, rotations and, where
+/// any is not 1, scales, in the scene's order), so an engine draws a prototype's instances in
+/// one call a primitive; the extension is used, not required, so a viewer without it draws each
+/// prototype once. Without: a node an instance, named as the instance.
+std::vector<uint8_t> scene_gltf_bytes(const flower::Scene& scene, bool binary = true, bool instancing = true);
+void write_scene_gltf(const flower::Scene& scene, const std::string& path, bool instancing = true);
 
 /// Reads a .glb or .gltf; organs from nodes with meshes, kinds from the node names
 /// (`petal.3`) or extras, else OrganKind::Other. Throws FormatError on a malformed file.

@@ -25,6 +25,9 @@ using core::Vec4;
 
 /// An accessor without a bufferView is zeros; more of them than this is no mesh.
 constexpr size_t kMaxZeroElements = size_t{1} << 24;
+// EXT_mesh_gpu_instancing: instances a node may hold (each becomes its organs' copies).
+constexpr size_t kMaxInstances = 200000;
+constexpr size_t kMaxInstancedVertices = size_t{1} << 27;
 
 /// Reads accessor data with full bounds checks, converting to doubles.
 class AccessorReader {
@@ -295,6 +298,126 @@ struct GltfImporter {
     return out;
   }
 
+  // The organs of node n's mesh (one a primitive) at `local`, under parent_organ; returns the
+  // organ the node's children hang from. `animated`: an animation of the node may move it.
+  int add_mesh(const tinygltf::Node& n, int node_index, int parent_organ, const core::Mat4& local, bool animated) {
+    int organ_index = parent_organ;
+    if (n.mesh >= static_cast<int>(model.meshes.size())) reader.fail("node '" + n.name + "' uses a mesh that does not exist");
+    auto prims = primitives(n.mesh);
+    if (prims.empty()) prims.emplace_back();
+    const std::string prefix = n.name.substr(0, n.name.find('.'));
+    auto kind = flower::organ_kind_from_name(prefix);
+    if (!kind && n.extras.IsObject() && n.extras.Has("anthesis")) {
+      const auto& ex = n.extras.Get("anthesis");
+      if (ex.Has("kind") && ex.Get("kind").IsString()) kind = flower::organ_kind_from_name(ex.Get("kind").Get<std::string>());
+    }
+    if (!kind) kind = flower::organ_kind_guess(n.name);  // a foreign file's "Leaf.003", "stalk"
+    // One organ a primitive: the first takes the node, the others (other materials) are its
+    // children with no transform of their own.
+    flower::Attributes attrs;
+    if (n.extras.IsObject() && n.extras.Has("anthesis") && n.extras.Get("anthesis").Has("attributes")) {
+      const tinygltf::Value& av = n.extras.Get("anthesis").Get("attributes");
+      for (const std::string& key : av.Keys()) {
+        const tinygltf::Value& v = av.Get(key);
+        if (v.IsBool()) attrs[key] = v.Get<bool>();
+        else if (v.IsNumber()) attrs[key] = v.GetNumberAsDouble();
+        else if (v.IsString()) attrs[key] = v.Get<std::string>();
+        else if (v.IsArray()) {
+          std::vector<double> d;
+          for (size_t i = 0; i < v.ArrayLen(); ++i)
+            if (v.Get(static_cast<int>(i)).IsNumber()) d.push_back(v.Get(static_cast<int>(i)).GetNumberAsDouble());
+          attrs[key] = d;
+        }
+      }
+    }
+    std::optional<core::Polyline> skeleton;
+    if (n.extras.IsObject() && n.extras.Has("anthesis") && n.extras.Get("anthesis").Has("skeleton")) {
+      const tinygltf::Value& sv = n.extras.Get("anthesis").Get("skeleton");
+      core::Polyline pl;
+      if (sv.IsArray() && sv.ArrayLen() % 3 == 0)
+        for (size_t i = 0; i + 2 < sv.ArrayLen(); i += 3) {
+          Vec3 q;
+          for (int k = 0; k < 3; ++k) {
+            const tinygltf::Value& c = sv.Get(static_cast<int>(i) + k);
+            q[k] = c.IsNumber() ? c.GetNumberAsDouble() : std::numeric_limits<double>::quiet_NaN();
+          }
+          if (!q.allFinite()) reader.fail("node '" + n.name + "': the skeleton has a value that is not a number");
+          pl.points.push_back(q);
+        }
+      if (!pl.points.empty()) skeleton = std::move(pl);
+    }
+    bool baked = false;
+    for (size_t pi = 0; pi < prims.size(); ++pi) {
+      flower::Organ o;
+      if (pi == 0) o.attributes = attrs;
+      if (pi == 0) o.skeleton = skeleton;
+      o.mesh = std::move(prims[pi].first);
+      o.material = prims[pi].second;
+      o.morph_targets = std::move(prims[pi].targets);
+      if (!o.morph_targets.empty()) {
+        const std::vector<double>& w = !n.weights.empty() ? n.weights : model.meshes[n.mesh].weights;
+        o.morph_weights.assign(o.morph_targets.size(), 0.0);
+        for (size_t k = 0; k < w.size() && k < o.morph_weights.size(); ++k) o.morph_weights[k] = w[k];
+      }
+      o.kind = kind.value_or(flower::OrganKind::Other);
+      if (!n.name.empty() && !kind) o.attributes["source_name"] = n.name;
+      if (pi == 0) {
+        o.parent = parent_organ;
+        try {
+          o.local = core::Transform::from_matrix(local);
+        } catch (const InputError&) {  // shear or mirror chains: bake into the vertices
+          o.mesh.transform(local);
+          if (o.skeleton)
+            for (Vec3& q : o.skeleton->points) q = (local * q.homogeneous()).head<3>();
+          o.local = core::Transform();
+          baked = true;
+        }
+      } else {
+        o.parent = organ_index;
+        if (baked) o.mesh.transform(local);
+      }
+      if (o.mesh.has_normals())
+        for (Vec3& v : o.mesh.normals) v = v.norm() > 0 ? Vec3(v.normalized()) : Vec3(Vec3::UnitY());
+      const int added = plant.add(std::move(o));
+      if (pi == 0) organ_index = added;
+      // An animation of this node moves this organ, when nothing above it was folded in.
+      if (pi == 0 && !baked && animated) node_organ[node_index] = added;
+    }
+    return organ_index;
+  }
+
+  // EXT_mesh_gpu_instancing: each instance's transform (TRANSLATION, ROTATION, SCALE, each
+  // optional), applied before the node's; empty when the node has none.
+  std::vector<core::Mat4> instances(const tinygltf::Node& n) {
+    std::vector<core::Mat4> out;
+    const auto it = n.extensions.find("EXT_mesh_gpu_instancing");
+    if (it == n.extensions.end() || !it->second.IsObject() || !it->second.Has("attributes")) return out;
+    const tinygltf::Value& at = it->second.Get("attributes");
+    std::vector<double> t, r, sc;
+    size_t count = 0;
+    bool any = false;
+    auto take = [&](const char* name, int comps, std::vector<double>& v) {
+      if (!at.Has(name) || !at.Get(name).IsInt()) return;
+      v = reader.read(at.Get(name).Get<int>(), comps, name);
+      const size_t c = v.size() / static_cast<size_t>(comps);
+      if (any && c != count) reader.fail("node '" + n.name + "': instance attributes of different counts");
+      count = c;
+      any = true;
+    };
+    take("TRANSLATION", 3, t);
+    take("ROTATION", 4, r);
+    take("SCALE", 3, sc);
+    if (count > kMaxInstances) reader.fail("node '" + n.name + "' has " + std::to_string(count) + " instances (at most " + std::to_string(kMaxInstances) + ")");
+    for (size_t i = 0; i < count; ++i) {
+      core::Transform x;
+      if (!t.empty()) x.translation = Vec3(t[3 * i], t[3 * i + 1], t[3 * i + 2]);
+      if (!r.empty()) x.rotation = core::Quat(r[4 * i + 3], r[4 * i], r[4 * i + 1], r[4 * i + 2]).normalized();
+      if (!sc.empty()) x.scale = Vec3(sc[3 * i], sc[3 * i + 1], sc[3 * i + 2]);
+      out.push_back(x.matrix());
+    }
+    return out;
+  }
+
   void visit(int node_index, int parent_organ, const core::Mat4& pending, int depth) {
     if (depth > depth_limit) reader.fail("node hierarchy is deeper than " + std::to_string(depth_limit) + " (a cycle?)");
     if (node_index < 0 || node_index >= static_cast<int>(model.nodes.size()))
@@ -305,86 +428,24 @@ struct GltfImporter {
     int organ_index = parent_organ;
     core::Mat4 child_pending = local;
     if (n.mesh >= 0) {
-      if (n.mesh >= static_cast<int>(model.meshes.size())) reader.fail("node '" + n.name + "' uses a mesh that does not exist");
-      auto prims = primitives(n.mesh);
-      if (prims.empty()) prims.emplace_back();
-      const std::string prefix = n.name.substr(0, n.name.find('.'));
-      auto kind = flower::organ_kind_from_name(prefix);
-      if (!kind && n.extras.IsObject() && n.extras.Has("anthesis")) {
-        const auto& ex = n.extras.Get("anthesis");
-        if (ex.Has("kind") && ex.Get("kind").IsString()) kind = flower::organ_kind_from_name(ex.Get("kind").Get<std::string>());
-      }
-      if (!kind) kind = flower::organ_kind_guess(n.name);  // a foreign file's "Leaf.003", "stalk"
-      // One organ a primitive: the first takes the node, the others (other materials) are its
-      // children with no transform of their own.
-      flower::Attributes attrs;
-      if (n.extras.IsObject() && n.extras.Has("anthesis") && n.extras.Get("anthesis").Has("attributes")) {
-        const tinygltf::Value& av = n.extras.Get("anthesis").Get("attributes");
-        for (const std::string& key : av.Keys()) {
-          const tinygltf::Value& v = av.Get(key);
-          if (v.IsBool()) attrs[key] = v.Get<bool>();
-          else if (v.IsNumber()) attrs[key] = v.GetNumberAsDouble();
-          else if (v.IsString()) attrs[key] = v.Get<std::string>();
-          else if (v.IsArray()) {
-            std::vector<double> d;
-            for (size_t i = 0; i < v.ArrayLen(); ++i)
-              if (v.Get(static_cast<int>(i)).IsNumber()) d.push_back(v.Get(static_cast<int>(i)).GetNumberAsDouble());
-            attrs[key] = d;
+      const std::vector<core::Mat4> each = instances(n);
+      if (each.empty()) {
+        organ_index = add_mesh(n, node_index, parent_organ, local, pending.isIdentity());
+      } else {
+        // The mesh once an instance; the node's children are not instanced. The copies' vertices
+        // are bounded, so a small file cannot ask for unbounded memory.
+        if (n.mesh < static_cast<int>(model.meshes.size())) {
+          size_t vertices = 0;
+          for (const tinygltf::Primitive& p : model.meshes[static_cast<size_t>(n.mesh)].primitives) {
+            const auto pos = p.attributes.find("POSITION");
+            if (pos != p.attributes.end() && pos->second >= 0 && pos->second < static_cast<int>(model.accessors.size()))
+              vertices += model.accessors[static_cast<size_t>(pos->second)].count;
           }
+          if (vertices * each.size() > kMaxInstancedVertices)
+            reader.fail("node '" + n.name + "': " + std::to_string(each.size()) + " instances of " + std::to_string(vertices) +
+                        " vertices are more than " + std::to_string(kMaxInstancedVertices) + " vertices in all");
         }
-      }
-      std::optional<core::Polyline> skeleton;
-      if (n.extras.IsObject() && n.extras.Has("anthesis") && n.extras.Get("anthesis").Has("skeleton")) {
-        const tinygltf::Value& sv = n.extras.Get("anthesis").Get("skeleton");
-        core::Polyline pl;
-        if (sv.IsArray() && sv.ArrayLen() % 3 == 0)
-          for (size_t i = 0; i + 2 < sv.ArrayLen(); i += 3) {
-            Vec3 q;
-            for (int k = 0; k < 3; ++k) {
-              const tinygltf::Value& c = sv.Get(static_cast<int>(i) + k);
-              q[k] = c.IsNumber() ? c.GetNumberAsDouble() : std::numeric_limits<double>::quiet_NaN();
-            }
-            if (!q.allFinite()) reader.fail("node '" + n.name + "': the skeleton has a value that is not a number");
-            pl.points.push_back(q);
-          }
-        if (!pl.points.empty()) skeleton = std::move(pl);
-      }
-      bool baked = false;
-      for (size_t pi = 0; pi < prims.size(); ++pi) {
-        flower::Organ o;
-        if (pi == 0) o.attributes = attrs;
-        if (pi == 0) o.skeleton = skeleton;
-        o.mesh = std::move(prims[pi].first);
-        o.material = prims[pi].second;
-        o.morph_targets = std::move(prims[pi].targets);
-        if (!o.morph_targets.empty()) {
-          const std::vector<double>& w = !n.weights.empty() ? n.weights : model.meshes[n.mesh].weights;
-          o.morph_weights.assign(o.morph_targets.size(), 0.0);
-          for (size_t k = 0; k < w.size() && k < o.morph_weights.size(); ++k) o.morph_weights[k] = w[k];
-        }
-        o.kind = kind.value_or(flower::OrganKind::Other);
-        if (!n.name.empty() && !kind) o.attributes["source_name"] = n.name;
-        if (pi == 0) {
-          o.parent = parent_organ;
-          try {
-            o.local = core::Transform::from_matrix(local);
-          } catch (const InputError&) {  // shear or mirror chains: bake into the vertices
-            o.mesh.transform(local);
-            if (o.skeleton)
-              for (Vec3& q : o.skeleton->points) q = (local * q.homogeneous()).head<3>();
-            o.local = core::Transform();
-            baked = true;
-          }
-        } else {
-          o.parent = organ_index;
-          if (baked) o.mesh.transform(local);
-        }
-        if (o.mesh.has_normals())
-          for (Vec3& v : o.mesh.normals) v = v.norm() > 0 ? Vec3(v.normalized()) : Vec3(Vec3::UnitY());
-        const int added = plant.add(std::move(o));
-        if (pi == 0) organ_index = added;
-        // An animation of this node moves this organ, when nothing above it was folded in.
-        if (pi == 0 && !baked && pending.isIdentity()) node_organ[node_index] = added;
+        for (const core::Mat4& m : each) add_mesh(n, node_index, parent_organ, local * m, false);
       }
       child_pending = core::Mat4::Identity();
     }

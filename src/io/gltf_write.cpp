@@ -73,6 +73,23 @@ class Builder {
     return static_cast<int>(model_.accessors.size()) - 1;
   }
 
+  /// A float accessor of per-instance values (EXT_mesh_gpu_instancing): its buffer view has no
+  /// target.
+  template <int N, typename V>
+  int add_instance_accessor(const std::vector<V>& values, int type) {
+    std::vector<float> f;
+    f.reserve(values.size() * N);
+    for (const V& v : values)
+      for (int k = 0; k < N; ++k) f.push_back(static_cast<float>(v[k]));
+    tinygltf::Accessor a;
+    a.bufferView = add_view(f.data(), f.size() * sizeof(float), 0);
+    a.componentType = TINYGLTF_COMPONENT_TYPE_FLOAT;
+    a.count = values.size();
+    a.type = type;
+    model_.accessors.push_back(a);
+    return static_cast<int>(model_.accessors.size()) - 1;
+  }
+
   int add_indices(const std::vector<core::Triangle>& tris, int vertex_count) {
     tinygltf::Accessor a;
     a.count = tris.size() * 3;
@@ -327,7 +344,65 @@ std::vector<uint8_t> gltf_bytes(const flower::Plant& plant, const GltfWriteOptio
   return {s.begin(), s.end()};
 }
 
-std::vector<uint8_t> scene_gltf_bytes(const flower::Scene& scene, bool binary) {
+namespace {
+
+// A node an instance, named as it.
+void add_instance_nodes(tinygltf::Model& model, const flower::Scene& scene, const std::vector<int>& proto_mesh, tinygltf::Scene& gs) {
+  for (const flower::Scene::Instance& inst : scene.instances) {
+    const int mesh = proto_mesh[static_cast<size_t>(inst.prototype)];
+    if (mesh < 0) continue;
+    tinygltf::Node node;
+    node.name = inst.name;
+    node.mesh = mesh;
+    const core::Transform& t = inst.transform;
+    node.translation = {t.translation.x(), t.translation.y(), t.translation.z()};
+    const core::Quat q = t.rotation.normalized();
+    node.rotation = {q.x(), q.y(), q.z(), q.w()};
+    if (t.scale != Vec3::Ones()) node.scale = {t.scale.x(), t.scale.y(), t.scale.z()};
+    model.nodes.push_back(node);
+    gs.nodes.push_back(static_cast<int>(model.nodes.size()) - 1);
+  }
+}
+
+// A node a prototype with EXT_mesh_gpu_instancing: its instances' TRS as float accessors
+// (buffer views without a target, as the extension asks), SCALE only where some scale is not 1.
+void add_instanced_nodes(tinygltf::Model& model, Builder& b, const flower::Scene& scene, const std::vector<int>& proto_mesh, tinygltf::Scene& gs) {
+  bool used = false;
+  for (size_t pi = 0; pi < scene.prototypes.size(); ++pi) {
+    if (proto_mesh[pi] < 0) continue;
+    std::vector<Vec3> translation, scale;
+    std::vector<Vec4> rotation;
+    bool scaled = false;
+    for (const flower::Scene::Instance& inst : scene.instances) {
+      if (inst.prototype != static_cast<int>(pi)) continue;
+      const core::Transform& t = inst.transform;
+      translation.push_back(t.translation);
+      const core::Quat q = t.rotation.normalized();
+      rotation.emplace_back(q.x(), q.y(), q.z(), q.w());
+      scale.push_back(t.scale);
+      scaled = scaled || t.scale != Vec3::Ones();
+    }
+    if (translation.empty()) continue;
+    tinygltf::Node node;
+    node.name = scene.prototypes[pi].name + ".instances";
+    node.mesh = proto_mesh[pi];
+    tinygltf::Value::Object attributes;
+    attributes["TRANSLATION"] = tinygltf::Value(b.add_instance_accessor<3>(translation, TINYGLTF_TYPE_VEC3));
+    attributes["ROTATION"] = tinygltf::Value(b.add_instance_accessor<4>(rotation, TINYGLTF_TYPE_VEC4));
+    if (scaled) attributes["SCALE"] = tinygltf::Value(b.add_instance_accessor<3>(scale, TINYGLTF_TYPE_VEC3));
+    tinygltf::Value::Object ext;
+    ext["attributes"] = tinygltf::Value(attributes);
+    node.extensions["EXT_mesh_gpu_instancing"] = tinygltf::Value(ext);
+    model.nodes.push_back(node);
+    gs.nodes.push_back(static_cast<int>(model.nodes.size()) - 1);
+    used = true;
+  }
+  if (used) model.extensionsUsed.push_back("EXT_mesh_gpu_instancing");
+}
+
+}  // namespace
+
+std::vector<uint8_t> scene_gltf_bytes(const flower::Scene& scene, bool binary, bool instancing) {
   scene.check();
   tinygltf::Model model;
   model.asset.version = "2.0";
@@ -359,18 +434,10 @@ std::vector<uint8_t> scene_gltf_bytes(const flower::Scene& scene, bool binary) {
   }
   tinygltf::Scene gs;
   gs.name = scene.name;
-  for (const flower::Scene::Instance& inst : scene.instances) {
-    tinygltf::Node node;
-    node.name = inst.name;
-    node.mesh = proto_mesh[inst.prototype];
-    const core::Transform& t = inst.transform;
-    node.translation = {t.translation.x(), t.translation.y(), t.translation.z()};
-    const core::Quat q = t.rotation.normalized();
-    node.rotation = {q.x(), q.y(), q.z(), q.w()};
-    if (t.scale != Vec3::Ones()) node.scale = {t.scale.x(), t.scale.y(), t.scale.z()};
-    if (node.mesh < 0) continue;
-    model.nodes.push_back(node);
-    gs.nodes.push_back(static_cast<int>(model.nodes.size()) - 1);
+  if (instancing) {
+    add_instanced_nodes(model, b, scene, proto_mesh, gs);
+  } else {
+    add_instance_nodes(model, scene, proto_mesh, gs);
   }
   model.scenes.push_back(gs);
   model.defaultScene = 0;
@@ -382,10 +449,10 @@ std::vector<uint8_t> scene_gltf_bytes(const flower::Scene& scene, bool binary) {
   return {str.begin(), str.end()};
 }
 
-void write_scene_gltf(const flower::Scene& scene, const std::string& path) {
+void write_scene_gltf(const flower::Scene& scene, const std::string& path, bool instancing) {
   const std::string ext = core::file_extension(path);
   if (ext != "glb" && ext != "gltf") throw InputError(path + ": a glTF file must end in .glb or .gltf");
-  core::write_file_atomic(path, scene_gltf_bytes(scene, ext == "glb"));
+  core::write_file_atomic(path, scene_gltf_bytes(scene, ext == "glb", instancing));
 }
 
 void write_gltf(const flower::Plant& plant, const std::string& path) {

@@ -270,6 +270,22 @@ try {
   results.garden = g;
   check(g && g.flowers === 300 && g.calls < 100, `a garden of ${g && g.flowers} flowers in ${g && g.calls} draw calls (${g && g.triangles} triangles)`);
   await shot('garden');
+  // The CLI's garden as three.js's GLTFLoader loads it, without the viewer's own instancing:
+  // EXT_mesh_gpu_instancing gives one InstancedMesh a distinct flower's primitive.
+  const gardenFile = path.join(work, 'garden-300.glb');
+  execFileSync(args.cli, ['garden', '--count', '300', '-o', gardenFile], { stdio: 'ignore' });
+  const ig = await page.evaluate(async (b64) => {
+    const bin = Uint8Array.from(atob(b64), (c) => c.charCodeAt(0));
+    await window.studio.viewer.show(bin.buffer, { keepView: false });
+    await new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(r)));
+    let instanced = 0, copies = 0;
+    window.studio.viewer.model.traverse((o) => { if (o.isInstancedMesh) { instanced += 1; copies += o.count; } });
+    return { calls: window.studio.viewer.renderer.info.render.calls, meshes: window.studio.viewer.meshCount(), instanced, copies, triangles: window.studio.viewer.triangleCount() };
+  }, fs.readFileSync(gardenFile).toString('base64'));
+  results.instanced_garden = ig;
+  // Issue 26 asks for under 200 draw calls for any garden: one a distinct flower's primitive.
+  check(ig.instanced > 0 && ig.meshes === ig.instanced && ig.calls <= ig.instanced + 1 && ig.calls < 200,
+        `the CLI's instanced garden of 300 flowers in three.js: ${ig.instanced} instanced meshes (${ig.copies} copies), ${ig.calls} draw calls, ${ig.triangles} triangles`);
   // CT: a tulip's simulated scan in the data folder. The session beside it gives the frame and
   // threshold; its organs are cleared and one petal's three beams clicked on the slices across
   // the flower's axis they lie on, where the careful user clicked them; the fit gives that petal.
