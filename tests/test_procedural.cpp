@@ -592,7 +592,7 @@ TEST(Garden, InstancedWithExtMeshGpuInstancingAndReadBackTheSame) {
   // scene's order; read back, the same organs in the same places as the file with a node a
   // flower, in fewer bytes.
   GardenOptions o;
-  o.count = 120;
+  o.count = test::cases(120, 16);  // reading back under the sanitizers took 25 s at 120
   o.variants = 2;
   const flower::Scene s = make_garden(o);
   const std::vector<uint8_t> inst = io::scene_gltf_bytes(s, true, true), plain = io::scene_gltf_bytes(s, true, false);

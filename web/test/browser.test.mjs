@@ -272,8 +272,9 @@ try {
   await shot('garden');
   // The CLI's garden as three.js's GLTFLoader loads it, without the viewer's own instancing:
   // EXT_mesh_gpu_instancing gives one InstancedMesh a distinct flower's primitive.
-  const gardenFile = path.join(work, 'garden-300.glb');
-  execFileSync(args.cli, ['garden', '--count', '300', '-o', gardenFile], { stdio: 'ignore' });
+  // 60 flowers of 2 variants a preset: the 300-flower garden took 30 s more of this test.
+  const gardenFile = path.join(work, 'garden-60.glb');
+  execFileSync(args.cli, ['garden', '--count', '60', '--variants', '2', '-o', gardenFile], { stdio: 'ignore' });
   const ig = await page.evaluate(async (b64) => {
     const bin = Uint8Array.from(atob(b64), (c) => c.charCodeAt(0));
     await window.studio.viewer.show(bin.buffer, { keepView: false });
@@ -285,7 +286,7 @@ try {
   results.instanced_garden = ig;
   // Issue 26 asks for under 200 draw calls for any garden: one a distinct flower's primitive.
   check(ig.instanced > 0 && ig.meshes === ig.instanced && ig.calls <= ig.instanced + 1 && ig.calls < 200,
-        `the CLI's instanced garden of 300 flowers in three.js: ${ig.instanced} instanced meshes (${ig.copies} copies), ${ig.calls} draw calls, ${ig.triangles} triangles`);
+        `the CLI's instanced garden of 60 flowers in three.js: ${ig.instanced} instanced meshes (${ig.copies} copies), ${ig.calls} draw calls, ${ig.triangles} triangles`);
   // CT: a tulip's simulated scan in the data folder. The session beside it gives the frame and
   // threshold; its organs are cleared and one petal's three beams clicked on the slices across
   // the flower's axis they lie on, where the careful user clicked them; the fit gives that petal.
