@@ -192,8 +192,8 @@ void texture_petal(const core::Image& photo, const std::vector<uint8_t>& region,
 
 }  // namespace
 
-PetalTextures texture_petals(const core::Image& photo, const Segmentation& segmentation, const Partition& partition, const PetalMeshFit& fit,
-                             const PetalTextureOptions& opt) {
+PetalTextures texture_petals(const core::Image& photo, const Segmentation& segmentation, const BackgroundColour& bg, const Partition& partition,
+                             const PetalMeshFit& fit, const PetalTextureOptions& opt) {
   core::require_range("texture.texels_per_pixel", opt.texels_per_pixel, 0.05, 8.0);
   core::require_range("texture.max_side", opt.max_side, 8, 4096);
   core::require_range("texture.inpaint_radius", opt.inpaint_radius, 0.5, 50.0);
@@ -225,7 +225,6 @@ PetalTextures texture_petals(const core::Image& photo, const Segmentation& segme
   }
   const std::vector<uint8_t>* flower =
       segmentation.width == photo.width && segmentation.height == photo.height && !segmentation.mask.empty() ? &segmentation.mask : nullptr;
-  const BackgroundColour bg = flower != nullptr && opt.background_reject > 0 ? background_colour(photo, segmentation) : BackgroundColour{};
   const size_t n = std::min(fit.petals.size(), partition.petals.size());
   out.textures.assign(n, nullptr);
   out.seen.assign(n, 0.0);

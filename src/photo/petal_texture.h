@@ -47,9 +47,10 @@ struct PetalTextures {
 };
 
 /// The textures of the fitted petals in `fit` (camera frame, pixels, o at the origin) from the
-/// photo, its segmentation (a petal's seen region is inside its contour and on the flower) and
-/// the partition whose petal k is fit.petals[k]. Throws InputError for options out of range.
-PetalTextures texture_petals(const core::Image& photo, const Segmentation& segmentation, const Partition& partition, const PetalMeshFit& fit,
-                             const PetalTextureOptions& opt = {});
+/// photo, its segmentation (a petal's seen region is inside its contour and on the flower), the
+/// background's colour off it (background_colour, for background_reject) and the partition whose
+/// petal k is fit.petals[k]. Throws InputError for options out of range.
+PetalTextures texture_petals(const core::Image& photo, const Segmentation& segmentation, const BackgroundColour& background,
+                             const Partition& partition, const PetalMeshFit& fit, const PetalTextureOptions& opt = {});
 
 }  // namespace anthesis::photo

@@ -79,7 +79,7 @@ core::TriangleMesh lifted_petal(PhotoFit& out, size_t k, const FitOptions& opt) 
 // its reach so that it lies under the petals: it shows only where fitted petals do not meet
 // (about a sunflower's disc, at a hibiscus's throat), and shows there what the photo does.
 // Camera frame; its UVs are its pixels.
-core::TriangleMesh disc_under_petals(const PhotoFit& out, const core::Image& photo) {
+core::TriangleMesh disc_under_petals(const PhotoFit& out, const core::Image& photo, const BackgroundColour& bg) {
   const Analysis& a = out.analysis;
   const Vec2 o = a.partition.centre;
   std::vector<double> reach;
@@ -109,7 +109,6 @@ core::TriangleMesh disc_under_petals(const PhotoFit& out, const core::Image& pho
   // pixel of the background's colour (a gap GrabCut joined to the flower), is left out, so the
   // gaps between a cosmos's petals stay open.
   const Segmentation& seg = a.segmentation;
-  const BackgroundColour bg = background_colour(photo, seg);
   std::vector<core::Triangle> kept;
   for (const core::Triangle& t : disc.triangles) {
     const Vec3 mid = (disc.positions[static_cast<size_t>(t[0])] + disc.positions[static_cast<size_t>(t[1])] + disc.positions[static_cast<size_t>(t[2])]) / 3;
@@ -174,13 +173,15 @@ PhotoFit fit_photo(const core::Image& photo, const flower::PhotoSession* session
   // The photo with the background filled in: the receptacle's texture, and the lifted petals'
   // (their UVs are their pixels).
   auto texture = std::make_shared<const core::Image>(fill_background(photo, a.segmentation));
+  // The background's colour off the flower, once: the disc's trimming and the textures use it.
+  const BackgroundColour background = background_colour(photo, a.segmentation);
 
   flower::Plant& plant = out.plant;
   plant.name = "photo";
   {
     flower::Organ rec;
     rec.kind = flower::OrganKind::Receptacle;
-    rec.mesh = disc_under_petals(out, photo);
+    rec.mesh = disc_under_petals(out, photo, background);
     for (const Vec2& pixel : projected(rec.mesh, o)) rec.mesh.uvs.emplace_back(pixel.x() / photo.width, pixel.y() / photo.height);
     rec.mesh.transform(out.camera_to_plant);
     rec.mesh.compute_normals();
@@ -196,7 +197,7 @@ PhotoFit fit_photo(const core::Image& photo, const flower::PhotoSession* session
       out.surface_fit = fit_surface(out.surface, a.partition.petals, o, once, weights);
     }
     out.petal_meshes = fit_petal_meshes(out.surface, out.surface_fit, a.partition, opt.occlusion_weights ? out.occlusion : Occlusion{}, opt.petal_mesh);
-    out.textures = texture_petals(photo, a.segmentation, a.partition, out.petal_meshes, opt.texture);
+    out.textures = texture_petals(photo, a.segmentation, background, a.partition, out.petal_meshes, opt.texture);
   }
   for (size_t k = 0; k < a.partition.petals.size(); ++k) {
     const PetalContour& pc = a.partition.petals[k];
