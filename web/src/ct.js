@@ -101,9 +101,18 @@ export class CtPanel {
 
   /// The section shown, asked for again (with the fitted organs over it).
   redraw() {
-    if (!this.section) return Promise.resolve();
-    return this.section.family === 'plane' || this.section.family === 'sphere' ? this.showSection({ size: this.section.size })
-                                                                             : this.showSlice({ index: this.section.index });
+    const w = this.wanted;
+    if (!w) return Promise.resolve();
+    return w.family === 'plane' || w.family === 'sphere' ? this.showSection({ size: w.size }) : this.showSlice({ index: w.index });
+  }
+
+  /// Marks a section request as the newest; an answer that arrives after a newer request was
+  /// made is dropped, so a slow answer (a refit's redraw, a fast slider) never replaces the
+  /// section last asked for.
+  ask(wanted) {
+    this.wanted = wanted;
+    this.asked = (this.asked || 0) + 1;
+    return this.asked;
   }
 
   /// Shows the fit's organs over a section's answer, or clears them (also while the session
@@ -211,8 +220,10 @@ export class CtPanel {
     } else {
       request = { ellipsoid: { center: f.top, b1: f.b1, b2: f.b2, radii: [size, size, size], width: 720, height: 180, max_polar: 150 } };
     }
+    const family = this.family, ticket = this.ask({ family, size });
     const s = await postJson('/api/ct/section', { path: this.volume.path, labels, ...request });
-    this.section = { ...s, family: this.family, size, frame: f, max_polar: 150 };
+    if (ticket !== this.asked) return;
+    this.section = { ...s, family, size, frame: f, max_polar: 150 };
     q('ct-slice').src = 'data:image/png;base64,' + s.png;
     this.showLabels(s);
     this.drawMarks();
@@ -234,7 +245,9 @@ export class CtPanel {
     const a = Number(q('ct-axis').value);
     q('ct-index').value = String(index);
     q('ct-index-label').textContent = `${index} / ${this.volume.dims[a] - 1}`;
+    const ticket = this.ask({ family: 'axis', index });
     const s = await postJson('/api/ct/section', { path: this.volume.path, axis: a, index, labels: q('ct-show-fit').checked });
+    if (ticket !== this.asked) return;
     this.section = { ...s, axis: a, index };
     q('ct-slice').src = 'data:image/png;base64,' + s.png;
     this.showLabels(s);

@@ -367,7 +367,8 @@ try {
   await shot('ct-auto');
   // Spheres about the receptacle top: a click there starts a beam on that sphere.
   await page.selectOption('#ct-family', 'sphere');
-  await page.waitForFunction(() => window.studio.ct.section && window.studio.ct.section.family === 'sphere');
+  // The section shown is the one last asked for (a refit's redraw may still be on its way).
+  await page.waitForFunction(() => { const c = window.studio.ct; return c.section && c.wanted && c.wanted.family === 'sphere' && c.section.family === 'sphere' && c.section.size === c.wanted.size; });
   const sphere = await page.evaluate(() => ({ width: window.studio.ct.section.width, height: window.studio.ct.section.height, size: window.studio.ct.section.size }));
   await page.selectOption('#ct-kind', 'petal');
   await page.click('#ct-new');
