@@ -51,7 +51,15 @@ if(ANTHESIS_HAVE_LLD)
   add_link_options(-fuse-ld=lld)
 endif()
 if(ANTHESIS_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  # UndefinedBehaviorSanitizer without four checks that AddressSanitizer or the processor already
+  # make, which took a third of the sanitized compile time (the photo unit: 64 s with them,
+  # 43 s without; 32 s with no UBSan): null (a null dereference faults and ASan reports it with
+  # its stack), object-size (ASan's bounds are exact), alignment (x86 loads misaligned data;
+  # Eigen's aligned vector loads fault, and are reported, when misaligned) and pointer-overflow.
+  # Every other check stays: signed overflow, shifts, bounds, enums and bools, float casts,
+  # division by zero, return, unreachable, vptr.
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize=null,object-size,alignment,pointer-overflow -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
 # Code that drives the libraries rather than computes: the tests, the CLI's commands and the

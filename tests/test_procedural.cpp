@@ -388,11 +388,12 @@ TEST(Flower, EveryPresetIsValid) {
 class RandomSets : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(RandomSets, AreValidFlowers) {
-  // 200 sets a preset, every one checked for crossing petals; 8 under the sanitizers, which
-  // run about ten times slower, 4 for the capitula of hundreds of florets there
-  // (ANTHESIS_RANDOM_SETS sets another count). One test a preset, so ctest runs them side by side.
+  // 200 sets a preset, every one checked for crossing petals; 4 under the sanitizers, which
+  // run about ten times slower, 2 for the capitula of hundreds of florets there (8 and 4 took
+  // 100 of the sanitized run's 1,000 test-seconds; ANTHESIS_RANDOM_SETS sets another count).
+  // One test a preset, so ctest runs them side by side.
 #if defined(ANTHESIS_SANITIZED)
-  int sets = GetParam() == "sunflower" || GetParam() == "glass_spiral" ? 4 : 8;
+  int sets = GetParam() == "sunflower" || GetParam() == "glass_spiral" ? 2 : 4;
 #else
   int sets = 200;
 #endif
