@@ -129,4 +129,29 @@ double linear_to_srgb(double c) {
   return table[i] + (f - i) * (table[i + 1] - table[i]);
 }
 
+Image halved(const Image& image) {
+  if (image.empty()) return image;
+  Image out((image.width + 1) / 2, (image.height + 1) / 2);
+  for (int y = 0; y < out.height; ++y)
+    for (int x = 0; x < out.width; ++x) {
+      Vec3 colour = Vec3::Zero();
+      double alpha = 0.0, weight = 0.0;
+      int n = 0;
+      for (int dy = 0; dy < 2; ++dy)
+        for (int dx = 0; dx < 2; ++dx) {
+          const int sx = 2 * x + dx, sy = 2 * y + dy;
+          if (sx >= image.width || sy >= image.height) continue;
+          const uint8_t* p = image.pixel(sx, sy);
+          const double a = p[3] / 255.0;
+          for (int k = 0; k < 3; ++k) colour[k] += (a + 1e-6) * srgb_to_linear(p[k] / 255.0);
+          weight += a + 1e-6;
+          alpha += a;
+          ++n;
+        }
+      colour /= weight;
+      out.set(x, y, Vec4(linear_to_srgb(colour[0]), linear_to_srgb(colour[1]), linear_to_srgb(colour[2]), alpha / n));
+    }
+  return out;
+}
+
 }  // namespace anthesis::core

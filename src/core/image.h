@@ -48,6 +48,11 @@ struct Image {
   bool operator==(const Image& o) const { return width == o.width && height == o.height && rgba == o.rgba; }
 };
 
+/// The image at half its size (rounded up): each pixel the mean of a 2 x 2 block, colour
+/// averaged in linear light weighted by alpha (so cut-away texels do not darken edges), alpha
+/// plainly. Textures of coarser levels of detail.
+Image halved(const Image& image);
+
 /// PNG bytes of the image.
 std::vector<uint8_t> encode_png(const Image& image);
 /// Throws FormatError when PNG bytes' image data inflates past the size their header gives

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "core/error.h"
+#include "core/polyline.h"
 
 namespace anthesis::core {
 
@@ -22,6 +23,32 @@ void Bounds::add(const Bounds& b) {
 int TriangleMesh::add_vertex(const Vec3& p) {
   positions.push_back(p);
   return vertex_count() - 1;
+}
+
+std::vector<Vec4> TriangleMesh::tangents() const {
+  if (!has_normals() || !has_uvs()) return {};
+  std::vector<Vec3> t(positions.size(), Vec3::Zero()), up(positions.size(), Vec3::Zero());
+  for (const Triangle& tri : triangles) {
+    const Vec3 e1 = positions[tri[1]] - positions[tri[0]], e2 = positions[tri[2]] - positions[tri[0]];
+    const Vec2 d1 = uvs[tri[1]] - uvs[tri[0]], d2 = uvs[tri[2]] - uvs[tri[0]];
+    const double det = d1.x() * d2.y() - d2.x() * d1.y();
+    if (!(std::abs(det) > 1e-20)) continue;
+    const Vec3 du = (e1 * d2.y() - e2 * d1.y()) / det, dv = (e2 * d1.x() - e1 * d2.x()) / det;
+    for (int k : tri) {
+      t[static_cast<size_t>(k)] += du;
+      up[static_cast<size_t>(k)] -= dv;  // toward decreasing v
+    }
+  }
+  std::vector<Vec4> out(positions.size());
+  for (size_t i = 0; i < positions.size(); ++i) {
+    const Vec3 n = normals[i].normalized();
+    Vec3 x = t[i] - n * n.dot(t[i]);
+    if (!(x.norm() > 1e-12)) x = any_perpendicular(n);
+    x.normalize();
+    const double w = n.cross(x).dot(up[i]) < 0.0 ? -1.0 : 1.0;
+    out[i] = Vec4(x.x(), x.y(), x.z(), w);
+  }
+  return out;
 }
 
 void TriangleMesh::compute_normals() {

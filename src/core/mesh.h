@@ -46,6 +46,12 @@ struct TriangleMesh {
 
   /// Area-weighted vertex normals (angle-independent); isolated vertices get +Y.
   void compute_normals();
+  /// glTF tangents for normal textures (needs normals and UVs): xyz along increasing u,
+  /// orthogonal to the normal, w = +1 or -1 so that cross(normal, xyz) * w points toward the
+  /// top of the texture (decreasing v), as glTF's normal textures have +Y up. Accumulated
+  /// over the triangles about each vertex; a vertex without a usable UV gradient gets any
+  /// unit vector orthogonal to its normal.
+  std::vector<Vec4> tangents() const;
   Bounds bounds() const;
   /// Applies an affine map to positions and its inverse transpose to normals.
   void transform(const Mat4& m);

@@ -44,10 +44,17 @@ struct Material {
   bool double_sided = false;                    ///< true for sheets
   /// Base colour texture (sRGB), multiplied by base_color; shared between organs that use it.
   std::shared_ptr<const core::Image> texture;
+  /// Tangent-space normal texture (linear, +Z out of the surface, +X along u, +Y along -v as
+  /// glTF), or none.
+  std::shared_ptr<const core::Image> normal_texture;
+  /// > 0: the surface is cut where the texture's alpha falls below it (glTF alphaMode MASK;
+  /// impostor cards); 0: opaque, or blended when base_color's alpha is below 1.
+  double alpha_cutoff = 0.0;
 
   bool operator==(const Material& o) const {
     return base_color == o.base_color && metallic == o.metallic && roughness == o.roughness &&
-           double_sided == o.double_sided && texture == o.texture;
+           double_sided == o.double_sided && texture == o.texture && normal_texture == o.normal_texture &&
+           alpha_cutoff == o.alpha_cutoff;
   }
 };
 

@@ -132,15 +132,16 @@ std::string plant_to_json(const Plant& plant, bool pretty) {
                 {"metallic", o.material.metallic},
                 {"roughness", o.material.roughness},
                 {"double_sided", o.material.double_sided}};
-    if (o.material.texture) {
-      auto [it, inserted] = texture_ids.try_emplace(o.material.texture.get(), "tex" + std::to_string(texture_ids.size()));
-      if (inserted) {
-        const core::Image& img = *o.material.texture;
-        textures[it->second] = {{"width", img.width}, {"height", img.height},
-                                {"png_base64", core::base64_encode(core::encode_png(img))}};
-      }
-      mat["texture"] = it->second;
-    }
+    auto texture_id = [&](const std::shared_ptr<const core::Image>& tex) {
+      auto [it, inserted] = texture_ids.try_emplace(tex.get(), "tex" + std::to_string(texture_ids.size()));
+      if (inserted)
+        textures[it->second] = {{"width", tex->width}, {"height", tex->height},
+                                {"png_base64", core::base64_encode(core::encode_png(*tex))}};
+      return it->second;
+    };
+    if (o.material.texture) mat["texture"] = texture_id(o.material.texture);
+    if (o.material.normal_texture) mat["normal_texture"] = texture_id(o.material.normal_texture);
+    if (o.material.alpha_cutoff > 0.0) mat["alpha_cutoff"] = o.material.alpha_cutoff;
     jo["material"] = mat;
     if (o.skeleton) jo["skeleton"] = {{"points", flat<3>(o.skeleton->points)}, {"closed", o.skeleton->closed}};
     json attrs = json::object();
@@ -245,11 +246,18 @@ Organ read_organ(const Reader& r, const json& jo, size_t i, const Textures& text
       if (!m["double_sided"].is_boolean()) r.fail(mp + ".double_sided", "is not a boolean");
       o.material.double_sided = m["double_sided"].get<bool>();
     }
-    if (m.contains("texture")) {
-      if (!m["texture"].is_string()) r.fail(mp + ".texture", "is not a string");
-      auto it = textures.find(m["texture"].get<std::string>());
-      if (it == textures.end()) r.fail(mp + ".texture", "= \"" + m["texture"].get<std::string>() + "\" names no texture");
-      o.material.texture = it->second;
+    auto texture = [&](const char* key) {
+      const std::string kp = mp + "." + key;
+      if (!m[key].is_string()) r.fail(kp, "is not a string");
+      auto it = textures.find(m[key].get<std::string>());
+      if (it == textures.end()) r.fail(kp, "= \"" + m[key].get<std::string>() + "\" names no texture");
+      return it->second;
+    };
+    if (m.contains("texture")) o.material.texture = texture("texture");
+    if (m.contains("normal_texture")) o.material.normal_texture = texture("normal_texture");
+    if (m.contains("alpha_cutoff")) {
+      o.material.alpha_cutoff = r.number(m["alpha_cutoff"], mp + ".alpha_cutoff");
+      if (!(o.material.alpha_cutoff >= 0.0 && o.material.alpha_cutoff <= 1.0)) r.fail(mp + ".alpha_cutoff", "is not in [0, 1]");
     }
   }
   if (jo.contains("skeleton")) {

@@ -277,6 +277,12 @@ struct GltfImporter {
       const int src = model.textures[ti].source;
       if (src >= 0 && src < static_cast<int>(model.images.size())) m.texture = image(src);
     }
+    const int ni = gm.normalTexture.index;
+    if (ni >= 0 && ni < static_cast<int>(model.textures.size())) {
+      const int src = model.textures[ni].source;
+      if (src >= 0 && src < static_cast<int>(model.images.size())) m.normal_texture = image(src);
+    }
+    if (gm.alphaMode == "MASK") m.alpha_cutoff = std::isfinite(gm.alphaCutoff) ? std::clamp(gm.alphaCutoff, 1e-6, 1.0) : 0.5;
     return m;
   }
 

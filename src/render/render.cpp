@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <memory>
 #include <cmath>
 #include <string>
 
@@ -85,6 +86,15 @@ struct Frame {
 };
 
 Frame frame_scene(const Scene& sc, const RenderOptions& opt) {
+  if (opt.camera) {  // the caller's camera
+    Frame f;
+    f.cam = *opt.camera;
+    f.cam.width = opt.width;
+    f.cam.height = opt.height;
+    f.toward_eye = -f.cam.forward.normalized();
+    f.scene_radius = std::max(sc.bounds.diagonal() / 2.0, 1e-9);
+    return f;
+  }
   // Camera basis: d points from the plant toward the eye.
   const double az = core::deg_to_rad(opt.azimuth), el = core::deg_to_rad(opt.elevation);
   const Vec3 d(std::cos(el) * std::sin(az), std::sin(el), std::cos(el) * std::cos(az));
@@ -147,10 +157,44 @@ Frame frame_scene(const Scene& sc, const RenderOptions& opt) {
 
 constexpr double kFar = 1e30;  ///< primary rays reach this far
 
+/// The shading normal n and the geometric normal ng of a hit, both turned toward the ray's
+/// origin (a sheet is seen from either side).
+void hit_normals(const Geometry& g, const RayHit& rh, const Vec3& dir, Vec3& n, Vec3& ng) {
+  const core::Triangle& tri = g.mesh.triangles[static_cast<size_t>(rh.triangle)];
+  const double bu = rh.u, bv = rh.v, bw = 1.0 - bu - bv;
+  n = (bw * g.mesh.normals[tri[0]] + bu * g.mesh.normals[tri[1]] + bv * g.mesh.normals[tri[2]]);
+  ng = rh.normal.norm() > 0 ? rh.normal : n;
+  if (n.norm() < 1e-12) n = ng;
+  n.normalize();
+  if (ng.dot(dir) > 0) ng = -ng;  // seen from this side
+  if (n.dot(ng) < 0) n = -n;
+}
+
+/// True when the hit lies where its material's alpha mask cuts the surface away.
+bool cut_away(const Scene& sc, const RayHit& rh) {
+  const Geometry& g = sc.geoms[static_cast<size_t>(rh.mesh)];
+  const flower::Material& m = g.organ->material;
+  if (m.alpha_cutoff <= 0.0 || !m.texture || !g.mesh.has_uvs()) return false;
+  const core::Triangle& tri = g.mesh.triangles[static_cast<size_t>(rh.triangle)];
+  const core::Vec2 uv = (1.0 - rh.u - rh.v) * g.mesh.uvs[tri[0]] + rh.u * g.mesh.uvs[tri[1]] + rh.v * g.mesh.uvs[tri[2]];
+  return m.texture->sample(uv.x(), uv.y())[3] < m.alpha_cutoff;
+}
+
+/// The first hit along the ray past tnear that its material's alpha mask keeps.
+RayHit visible_hit(const Scene& sc, const RayCaster& caster, const Vec3& origin, const Vec3& dir, double tnear, double eps) {
+  for (int guard = 0; guard < 32; ++guard) {
+    const RayHit rh = caster.intersect(origin, dir, kFar, tnear);
+    if (!rh.hit || !cut_away(sc, rh)) return rh;
+    tnear = rh.t + eps;
+  }
+  return {};
+}
+
 /// A key light with soft shadows, a sky with ambient occlusion, light through thin sheets and
 /// a little specular, tone-mapped; or the flat base colour.
 class Shader {
  public:
+  /// `caster` holds what casts shadows (alpha-masked cards do not).
   Shader(const Scene& sc, const RayCaster& caster, const Frame& f, const RenderOptions& opt)
       : sc_(sc), caster_(caster), opt_(opt) {
     const Vec3& right = f.cam.right;
@@ -168,12 +212,8 @@ class Shader {
     const Geometry& g = sc_.geoms[static_cast<size_t>(rh.mesh)];
     const core::Triangle& tri = g.mesh.triangles[static_cast<size_t>(rh.triangle)];
     const double bu = rh.u, bv = rh.v, bw = 1.0 - bu - bv;
-    Vec3 n = (bw * g.mesh.normals[tri[0]] + bu * g.mesh.normals[tri[1]] + bv * g.mesh.normals[tri[2]]);
-    Vec3 ng = rh.normal.norm() > 0 ? rh.normal : n;
-    if (n.norm() < 1e-12) n = ng;
-    n.normalize();
-    if (ng.dot(dir) > 0) ng = -ng;  // seen from this side
-    if (n.dot(ng) < 0) n = -n;
+    Vec3 n, ng;
+    hit_normals(g, rh, dir, n, ng);
     const flower::Material& mat = g.organ->material;
     Vec3 base = mat.base_color.head<3>();
     if (g.mesh.has_colors())
@@ -239,7 +279,8 @@ class Shader {
   double ao_dist_ = 0.0, eps_ = 0.0;
 };
 
-/// What the centre ray of pixel `at` meets: the first organ, and every organ behind it.
+/// What the centre ray of pixel `at` meets: the first organ (and its normal, when asked), and
+/// every organ behind it.
 void record_organs(const Scene& sc, const RayCaster& caster, const Camera& cam, double eps, int id_layers, int px, int py,
                    RenderOutput& out) {
   Vec3 o, dir;
@@ -248,10 +289,15 @@ void record_organs(const Scene& sc, const RayCaster& caster, const Camera& cam, 
   double t0 = cam.near_t(dir);
   int found = 0;
   for (int guard = 0; guard < 64; ++guard) {
-    const RayHit rh = caster.intersect(o + dir * t0, dir, kFar);
+    const RayHit rh = visible_hit(sc, caster, o + dir * t0, dir, 0.0, eps);
     if (!rh.hit) break;
     const int organ = sc.organ_of[static_cast<size_t>(rh.mesh)];
     if (guard == 0) out.organ[at] = organ;
+    if (guard == 0 && !out.normal.empty()) {
+      Vec3 n, ng;
+      hit_normals(sc.geoms[static_cast<size_t>(rh.mesh)], rh, dir, n, ng);
+      out.normal[at] = n;
+    }
     if (found >= id_layers) break;
     bool seen = false;
     for (int l = 0; l < found; ++l) seen = seen || out.layers[at * id_layers + l] == organ;
@@ -287,8 +333,16 @@ RenderOutput render_plant_output(const flower::Plant& plant, const RenderOptions
   plant.check();
   const Scene sc = world_scene(plant);
   const RayCaster caster(sc.meshes);
+  // Alpha-masked cards (impostors) cast no shadows: their cut-away texels would shade as squares.
+  std::unique_ptr<RayCaster> opaque;
+  if (std::any_of(sc.geoms.begin(), sc.geoms.end(), [](const Geometry& g) { return g.organ->material.alpha_cutoff > 0.0; })) {
+    std::vector<core::TriangleMesh> kept = sc.meshes;
+    for (size_t n = 0; n < kept.size(); ++n)
+      if (sc.geoms[n].organ->material.alpha_cutoff > 0.0) kept[n] = core::TriangleMesh();
+    opaque = std::make_unique<RayCaster>(kept);
+  }
   const Frame f = frame_scene(sc, opt);
-  const Shader shader(sc, caster, f, opt);
+  const Shader shader(sc, opaque ? *opaque : caster, f, opt);
 
   RenderOutput out_all;
   out_all.camera = f.cam;
@@ -296,6 +350,7 @@ RenderOutput render_plant_output(const flower::Plant& plant, const RenderOptions
   const size_t pixels = static_cast<size_t>(opt.width) * static_cast<size_t>(opt.height);
   out_all.organ.assign(pixels, -1);
   out_all.layers.assign(pixels * static_cast<size_t>(opt.id_layers), -1);
+  if (opt.record_normals) out_all.normal.assign(pixels, Vec3::Zero());
   core::Image& img = out_all.image;
   img = core::Image(opt.width, opt.height);
   const bool transparent = opt.background[3] <= 0.0;
@@ -317,7 +372,7 @@ RenderOutput render_plant_output(const flower::Plant& plant, const RenderOptions
           const double jx = opt.jitter ? rng.uniform() : 0.5, jy = opt.jitter ? rng.uniform() : 0.5;
           Vec3 origin, dir;
           cam.ray(px + (sx + jx) / aa, py + (sy + jy) / aa, origin, dir);
-          const RayHit rh = caster.intersect(origin, dir, kFar, cam.near_t(dir));
+          const RayHit rh = visible_hit(sc, caster, origin, dir, cam.near_t(dir), shader.eps());
           if (!rh.hit) {
             if (!transparent) sum += bg_lin;
             continue;

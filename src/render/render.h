@@ -1,6 +1,7 @@
 #pragma once
 /// Headless ray-traced previews of a Plant (Embree): smooth normals, per-organ materials and
-/// textures, a soft key light with soft shadows, sky light with ambient occlusion.
+/// textures (alpha-masked ones cut away), a soft key light with soft shadows, sky light with
+/// ambient occlusion.
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -37,6 +38,10 @@ struct RenderOptions {
   bool flat = false;                 ///< unlit: every surface its organ's base colour (ID renders, masks)
   bool jitter = true;                ///< jittered subpixel samples; false: at the subpixel centres
   int id_layers = 0;                 ///< organs recorded along each pixel's centre ray, front to back
+  bool record_normals = false;       ///< record each pixel's centre-ray surface normal (RenderOutput::normal)
+  /// Render through this camera (its width and height replaced by the options') instead of
+  /// framing the plant from azimuth and elevation; impostor cards are baked so.
+  const Camera* camera = nullptr;
   core::ProgressFn progress = {};    ///< told the fraction of rows done; returning false cancels (core::Cancelled)
 };
 
@@ -50,6 +55,9 @@ struct RenderOutput {
   Camera camera;
   std::vector<int> organ;   ///< width x height, row by row: index into Plant::organs, or -1
   std::vector<int> layers;  ///< width x height x id_layers: organs front to back, -1 after the last
+  /// width x height, when record_normals: the unit shading normal (world frame, turned toward
+  /// the eye) where the centre ray meets the plant, zero where it meets nothing.
+  std::vector<core::Vec3> normal;
 };
 RenderOutput render_plant_output(const flower::Plant& plant, const RenderOptions& opt = {});
 
