@@ -8,11 +8,14 @@
 #include "flower/plant_json.h"
 #include "flower/session.h"
 #include "fuzz/targets.h"
+#include "flower/scene.h"
 #include "io/gltf.h"
 #include "io/mesh_io.h"
 #include "io/threemf.h"
 #include "procedural/assembly.h"
+#include "procedural/levels.h"
 #include "procedural/presets.h"
+#include "procedural/wind.h"
 #include "structure/document.h"
 #include "structure/floral_diagram.h"
 #include "structure/inflorescence.h"
@@ -158,6 +161,24 @@ std::vector<std::pair<std::string, std::vector<uint8_t>>> seeds(const Target& t)
   } else if (name == "gltf") {
     out.emplace_back("daisy.glb", io::gltf_bytes(plant()));
     out.emplace_back("daisy.gltf", written("daisy.gltf", [](const std::string& p) { io::write_gltf(plant(), p); }));
+    // Three instances of it (EXT_mesh_gpu_instancing), and its levels ending in an impostor
+    // (MSFT_lod, an alpha-masked material with a normal texture) with wind.
+    flower::Scene garden;
+    garden.prototypes = {plant()};
+    for (int i = 0; i < 3; ++i) {
+      flower::Scene::Instance inst;
+      inst.transform.translation = core::Vec3(0.1 * i, 0, 0);
+      inst.transform.scale = core::Vec3::Constant(1.0 + 0.1 * i);
+      garden.instances.push_back(inst);
+    }
+    out.emplace_back("instanced.glb", io::scene_gltf_bytes(garden));
+    procedural::LevelOptions lo;
+    lo.ratios = {0.25};
+    lo.coverage = {0.2, 0.05};
+    lo.impostor_options.resolution = 16;
+    std::vector<flower::Plant> levels = procedural::level_chain(plant(), lo);
+    for (flower::Plant& l : levels) procedural::add_wind(l);
+    out.emplace_back("levels.glb", io::lod_gltf_bytes(levels, {0.2, 0.05, 0.0}));
   } else if (name == "obj") {
     out.emplace_back("daisy.obj", written("daisy.obj", [](const std::string& p) { io::write_obj(plant(), p); }));
   } else if (name == "ply") {

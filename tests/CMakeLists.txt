@@ -69,6 +69,8 @@ target_sources(test_render PRIVATE test_render_camera.cpp)
 add_dependencies(test_render anthesis)
 anthesis_test(test_procedural anthesis::procedural anthesis::eval anthesis::io nlohmann_json::nlohmann_json)
 target_compile_options(test_procedural PRIVATE -Wno-dangling-else)
+target_sources(test_procedural PRIVATE test_levels.cpp)
+target_link_libraries(test_procedural PRIVATE anthesis::render)
 anthesis_test(test_cli COST 20 anthesis::io anthesis::eval anthesis::volume nlohmann_json::nlohmann_json)
 target_sources(test_cli PRIVATE test_cli_conventions.cpp)
 # Its helpers share test_cli.cpp's names.

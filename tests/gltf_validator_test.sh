@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Runs the Khronos glTF validator on what the CLI writes: every preset (GLB), the default flower
-# as text glTF, a bloom animation, a garden (instanced, and with a node a flower) and a level of
-# detail.
+# as text glTF, a bloom animation, a garden (instanced, with a node a flower, and at levels of
+# detail with impostors under a triangle budget), a level of detail and a game-ready asset (MSFT_lod
+# levels ending in an impostor, wind).
 # Usage: gltf_validator_test.sh ANTHESIS NODE VALIDATE_SCRIPT WORK_DIR. Exit 77 (skip) when the
 # validator is not installed.
 set -u
@@ -12,8 +13,10 @@ for p in $("$anthesis" presets | awk '{print $1}'); do
   "$anthesis" generate --preset "$p" -o "$work/$p.glb" 2>/dev/null || { echo "generate $p failed"; exit 1; }
 done
 "$anthesis" bloom --preset rose -o "$work/bloom.glb" 2>/dev/null || exit 1
+"$anthesis" generate --preset daisy --lod-chain --impostor --wind -o "$work/asset.glb" 2>/dev/null || exit 1
 "$anthesis" garden --count 50 -o "$work/garden.glb" 2>/dev/null || exit 1
 "$anthesis" garden --count 50 --plain-nodes -o "$work/garden_plain.glb" 2>/dev/null || exit 1
+"$anthesis" garden --count 200 --budget-triangles 400000 -o "$work/garden_levels.glb" 2>/dev/null || exit 1
 "$node" "$script" "$work"/*.glb "$work"/*.gltf
 rc=$?
 [ $rc -eq 77 ] && { echo "gltf-validator is not installed (scripts/install-deps installs it); skipping"; exit 77; }

@@ -111,6 +111,43 @@ TEST(CliConventions, LevelsOfDetailSayWhatTheyWrote) {
   EXPECT_EQ(counted, lod2);
 }
 
+TEST(CliConventions, GameReadyAssetsAndLevelledGardensSayWhatTheyDraw) {
+  test::ScratchDir dir;
+  const test::CliRun a = run("generate --preset daisy --lod-chain --impostor --wind -o " + dir.file("a.glb"));
+  ASSERT_EQ(a.status, 0) << a.out;
+  EXPECT_TRUE(has(a.out, ".impostor 6 triangles; MSFT_lod; wind loop of 2 s")) << a.out;
+  // A reader without MSFT_lod sees the full flower, as `generate` writes it, with the wind.
+  ASSERT_EQ(run("generate --preset daisy -o " + dir.file("plain.glb")).status, 0);
+  const flower::Plant back = io::read_gltf(dir.file("a.glb")), plain = io::read_gltf(dir.file("plain.glb"));
+  EXPECT_EQ(back.count(flower::OrganKind::Petal), plain.count(flower::OrganKind::Petal));
+  int64_t tb = 0, tp = 0;
+  for (const auto& o : back.organs) tb += o.mesh.triangle_count();
+  for (const auto& o : plain.organs) tp += o.mesh.triangle_count();
+  EXPECT_EQ(tb, tp);
+  ASSERT_EQ(back.animations.size(), 1u);
+  EXPECT_EQ(back.animations[0].name, "wind");
+  const test::CliRun bad = run("generate --lod-chain -o " + dir.file("a.obj"));
+  EXPECT_EQ(bad.status, 1) << bad.out;
+  EXPECT_TRUE(has(bad.out, "written as glTF")) << bad.out;
+  EXPECT_FALSE(std::filesystem::exists(dir.file("a.obj")));
+  const int flowers = test::cases(150, 40);
+  const test::CliRun g = run("garden --count " + std::to_string(flowers) + " --variants 2 --budget-triangles 200000 -o " + dir.file("g.glb"));
+  ASSERT_EQ(g.status, 0) << g.out;
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(g.out, m, std::regex(R"(: ([0-9]+) triangles \(([0-9]+) in view; ([0-9]+) at full detail\), ([0-9]+) draw calls)"))) << g.out;
+  EXPECT_LE(std::stoll(m[1]), 200000);
+  EXPECT_GT(std::stoll(m[3]), 200000);
+  EXPECT_LE(std::stoi(m[4]), 200);
+  int64_t counted = 0;
+  for (const auto& o : io::read_gltf(dir.file("g.glb")).organs) counted += o.mesh.triangle_count();
+  EXPECT_EQ(counted, std::stoll(m[1]));
+  const test::CliRun tight = run("garden --count 20 --variants 1 --budget-triangles 10 -o " + dir.file("h.glb"));
+  EXPECT_EQ(tight.status, 1) << tight.out;
+  EXPECT_TRUE(has(tight.out, "is below the")) << tight.out;
+  EXPECT_FALSE(std::filesystem::exists(dir.file("h.glb")));
+  EXPECT_EQ(run("garden --camera 1,2,3 -o " + dir.file("h.glb")).status, 1);
+}
+
 TEST(CliConventions, NarrowingAVolumeRescalesInsteadOfClipping) {
   test::ScratchDir dir;
   volume::Grid g;

@@ -25,6 +25,17 @@ std::vector<uint8_t> gltf_bytes(const flower::Plant& plant, const GltfWriteOptio
 /// Writes .glb or .gltf (chosen by the extension) atomically.
 void write_gltf(const flower::Plant& plant, const std::string& path);
 
+/// A flower as levels of detail for engines (MSFT_lod): each level's organ tree under a node
+/// named as its plant; the first (full) level's node is the scene's and lists the others in
+/// MSFT_lod's ids, with `coverage` (one a level, decreasing: the least fraction of the screen's
+/// height the flower spans for that level to be drawn; 0 last draws the coarsest at any size)
+/// as its MSFT_screencoverage extras. The extension is used, not required: a viewer without it
+/// draws the full flower, and an engine picking levels itself finds each by its node's name.
+/// Each level's animations target its own nodes. Throws InputError on mismatched lists.
+std::vector<uint8_t> lod_gltf_bytes(const std::vector<flower::Plant>& levels, const std::vector<double>& coverage,
+                                    const GltfWriteOptions& opt = {});
+void write_lod_gltf(const std::vector<flower::Plant>& levels, const std::vector<double>& coverage, const std::string& path);
+
 /// A scene of many plants (a garden): each prototype becomes one glTF mesh with a primitive a
 /// material (its organs merged in the prototype's frame). With `instancing`, each prototype is
 /// one node carrying EXT_mesh_gpu_instancing (its instances' translations, rotations and, where

@@ -111,12 +111,14 @@ class Builder {
     return static_cast<int>(model_.accessors.size()) - 1;
   }
 
-  /// A triangle primitive of the mesh's attributes, indices and a material.
-  tinygltf::Primitive primitive(const core::TriangleMesh& m, int material_index) {
+  /// A triangle primitive of the mesh's attributes, indices and a material; with `tangents`
+  /// (a normal texture), TANGENT too.
+  tinygltf::Primitive primitive(const core::TriangleMesh& m, int material_index, bool tangents = false) {
     tinygltf::Primitive p;
     p.mode = TINYGLTF_MODE_TRIANGLES;
     p.attributes["POSITION"] = add_float_accessor<3>(m.positions, TINYGLTF_TYPE_VEC3, true);
     if (m.has_normals()) p.attributes["NORMAL"] = add_float_accessor<3>(m.normals, TINYGLTF_TYPE_VEC3, false, true);
+    if (tangents && m.has_normals() && m.has_uvs()) p.attributes["TANGENT"] = add_float_accessor<4>(m.tangents(), TINYGLTF_TYPE_VEC4, false);
     if (m.has_uvs()) p.attributes["TEXCOORD_0"] = add_float_accessor<2>(m.uvs, TINYGLTF_TYPE_VEC2, false);
     if (m.has_colors()) {
       std::vector<Vec4> c = m.colors;
@@ -137,8 +139,14 @@ class Builder {
     g.pbrMetallicRoughness.metallicFactor = m.metallic;
     g.pbrMetallicRoughness.roughnessFactor = m.roughness;
     g.doubleSided = m.double_sided;
-    if (m.base_color[3] < 1.0) g.alphaMode = "BLEND";
+    if (m.alpha_cutoff > 0.0) {
+      g.alphaMode = "MASK";
+      g.alphaCutoff = m.alpha_cutoff;
+    } else if (m.base_color[3] < 1.0) {
+      g.alphaMode = "BLEND";
+    }
     if (m.texture) g.pbrMetallicRoughness.baseColorTexture.index = texture(m.texture.get());
+    if (m.normal_texture) g.normalTexture.index = texture(m.normal_texture.get());
     model_.materials.push_back(g);
     materials_.push_back(m);
     return static_cast<int>(materials_.size()) - 1;
@@ -211,7 +219,8 @@ bool same_mesh(const flower::Organ& a, const flower::Organ& b) {
          a.mesh.uvs == b.mesh.uvs && a.mesh.colors == b.mesh.colors && a.morph_targets == b.morph_targets;
 }
 
-void write_animation(const flower::Animation& a, const flower::Plant& plant, Builder& b, tinygltf::Model& model) {
+/// `first_node`: the glTF node of the plant's organ 0.
+void write_animation(const flower::Animation& a, const flower::Plant& plant, Builder& b, tinygltf::Model& model, int first_node) {
   if (a.times.empty() || a.channels.empty()) return;
   tinygltf::Animation ga;
   ga.name = a.name;
@@ -242,23 +251,18 @@ void write_animation(const flower::Animation& a, const flower::Plant& plant, Bui
     ga.samplers.push_back(s);
     tinygltf::AnimationChannel ch;
     ch.sampler = static_cast<int>(ga.samplers.size()) - 1;
-    ch.target_node = c.organ;
+    ch.target_node = first_node + c.organ;
     ch.target_path = c.path == P::Translation ? "translation" : c.path == P::Rotation ? "rotation" : c.path == P::Scale ? "scale" : "weights";
     ga.channels.push_back(ch);
   }
   model.animations.push_back(ga);
 }
 
-}  // namespace
-
-std::vector<uint8_t> gltf_bytes(const flower::Plant& plant, const GltfWriteOptions& opt) {
-  plant.check();
-  tinygltf::Model model;
-  model.asset.version = "2.0";
-  model.asset.generator = "Anthesis";
-  Builder b(model, opt.encode_png);
-  tinygltf::Scene scene;
-  scene.name = plant.name;
+/// The plant's organs as nodes from model.nodes' end on (organ i at that index + i), its meshes
+/// and its animations; returns the root organs' nodes.
+std::vector<int> add_plant(tinygltf::Model& model, Builder& b, const flower::Plant& plant, const GltfWriteOptions& opt) {
+  const int first = static_cast<int>(model.nodes.size());
+  std::vector<int> roots;
   const std::vector<int> rank = plant.kind_indices();
   std::vector<std::tuple<uint64_t, int, int>> mesh_cache;  // hash, organ, glTF mesh
   for (size_t i = 0; i < plant.organs.size(); ++i) {
@@ -284,7 +288,7 @@ std::vector<uint8_t> gltf_bytes(const flower::Plant& plant, const GltfWriteOptio
           break;
         }
       if (found < 0) {
-        tinygltf::Primitive p = b.primitive(o.mesh, material);
+        tinygltf::Primitive p = b.primitive(o.mesh, material, o.material.normal_texture != nullptr);
         for (const flower::MorphTarget& mt : o.morph_targets) {
           std::map<std::string, int> target;
           target["POSITION"] = b.add_float_accessor<3>(mt.positions, TINYGLTF_TYPE_VEC3, true);
@@ -329,19 +333,89 @@ std::vector<uint8_t> gltf_bytes(const flower::Plant& plant, const GltfWriteOptio
     }
     model.nodes.push_back(node);
     if (o.parent < 0)
-      scene.nodes.push_back(static_cast<int>(i));
+      roots.push_back(first + static_cast<int>(i));
     else
-      model.nodes[o.parent].children.push_back(static_cast<int>(i));
+      model.nodes[static_cast<size_t>(first + o.parent)].children.push_back(first + static_cast<int>(i));
   }
-  for (const flower::Animation& a : plant.animations) write_animation(a, plant, b, model);
-  model.scenes.push_back(scene);
+  for (const flower::Animation& a : plant.animations) write_animation(a, plant, b, model, first);
+  return roots;
+}
+
+std::vector<uint8_t> serialise(tinygltf::Model& model, bool binary) {
   model.defaultScene = 0;
   if (model.buffers[0].data.empty()) model.buffers.clear();
   tinygltf::TinyGLTF writer;
   std::ostringstream out;
-  if (!writer.WriteGltfSceneToStream(&model, out, !opt.binary, opt.binary)) throw IoError("glTF: serialisation failed");
+  if (!writer.WriteGltfSceneToStream(&model, out, !binary, binary)) throw IoError("glTF: serialisation failed");
   const std::string s = out.str();
   return {s.begin(), s.end()};
+}
+
+}  // namespace
+
+std::vector<uint8_t> gltf_bytes(const flower::Plant& plant, const GltfWriteOptions& opt) {
+  plant.check();
+  tinygltf::Model model;
+  model.asset.version = "2.0";
+  model.asset.generator = "Anthesis";
+  Builder b(model, opt.encode_png);
+  tinygltf::Scene scene;
+  scene.name = plant.name;
+  scene.nodes = add_plant(model, b, plant, opt);
+  model.scenes.push_back(scene);
+  return serialise(model, opt.binary);
+}
+
+std::vector<uint8_t> lod_gltf_bytes(const std::vector<flower::Plant>& levels, const std::vector<double>& coverage,
+                                    const GltfWriteOptions& opt) {
+  if (levels.empty()) throw InputError("glTF: no levels of detail to write");
+  if (coverage.size() != levels.size())
+    throw InputError("glTF: " + std::to_string(coverage.size()) + " screen coverages for " + std::to_string(levels.size()) + " levels");
+  for (size_t l = 0; l < coverage.size(); ++l)
+    if (!(coverage[l] >= 0.0 && coverage[l] <= 1.0) || (l > 0 && !(coverage[l] < coverage[l - 1])))
+      throw InputError("glTF: screen coverage " + std::to_string(coverage[l]) + " of level " + std::to_string(l) +
+                       " is not in [0, 1] below the level before it");
+  for (const flower::Plant& p : levels) p.check();
+  tinygltf::Model model;
+  model.asset.version = "2.0";
+  model.asset.generator = "Anthesis";
+  Builder b(model, opt.encode_png);
+  // Each level under a node of its own, named as its plant; the first carries MSFT_lod.
+  std::vector<int> level_nodes;
+  for (const flower::Plant& p : levels) {
+    const std::vector<int> roots = add_plant(model, b, p, opt);
+    tinygltf::Node n;
+    n.name = p.name;
+    n.children = roots;
+    model.nodes.push_back(n);
+    level_nodes.push_back(static_cast<int>(model.nodes.size()) - 1);
+  }
+  tinygltf::Node& top = model.nodes[static_cast<size_t>(level_nodes.front())];
+  if (levels.size() > 1) {
+    tinygltf::Value::Array ids, cover;
+    for (size_t l = 1; l < level_nodes.size(); ++l) ids.emplace_back(level_nodes[l]);
+    for (double c : coverage) cover.emplace_back(c);
+    tinygltf::Value::Object ext;
+    ext["ids"] = tinygltf::Value(std::move(ids));
+    top.extensions["MSFT_lod"] = tinygltf::Value(std::move(ext));
+    tinygltf::Value::Object extras;
+    extras["MSFT_screencoverage"] = tinygltf::Value(std::move(cover));
+    top.extras = tinygltf::Value(std::move(extras));
+    model.extensionsUsed.push_back("MSFT_lod");
+  }
+  tinygltf::Scene scene;
+  scene.name = levels.front().name;
+  scene.nodes = {level_nodes.front()};
+  model.scenes.push_back(scene);
+  return serialise(model, opt.binary);
+}
+
+void write_lod_gltf(const std::vector<flower::Plant>& levels, const std::vector<double>& coverage, const std::string& path) {
+  const std::string ext = core::file_extension(path);
+  if (ext != "glb" && ext != "gltf") throw InputError(path + ": levels of detail are written as glTF (.glb or .gltf)");
+  GltfWriteOptions opt;
+  opt.binary = ext == "glb";
+  core::write_file_atomic(path, lod_gltf_bytes(levels, coverage, opt));
 }
 
 namespace {
@@ -427,7 +501,7 @@ std::vector<uint8_t> scene_gltf_bytes(const flower::Scene& scene, bool binary, b
     tinygltf::Mesh mesh;
     mesh.name = p.name;
     for (const auto& [mat, m] : groups) {
-      mesh.primitives.push_back(b.primitive(m, b.material(mat)));
+      mesh.primitives.push_back(b.primitive(m, b.material(mat), mat.normal_texture != nullptr));
     }
     model.meshes.push_back(mesh);
     proto_mesh[pi] = static_cast<int>(model.meshes.size()) - 1;

@@ -1,8 +1,8 @@
 anthesis_module(procedural
   SOURCES params.cpp presets.cpp sheet.cpp shaft.cpp texture.cpp builder.cpp petal_layers.cpp assembly.cpp bloom.cpp
-          garden.cpp
+          garden.cpp impostor.cpp levels.cpp wind.cpp
   PUBLIC anthesis::flower
-  PRIVATE nlohmann_json::nlohmann_json TBB::tbb)
+  PRIVATE anthesis::render nlohmann_json::nlohmann_json TBB::tbb)
 # draw_streak_row is built for AVX2 and for the baseline (target_clones): without contraction
 # both round alike, so a seed gives the same texture bytes on every processor. Without trapping
 # maths (no code here reads floating-point exceptions) its selects run on whole vectors; the

@@ -4,7 +4,7 @@
 // live preview's latency over 50 slider moves, and takes a screenshot of every panel.
 //   node web/test/browser.test.mjs --studio BIN --cli BIN --out DIR
 // Exits 77 (ctest: skipped) when Chromium or playwright-core is missing.
-import { spawn, execFileSync } from 'node:child_process';
+import { spawn, spawnSync, execFileSync } from 'node:child_process';
 import fs from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
@@ -287,6 +287,45 @@ try {
   // Issue 26 asks for under 200 draw calls for any garden: one a distinct flower's primitive.
   check(ig.instanced > 0 && ig.meshes === ig.instanced && ig.calls <= ig.instanced + 1 && ig.calls < 200,
         `the CLI's instanced garden of 60 flowers in three.js: ${ig.instanced} instanced meshes (${ig.copies} copies), ${ig.calls} draw calls, ${ig.triangles} triangles`);
+  // Issue 26's check: the CLI's 10,000-flower garden with levels of detail and impostors under
+  // a budget of 2 million triangles at its default camera, as three.js loads it: the triangles
+  // and draw calls counted from the loaded scene.
+  const levelsFile = path.join(work, 'garden-10000-levels.glb');
+  const made = Date.now();
+  const told = spawnSync(args.cli, ['garden', '--count', '10000', '--budget-triangles', '2000000', '-o', levelsFile], { encoding: 'utf8' });
+  const levelsSeconds = (Date.now() - made) / 1000;
+  const cliTriangles = Number((/: (\d+) triangles \(/.exec(told.stderr) || [])[1]);
+  const lg = await page.evaluate(async (b64) => {
+    const bin = Uint8Array.from(atob(b64), (c) => c.charCodeAt(0));
+    await window.studio.viewer.show(bin.buffer, { keepView: false });
+    await new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(r)));
+    let instanced = 0, copies = 0, primitives = 0, masked = 0;
+    window.studio.viewer.model.traverse((o) => {
+      if (!o.isMesh) return;
+      primitives += 1;
+      if (o.isInstancedMesh) { instanced += 1; copies += o.count; }
+      if (o.material && o.material.alphaTest > 0 && o.material.normalMap) masked += 1;
+    });
+    return { primitives, instanced, copies, masked, calls: window.studio.viewer.renderer.info.render.calls, triangles: window.studio.viewer.triangleCount() };
+  }, fs.readFileSync(levelsFile).toString('base64'));
+  results.levels_garden = { ...lg, seconds: levelsSeconds, bytes: fs.statSync(levelsFile).size };
+  check(told.status === 0 && lg.triangles === cliTriangles && lg.triangles < 2e6 && lg.primitives === lg.instanced && lg.primitives < 200 &&
+        lg.calls < 200 && lg.masked > 0,
+        `the CLI's 10,000-flower garden with levels in three.js: ${lg.triangles} triangles (the CLI said ${cliTriangles}), ${lg.primitives} instanced meshes (${lg.masked} impostors), ${lg.calls} draw calls (written in ${levelsSeconds.toFixed(2)} s)`);
+  // Seen from the camera the levels were chosen for: a person at the garden's edge.
+  await page.evaluate(() => {
+    const v = window.studio.viewer;
+    v.camera.fov = 50;
+    v.camera.near = 0.05;
+    v.camera.far = 200;
+    v.camera.position.set(0, 1.7, 10.08);
+    v.controls.target.set(0, 0, 0);
+    v.camera.updateProjectionMatrix();
+    v.controls.update();
+    v.requestRender();
+  });
+  await page.evaluate(() => new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(r))));
+  await shot('garden-levels');
   // CT: a tulip's simulated scan in the data folder. The session beside it gives the frame and
   // threshold; its organs are cleared and one petal's three beams clicked on the slices across
   // the flower's axis they lie on, where the careful user clicked them; the fit gives that petal.
