@@ -88,6 +88,12 @@ if(NODE_EXE AND NOT ANTHESIS_SANITIZE)
                    ${PROJECT_SOURCE_DIR}/tools/gltf-validate.mjs ${CMAKE_CURRENT_BINARY_DIR}/gltf_validator)
   set_tests_properties(gltf_validator_flower PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120 COST 500)
 endif()
+# Blender's own glTF importer, headless, on the game-ready asset, a bloom and the gardens.
+if(NOT ANTHESIS_SANITIZE)
+  add_test(NAME blender_import COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/blender_import_test.sh $<TARGET_FILE:anthesis>
+                                       ${CMAKE_CURRENT_BINARY_DIR}/blender_import)
+  set_tests_properties(blender_import PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300 COST 400)
+endif()
 # A shard of random solids holds one wavy rose whose exact union takes 150 s alone and near
 # 230 s beside another shard on two cores.
 set(ANTHESIS_TEST_TIMEOUT 600)

@@ -630,6 +630,20 @@ TEST(Garden, InstancedWithExtMeshGpuInstancingAndReadBackTheSame) {
   }
   EXPECT_EQ(va, vb);
   EXPECT_NEAR(sa, sb, 1e-6 * static_cast<double>(va));
+  // An instance whose ROTATION is zero is refused by name.
+  std::vector<uint8_t> broken = inst;
+  const auto& first = j["nodes"][0]["extensions"]["EXT_mesh_gpu_instancing"]["attributes"];
+  const auto& acc = j["accessors"][first["ROTATION"].get<size_t>()];
+  const auto& view = j["bufferViews"][acc["bufferView"].get<size_t>()];
+  const size_t at = 20 + json_length + 8 + view.value("byteOffset", size_t{0}) + acc.value("byteOffset", size_t{0});
+  ASSERT_LT(at + 16, broken.size());
+  std::fill(broken.begin() + static_cast<std::ptrdiff_t>(at), broken.begin() + static_cast<std::ptrdiff_t>(at + 16), uint8_t{0});
+  try {
+    io::gltf_from_bytes(broken, "broken.glb");
+    ADD_FAILURE() << "a zero quaternion was read";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("instance 0's ROTATION is not a unit quaternion (length 0"), std::string::npos) << e.what();
+  }
 }
 
 TEST(Garden, ClustersOfSharedFlowers) {

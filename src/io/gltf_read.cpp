@@ -417,7 +417,14 @@ struct GltfImporter {
     for (size_t i = 0; i < count; ++i) {
       core::Transform x;
       if (!t.empty()) x.translation = Vec3(t[3 * i], t[3 * i + 1], t[3 * i + 2]);
-      if (!r.empty()) x.rotation = core::Quat(r[4 * i + 3], r[4 * i], r[4 * i + 1], r[4 * i + 2]).normalized();
+      if (!r.empty()) {
+        const core::Quat q(r[4 * i + 3], r[4 * i], r[4 * i + 1], r[4 * i + 2]);
+        // The extension asks for unit quaternions; one far from unit (zero, NaN) turns nothing.
+        if (!(std::abs(q.norm() - 1.0) < 0.01))
+          reader.fail("node '" + n.name + "': instance " + std::to_string(i) + "'s ROTATION is not a unit quaternion (length " +
+                      std::to_string(q.norm()) + ")");
+        x.rotation = q.normalized();
+      }
       if (!sc.empty()) x.scale = Vec3(sc[3 * i], sc[3 * i + 1], sc[3 * i + 2]);
       out.push_back(x.matrix());
     }
