@@ -140,10 +140,8 @@ TEST(Levels, ChainOfQuarterAndSixteenthWithHalvedTexturesCloseToTheFull) {
   EXPECT_EQ(chain[3].name, poppy.name + ".impostor");
   const double full = static_cast<double>(level_triangles(poppy));
   const double r1 = level_triangles(chain[1]) / full, r2 = level_triangles(chain[2]) / full;
-  EXPECT_GT(r1, 0.15);
-  EXPECT_LT(r1, 0.35);
-  EXPECT_LT(r2, 0.12);
-  EXPECT_LT(r2, 0.5 * r1);
+  EXPECT_NEAR(r1, 0.25, 0.03);
+  EXPECT_NEAR(r2, 0.0625, 0.015);
   EXPECT_EQ(level_triangles(chain[3]), 6);
   // Textures: halved a level.
   for (size_t i = 0; i < poppy.organs.size(); ++i) {

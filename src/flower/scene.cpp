@@ -43,6 +43,11 @@ Plant level_of_detail(const Plant& plant, double ratio) {
     core::SimplifyOptions opt;
     opt.ratio = ratio;
     opt.max_error = 0.05;
+    // Open borders (petal outlines) are not locked: meshoptimizer then collapses a border vertex
+    // only along the border, so an outline stays an outline, simplified. Locked, the outlines'
+    // vertices held a sixteenth level at 8-20% of the triangles (daisy 12%); unlocked it is 6.1-6.3%,
+    // within 1.3% of the diagonal of the full flower (Hausdorff; daisy, tulip, poppy, rose).
+    opt.lock_border = false;
     const core::SimplifyResult r = core::simplify(o.mesh, opt);
     for (MorphTarget& t : o.morph_targets) {
       MorphTarget k;

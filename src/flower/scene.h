@@ -25,7 +25,8 @@ struct Scene {
 };
 
 /// A coarser copy of the plant: every organ mesh simplified to `ratio` of its triangles
-/// (morph targets follow the kept vertices). Levels of detail for game engines.
+/// (meshoptimizer; outlines simplified along themselves; morph targets follow the kept
+/// vertices). Levels of detail for game engines.
 Plant level_of_detail(const Plant& plant, double ratio);
 
 }  // namespace anthesis::flower
