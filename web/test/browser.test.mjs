@@ -287,6 +287,27 @@ try {
   // Issue 26 asks for under 200 draw calls for any garden: one a distinct flower's primitive.
   check(ig.instanced > 0 && ig.meshes === ig.instanced && ig.calls <= ig.instanced + 1 && ig.calls < 200,
         `the CLI's instanced garden of 60 flowers in three.js: ${ig.instanced} instanced meshes (${ig.copies} copies), ${ig.calls} draw calls, ${ig.triangles} triangles`);
+  // The CLI's game-ready asset: GLTFLoader ignores MSFT_lod (used, not required) and draws the
+  // full flower with its wind clip, every key of which turns its nodes and ends where it began.
+  const assetFile = path.join(work, 'asset.glb');
+  const assetRun = spawnSync(args.cli, ['generate', '--preset', 'daisy', '--lod-chain', '--impostor', '--wind', '-o', assetFile], { encoding: 'utf8' });
+  const assetFull = Number((/\(flower (\d+) triangles,/.exec(assetRun.stderr) || [])[1]);
+  const asset = await page.evaluate(async (b64) => {
+    const bin = Uint8Array.from(atob(b64), (c) => c.charCodeAt(0));
+    await window.studio.viewer.show(bin.buffer, { keepView: false });
+    const v = window.studio.viewer, clip = v.clip;
+    let ends = 0;
+    for (const t of clip ? clip.tracks : []) {
+      const n = t.getValueSize(), k = t.values.length / n;
+      let same = true;
+      for (let i = 0; i < n; ++i) same = same && Math.abs(t.values[i] - t.values[(k - 1) * n + i]) < 1e-6;
+      ends += same;
+    }
+    return { triangles: v.triangleCount(), clip: clip && clip.name, tracks: clip ? clip.tracks.length : 0, ends, duration: clip && clip.duration };
+  }, fs.readFileSync(assetFile).toString('base64'));
+  results.asset = asset;
+  check(assetRun.status === 0 && asset.triangles === assetFull && asset.clip === 'wind' && asset.tracks > 10 && asset.ends === asset.tracks,
+        `the game-ready asset in three.js: the full flower's ${asset.triangles} triangles (the CLI said ${assetFull}), its ${asset.clip} clip of ${asset.tracks} tracks over ${asset.duration} s, each ending where it began`);
   // Issue 26's check: the CLI's 10,000-flower garden with levels of detail and impostors under
   // a budget of 2 million triangles at its default camera, as three.js loads it: the triangles
   // and draw calls counted from the loaded scene.
