@@ -26,12 +26,6 @@ using namespace anthesis::procedural;
 
 namespace {
 
-int64_t level_triangles(const flower::Plant& p) {
-  int64_t n = 0;
-  for (const auto& o : p.organs) n += o.mesh.triangle_count();
-  return n;
-}
-
 /// The coverage mask (alpha over half) of an orthographic flat render from +Z framing `box`.
 std::vector<bool> front_mask(const flower::Plant& p, const core::Bounds& box, int size) {
   core::Camera cam;
@@ -138,11 +132,11 @@ TEST(Levels, ChainOfQuarterAndSixteenthWithHalvedTexturesCloseToTheFull) {
   ASSERT_EQ(chain.size(), 4u);
   EXPECT_EQ(chain[1].name, poppy.name + ".lod1");
   EXPECT_EQ(chain[3].name, poppy.name + ".impostor");
-  const double full = static_cast<double>(level_triangles(poppy));
-  const double r1 = level_triangles(chain[1]) / full, r2 = level_triangles(chain[2]) / full;
+  const double full = static_cast<double>(poppy.triangle_count());
+  const double r1 = chain[1].triangle_count() / full, r2 = chain[2].triangle_count() / full;
   EXPECT_NEAR(r1, 0.25, 0.03);
   EXPECT_NEAR(r2, 0.0625, 0.015);
-  EXPECT_EQ(level_triangles(chain[3]), 6);
+  EXPECT_EQ(chain[3].triangle_count(), 6);
   // Textures: halved a level.
   for (size_t i = 0; i < poppy.organs.size(); ++i) {
     if (!poppy.organs[i].material.texture) continue;
@@ -196,7 +190,7 @@ TEST(Levels, GardenInstancesLevelledAtTheCameraWithinTheBudget) {
   int64_t counted = 0;
   std::set<int> used;
   for (const auto& i : s.instances) {
-    counted += level_triangles(s.prototypes[static_cast<size_t>(i.prototype)]);
+    counted += s.prototypes[static_cast<size_t>(i.prototype)].triangle_count();
     used.insert(i.prototype);
   }
   EXPECT_EQ(counted, r.triangles);
@@ -235,7 +229,7 @@ TEST(Levels, GardenInstancesLevelledAtTheCameraWithinTheBudget) {
   EXPECT_LE(rc.triangles, r.triangles);
   EXPECT_EQ(capped.instances.size(), garden.instances.size());
   int64_t capped_count = 0;
-  for (const auto& i : capped.instances) capped_count += level_triangles(capped.prototypes[static_cast<size_t>(i.prototype)]);
+  for (const auto& i : capped.instances) capped_count += capped.prototypes[static_cast<size_t>(i.prototype)].triangle_count();
   EXPECT_EQ(capped_count, rc.triangles);
   // A budget below every flower at its coarsest: an error naming the least.
   EXPECT_THROW(garden_levels(garden, lo, cam, 10, 0, nullptr), InputError);
@@ -266,9 +260,7 @@ TEST(Levels, OneFlowerAssetWithMsftLodAndScreenCoverages) {
   // A reader without the extension sees the full flower.
   const flower::Plant back = io::gltf_from_bytes(glb, "asset.glb");
   EXPECT_EQ(back.organs.size(), daisy.organs.size());  // the level's node, without a mesh, is no organ
-  int64_t tris = 0;
-  for (const auto& o : back.organs) tris += o.mesh.triangle_count();
-  EXPECT_EQ(tris, level_triangles(daisy));
+  EXPECT_EQ(back.triangle_count(), daisy.triangle_count());
   EXPECT_THROW(io::lod_gltf_bytes(chain, {0.25, 0.3, 0.1, 0.0}), InputError);
   EXPECT_THROW(io::lod_gltf_bytes(chain, {0.25, 0.0}), InputError);
 }

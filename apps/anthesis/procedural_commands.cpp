@@ -36,12 +36,6 @@ struct GenerateArgs {
   procedural::WindOptions wind_options;
 };
 
-int triangles_of(const flower::Plant& p) {
-  int n = 0;
-  for (const auto& o : p.organs) n += o.mesh.triangle_count();
-  return n;
-}
-
 /// The game-ready asset: the flower (with wind) and, with a chain, its levels in one glTF.
 void write_game_asset(const flower::Plant& plant, const GenerateArgs& a, const std::string& out) {
   const std::string ext = core::file_extension(out);
@@ -62,7 +56,7 @@ void write_game_asset(const flower::Plant& plant, const GenerateArgs& a, const s
   eval::DistanceOptions d;
   d.samples = 20000;
   for (size_t l = 0; l < levels.size(); ++l) {
-    std::cerr << (l ? ", " : "") << levels[l].name << " " << triangles_of(levels[l]) << " triangles";
+    std::cerr << (l ? ", " : "") << levels[l].name << " " << levels[l].triangle_count() << " triangles";
     // How far a simplified level strays from the full flower (an impostor's cards are flat).
     if (l > 0 && !(a.impostor && l + 1 == levels.size()))
       std::cerr << " (Hausdorff " << core::format_rounded(100.0 * eval::compare_meshes(full, levels[l].merged_mesh(), d).hausdorff_by_diagonal(), 2)
@@ -93,7 +87,7 @@ int run_generate(const GenerateArgs& a) {
   const flower::Plant plant = procedural::generate_flower(params, a.seed);
   int vertices = 0;
   for (const auto& o : plant.organs) vertices += o.mesh.vertex_count();
-  const int triangles = triangles_of(plant);
+  const int64_t triangles = plant.triangle_count();
   std::vector<flower::Plant> levels;  // made once, written in every format
   for (int level = 1; level < a.lod; ++level) levels.push_back(flower::level_of_detail(plant, std::pow(0.5, level)));
   for (const std::string& out : a.outputs) {
@@ -107,9 +101,9 @@ int run_generate(const GenerateArgs& a) {
     for (int level = 1; level < a.lod; ++level) {
       const flower::Plant& coarse = levels[static_cast<size_t>(level - 1)];
       io::write_plant(coarse, lod_path(out, level), output_frame(out, a.up));
-      const int t = triangles_of(coarse);
+      const int64_t t = coarse.triangle_count();
       std::cerr << "wrote " << lod_path(out, level) << " (level " << level << ": " << t << " triangles, "
-                << core::format_rounded(100.0 * t / std::max(1, triangles), 3) << "% of the full flower's; asked "
+                << core::format_rounded(100.0 * static_cast<double>(t) / static_cast<double>(std::max<int64_t>(1, triangles)), 3) << "% of the full flower's; asked "
                 << core::format_rounded(100.0 * std::pow(0.5, level), 3) << "%)\n";
     }
   }

@@ -143,8 +143,7 @@ int run_sketch(const SketchArgs& a) {
                    std::get<std::string>(it->second).c_str());
       break;
     }
-  int triangles = 0;
-  for (const auto& o : plant.organs) triangles += o.mesh.triangle_count();
+  const int64_t triangles = plant.triangle_count();
   for (const std::string& out : a.outputs) {
     write_model(plant, out, &a.view);
     std::cerr << "wrote " << out << " (" << plant.organs.size() << " organs, " << plant.inflorescence.flowers.size() << " flowers, "

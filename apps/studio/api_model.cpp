@@ -59,9 +59,7 @@ void send_plant(httplib::Response& res, const flower::Plant& plant, double ms, P
   io::GltfWriteOptions wo;
   wo.encode_png = [&png](const core::Image& image) { return png.encode(image); };
   std::vector<uint8_t> glb = io::gltf_bytes(plant, wo);
-  int triangles = 0;
-  for (const flower::Organ& o : plant.organs) triangles += o.mesh.triangle_count();
-  res.set_header("X-Anthesis-Triangles", std::to_string(triangles));
+  res.set_header("X-Anthesis-Triangles", std::to_string(plant.triangle_count()));
   res.set_header("X-Anthesis-Organs", std::to_string(plant.organs.size()));
   res.set_header("X-Anthesis-Server-Ms", core::format_rounded(ms + ms_since(t0), 3));
   send_bytes(res, std::move(glb), "model/gltf-binary");

@@ -135,9 +135,7 @@ void add_structure_routes(httplib::Server& server, Context&) {
   server.Post("/api/structure/sketch", [](const httplib::Request& req, httplib::Response& res) {
     const structure::SketchDocument doc = structure::sketch_from_json(req.body, "sketch");
     const flower::Plant plant = structure::build_plant(doc);
-    int triangles = 0;
-    for (const flower::Organ& o : plant.organs) triangles += o.mesh.triangle_count();
-    res.set_header("X-Anthesis-Triangles", std::to_string(triangles));
+    res.set_header("X-Anthesis-Triangles", std::to_string(plant.triangle_count()));
     res.set_header("X-Anthesis-Organs", std::to_string(plant.organs.size()));
     send_bytes(res, io::gltf_bytes(plant), "model/gltf-binary");
   });

@@ -28,13 +28,13 @@ void set_ray(RTCRay& r, const Vec3& o, const Vec3& d, double tfar, double tnear)
 }
 }  // namespace
 
-RayCaster::RayCaster(const std::vector<core::TriangleMesh>& meshes) : impl_(std::make_unique<Impl>()) {
+RayCaster::RayCaster(const std::vector<core::TriangleMesh>& meshes, const std::vector<bool>& leave_out) : impl_(std::make_unique<Impl>()) {
   impl_->device = rtcNewDevice("threads=0");
   if (!impl_->device) throw IoError("ray casting: cannot create an Embree device");
   impl_->scene = rtcNewScene(impl_->device);
   for (size_t i = 0; i < meshes.size(); ++i) {
     const core::TriangleMesh& m = meshes[i];
-    if (m.empty()) continue;
+    if (m.empty() || (i < leave_out.size() && leave_out[i])) continue;
     RTCGeometry g = rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_TRIANGLE);
     auto* vb = static_cast<float*>(
         rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), m.positions.size()));

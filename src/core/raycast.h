@@ -20,8 +20,9 @@ struct RayHit {
 
 class RayCaster {
  public:
-  /// Meshes in one frame; empty meshes are allowed and never hit.
-  explicit RayCaster(const std::vector<TriangleMesh>& meshes);
+  /// Meshes in one frame; empty meshes are allowed and never hit, nor are those `leave_out`
+  /// marks (it is empty or one flag a mesh), which keep their indices.
+  explicit RayCaster(const std::vector<TriangleMesh>& meshes, const std::vector<bool>& leave_out = {});
   ~RayCaster();
   RayCaster(const RayCaster&) = delete;
   RayCaster& operator=(const RayCaster&) = delete;

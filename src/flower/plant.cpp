@@ -92,6 +92,12 @@ std::vector<core::TriangleMesh> Plant::world_meshes() const {
   return out;
 }
 
+int64_t Plant::triangle_count() const {
+  int64_t n = 0;
+  for (const Organ& o : organs) n += o.mesh.triangle_count();
+  return n;
+}
+
 int Plant::count(OrganKind kind) const {
   int n = 0;
   for (const Organ& o : organs) n += o.kind == kind;

@@ -1,5 +1,6 @@
 #pragma once
 /// The botanical model every pipeline ends in: a tree of organs, grouped into flowers.
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -52,6 +53,8 @@ struct Plant {
   /// Index of each organ among those of its kind.
   std::vector<int> kind_indices() const;
   int count(OrganKind kind) const;
+  /// Triangles of every organ's mesh.
+  int64_t triangle_count() const;
   /// Scales the whole plant uniformly about the origin (through its root organs' transforms),
   /// e.g. by 0.01 for a model made in centimetres. Root translation and scale keyframes scale
   /// with it.

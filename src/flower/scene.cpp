@@ -1,5 +1,6 @@
 #include "flower/scene.h"
 
+#include <algorithm>
 #include <string>
 
 #include "core/error.h"
@@ -34,6 +35,21 @@ Plant Scene::flatten() const {
     for (const FlowerUnit& f : p.inflorescence.flowers) out.inflorescence.flowers.push_back({inst.name, f.root + offset});
   }
   return out;
+}
+
+std::vector<std::vector<int>> organs_by_material(const Plant& plant) {
+  std::vector<std::vector<int>> groups;
+  for (int i = 0; i < static_cast<int>(plant.organs.size()); ++i) {
+    if (plant.organs[i].mesh.empty()) continue;
+    auto it = std::find_if(groups.begin(), groups.end(), [&](const std::vector<int>& g) {
+      return plant.organs[static_cast<size_t>(g.front())].material == plant.organs[static_cast<size_t>(i)].material;
+    });
+    if (it == groups.end())
+      groups.push_back({i});
+    else
+      it->push_back(i);
+  }
+  return groups;
 }
 
 Plant level_of_detail(const Plant& plant, double ratio) {

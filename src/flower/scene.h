@@ -24,6 +24,10 @@ struct Scene {
   Plant flatten() const;
 };
 
+/// The plant's organs with triangles, grouped by equal material in the order first met: a
+/// scene writer merges each group into one primitive, which an engine draws in one call.
+std::vector<std::vector<int>> organs_by_material(const Plant& plant);
+
 /// A coarser copy of the plant: every organ mesh simplified to `ratio` of its triangles
 /// (meshoptimizer; outlines simplified along themselves; morph targets follow the kept
 /// vertices). Levels of detail for game engines.

@@ -42,8 +42,9 @@ class Builder {
     return static_cast<int>(model_.bufferViews.size()) - 1;
   }
 
+  /// `target` 0: a buffer view without a target (EXT_mesh_gpu_instancing's per-instance values).
   template <int N, typename V>
-  int add_float_accessor(const std::vector<V>& values, int type, bool minmax, bool normalize = false) {
+  int add_float_accessor(const std::vector<V>& values, int type, bool minmax, bool normalize = false, int target = kArrayBuffer) {
     std::vector<float> f;
     f.reserve(values.size() * N);
     std::vector<double> lo(N, INFINITY), hi(N, -INFINITY);
@@ -61,7 +62,7 @@ class Builder {
       }
     }
     tinygltf::Accessor a;
-    a.bufferView = add_view(f.data(), f.size() * sizeof(float), kArrayBuffer);
+    a.bufferView = add_view(f.data(), f.size() * sizeof(float), target);
     a.componentType = TINYGLTF_COMPONENT_TYPE_FLOAT;
     a.count = values.size();
     a.type = type;
@@ -69,23 +70,6 @@ class Builder {
       a.minValues = lo;
       a.maxValues = hi;
     }
-    model_.accessors.push_back(a);
-    return static_cast<int>(model_.accessors.size()) - 1;
-  }
-
-  /// A float accessor of per-instance values (EXT_mesh_gpu_instancing): its buffer view has no
-  /// target.
-  template <int N, typename V>
-  int add_instance_accessor(const std::vector<V>& values, int type) {
-    std::vector<float> f;
-    f.reserve(values.size() * N);
-    for (const V& v : values)
-      for (int k = 0; k < N; ++k) f.push_back(static_cast<float>(v[k]));
-    tinygltf::Accessor a;
-    a.bufferView = add_view(f.data(), f.size() * sizeof(float), 0);
-    a.componentType = TINYGLTF_COMPONENT_TYPE_FLOAT;
-    a.count = values.size();
-    a.type = type;
     model_.accessors.push_back(a);
     return static_cast<int>(model_.accessors.size()) - 1;
   }
@@ -341,6 +325,13 @@ std::vector<int> add_plant(tinygltf::Model& model, Builder& b, const flower::Pla
   return roots;
 }
 
+/// True for a .glb path, false for .gltf; InputError for any other.
+bool binary_for(const std::string& path) {
+  const std::string ext = core::file_extension(path);
+  if (ext != "glb" && ext != "gltf") throw InputError(path + ": a glTF file must end in .glb or .gltf");
+  return ext == "glb";
+}
+
 std::vector<uint8_t> serialise(tinygltf::Model& model, bool binary) {
   model.defaultScene = 0;
   if (model.buffers[0].data.empty()) model.buffers.clear();
@@ -411,10 +402,8 @@ std::vector<uint8_t> lod_gltf_bytes(const std::vector<flower::Plant>& levels, co
 }
 
 void write_lod_gltf(const std::vector<flower::Plant>& levels, const std::vector<double>& coverage, const std::string& path) {
-  const std::string ext = core::file_extension(path);
-  if (ext != "glb" && ext != "gltf") throw InputError(path + ": levels of detail are written as glTF (.glb or .gltf)");
   GltfWriteOptions opt;
-  opt.binary = ext == "glb";
+  opt.binary = binary_for(path);
   core::write_file_atomic(path, lod_gltf_bytes(levels, coverage, opt));
 }
 
@@ -442,14 +431,15 @@ void add_instance_nodes(tinygltf::Model& model, const flower::Scene& scene, cons
 // (buffer views without a target, as the extension asks), SCALE only where some scale is not 1.
 void add_instanced_nodes(tinygltf::Model& model, Builder& b, const flower::Scene& scene, const std::vector<int>& proto_mesh, tinygltf::Scene& gs) {
   bool used = false;
+  std::vector<std::vector<const flower::Scene::Instance*>> of(scene.prototypes.size());  // in the scene's order
+  for (const flower::Scene::Instance& inst : scene.instances) of[static_cast<size_t>(inst.prototype)].push_back(&inst);
   for (size_t pi = 0; pi < scene.prototypes.size(); ++pi) {
     if (proto_mesh[pi] < 0) continue;
     std::vector<Vec3> translation, scale;
     std::vector<Vec4> rotation;
     bool scaled = false;
-    for (const flower::Scene::Instance& inst : scene.instances) {
-      if (inst.prototype != static_cast<int>(pi)) continue;
-      const core::Transform& t = inst.transform;
+    for (const flower::Scene::Instance* inst : of[pi]) {
+      const core::Transform& t = inst->transform;
       translation.push_back(t.translation);
       const core::Quat q = t.rotation.normalized();
       rotation.emplace_back(q.x(), q.y(), q.z(), q.w());
@@ -461,9 +451,9 @@ void add_instanced_nodes(tinygltf::Model& model, Builder& b, const flower::Scene
     node.name = scene.prototypes[pi].name + ".instances";
     node.mesh = proto_mesh[pi];
     tinygltf::Value::Object attributes;
-    attributes["TRANSLATION"] = tinygltf::Value(b.add_instance_accessor<3>(translation, TINYGLTF_TYPE_VEC3));
-    attributes["ROTATION"] = tinygltf::Value(b.add_instance_accessor<4>(rotation, TINYGLTF_TYPE_VEC4));
-    if (scaled) attributes["SCALE"] = tinygltf::Value(b.add_instance_accessor<3>(scale, TINYGLTF_TYPE_VEC3));
+    attributes["TRANSLATION"] = tinygltf::Value(b.add_float_accessor<3>(translation, TINYGLTF_TYPE_VEC3, false, false, 0));
+    attributes["ROTATION"] = tinygltf::Value(b.add_float_accessor<4>(rotation, TINYGLTF_TYPE_VEC4, false, false, 0));
+    if (scaled) attributes["SCALE"] = tinygltf::Value(b.add_float_accessor<3>(scale, TINYGLTF_TYPE_VEC3, false, false, 0));
     tinygltf::Value::Object ext;
     ext["attributes"] = tinygltf::Value(attributes);
     node.extensions["EXT_mesh_gpu_instancing"] = tinygltf::Value(ext);
@@ -485,23 +475,20 @@ std::vector<uint8_t> scene_gltf_bytes(const flower::Scene& scene, bool binary, b
   std::vector<int> proto_mesh(scene.prototypes.size(), -1);
   for (size_t pi = 0; pi < scene.prototypes.size(); ++pi) {
     const flower::Plant& p = scene.prototypes[pi];
-    std::vector<std::pair<flower::Material, core::TriangleMesh>> groups;
-    for (int i = 0; i < static_cast<int>(p.organs.size()); ++i) {
-      if (p.organs[i].mesh.empty()) continue;
-      core::TriangleMesh m = p.world_mesh(i);
-      if (!m.has_uvs()) m.uvs.assign(m.positions.size(), core::Vec2(0.5, 0.5));
-      if (!m.has_normals()) m.compute_normals();
-      auto it = std::find_if(groups.begin(), groups.end(), [&](const auto& g) { return g.first == p.organs[i].material; });
-      if (it == groups.end())
-        groups.emplace_back(p.organs[i].material, std::move(m));
-      else
-        it->second.append(m);
-    }
+    const std::vector<std::vector<int>> groups = flower::organs_by_material(p);
     if (groups.empty()) continue;
     tinygltf::Mesh mesh;
     mesh.name = p.name;
-    for (const auto& [mat, m] : groups) {
-      mesh.primitives.push_back(b.primitive(m, b.material(mat), mat.normal_texture != nullptr));
+    for (const std::vector<int>& g : groups) {
+      core::TriangleMesh merged;
+      for (int i : g) {
+        core::TriangleMesh m = p.world_mesh(i);
+        if (!m.has_uvs()) m.uvs.assign(m.positions.size(), core::Vec2(0.5, 0.5));
+        if (!m.has_normals()) m.compute_normals();
+        merged.append(m);
+      }
+      const flower::Material& mat = p.organs[static_cast<size_t>(g.front())].material;
+      mesh.primitives.push_back(b.primitive(merged, b.material(mat), mat.normal_texture != nullptr));
     }
     model.meshes.push_back(mesh);
     proto_mesh[pi] = static_cast<int>(model.meshes.size()) - 1;
@@ -514,26 +501,16 @@ std::vector<uint8_t> scene_gltf_bytes(const flower::Scene& scene, bool binary, b
     add_instance_nodes(model, scene, proto_mesh, gs);
   }
   model.scenes.push_back(gs);
-  model.defaultScene = 0;
-  if (model.buffers[0].data.empty()) model.buffers.clear();
-  tinygltf::TinyGLTF writer;
-  std::ostringstream out;
-  if (!writer.WriteGltfSceneToStream(&model, out, !binary, binary)) throw IoError("glTF: serialisation failed");
-  const std::string str = out.str();
-  return {str.begin(), str.end()};
+  return serialise(model, binary);
 }
 
 void write_scene_gltf(const flower::Scene& scene, const std::string& path, bool instancing) {
-  const std::string ext = core::file_extension(path);
-  if (ext != "glb" && ext != "gltf") throw InputError(path + ": a glTF file must end in .glb or .gltf");
-  core::write_file_atomic(path, scene_gltf_bytes(scene, ext == "glb", instancing));
+  core::write_file_atomic(path, scene_gltf_bytes(scene, binary_for(path), instancing));
 }
 
 void write_gltf(const flower::Plant& plant, const std::string& path) {
-  const std::string ext = core::file_extension(path);
-  if (ext != "glb" && ext != "gltf") throw InputError(path + ": a glTF file must end in .glb or .gltf");
   GltfWriteOptions opt;
-  opt.binary = ext == "glb";
+  opt.binary = binary_for(path);
   core::write_file_atomic(path, gltf_bytes(plant, opt));
 }
 

@@ -53,21 +53,8 @@ flower::Plant with_halved_textures(const flower::Plant& plant) {
   return out;
 }
 
-int64_t triangles_of(const flower::Plant& p) {
-  int64_t n = 0;
-  for (const flower::Organ& o : p.organs) n += o.mesh.triangle_count();
-  return n;
-}
-
-/// The writer's primitives for a prototype: one a distinct material among organs with triangles.
-int primitives_of(const flower::Plant& p) {
-  std::vector<const flower::Material*> seen;
-  for (const flower::Organ& o : p.organs) {
-    if (o.mesh.empty()) continue;
-    if (std::none_of(seen.begin(), seen.end(), [&](const flower::Material* m) { return *m == o.material; })) seen.push_back(&o.material);
-  }
-  return static_cast<int>(seen.size());
-}
+/// The scene writer's primitives for a prototype, a draw call each when instanced.
+int primitives_of(const flower::Plant& p) { return static_cast<int>(flower::organs_by_material(p).size()); }
 
 /// An instance's bounding sphere on screen: the fraction of the screen's height it spans, and
 /// whether it meets the view at all.
@@ -185,13 +172,13 @@ flower::Scene garden_levels(const flower::Scene& garden, const LevelOptions& opt
   std::vector<std::vector<flower::Plant>> chains(np);
   tbb::parallel_for(size_t{0}, np, [&](size_t p) {
     const flower::Plant& proto = garden.prototypes[p];
-    chains[p] = triangles_of(proto) < kMinTrianglesForLevels ? std::vector<flower::Plant>{proto} : level_chain(proto, opt);
+    chains[p] = proto.triangle_count() < kMinTrianglesForLevels ? std::vector<flower::Plant>{proto} : level_chain(proto, opt);
   });
   std::vector<std::vector<int64_t>> tris(np);
   std::vector<double> radius(np);
   std::vector<Vec3> middle(np);
   for (size_t p = 0; p < np; ++p) {
-    for (const flower::Plant& l : chains[p]) tris[p].push_back(triangles_of(l));
+    for (const flower::Plant& l : chains[p]) tris[p].push_back(l.triangle_count());
     const core::Bounds b = garden.prototypes[p].bounds();
     radius[p] = std::max(b.diagonal() / 2.0, 1e-9);
     middle[p] = b.center();

@@ -335,12 +335,9 @@ RenderOutput render_plant_output(const flower::Plant& plant, const RenderOptions
   const RayCaster caster(sc.meshes);
   // Alpha-masked cards (impostors) cast no shadows: their cut-away texels would shade as squares.
   std::unique_ptr<RayCaster> opaque;
-  if (std::any_of(sc.geoms.begin(), sc.geoms.end(), [](const Geometry& g) { return g.organ->material.alpha_cutoff > 0.0; })) {
-    std::vector<core::TriangleMesh> kept = sc.meshes;
-    for (size_t n = 0; n < kept.size(); ++n)
-      if (sc.geoms[n].organ->material.alpha_cutoff > 0.0) kept[n] = core::TriangleMesh();
-    opaque = std::make_unique<RayCaster>(kept);
-  }
+  std::vector<bool> masked;
+  for (const Geometry& g : sc.geoms) masked.push_back(g.organ->material.alpha_cutoff > 0.0);
+  if (std::find(masked.begin(), masked.end(), true) != masked.end()) opaque = std::make_unique<RayCaster>(sc.meshes, masked);
   const Frame f = frame_scene(sc, opt);
   const Shader shader(sc, opaque ? *opaque : caster, f, opt);
 
